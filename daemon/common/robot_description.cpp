@@ -1,0 +1,137 @@
+#include "robot_description.hpp"
+
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+
+#include "config.hpp"
+
+namespace juggler {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+Eigen::Matrix3d inertia_from(const ConfigNode& n) {
+  auto v = n.as_doubles(6);  // ixx iyy izz ixy ixz iyz
+  Eigen::Matrix3d I;
+  I << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I);
+  const auto ev = es.eigenvalues();
+  if (ev.minCoeff() <= 0) n.fail("inertia is not positive definite");
+  if (ev(0) + ev(1) < ev(2) * (1 - 1e-9)) n.fail("inertia violates the triangle inequality");
+  return I;
+}
+
+JointVector joint_vector(const ConfigNode& n, double scale) {
+  auto v = n.as_doubles(kNumJoints);
+  JointVector out;
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (v[i] <= 0) n.at(i).fail("a limit must be positive");
+    out(i) = v[i] * scale;
+  }
+  return out;
+}
+
+GripperDescription load_gripper(const ConfigNode& g) {
+  GripperDescription d;
+  auto body = g["body"];
+  d.body_mass_kg = body["mass"].as_double();
+  d.body_com = body["com"].as_vec3();
+  d.body_inertia = inertia_from(body["inertia"]);
+  d.body_half_size = body["half_size"].as_vec3();
+  auto finger = g["finger"];
+  d.finger_mass_kg = finger["mass"].as_double();
+  d.finger_half_size = finger["half_size"].as_vec3();
+  d.finger_base_z = finger["base_z"].as_double();
+  d.grasp_point = g["grasp_point"].as_vec3();
+  auto pair = [](const ConfigNode& n, double& lo, double& hi) {
+    auto v = n.as_doubles(2);
+    if (v[0] > v[1]) n.fail("expected [min, max] with min <= max");
+    lo = v[0];
+    hi = v[1];
+  };
+  pair(g["stroke_mm"], d.stroke_min_mm, d.stroke_max_mm);
+  pair(g["speed_mm_s"], d.speed_min_mm_s, d.speed_max_mm_s);
+  pair(g["force_n"], d.force_min_n, d.force_max_n);
+  pair(g["acceleration_mm_s2"], d.accel_min_mm_s2, d.accel_max_mm_s2);
+  d.nominal_opening_mm = g["nominal_opening_mm"].as_double();
+  return d;
+}
+
+}  // namespace
+
+JointVector RobotDescription::lower() const {
+  JointVector v;
+  for (int i = 0; i < kNumJoints; ++i) v(i) = joints[i].lower_rad;
+  return v;
+}
+
+JointVector RobotDescription::upper() const {
+  JointVector v;
+  for (int i = 0; i < kNumJoints; ++i) v(i) = joints[i].upper_rad;
+  return v;
+}
+
+std::string robot_file(const std::string& name_or_path) {
+  if (name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".yaml") return name_or_path;
+  return config_dir() + "/robots/" + name_or_path + ".yaml";
+}
+
+RobotDescription load_robot(const std::string& name_or_path, const std::string& profile) {
+  const std::string file = robot_file(name_or_path);
+  auto root = ConfigNode::load_file(file);
+  root.check_keys({"name", "model", "payload_kg", "joints", "flange", "base_mass", "profiles", "gripper"});
+  RobotDescription r;
+  r.source = file;
+  r.name = root["name"].as_string();
+  r.model = root["model"].as_string();
+  r.payload_kg = root["payload_kg"].as_double();
+  auto joints = root["joints"];
+  if (joints.size() != kNumJoints) joints.fail("expected 7 joints, found " + std::to_string(joints.size()));
+  for (int i = 0; i < kNumJoints; ++i) {
+    auto j = joints.at(i);
+    j.check_keys({"name", "origin", "axis", "range_deg", "mass", "com", "inertia"});
+    auto& d = r.joints[i];
+    d.name = j["name"].as_string();
+    d.origin = j["origin"].as_vec3();
+    d.axis = j["axis"].as_vec3();
+    if (std::abs(d.axis.norm() - 1) > 1e-9) j["axis"].fail("axis must be a unit vector");
+    auto range = j["range_deg"].as_doubles(2);
+    if (range[0] >= range[1]) j["range_deg"].fail("expected [lower, upper] with lower < upper");
+    d.lower_rad = range[0] * kDeg;
+    d.upper_rad = range[1] * kDeg;
+    d.mass_kg = j["mass"].as_double();
+    if (d.mass_kg <= 0) j["mass"].fail("mass must be positive");
+    d.com = j["com"].as_vec3();
+    d.inertia = inertia_from(j["inertia"]);
+  }
+  r.flange = root["flange"].as_vec3();
+  r.base_mass_kg = root["base_mass"].as_double();
+
+  auto profiles = root["profiles"];
+  if (!profiles.has(profile)) {
+    std::string known;
+    for (const auto& kv : profiles.yaml()) known += (known.empty() ? "" : ", ") + kv.first.as<std::string>();
+    profiles.fail("unknown profile '" + profile + "' (known: " + known + ")");
+  }
+  auto p = profiles[profile];
+  p.check_keys({"velocity_deg_s", "velocity_rad_s", "torque_nm", "acceleration_rad_s2"});
+  r.profile.name = profile;
+  if (p.has("velocity_deg_s"))
+    r.profile.velocity_rad_s = joint_vector(p["velocity_deg_s"], kDeg);
+  else
+    r.profile.velocity_rad_s = joint_vector(p["velocity_rad_s"], 1.0);
+  r.profile.torque_nm = joint_vector(p["torque_nm"], 1.0);
+  r.profile.acceleration_rad_s2 = joint_vector(p["acceleration_rad_s2"], 1.0);
+
+  auto g = root["gripper"];
+  if (g.has("include")) {
+    const std::string dir = file.substr(0, file.find_last_of('/') + 1);
+    r.gripper = load_gripper(ConfigNode::load_file(dir + g["include"].as_string()));
+  } else {
+    r.gripper = load_gripper(g);
+  }
+  return r;
+}
+
+}  // namespace juggler
