@@ -1,0 +1,5 @@
+add_library(juggler_launch STATIC supervisor.cpp scenario.cpp)
+target_include_directories(juggler_launch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(juggler_launch PUBLIC juggler_common)
+add_executable(juggler-launch main.cpp)
+target_link_libraries(juggler-launch PRIVATE juggler_launch)

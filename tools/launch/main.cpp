@@ -1,0 +1,48 @@
+// juggler-launch SCENARIO: start and supervise the processes of a scenario.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <unistd.h>
+
+#include "scenario.hpp"
+#include "supervisor.hpp"
+
+namespace {
+std::string self_dir() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return "";
+  std::string p(buf, n);
+  return p.substr(0, p.find_last_of('/'));
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Start the simulator, controller, planner and perception of a scenario as supervised processes.\n"
+               "Output lines are prefixed with the process name; Ctrl-C stops them all."};
+  std::string scenario;
+  double max_wall_s = 0;
+  bool dry_run = false;
+  app.add_option("scenario", scenario, "scenario name (configs/scenarios/NAME.yaml) or path")->required();
+  app.add_option("--max-wall-s", max_wall_s, "stop with a failure after this much wall time (0: none)");
+  app.add_flag("--dry-run", dry_run, "print the command lines and exit");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    auto s = juggler::launch::load_scenario(scenario);
+    if (dry_run) {
+      for (const auto& p : s.processes) {
+        std::printf("%s:", p.name.c_str());
+        for (const auto& a : p.argv) std::printf(" %s", a.c_str());
+        std::printf("\n");
+      }
+      return 0;
+    }
+    juggler::launch::Supervisor sup(s.processes, s.faults, self_dir());
+    const auto out = sup.run(max_wall_s);
+    if (out.exit_code == 1)
+      std::fprintf(stderr, "launch: process '%s' failed: %s\n", out.failed_process.c_str(), out.reason.c_str());
+    return out.exit_code;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "launch: %s\n", e.what());
+    return 2;
+  }
+}
