@@ -1,0 +1,137 @@
+// juggler-run SCENARIO: launch the process graph of a scenario, record the bus, summarise the run.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+
+#include "scenario.hpp"
+#include "summary.hpp"
+#include "supervisor.hpp"
+
+namespace {
+
+std::string self_dir() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return "";
+  std::string p(buf, n);
+  return p.substr(0, p.find_last_of('/'));
+}
+
+std::string timestamp() {
+  char buf[32];
+  const std::time_t t = std::time(nullptr);
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::gmtime(&t));
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Run a juggling scenario: launch the processes, record the bus, print and write a summary."};
+  std::string scenario_name, out_dir;
+  bool lockstep = false, realtime = false, plot = true;
+  double seconds = 0, max_wall_s = 0;
+  int min_catches = -1;
+  app.add_option("scenario", scenario_name, "scenario name (configs/scenarios/NAME.yaml) or path")->required();
+  app.add_flag("--lockstep", lockstep, "advance simulated time only as the processes answer (reproducible)");
+  app.add_flag("--realtime", realtime, "pace the simulator to the wall clock");
+  app.add_option("--seconds", seconds, "simulated duration [s] (default: the scenario's)");
+  app.add_option("--out", out_dir, "output folder (default runs/<scenario>-<time>)");
+  app.add_option("--max-wall-s", max_wall_s, "fail when the run takes longer than this (0: 10x duration + 60 s)");
+  app.add_option("--min-catches", min_catches, "ok needs at least this many consecutive catches (default: scenario target)");
+  app.add_flag("!--no-plot", plot, "do not make the PNG figures");
+  CLI11_PARSE(app, argc, argv);
+  if (lockstep && realtime) {
+    std::fprintf(stderr, "run: --lockstep and --realtime exclude each other\n");
+    return 2;
+  }
+  try {
+    auto scen0 = juggler::launch::load_scenario(scenario_name);
+    if (out_dir.empty()) out_dir = "runs/" + scen0.name + "-" + timestamp();
+    std::string mk = "mkdir -p '" + out_dir + "'";
+    if (std::system(mk.c_str()) != 0) throw std::runtime_error("cannot create " + out_dir);
+    auto scen = juggler::launch::load_scenario(scenario_name, out_dir);
+    // Overrides: rebuild the scenario's variables through a small override file.
+    if (lockstep || realtime || seconds > 0) {
+      const std::string over = out_dir + "/scenario.yaml";
+      std::string base = juggler::launch::scenario_file(scenario_name);
+      if (base[0] != '/') {
+        char cwd[4096];
+        base = std::string(getcwd(cwd, sizeof cwd)) + "/" + base;
+      }
+      std::ofstream(over) << "include: " << base << "\n"
+                          << (lockstep ? "mode: lockstep\n" : realtime ? "mode: realtime\n" : "")
+                          << (seconds > 0 ? "duration_s: " + std::to_string(seconds) + "\n" : "");
+      scen = juggler::launch::load_scenario(over, out_dir);
+    }
+    std::ofstream(out_dir + "/scenario_merged.yaml") << scen.text;
+    const std::string log = out_dir + "/run.lcmlog";
+    auto procs = scen.processes;
+    juggler::launch::ProcessSpec rec;
+    rec.name = "record";
+    rec.argv = {"lcm-logger", "-q", "-f", log};
+    procs.insert(procs.begin(), rec);
+    if (max_wall_s <= 0) max_wall_s = 10 * scen.duration_s + 60;
+    std::printf("run: %s (%s, %s profile, %d ball%s, %s, %.1f s simulated) -> %s\n", scen.name.c_str(),
+                scen.robot.c_str(), scen.profile.c_str(), scen.balls, scen.balls > 1 ? "s" : "", scen.mode.c_str(),
+                scen.duration_s, out_dir.c_str());
+    const auto t0 = std::chrono::steady_clock::now();
+    juggler::launch::Supervisor sup(procs, scen.faults, self_dir());
+    const auto outcome = sup.run(max_wall_s);
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    const auto robot = juggler::load_robot(scen.robot, scen.profile);
+    const auto sum = juggler::run::summarize_log(log, robot);
+    auto j = juggler::run::to_json(sum);
+    if (min_catches < 0) min_catches = 1;
+    long violations = 0;
+    for (const auto& [k, v] : sum.limit_violations) violations += v;
+    const bool ok = outcome.exit_code == 0 && violations == 0 && sum.max_consecutive_catches >= min_catches;
+    j["scenario"] = scen.name;
+    j["robot"] = scen.robot;
+    j["profile"] = scen.profile;
+    j["balls"] = scen.balls;
+    j["mode"] = scen.mode;
+    j["ball_source"] = scen.ball_source;
+    j["seed"] = scen.seed;
+    j["wall_s"] = wall_s;
+    j["faults"] = {{"injected", outcome.faults_injected}, {"restarts", outcome.restarts},
+                   {"process_failure", outcome.failed_process.empty() ? nlohmann::json(nullptr)
+                                                                      : nlohmann::json(outcome.failed_process + ": " +
+                                                                                       outcome.reason)}};
+    j["min_catches"] = min_catches;
+    j["ok"] = ok;
+    std::ofstream(out_dir + "/summary.json") << j.dump(2) << "\n";
+    if (plot && access((self_dir() + "/juggler-plot").c_str(), X_OK) == 0) {
+      const std::string cmd = "'" + self_dir() + "/juggler-plot' '" + log + "' --out '" + out_dir + "' >/dev/null 2>&1";
+      if (std::system(cmd.c_str()) != 0) std::printf("run: plotting failed (see juggler-plot %s)\n", log.c_str());
+    }
+    std::printf("\n== %s: %s\n", scen.name.c_str(), ok ? "OK" : "NOT OK");
+    std::printf("simulated %.1f s in %.1f s wall; catches %d (max %d in a row), drops %d, releases %d\n",
+                sum.duration_s, wall_s, sum.catches, sum.max_consecutive_catches, sum.drops, sum.releases);
+    std::printf("catch position error rms %.1f mm; release velocity error rms %.2f %%\n",
+                sum.catch_position_error_rms_mm, sum.release_velocity_error_rms_pct);
+    std::printf("limit violations: velocity %ld, torque %ld, position %ld\n", sum.limit_violations.at("velocity"),
+                sum.limit_violations.at("torque"), sum.limit_violations.at("position"));
+    std::printf("controller period p50/p99/max %.0f/%.0f/%.0f us, missed %ld; planner solve p50/p99 %.2f/%.2f ms, "
+                "failures %ld\n",
+                sum.period_us_p50, sum.period_us_p99, sum.period_us_max, sum.missed_cycles, sum.solve_ms_p50,
+                sum.solve_ms_p99, sum.planner_failures);
+    if (sum.perception_samples)
+      std::printf("perception position error rms %.2f mm over %ld samples\n", sum.perception_position_rms_mm,
+                  sum.perception_samples);
+    if (!outcome.failed_process.empty())
+      std::printf("process failure: %s %s\n", outcome.failed_process.c_str(), outcome.reason.c_str());
+    std::printf("summary: %s/summary.json\n", out_dir.c_str());
+    return ok ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "run: %s\n", e.what());
+    return 2;
+  }
+}
