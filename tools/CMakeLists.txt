@@ -1,1 +1,6 @@
-add_subdirectory(launch)
+# The tools behind tools/juggler's verbs, one folder each.
+foreach(part launch lcmtypes run spy logtools render demo)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()

@@ -1,3 +1,8 @@
 add_executable(test_common test_bspline.cpp test_robot_description.cpp)
 target_link_libraries(test_common PRIVATE juggler_common GTest::gtest_main)
 add_test(NAME common COMMAND test_common)
+
+# KDL against MuJoCo, both generated from the robot description.
+add_executable(test_robot_model test_robot_model.cpp)
+target_link_libraries(test_robot_model PRIVATE juggler_sim_model GTest::gtest_main)
+add_test(NAME robot_model COMMAND test_robot_model)

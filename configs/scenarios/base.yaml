@@ -1,0 +1,28 @@
+# The process graph every scenario runs (included by the scenario files; their keys win).
+# Arguments may use ${robot} ${profile} ${mode} ${balls} ${height_m} ${duration_s} ${seed} ${ball_source}
+# ${noise} ${out}. The simulator's clean exit after duration_s ends the run.
+robot: iiwa7
+profile: manufacturer
+mode: lockstep
+ball_source: truth
+balls: 1
+height_m: 0.5
+duration_s: 20
+seed: 1
+noise: 0
+processes:
+  - name: sim
+    cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
+          --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner"]
+    ends_run: true
+  - name: controller
+    cmd: [juggler-controller, --robot, "${robot}", --profile, "${profile}", --rt, ignore]
+    restart: on-failure
+  - name: planner
+    cmd: [juggler-planner, --robot, "${robot}", --profile, "${profile}", --balls, "${balls}",
+          --height, "${height_m}", --source, "${ball_source}"]
+    restart: on-failure
+  - name: perception
+    cmd: [juggler-perception, --noise, "${noise}"]
+    restart: on-failure
+    when: {ball_source: perception}

@@ -1,0 +1,55 @@
+# juggler-sim: the FRI-like MuJoCo simulator of the iiwa + WSG 50 + balls (docs/sim.md).
+# Every key below is required unless marked optional; unknown keys are errors.
+robot: iiwa7                  # configs/robots/<robot>.yaml: iiwa7 | iiwa14 (or a path to a .yaml)
+profile: manufacturer         # limit profile in the robot file: manufacturer | seed
+initial_q_deg: [0, 30, 0, 60, 0, 30, 0]   # [deg] elbow bent, gripper pointing up
+seed: 1                       # launcher noise; same seed => identical ball states (lockstep)
+lcm_url: ""                   # optional; empty = LCM default (udpm://239.255.76.67:7667?ttl=0)
+timestep_s: 0.001             # [s] physics step (<= 1 ms; the FRI period is a whole number of steps)
+contact_timeconst_s: 0.005    # [s] MuJoCo contact time constant (raised to 0.8 timestep / damping ratio if lower: stability)
+floor: true                   # optional
+
+clock:
+  mode: realtime              # realtime | lockstep
+  period_us: 1000             # FRI period: 1000, 2000 or 5000
+  wsg_status_period_us: 5000  # optional: SCHUNK_WSG_STATUS period (drake-schunk-driver publishes every 50 ms)
+  lockstep_timeout_s: 0.2     # [s] wall clock: step on without an answer after this
+  lockstep_drop_after: 3      # consecutive timeouts before a participant is no longer waited for
+  participants: [controller]  # controller answers with IIWA_COMMAND(utime == t); others with LOCKSTEP_ACK
+  duration_s: 0               # [s] of sim time, 0 = run until killed
+
+fri:
+  command_timeout_ms: 50      # [ms] sim time without a command in COMMANDING_ACTIVE -> brakes, monitoring
+  start_guard_s: 0.25         # [s] commands this soon after the first status are ignored (drake-iiwa-driver)
+  steady_commands: 5          # consecutive periods with a command before COMMANDING_ACTIVE
+  stiffness_nm_rad: [600, 600, 400, 400, 200, 100, 50]     # TORQUE mode joint impedance; all 0 = torque-only
+  damping_nms_rad: [20, 20, 10, 10, 4, 2, 0.5]
+  position_stiffness_nm_rad: [2000, 2000, 1500, 1500, 800, 400, 200]   # POSITION mode servo
+  position_damping_nms_rad: [60, 60, 40, 30, 10, 5, 1]
+  speed_fault_factor: 1.0     # fault (brakes) when |qd| > factor * profile speed limit
+  position_margin_rad: 0.0    # optional: commanded positions may exceed the joint range by this
+
+wsg:
+  kp_n_m: 5000                # finger position servo (force-limited by the command)
+  kd_ns_m: 30
+  initial_opening_mm: 110
+  initial_force_n: 40
+
+balls:                        # squash balls
+  count: 3
+  radius_m: 0.02
+  mass_kg: 0.024
+  restitution: 0.5
+  friction: 1.0
+
+launcher:                     # SIM_CONTROL LAUNCH_TO_GRIPPER throws from here to the grasp point
+  position: [0.0, 1.5, 0.8]   # [m] world; +y faces the open side of the gripper (fingers close along x)
+  flight_time_s: 0.6
+  noise_mps: 0.01             # [m/s] seeded noise on each velocity component
+
+events:                       # optional
+  catch_ms: 20
+  release_ms: 10
+  catch_speed_mps: 0.2
+
+cameras: []                   # optional: {name, pos, lookat, fovy_deg, width, height, rate_hz}

@@ -1,0 +1,121 @@
+// The simulator engine: MuJoCo world + the robot side of FRI (session, joint impedance with gravity
+// compensation, saturation, brakes, speed fault), the WSG 50 servo, the balls and their events.
+// Knows nothing of LCM or of the wall clock: time advances only through step_period().
+#pragma once
+
+#include <array>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "fri_session.hpp"
+#include "sim_config.hpp"
+#include "sim_model.hpp"
+#include "sim_types.hpp"
+
+namespace juggler::sim {
+
+//! One simulated robot cell. Not thread-safe; one owner calls everything.
+class Engine {
+ public:
+  explicit Engine(const SimConfig& cfg);  //!< builds the model; throws on a bad config
+
+  //! Sim time of the current state [us] (the utime of the status that describes it).
+  int64_t utime() const { return utime_; }
+  int64_t period_us() const { return cfg_.clock.period_us; }
+  int64_t steps() const { return steps_; }
+
+  //! Offers an IIWA_COMMAND; returns "" if accepted, else the reason (start guard, non-finite, range).
+  std::string submit_arm_command(const ArmCommand& cmd);
+  //! True if the last rejected arm command was refused only by the start guard.
+  bool last_rejection_was_guard() const { return last_guard_; }
+  //! Offers a SCHUNK_WSG_COMMAND; returns "" if accepted, else the reason.
+  std::string submit_wsg_command(const WsgCommand& cmd);
+  //! Applies a SIM_CONTROL request (RESET, LAUNCH, PERTURB, LAUNCH_TO_GRIPPER); "" or the reason.
+  std::string control(const ControlRequest& req);
+
+  //! Advances one FRI period (period_us / timestep physics steps) using the latest commands.
+  void step_period();
+
+  const ArmStatus& arm_status() const { return arm_status_; }
+  const WsgStatus& wsg_status() const { return wsg_status_; }
+  const FriState& fri_state() const { return session_.state(); }
+  const std::vector<BallState>& balls() const { return balls_; }
+  //! Events since the last take_events().
+  std::vector<SimEvent> take_events();
+
+  //! [m] grasp point (held ball centre) in the world.
+  Eigen::Vector3d grasp_point() const;
+  //! [m/s] velocity of the grasp point.
+  Eigen::Vector3d grasp_velocity() const;
+  //! The configuration this engine was built with.
+  const SimConfig& config() const { return cfg_; }
+
+  // Direct access for tests and the camera hook (read-mostly).
+  const mjModel* model() const { return m_.get(); }
+  mjModel* mutable_model() { return m_.get(); }
+  mjData* data() { return d_.get(); }
+  const ModelIndex& index() const { return ix_; }
+
+ private:
+  void reset_state();
+  void physics_substep();
+  JointVector gravity_torque(std::array<double, 2>& finger_gravity);
+  void apply_arm_control(const JointVector& g);
+  void apply_wsg_control(const std::array<double, 2>& finger_gravity);
+  void lock_arm();
+  void check_speed_fault();
+  void scan_contacts();
+  void update_balls();
+  void update_status();
+  void check_arm_floor();
+  void emit(EventType type, int ball, int other, const Eigen::Vector3d& pos, const Eigen::Vector3d& vel,
+            const std::string& detail);
+  int free_ball() const;
+  void place_ball(int id, const Eigen::Vector3d& pos, const Eigen::Vector3d& vel);
+  Eigen::Vector3d ball_pos(int i) const;
+  Eigen::Vector3d ball_vel(int i) const;
+  JointVector arm_q() const;
+  JointVector arm_qd() const;
+
+  SimConfig cfg_;
+  ModelPtr m_;
+  DataPtr d_;
+  ModelIndex ix_;
+  int substeps_ = 1;
+  int64_t utime_ = 0;
+  int64_t steps_ = 0;
+  std::mt19937_64 rng_;
+
+  FriSession session_;
+  ArmCommand cmd_;           // latest accepted command
+  bool cmd_fresh_ = false;   // a command arrived since the last step
+  JointVector q_hold_;       // set-point before the first command / while braked
+  JointVector tau_motor_ = JointVector::Zero();  // last applied (saturated) joint torque
+  JointVector tau_overlay_ = JointVector::Zero();
+  JointVector q_prev_status_;
+  bool last_guard_ = false;
+
+  WsgCommand wsg_cmd_;
+  double wsg_ref_half_m_ = 0.055;    // servo reference per finger [m] (speed and acceleration limited)
+  double wsg_ref_vel_ = 0;           // [m/s]
+  std::array<double, 2> finger_force_{};  // [N] servo force per finger (without gravity compensation)
+
+  std::vector<BallState> balls_;
+  struct BallTrack {
+    bool touch_left = false, touch_right = false, touch_floor = false, touch_arm = false;
+    bool prev_touch_arm = false;
+    int rest_periods = 0, off_periods = 0;
+  };
+  std::vector<BallTrack> track_;
+  std::vector<char> ball_contact_prev_, ball_contact_now_;  // num_balls^2 pair flags
+  bool arm_floor_prev_ = false;
+  std::vector<int> geom_ball_;      // geom id -> ball index, -1 for other geoms
+  Eigen::Vector3d grasp_prev_ = Eigen::Vector3d::Zero();  // grasp point at the start of the period
+
+  ArmStatus arm_status_;
+  WsgStatus wsg_status_;
+  std::vector<SimEvent> events_;
+};
+
+}  // namespace juggler::sim

@@ -1,0 +1,158 @@
+#include "sim_config.hpp"
+
+#include <cmath>
+
+namespace juggler::sim {
+namespace {
+
+JointVector joints(const ConfigNode& n, double scale = 1.0, bool nonneg = true) {
+  auto v = n.as_doubles(kNumJoints);
+  JointVector out;
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (!std::isfinite(v[i])) n.at(i).fail("must be finite");
+    if (nonneg && v[i] < 0) n.at(i).fail("must be >= 0");
+    out(i) = v[i] * scale;
+  }
+  return out;
+}
+
+double positive(const ConfigNode& n) {
+  const double v = n.as_double();
+  if (!(v > 0) || !std::isfinite(v)) n.fail("must be a positive number");
+  return v;
+}
+
+void load_fri(const ConfigNode& f, FriConfig& c) {
+  f.check_keys({"command_timeout_ms", "start_guard_s", "steady_commands", "stiffness_nm_rad", "damping_nms_rad",
+                "position_stiffness_nm_rad", "position_damping_nms_rad", "speed_fault_factor", "position_margin_rad"});
+  c.command_timeout_ms = positive(f["command_timeout_ms"]);
+  c.start_guard_s = f["start_guard_s"].as_double();
+  if (c.start_guard_s < 0) f["start_guard_s"].fail("must be >= 0");
+  c.steady_commands = f["steady_commands"].as_int();
+  if (c.steady_commands < 1) f["steady_commands"].fail("must be >= 1");
+  c.stiffness_nm_rad = joints(f["stiffness_nm_rad"]);
+  c.damping_nms_rad = joints(f["damping_nms_rad"]);
+  c.position_stiffness_nm_rad = joints(f["position_stiffness_nm_rad"]);
+  c.position_damping_nms_rad = joints(f["position_damping_nms_rad"]);
+  c.speed_fault_factor = positive(f["speed_fault_factor"]);
+  c.position_margin_rad = f.get("position_margin_rad", 0.0);
+}
+
+void load_clock(const ConfigNode& n, ClockConfig& c) {
+  n.check_keys({"mode", "period_us", "wsg_status_period_us", "lockstep_timeout_s", "lockstep_drop_after", "participants", "duration_s"});
+  const std::string mode = n["mode"].as_string();
+  if (mode != "lockstep" && mode != "realtime") n["mode"].fail("expected 'lockstep' or 'realtime', found '" + mode + "'");
+  c.lockstep = mode == "lockstep";
+  c.period_us = n["period_us"].as_int();
+  c.wsg_status_period_us = n.get("wsg_status_period_us", static_cast<int>(c.wsg_status_period_us));
+  if (c.wsg_status_period_us <= 0) n["wsg_status_period_us"].fail("must be positive");
+  c.lockstep_timeout_s = positive(n["lockstep_timeout_s"]);
+  c.lockstep_drop_after = n["lockstep_drop_after"].as_int();
+  if (c.lockstep_drop_after < 1) n["lockstep_drop_after"].fail("must be >= 1");
+  c.participants.clear();
+  auto p = n["participants"];
+  if (!p.is_sequence()) p.fail("expected a list of participant names");
+  for (std::size_t i = 0; i < p.size(); ++i) c.participants.push_back(p.at(i).as_string());
+  c.duration_s = n["duration_s"].as_double();
+  if (c.duration_s < 0) n["duration_s"].fail("must be >= 0");
+}
+
+CameraSpec load_camera(const ConfigNode& n) {
+  n.check_keys({"name", "pos", "lookat", "fovy_deg", "width", "height", "rate_hz"});
+  CameraSpec c;
+  c.name = n["name"].as_string();
+  c.pos = n["pos"].as_vec3();
+  c.lookat = n["lookat"].as_vec3();
+  c.fovy_deg = n["fovy_deg"].as_double();
+  c.width = n["width"].as_int();
+  c.height = n["height"].as_int();
+  c.rate_hz = n.get("rate_hz", c.rate_hz);
+  return c;
+}
+
+}  // namespace
+
+SimConfig load_sim_config(const ConfigNode& root) {
+  root.check_keys({"robot", "profile", "initial_q_deg", "seed", "lcm_url", "timestep_s", "contact_timeconst_s",
+                   "floor", "clock", "fri", "wsg", "balls", "launcher", "events", "cameras"});
+  SimConfig c;
+  c.robot_name = root["robot"].as_string();
+  c.profile = root["profile"].as_string();
+  c.initial_q_rad = joints(root["initial_q_deg"], M_PI / 180.0, false);
+  const int seed = root["seed"].as_int();
+  if (seed < 0) root["seed"].fail("must be >= 0");
+  c.seed = static_cast<uint64_t>(seed);
+  c.lcm_url = root.get("lcm_url", "");
+  c.model.timestep_s = positive(root["timestep_s"]);
+  c.model.contact_timeconst_s = positive(root["contact_timeconst_s"]);
+  c.model.floor = root.get("floor", true);
+  load_clock(root["clock"], c.clock);
+  load_fri(root["fri"], c.fri);
+
+  auto w = root["wsg"];
+  w.check_keys({"kp_n_m", "kd_ns_m", "initial_opening_mm", "initial_force_n"});
+  c.wsg.kp_n_m = positive(w["kp_n_m"]);
+  c.wsg.kd_ns_m = positive(w["kd_ns_m"]);
+  c.wsg.initial_opening_mm = w["initial_opening_mm"].as_double();
+  c.wsg.initial_force_n = positive(w["initial_force_n"]);
+
+  auto b = root["balls"];
+  b.check_keys({"count", "radius_m", "mass_kg", "restitution", "friction"});
+  c.model.balls.count = b["count"].as_int();
+  c.model.balls.radius_m = positive(b["radius_m"]);
+  c.model.balls.mass_kg = positive(b["mass_kg"]);
+  c.model.balls.restitution = positive(b["restitution"]);
+  c.model.balls.friction = b["friction"].as_double();
+
+  auto l = root["launcher"];
+  l.check_keys({"position", "flight_time_s", "noise_mps"});
+  c.launcher.position = l["position"].as_vec3();
+  c.launcher.flight_time_s = positive(l["flight_time_s"]);
+  c.launcher.noise_mps = l["noise_mps"].as_double();
+  if (c.launcher.noise_mps < 0) l["noise_mps"].fail("must be >= 0");
+
+  if (root.has("events")) {
+    auto e = root["events"];
+    e.check_keys({"catch_ms", "release_ms", "catch_speed_mps"});
+    c.events.catch_ms = e.get("catch_ms", c.events.catch_ms);
+    c.events.release_ms = e.get("release_ms", c.events.release_ms);
+    c.events.catch_speed_mps = e.get("catch_speed_mps", c.events.catch_speed_mps);
+  }
+  if (root.has("cameras")) {
+    auto cams = root["cameras"];
+    if (!cams.is_sequence() && !cams.yaml().IsNull()) cams.fail("expected a list of cameras");
+    for (std::size_t i = 0; i < cams.size(); ++i) c.model.cameras.push_back(load_camera(cams.at(i)));
+  }
+  finish_sim_config(c);
+  return c;
+}
+
+void finish_sim_config(SimConfig& c) {
+  c.robot = load_robot(c.robot_name, c.profile);  // throws ConfigError naming the robot / profile
+  const std::string where = "sim config: ";
+  if (c.clock.period_us != 1000 && c.clock.period_us != 2000 && c.clock.period_us != 5000)
+    throw ConfigError(where + "clock.period_us: expected 1000, 2000 or 5000, found " + std::to_string(c.clock.period_us));
+  const double ratio = c.clock.period_us * 1e-6 / c.model.timestep_s;
+  if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1)
+    throw ConfigError(where + "timestep_s: the FRI period must be a whole number of timesteps");
+  if (c.model.timestep_s > 0.001) throw ConfigError(where + "timestep_s: must be <= 0.001 s");
+  for (int i = 0; i < kNumJoints; ++i)
+    if (c.initial_q_rad(i) < c.robot.joints[i].lower_rad || c.initial_q_rad(i) > c.robot.joints[i].upper_rad)
+      throw ConfigError(where + "initial_q_deg: joint " + std::to_string(i + 1) + " outside its range");
+  if (c.model.balls.count < 0 || c.model.balls.count > 20)
+    throw ConfigError(where + "balls.count: expected 0..20, found " + std::to_string(c.model.balls.count));
+  const auto& g = c.robot.gripper;
+  if (c.wsg.initial_opening_mm < g.stroke_min_mm || c.wsg.initial_opening_mm > g.stroke_max_mm)
+    throw ConfigError(where + "wsg.initial_opening_mm: outside the stroke");
+  try {
+    make_mjcf(c.robot, c.model);  // validates the model options
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(where + e.what());
+  }
+}
+
+SimConfig load_sim_config_file(const std::string& path) {
+  return load_sim_config(ConfigNode::load_file(path.empty() ? config_dir() + "/sim.yaml" : path));
+}
+
+}  // namespace juggler::sim

@@ -1,0 +1,105 @@
+// juggler-sim: the FRI-like MuJoCo simulator of the iiwa + WSG 50 + balls on the LCM bus (docs/sim.md).
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "camera_publisher.hpp"
+#include "runner.hpp"
+
+namespace {
+juggler::sim::Runner* g_runner = nullptr;
+void on_signal(int) {
+  if (g_runner) g_runner->request_stop();
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty() && item != "none") out.push_back(item);
+  return out;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"juggler-sim: MuJoCo iiwa + WSG 50 + balls behind an FRI-like LCM interface (docs/sim.md)"};
+  std::string config, robot, profile, lcm_url, participants;
+  bool lockstep = false, realtime = false;
+  int64_t seed = -1, period_us = 0;
+  int balls = -1;
+  double duration = -1;
+  app.add_option("--config", config, "sim config (default configs/sim.yaml)");
+  app.add_option("--robot", robot, "iiwa7 | iiwa14");
+  app.add_option("--profile", profile, "limit profile: manufacturer | seed");
+  auto* ls = app.add_flag("--lockstep", lockstep, "advance sim time only as the participants answer");
+  app.add_flag("--realtime", realtime, "pace to the wall clock")->excludes(ls);
+  app.add_option("--seed", seed, "random seed (launcher noise)");
+  app.add_option("--period-us", period_us, "FRI period: 1000, 2000 or 5000");
+  app.add_option("--balls", balls, "number of balls");
+  app.add_option("--duration", duration, "sim seconds to run (0 = forever)");
+  app.add_option("--lcm-url", lcm_url, "LCM provider URL");
+  app.add_option("--participants", participants, "lockstep participants, comma separated ('none' for none)");
+  bool cameras_on = false;
+  std::string camera_config = juggler::config_dir() + "/perception.yaml";
+  app.add_flag("--cameras", cameras_on, "render and publish CAMERA_<name> (overrides cameras.enabled)");
+  app.add_option("--camera-config", camera_config, "camera rig: section 'cameras' of this file (docs/perception.md)");
+  CLI11_PARSE(app, argc, argv);
+
+  juggler::sim::SimConfig cfg;
+  juggler::sim::CameraRigConfig rig;
+  try {
+    cfg = juggler::sim::load_sim_config_file(config);
+    if (!robot.empty()) cfg.robot_name = robot;
+    if (!profile.empty()) cfg.profile = profile;
+    if (lockstep) cfg.clock.lockstep = true;
+    if (realtime) cfg.clock.lockstep = false;
+    if (seed >= 0) cfg.seed = static_cast<uint64_t>(seed);
+    if (period_us > 0) cfg.clock.period_us = period_us;
+    if (balls >= 0) cfg.model.balls.count = balls;
+    if (duration >= 0) cfg.clock.duration_s = duration;
+    if (!lcm_url.empty()) cfg.lcm_url = lcm_url;
+    if (app.count("--participants")) cfg.clock.participants = split(participants);
+    if (cameras_on || app.count("--camera-config") || std::ifstream(camera_config).good()) {
+      rig = juggler::sim::load_camera_rig_config_file(camera_config);
+      if (cameras_on) rig.enabled = true;
+      if (rig.enabled) cfg.model.cameras = juggler::sim::camera_specs(rig);  // the rig's list is the model's
+    }
+    juggler::sim::finish_sim_config(cfg);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "juggler-sim: %s\n", e.what());
+    return 2;
+  }
+
+  try {
+    juggler::sim::Engine engine(cfg);
+    juggler::sim::Runner runner(engine, cfg.lcm_url, cfg.clock);
+    g_runner = &runner;
+    std::unique_ptr<juggler::sim::CameraPublisher> cameras;
+    if (rig.enabled) {  // CAMERA HOOK: synchronous in lockstep, on a render thread in real time
+      cameras = std::make_unique<juggler::sim::CameraPublisher>(engine.model(), rig, runner.publisher(), !cfg.clock.lockstep);
+      runner.set_camera_hook([&](int64_t utime) { cameras->step(engine.data(), utime); });
+      std::fprintf(stderr, "juggler-sim: %zu cameras at %.0f Hz (%s)\n", rig.cameras.size(), rig.rate_hz,
+                   camera_config.c_str());
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    std::fprintf(stderr, "juggler-sim: %s (%s), %s, period %lld us, %d balls, seed %llu\n", cfg.robot.model.c_str(),
+                 cfg.profile.c_str(), cfg.clock.lockstep ? "lockstep" : "realtime",
+                 static_cast<long long>(cfg.clock.period_us), cfg.model.balls.count,
+                 static_cast<unsigned long long>(cfg.seed));
+    runner.run();
+    const auto& s = runner.stats();
+    std::fprintf(stderr, "juggler-sim: %.3f s simulated in %.3f s (x%.2f), %lld overruns, %lld lockstep timeouts\n",
+                 s.sim_s, s.wall_s, s.wall_s > 0 ? s.sim_s / s.wall_s : 0.0, static_cast<long long>(s.overruns),
+                 static_cast<long long>(s.lockstep_timeouts));
+    g_runner = nullptr;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "juggler-sim: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

@@ -1,0 +1,298 @@
+#include "runner.hpp"
+
+#include <poll.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <cstdio>
+#include <thread>
+
+namespace juggler::sim {
+namespace {
+
+constexpr const char* kArmCommand = "IIWA_COMMAND";
+constexpr const char* kWsgCommand = "SCHUNK_WSG_COMMAND";
+constexpr const char* kControl = "SIM_CONTROL";
+constexpr const char* kAck = "LOCKSTEP_ACK";
+
+double seconds(std::chrono::steady_clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+}  // namespace
+
+Runner::Runner(Engine& engine, const std::string& lcm_url, const ClockConfig& clock)
+    : engine_(engine), lcm_(lcm_url), out_(lcm_url), clock_(clock), iiwa_msg_(make_iiwa_status()) {
+  if (!lcm_.good() || !out_.good())
+    throw std::runtime_error("LCM is not available at '" + lcm_url +
+                             "' (udpm needs a multicast route: ip route add 224.0.0.0/4 dev lo)");
+  lcm_.subscribe(kArmCommand, &Runner::on_arm_command, this);
+  lcm_.subscribe(kWsgCommand, &Runner::on_wsg_command, this);
+  lcm_.subscribe(kControl, &Runner::on_control, this);
+  lcm_.subscribe(kAck, &Runner::on_ack, this);
+  if (clock_.lockstep)
+    for (const auto& name : clock_.participants) participants_.push_back(Participant{name});
+  for (const char* ch : {kArmCommand, kWsgCommand, kControl, kAck}) stats_.rejected[ch] = 0;
+}
+
+void Runner::set_inprocess_responder(std::function<ArmCommand(const ArmStatus&)> responder) {
+  responder_ = std::move(responder);
+  participants_.erase(std::remove_if(participants_.begin(), participants_.end(),
+                                     [](const Participant& p) { return p.name == "controller"; }),
+                      participants_.end());
+}
+
+void Runner::reject(const std::string& channel, const std::string& reason) {
+  const int64_t n = ++stats_.rejected[channel];
+  stats_.last_rejection = channel + ": " + reason;
+  if (n <= 10 || n % 1000 == 0)
+    std::fprintf(stderr, "juggler-sim: rejected %s #%lld: %s\n", channel.c_str(), static_cast<long long>(n),
+                 reason.c_str());
+}
+
+void Runner::answered(Participant& p, int64_t utime) {
+  p.answered_utime = std::max(p.answered_utime, utime);
+  if (!p.joined || p.absent)
+    std::fprintf(stderr, "juggler-sim: lockstep participant '%s' %s at t = %.3f s\n", p.name.c_str(),
+                 p.joined ? "is back" : "joined", engine_.utime() * 1e-6);
+  p.joined = true;
+  p.absent = false;
+  p.misses = 0;
+}
+
+void Runner::on_arm_command(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  ArmCommand cmd;
+  std::string why = decode_arm_command(rbuf->data, static_cast<int>(rbuf->data_size), cmd);
+  if (!why.empty()) return reject(channel, why);
+  const bool answers_now = cmd.utime == engine_.utime();
+  why = engine_.submit_arm_command(cmd);
+  if (why.empty()) {
+    ++stats_.commands_accepted;
+  } else if (engine_.last_rejection_was_guard()) {
+    ++stats_.commands_guarded;  // drake-iiwa-driver ignores these silently; not a malformed command
+  } else {
+    reject(channel, why);
+  }
+  if (answers_now) {
+    if (stats_.answer_us.size() < answer_us_capacity_)
+      stats_.answer_us.push_back(static_cast<float>(1e6 * seconds(Clock::now() - published_at_)));
+    for (auto& p : participants_)
+      if (p.name == "controller") answered(p, cmd.utime);
+  }
+}
+
+void Runner::on_wsg_command(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  WsgCommand cmd;
+  std::string why = decode_wsg_command(rbuf->data, static_cast<int>(rbuf->data_size), cmd);
+  if (why.empty()) why = engine_.submit_wsg_command(cmd);
+  if (!why.empty()) reject(channel, why);
+}
+
+void Runner::on_control(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  ControlRequest req;
+  std::string why = decode_control(rbuf->data, static_cast<int>(rbuf->data_size), req);
+  if (!why.empty()) return reject(channel, why);
+  if (clock_.lockstep && req.utime > engine_.utime()) {
+    scheduled_.push_back(req);  // applied at that sim time (deterministic)
+    std::stable_sort(scheduled_.begin(), scheduled_.end(),
+                     [](const ControlRequest& a, const ControlRequest& b) { return a.utime < b.utime; });
+    return;
+  }
+  apply_control(req);
+}
+
+void Runner::apply_control(const ControlRequest& req) {
+  if (req.type == ControlType::kPause) paused_ = true;
+  if (req.type == ControlType::kResume) paused_ = false;
+  const std::string why = engine_.control(req);
+  if (!why.empty()) reject(kControl, why);
+  publish_events();
+}
+
+void Runner::apply_due_controls() {
+  std::size_t n = 0;
+  while (n < scheduled_.size() && scheduled_[n].utime <= engine_.utime()) apply_control(scheduled_[n++]);
+  scheduled_.erase(scheduled_.begin(), scheduled_.begin() + static_cast<std::ptrdiff_t>(n));
+}
+
+void Runner::on_ack(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  int64_t utime = 0;
+  std::string name;
+  const std::string why = decode_ack(rbuf->data, static_cast<int>(rbuf->data_size), utime, name);
+  if (!why.empty()) return reject(channel, why);
+  for (auto& p : participants_)
+    if (p.name == name && p.name != "controller") return answered(p, utime);
+  if (clock_.lockstep) reject(channel, "unknown participant '" + name + "'");
+}
+
+void Runner::publish_outputs() {
+  to_lcm(engine_.arm_status(), iiwa_msg_);
+  to_lcm(engine_.wsg_status(), wsg_msg_);
+  published_at_ = Clock::now();
+  out_.publish("IIWA_STATUS", &iiwa_msg_);
+  if (engine_.utime() % clock_.wsg_status_period_us < engine_.period_us()) out_.publish("SCHUNK_WSG_STATUS", &wsg_msg_);
+  if (publish_truth_) {
+    to_lcm(engine_.utime(), engine_.balls(), truth_msg_);
+    out_.publish("BALL_TRUTH", &truth_msg_);
+  }
+  publish_fri_state(false);
+  publish_events();
+  if (responder_) {
+    const ArmCommand cmd = responder_(engine_.arm_status());
+    const std::string why = engine_.submit_arm_command(cmd);
+    if (why.empty()) ++stats_.commands_accepted;
+    else if (engine_.last_rejection_was_guard()) ++stats_.commands_guarded;
+    else reject(kArmCommand, why);
+  }
+}
+
+void Runner::publish_events() {
+  for (const auto& e : engine_.take_events()) {
+    to_lcm(e, event_msg_);
+    out_.publish("SIM_EVENT", &event_msg_);
+  }
+}
+
+void Runner::publish_fri_state(bool force) {
+  const FriState& s = engine_.fri_state();
+  const bool changed = s.session != last_fri_.session || s.quality != last_fri_.quality || s.mode != last_fri_.mode ||
+                       s.brakes != last_fri_.brakes || s.fault != last_fri_.fault;
+  if (!force && !changed && last_fri_utime_ >= 0 && engine_.utime() - last_fri_utime_ < 10000) return;
+  to_lcm(s, fri_msg_);
+  fri_msg_.utime = engine_.utime();
+  out_.publish("IIWA_FRI_STATE", &fri_msg_);
+  last_fri_ = s;
+  last_fri_utime_ = engine_.utime();
+}
+
+void Runner::publish_sim_status(bool force) {
+  const auto now = Clock::now();
+  if (!force && now - last_sim_status_wall_ < std::chrono::milliseconds(100)) return;
+  sim_status_t m;
+  m.utime = engine_.utime();
+  m.lockstep = clock_.lockstep;
+  m.paused = paused_;
+  const double wall = seconds(now - last_sim_status_wall_);
+  m.realtime_factor = wall > 0 ? (engine_.utime() - last_sim_status_utime_) * 1e-6 / wall : 0;
+  m.steps = engine_.steps();
+  m.overruns = stats_.overruns;
+  m.commands_accepted = stats_.commands_accepted;
+  m.commands_guarded = stats_.commands_guarded;
+  m.lockstep_timeouts = stats_.lockstep_timeouts;
+  for (const auto& [ch, n] : stats_.rejected) {
+    m.rejected_channel.push_back(ch);
+    m.rejected_count.push_back(n);
+  }
+  m.num_rejected = static_cast<int32_t>(m.rejected_channel.size());
+  m.last_rejection = stats_.last_rejection;
+  out_.publish("SIM_STATUS", &m);
+  last_sim_status_wall_ = now;
+  last_sim_status_utime_ = engine_.utime();
+}
+
+bool Runner::serve_until(Clock::time_point deadline) {
+  const int fd = lcm_.getFileno();
+  for (;;) {
+    if (stop_) return false;
+    const auto now = Clock::now();
+    if (now >= deadline) return true;
+    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now).count();
+    timespec ts{static_cast<time_t>(left / 1000000000), static_cast<long>(left % 1000000000)};
+    pollfd p{fd, POLLIN, 0};
+    if (ppoll(&p, 1, &ts, nullptr) > 0 && (p.revents & POLLIN)) lcm_.handle();
+  }
+}
+
+bool Runner::all_answered() const {
+  for (const auto& p : participants_)
+    if (!p.absent && p.answered_utime < engine_.utime()) return false;
+  return true;
+}
+
+void Runner::wait_for_answers() {
+  const auto timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(clock_.lockstep_timeout_s));
+  const int fd = lcm_.getFileno();
+  if (all_answered() && engine_.utime() % (10 * engine_.period_us()) == 0) {
+    // Nobody to wait for: still take SIM_CONTROL and commands, without blocking (every 10 periods).
+    pollfd p{fd, POLLIN, 0};
+    int budget = 256;
+    while (!stop_ && budget-- > 0 && poll(&p, 1, 0) > 0 && (p.revents & POLLIN)) lcm_.handle();
+    return;
+  }
+  auto deadline = Clock::now() + timeout;
+  while (!stop_ && !all_answered()) {
+    // Drain what is already there without a system call per message.
+    pollfd p{fd, POLLIN, 0};
+    const auto now = Clock::now();
+    if (now >= deadline) {
+      bool waiting_for_join = false;
+      for (const auto& q : participants_) waiting_for_join |= !q.joined && q.answered_utime < engine_.utime();
+      if (waiting_for_join) {  // nobody has answered yet: wait on, re-publishing the status for late joiners
+        publish_outputs();
+        publish_sim_status(false);
+        deadline = Clock::now() + timeout;
+        continue;
+      }
+      break;
+    }
+    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now).count();
+    timespec ts{static_cast<time_t>(left / 1000000000), static_cast<long>(left % 1000000000)};
+    if (ppoll(&p, 1, &ts, nullptr) > 0 && (p.revents & POLLIN)) lcm_.handle();
+  }
+  for (auto& p : participants_) {
+    if (p.absent || p.answered_utime >= engine_.utime()) continue;
+    ++stats_.lockstep_timeouts;
+    if (++p.misses >= clock_.lockstep_drop_after) {
+      p.absent = true;
+      std::fprintf(stderr, "juggler-sim: lockstep participant '%s' missed %d answers; not waiting for it\n",
+                   p.name.c_str(), p.misses);
+    }
+  }
+}
+
+int Runner::run() {
+  const auto start = Clock::now();
+  const int64_t start_utime = engine_.utime();
+  const auto period = std::chrono::microseconds(engine_.period_us());
+  last_sim_status_wall_ = start;
+  last_sim_status_utime_ = start_utime;
+  const int64_t end_utime = clock_.duration_s > 0 ? start_utime + static_cast<int64_t>(clock_.duration_s * 1e6) : -1;
+  auto deadline = start;
+  while (!stop_) {
+    if (paused_) {
+      publish_sim_status(false);
+      if (!serve_until(Clock::now() + std::chrono::milliseconds(5))) break;
+      deadline = Clock::now();
+      continue;
+    }
+    publish_outputs();
+    publish_sim_status(false);
+    if (end_utime >= 0 && engine_.utime() >= end_utime) break;
+    if (clock_.lockstep) {
+      const auto w0 = Clock::now();
+      wait_for_answers();
+      stats_.wait_s += seconds(Clock::now() - w0);
+    } else {
+      deadline += period;
+      if (!serve_until(deadline)) break;
+    }
+    apply_due_controls();
+    if (paused_) continue;
+    engine_.step_period();
+    ++stats_.periods;
+    // CAMERA HOOK: after a physics period, render every camera whose frame is due at engine_.utime()
+    // (sim time, each camera's rate_hz) and publish CAMERA_<name>; sim/cameras/ wires itself in here.
+    if (camera_hook_) camera_hook_(engine_.utime());
+    publish_events();
+    if (!clock_.lockstep) {
+      const auto late = Clock::now() - deadline;
+      if (late > period / 2) ++stats_.overruns;
+      if (late > std::chrono::milliseconds(100)) deadline = Clock::now();  // far behind: resynchronise
+    }
+  }
+  publish_fri_state(true);
+  publish_sim_status(true);
+  stats_.wall_s = seconds(Clock::now() - start);
+  stats_.sim_s = (engine_.utime() - start_utime) * 1e-6;
+  return 0;
+}
+
+}  // namespace juggler::sim

@@ -1,0 +1,111 @@
+// The juggler-sim process loop: publishes the engine's outputs on LCM, takes commands, and advances the
+// engine on a real-time or a lockstep clock (protocol in docs/sim.md).
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "engine.hpp"
+#include "translate.hpp"
+
+namespace juggler::sim {
+
+//! Counters of one run.
+struct RunStats {
+  int64_t periods = 0;               //!< FRI periods stepped
+  double wall_s = 0;                 //!< [s] wall time of run()
+  double sim_s = 0;                  //!< [s] sim time advanced
+  int64_t overruns = 0;              //!< real time: periods published late
+  int64_t lockstep_timeouts = 0;     //!< lockstep: answers that did not come within the wait timeout
+  int64_t commands_accepted = 0;
+  int64_t commands_guarded = 0;      //!< ignored by the start command guard
+  std::map<std::string, int64_t> rejected;  //!< per channel
+  std::string last_rejection;
+  std::vector<float> answer_us;      //!< lockstep: wall time from status publish to the controller's answer
+  double wait_s = 0;                 //!< [s] wall time spent waiting for lockstep answers
+};
+
+//! Runs an Engine on an LCM bus.
+class Runner {
+ public:
+  //! Opens LCM at `lcm_url` ("" = default) twice: one instance subscribes IIWA_COMMAND, SCHUNK_WSG_COMMAND,
+  //! SIM_CONTROL, LOCKSTEP_ACK; a publish-only one sends (measured: publishing through an instance with a
+  //! receive socket costs about twice as much). Throws std::runtime_error if LCM is not available.
+  Runner(Engine& engine, const std::string& lcm_url, const ClockConfig& clock);
+
+  //! Answers every status in-process instead of a controller over LCM (benchmarks).
+  void set_inprocess_responder(std::function<ArmCommand(const ArmStatus&)> responder);
+  //! Keep the first n answer times in stats().answer_us.
+  void record_answer_times(std::size_t n) { answer_us_capacity_ = n; }
+  //! Publish BALL_TRUTH every period (default true).
+  void set_publish_ball_truth(bool on) { publish_truth_ = on; }
+  //! Called after every physics period with the sim time [us] (the CAMERA HOOK; sim/cameras renders there).
+  void set_camera_hook(std::function<void(int64_t utime)> hook) { camera_hook_ = std::move(hook); }
+  //! Runs until the configured duration of sim time or request_stop(); returns 0.
+  int run();
+  //! Async-signal-safe stop request.
+  void request_stop() { stop_ = true; }
+  const RunStats& stats() const { return stats_; }
+  //! The publish-only LCM instance (thread-safe publishing; cameras publish through it).
+  lcm::LCM& publisher() { return out_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  struct Participant {
+    std::string name;
+    int64_t answered_utime = -1;
+    int misses = 0;
+    bool joined = false;   // answered at least once (before that, the sim waits without a timeout)
+    bool absent = false;   // dropped after lockstep_drop_after consecutive timeouts
+  };
+
+  void on_arm_command(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void on_wsg_command(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void on_control(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void on_ack(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void reject(const std::string& channel, const std::string& reason);
+  void answered(Participant& p, int64_t utime);
+  void apply_control(const ControlRequest& req);
+  void apply_due_controls();
+  void publish_outputs();
+  void publish_events();
+  void publish_fri_state(bool force);
+  void publish_sim_status(bool force);
+  bool serve_until(Clock::time_point deadline);  // handles LCM until then; false if stop requested
+  bool all_answered() const;
+  void wait_for_answers();
+
+  Engine& engine_;
+  lcm::LCM lcm_;      // subscriptions
+  lcm::LCM out_;      // publishing only
+  ClockConfig clock_;
+  std::function<ArmCommand(const ArmStatus&)> responder_;
+  std::function<void(int64_t)> camera_hook_;
+  std::vector<Participant> participants_;
+  std::vector<ControlRequest> scheduled_;   // SIM_CONTROL with a future utime (lockstep)
+  std::atomic<bool> stop_{false};
+  bool paused_ = false;
+  bool publish_truth_ = true;
+  std::size_t answer_us_capacity_ = 0;
+  Clock::time_point published_at_;
+  Clock::time_point last_sim_status_;
+  int64_t last_sim_status_utime_ = 0;
+  Clock::time_point last_sim_status_wall_;
+  int64_t last_fri_utime_ = -1;
+  FriState last_fri_;
+  RunStats stats_;
+
+  iiwa_status_t iiwa_msg_;
+  schunk_wsg_status_t wsg_msg_;
+  ball_truth_t truth_msg_;
+  fri_state_t fri_msg_;
+  sim_event_t event_msg_;
+};
+
+}  // namespace juggler::sim
