@@ -1,0 +1,40 @@
+#include "control_law.hpp"
+
+#include "robot_kdl.hpp"
+
+namespace juggler {
+
+ControlLaw::ControlLaw(const RobotDescription& robot, const ControllerConfig& config)
+    : chain_empty_(build_chain(robot, 0.0)),
+      chain_held_(build_chain(robot, config.held_mass_kg, config.held_radius_m)),
+      q_(kNumJoints),
+      qd_(kNumJoints),
+      qdd_(kNumJoints),
+      tau_(kNumJoints),
+      f_ext_(chain_empty_.getNrOfSegments(), KDL::Wrench::Zero()),
+      kp_(config.kp),
+      kd_(config.kd),
+      robot_damping_(config.robot_damping),
+      at_measured_(config.dynamics_at_measured) {
+  // With the robot compensating gravity (FRI torque mode) the overlay's model runs without gravity.
+  const KDL::Vector g = config.robot_compensates_gravity ? KDL::Vector::Zero() : KDL::Vector(0, 0, -kGravity);
+  id_empty_ = std::make_unique<KDL::ChainIdSolver_RNE>(chain_empty_, g);
+  id_held_ = std::make_unique<KDL::ChainIdSolver_RNE>(chain_held_, g);
+}
+
+JointVector ControlLaw::feedforward(const JointVector& q, const JointVector& qd, const JointVector& qdd,
+                                    bool holding_ball) {
+  q_.data = q;
+  qd_.data = qd;
+  qdd_.data = qdd;
+  (holding_ball ? id_held_ : id_empty_)->CartToJnt(q_, qd_, qdd_, f_ext_, tau_);
+  return tau_.data;
+}
+
+JointVector ControlLaw::torque(const JointSample& des, const RobotState& meas, bool holding_ball) {
+  const JointVector ff = at_measured_ ? feedforward(meas.q, meas.qd, des.qdd, holding_ball)
+                                      : feedforward(des.q, des.qd, des.qdd, holding_ball);
+  return ff + kp_.cwiseProduct(des.q - meas.q) + kd_.cwiseProduct(des.qd - meas.qd) + robot_damping_.cwiseProduct(des.qd);
+}
+
+}  // namespace juggler

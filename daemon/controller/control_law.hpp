@@ -1,0 +1,36 @@
+// The control law: tau = M(q) qdd_des + C(q, qd) qd [+ g(q)] from KDL's recursive Newton-Euler on the
+// spline's analytic derivatives, plus PD on the tracking error, plus D_robot qd_des: the robot side's joint
+// impedance damps the measured velocity (tau_robot = K (q_cmd - q) - D qd), which would drag a moving arm
+// behind its plan by D qd / (K + kp). Two chains: without and with the held ball.
+#pragma once
+
+#include <kdl/chain.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
+#include <memory>
+
+#include "bspline.hpp"
+#include "controller_config.hpp"
+#include "controller_types.hpp"
+
+namespace juggler {
+
+//! Inverse dynamics + PD; buffers sized at construction, torque() is allocation-free.
+class ControlLaw {
+ public:
+  ControlLaw(const RobotDescription& robot, const ControllerConfig& config);
+
+  //! Real-time: the overlay torque [Nm] for desired `des` at the measured `meas`.
+  JointVector torque(const JointSample& des, const RobotState& meas, bool holding_ball);
+  //! Real-time: the feed-forward part only, at (q, qd, qdd) [Nm].
+  JointVector feedforward(const JointVector& q, const JointVector& qd, const JointVector& qdd, bool holding_ball);
+
+ private:
+  KDL::Chain chain_empty_, chain_held_;
+  std::unique_ptr<KDL::ChainIdSolver_RNE> id_empty_, id_held_;
+  KDL::JntArray q_, qd_, qdd_, tau_;
+  KDL::Wrenches f_ext_;
+  JointVector kp_, kd_, robot_damping_;
+  bool at_measured_;
+};
+
+}  // namespace juggler

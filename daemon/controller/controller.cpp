@@ -1,0 +1,328 @@
+#include "controller.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace juggler {
+
+const char* to_string(Lifecycle l) {
+  switch (l) {
+    case Lifecycle::kUnconfigured: return "unconfigured";
+    case Lifecycle::kInactive: return "inactive";
+    case Lifecycle::kActive: return "active";
+    case Lifecycle::kFault: return "fault";
+  }
+  return "?";
+}
+
+const char* to_string(Mode m) {
+  switch (m) {
+    case Mode::kHold: return "hold";
+    case Mode::kTracking: return "tracking";
+    case Mode::kStopping: return "stopping";
+    case Mode::kStaleStatus: return "stale-status";
+  }
+  return "?";
+}
+
+Controller::Controller(const ControllerConfig& config, const RobotDescription& robot)
+    : config_(config),
+      robot_(robot),
+      lower_(robot.lower()),
+      upper_(robot.upper()),
+      law_(robot, config),
+      recorder_(config.fault_history_cycles) {
+  status_.lifecycle = Lifecycle::kInactive;
+}
+
+void Controller::activate(const RobotState& s) {
+  hold_ = s.q;
+  desired_ = JointSample();
+  desired_.q = s.q;
+  queue_.clear();
+  num_events_ = 0;
+  status_.mode = Mode::kHold;
+  status_.lifecycle = Lifecycle::kActive;
+  status_.active_segment_id = -1;
+  ++status_.activations;
+}
+
+void Controller::deactivate(Mode why) {
+  queue_.clear();
+  num_events_ = 0;
+  status_.lifecycle = Lifecycle::kInactive;
+  status_.mode = why;
+  status_.active_segment_id = -1;
+  status_.queued_segments = 0;
+}
+
+bool Controller::watchdog(std::int64_t now_wall_us, std::int64_t last_status_wall_us) {
+  const bool active = status_.lifecycle == Lifecycle::kActive || status_.lifecycle == Lifecycle::kFault;
+  if (!active) return false;
+  if (!status_is_stale(now_wall_us, last_status_wall_us, static_cast<std::int64_t>(config_.status_timeout_ms * 1000)))
+    return false;
+  deactivate(Mode::kStaleStatus);
+  return true;
+}
+
+void Controller::count_missed_cycle() {
+  if (status_.lifecycle == Lifecycle::kActive || status_.lifecycle == Lifecycle::kFault) ++status_.missed_cycles;
+}
+
+void Controller::reject_message(const char* why) {
+  ++status_.messages_rejected;
+  set_rejection(why);
+}
+
+void Controller::set_rejection(const char* why) {
+  std::snprintf(status_.last_rejection, sizeof status_.last_rejection, "%s", why);
+}
+
+void Controller::raise_fault(const char* why) {
+  ++status_.faults;
+  std::snprintf(status_.last_fault, sizeof status_.last_fault, "%s", why);
+  freeze_pending_ = true;  // the dump is frozen after this cycle is recorded
+}
+
+void Controller::reset_interval() {
+  status_.tracking_sq_sum.setZero();
+  status_.tracking_samples = 0;
+}
+
+int Controller::take_gripper_commands(GripperCommand* out, int max) {
+  const int n = num_due_ < max ? num_due_ : max;
+  for (int i = 0; i < n; ++i) out[i] = due_[i];
+  num_due_ = 0;
+  return n;
+}
+
+void Controller::start_stop(std::int64_t from_utime, const JointSample& from) {
+  queue_.clear();
+  stop_.plan(from_utime, from, robot_.profile.acceleration_rad_s2, config_.stop_acceleration_fraction,
+             config_.stop_min_duration_s, lower_.array() + config_.range_margin_rad,
+             upper_.array() - config_.range_margin_rad);
+  status_.mode = Mode::kStopping;
+  status_.active_segment_id = -1;
+}
+
+JointSample Controller::reference(std::int64_t utime) const {
+  if (const auto* e = queue_.find(utime)) return e->segment->sample(utime);
+  if (!queue_.empty() && utime >= queue_.end_utime()) {
+    const auto& tail = queue_.at(queue_.size() - 1);  // the plan's final state
+    return tail.segment->sample(tail.end_utime);
+  }
+  if (status_.mode == Mode::kStopping) return stop_.sample(utime);
+  JointSample h;
+  h.q = hold_;
+  return h;
+}
+
+// The mode machine: what to command at `now`.
+JointSample Controller::advance(std::int64_t now) {
+  if (!queue_.empty() && now >= queue_.end_utime()) {
+    // The plan ran out: come smoothly to rest from its final state.
+    const auto& tail = queue_.at(queue_.size() - 1);
+    start_stop(tail.end_utime, tail.segment->sample(tail.end_utime));
+  } else if (status_.mode == Mode::kTracking &&
+             plan_is_stale(now, last_plan_utime_, static_cast<std::int64_t>(config_.plan_stale_s * 1e6))) {
+    start_stop(now, desired_);
+    raise_fault("stale plan: no PLAN for longer than timeouts.plan_stale_s; stopping");
+  }
+  if (const auto* e = queue_.find(now)) {
+    status_.mode = Mode::kTracking;
+    status_.active_segment_id = e->segment->segment_id;
+    const JointSample s = e->segment->sample(now);
+    queue_.drop_before(now);
+    return s;
+  }
+  if (status_.mode == Mode::kTracking) status_.mode = Mode::kHold;  // (cannot happen: no gaps are accepted)
+  if (status_.mode == Mode::kStopping) {
+    if (!stop_.done(now)) return stop_.sample(now);
+    hold_ = stop_.final();
+    status_.mode = Mode::kHold;
+  }
+  JointSample h;
+  h.q = hold_;
+  return h;
+}
+
+void Controller::fire_events(std::int64_t now) {
+  int fired = 0;
+  while (fired < num_events_ && events_[fired].utime <= now) {
+    const auto& e = events_[fired];
+    if (num_due_ < kMaxQueuedEvents) due_[num_due_++] = GripperCommand{now, e.width_mm, e.force_n};
+    holding_ = e.close && e.holds_mass;
+    ++fired;
+  }
+  if (fired) {
+    for (int i = fired; i < num_events_; ++i) events_[i - fired] = events_[i];
+    num_events_ -= fired;
+  }
+  status_.holding_ball = holding_;
+}
+
+void Controller::splice_events(const PreparedPlan& plan, std::int64_t from_utime) {
+  int kept = 0;
+  for (int i = 0; i < num_events_; ++i)
+    if (events_[i].utime < from_utime) events_[kept++] = events_[i];
+  num_events_ = kept;
+  for (const auto& e : plan.events) {
+    if (num_events_ >= kMaxQueuedEvents) break;
+    int pos = num_events_;
+    while (pos > 0 && events_[pos - 1].utime > e.utime) {
+      events_[pos] = events_[pos - 1];
+      --pos;
+    }
+    events_[pos] = e;
+    ++num_events_;
+  }
+}
+
+bool Controller::submit(PreparedPlan* plan) {
+  char why[kReasonLength];
+  auto reject = [&](const char* reason) {
+    ++status_.plans_rejected;
+    set_rejection(reason);
+    return false;
+  };
+  if (!plan) return false;
+  if (!plan->rejection.empty()) return reject(plan->rejection.c_str());
+  const long long id = static_cast<long long>(plan->plan_id);
+  if (status_.lifecycle != Lifecycle::kActive && status_.lifecycle != Lifecycle::kFault) {
+    std::snprintf(why, sizeof why, "plan %lld: controller is %s (no robot status yet)", id, to_string(status_.lifecycle));
+    return reject(why);
+  }
+  const auto& first = plan->segments.front();
+  const std::int64_t now = status_.utime, from = first.begin_utime;
+  if (from < now - static_cast<std::int64_t>(config_.plan_max_past_s * 1e6)) {
+    std::snprintf(why, sizeof why, "plan %lld: starts %.1f ms in the past (timeouts.plan_max_past_s)", id,
+                  (now - from) * 1e-3);
+    return reject(why);
+  }
+  if (from > now + static_cast<std::int64_t>(config_.plan_max_future_s * 1e6)) {
+    std::snprintf(why, sizeof why, "plan %lld: starts %.3f s in the future (timeouts.plan_max_future_s)", id,
+                  (from - now) * 1e-6);
+    return reject(why);
+  }
+  if (plan->segments.back().end_utime <= now) {
+    std::snprintf(why, sizeof why, "plan %lld: ends before the robot clock", id);
+    return reject(why);
+  }
+  if (!queue_.empty() && from > queue_.end_utime()) {
+    std::snprintf(why, sizeof why, "plan %lld: starts %.1f ms after the current plan ends (gap)", id,
+                  (from - queue_.end_utime()) * 1e-3);
+    return reject(why);
+  }
+  if (!queue_.can_splice(static_cast<int>(plan->segments.size()), from)) {
+    std::snprintf(why, sizeof why, "plan %lld: plan queue full", id);
+    return reject(why);
+  }
+  // Continuity where the new plan takes over: at its start, or now if it starts in the past.
+  const std::int64_t at = from > now ? from : now;
+  const JointSample old = reference(at);
+  const JointSample neu = first.sample(at);
+  char jump[kReasonLength - 40];
+  if (!splice_continuous(old, neu, config_, jump, sizeof jump)) {
+    std::snprintf(why, sizeof why, "plan %lld: %s", id, jump);
+    return reject(why);
+  }
+  queue_.splice(plan);
+  splice_events(*plan, from);
+  last_plan_utime_ = now;
+  ++status_.plans_accepted;
+  status_.queued_segments = queue_.size();
+  if (status_.lifecycle == Lifecycle::kFault) status_.lifecycle = Lifecycle::kActive;
+  return true;
+}
+
+bool Controller::update(const RobotState& s, Command& out) {
+  if (status_.lifecycle == Lifecycle::kUnconfigured) return false;
+  if (const auto bad = find_non_finite(s.q)) {
+    char why[kReasonLength];
+    std::snprintf(why, sizeof why, "IIWA_STATUS: joint %d measured position is not finite", bad.joint + 1);
+    reject_message(why);
+    return false;
+  }
+  if (const auto bad = find_non_finite(s.qd)) {
+    char why[kReasonLength];
+    std::snprintf(why, sizeof why, "IIWA_STATUS: joint %d estimated velocity is not finite", bad.joint + 1);
+    reject_message(why);
+    return false;
+  }
+  if (status_.lifecycle == Lifecycle::kInactive || (have_status_ && s.utime < status_.utime)) activate(s);
+  have_status_ = true;
+  const std::int64_t now = s.utime;
+  status_.utime = now;
+  ++status_.cycles;
+  fire_events(now);
+
+  JointSample des = advance(now);
+  char why[kReasonLength];
+  const bool moving = status_.mode != Mode::kHold;
+  // Speed beyond the profile: fault, come to rest.
+  if (status_.mode == Mode::kTracking) {
+    if (const auto v = check_speed(des.qd, robot_.profile.velocity_rad_s, config_.limit_tolerance)) {
+      std::snprintf(why, sizeof why, "desired joint %d speed %.3f rad/s beyond the profile's %.3f; stopping", v.joint + 1,
+                    v.value, v.limit);
+      raise_fault(why);
+      start_stop(now, des);
+      des = stop_.sample(now);
+    }
+  }
+  // Position beyond the ranges (with margin while moving): clamp, fault, hold there.
+  if (const auto p = clamp_position_to_range(des.q, lower_, upper_, moving ? config_.range_margin_rad : 0.0)) {
+    std::snprintf(why, sizeof why, "desired joint %d position %.4f rad beyond its range, clamped to %.4f", p.joint + 1,
+                  p.value, p.limit);
+    raise_fault(why);
+    queue_.clear();
+    hold_ = des.q;
+    des.qd.setZero();
+    des.qdd.setZero();
+    status_.mode = Mode::kHold;
+    status_.active_segment_id = -1;
+  }
+  JointVector tau = law_.torque(des, s, holding_);
+  if (const auto t = clamp_torque(tau, robot_.profile.torque_nm)) {
+    std::snprintf(why, sizeof why, "joint %d torque %.2f Nm beyond the profile's %.2f, clamped", t.joint + 1, t.value,
+                  t.limit);
+    raise_fault(why);
+  }
+  if (find_non_finite(des.q) || find_non_finite(tau)) {
+    raise_fault("non-finite command replaced by a hold at the measured pose");
+    queue_.clear();
+    hold_ = s.q;
+    des = JointSample();
+    des.q = s.q;
+    tau = law_.feedforward(s.q, JointVector::Zero(), JointVector::Zero(), holding_);
+    if (find_non_finite(tau)) tau.setZero();
+    status_.mode = Mode::kHold;
+    status_.lifecycle = Lifecycle::kFault;
+  }
+  desired_ = des;
+  out.utime = now;
+  out.q_rad = des.q;
+  out.tau_nm = tau;
+
+  status_.tracking_error_rad = des.q - s.q;
+  status_.tracking_sq_sum += status_.tracking_error_rad.cwiseAbs2();
+  ++status_.tracking_samples;
+  status_.desired_q_rad = des.q;
+  status_.queued_segments = queue_.size();
+  CycleRecord r;
+  r.utime = now;
+  r.mode = static_cast<std::int8_t>(status_.mode);
+  r.q = s.q;
+  r.qd = s.qd;
+  r.q_des = des.q;
+  r.qd_des = des.qd;
+  r.qdd_des = des.qdd;
+  r.tau = tau;
+  recorder_.record(r);
+  if (freeze_pending_) {
+    recorder_.freeze(status_.last_fault);
+    freeze_pending_ = false;
+  }
+  return true;
+}
+
+}  // namespace juggler

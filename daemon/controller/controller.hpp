@@ -1,0 +1,91 @@
+// The controller core: lifecycle, plan splicing, the mode machine (hold / tracking / stopping), the control
+// law and the safety functions, with no knowledge of LCM or clocks (times are passed in).
+// Real-time entry points (after construction): update(), submit(), take_retired(), watchdog(),
+// take_gripper_commands(), reject_message(), count_missed_cycle(). None allocates, locks or throws.
+#pragma once
+
+#include <array>
+
+#include "control_law.hpp"
+#include "controller_config.hpp"
+#include "controller_types.hpp"
+#include "fault_recorder.hpp"
+#include "plan_queue.hpp"
+#include "safety.hpp"
+#include "stop_trajectory.hpp"
+
+namespace juggler {
+
+constexpr int kMaxQueuedEvents = 64;  //!< gripper events waiting for their time
+
+//! The allocation-free torque-streaming controller of one arm.
+class Controller {
+ public:
+  //! Configures (allocates every buffer): the lifecycle becomes INACTIVE.
+  Controller(const ControllerConfig& config, const RobotDescription& robot);
+
+  //! Real-time: answers one status. False when no command must be sent (invalid status).
+  bool update(const RobotState& s, Command& out);
+  //! Real-time: splices a prepared plan; true = accepted (owned now), false = rejected (caller keeps it).
+  bool submit(PreparedPlan* plan);
+  //! Real-time: a plan the controller no longer uses (caller deletes it off the loop); false when none.
+  bool take_retired(PreparedPlan*& out) { return queue_.take_retired(out); }
+  //! Real-time: stale status check; on a stale status the controller stops commanding and deactivates.
+  bool watchdog(std::int64_t now_wall_us, std::int64_t last_status_wall_us);
+  //! Real-time: counts a watchdog period that passed without a status (while active).
+  void count_missed_cycle();
+  //! Real-time: counts a malformed message and keeps its reason.
+  void reject_message(const char* why);
+  //! Real-time: gripper commands that fell due in the last update(); returns how many were written.
+  int take_gripper_commands(GripperCommand* out, int max);
+
+  //! Lifecycle: latches the measured pose as the hold pose and becomes ACTIVE.
+  void activate(const RobotState& s);
+  //! Lifecycle: drops the plan and becomes INACTIVE (commands stop until the next status re-activates).
+  void deactivate(Mode why);
+
+  const ControllerStatus& status() const { return status_; }
+  //! Starts a new report interval (tracking RMS).
+  void reset_interval();
+  //! The desired sample of the newest update().
+  const JointSample& desired() const { return desired_; }
+  //! The latched / current hold pose [rad].
+  const JointVector& hold_pose() const { return hold_; }
+  FaultRecorder& fault_recorder() { return recorder_; }
+  const ControllerConfig& config() const { return config_; }
+  const RobotDescription& robot() const { return robot_; }
+
+ private:
+  JointSample reference(std::int64_t utime) const;
+  JointSample advance(std::int64_t now);
+  void start_stop(std::int64_t from_utime, const JointSample& from);
+  void raise_fault(const char* why);
+  void fire_events(std::int64_t now);
+  void splice_events(const PreparedPlan& plan, std::int64_t from_utime);
+  void set_rejection(const char* why);
+
+  ControllerConfig config_;
+  RobotDescription robot_;
+  JointVector lower_, upper_;
+  ControlLaw law_;
+  PlanQueue queue_;
+  StopTrajectory stop_;
+  FaultRecorder recorder_;
+  ControllerStatus status_;
+  JointSample desired_;
+  JointVector hold_ = JointVector::Zero();
+  std::int64_t last_plan_utime_ = 0;
+  bool have_status_ = false;
+  bool holding_ = false;
+  bool freeze_pending_ = false;
+  std::array<GripperEvent, kMaxQueuedEvents> events_{};
+  int num_events_ = 0;
+  std::array<GripperCommand, kMaxQueuedEvents> due_{};
+  int num_due_ = 0;
+};
+
+//! Human-readable name of a lifecycle state / mode.
+const char* to_string(Lifecycle l);
+const char* to_string(Mode m);
+
+}  // namespace juggler

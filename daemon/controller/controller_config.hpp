@@ -1,0 +1,49 @@
+// Configuration of juggler-controller (configs/controller.yaml), loaded into a plain struct.
+#pragma once
+
+#include <string>
+
+#include "config.hpp"
+#include "robot_description.hpp"
+
+namespace juggler {
+
+//! Everything the controller core and process read from configs/controller.yaml.
+struct ControllerConfig {
+  std::string robot = "iiwa7";              //!< robot file name
+  std::string profile = "manufacturer";     //!< limit profile
+  double period_us = 1000;                  //!< [us] expected FRI period
+  JointVector kp = JointVector::Constant(500);  //!< [Nm/rad] PD stiffness on the tracking error
+  JointVector kd = JointVector::Constant(20);   //!< [Nm s/rad] PD damping
+  bool robot_compensates_gravity = true;    //!< true: the overlay excludes g(q) (FRI torque mode)
+  bool dynamics_at_measured = true;         //!< true: M(q), C(q, qd) at the measured state
+  JointVector robot_damping = JointVector::Zero();  //!< [Nm s/rad] robot-side impedance damping on qd, compensated
+  double held_mass_kg = 0.024;              //!< [kg] ball model while holding
+  double held_radius_m = 0.02;              //!< [m]
+  double splice_position_rad = 2e-3;        //!< splice tolerances
+  double splice_velocity_rad_s = 2e-2;
+  double splice_acceleration_rad_s2 = 0.5;
+  double range_margin_rad = 0.035;          //!< [rad] margin inside the hard joint ranges
+  double limit_tolerance = 0.0;             //!< fraction over the profile's speed / acceleration accepted
+  double status_timeout_ms = 50;            //!< [ms] stale status
+  double plan_stale_s = 10;                 //!< [s] no PLAN while tracking -> smooth stop (0: off)
+  double plan_max_past_s = 0.1;             //!< [s]
+  double plan_max_future_s = 10;            //!< [s]
+  double stop_acceleration_fraction = 0.5;  //!< of the profile's acceleration limit
+  double stop_min_duration_s = 0.2;         //!< [s]
+  int fault_history_cycles = 500;           //!< cycles in a fault dump
+  std::string fault_dump_dir = "/tmp";      //!< where fault dumps go
+  double status_rate_hz = 50;               //!< CONTROLLER_STATUS rate
+  int rt_priority = 80;                     //!< SCHED_FIFO priority
+  int rt_cpu = -1;                          //!< CPU affinity, -1 none
+  bool rt_lock_memory = true;               //!< mlockall
+  std::string lcm_url;                      //!< empty: LCM default
+};
+
+//! Reads a controller config; throws ConfigError naming the file and key of anything wrong.
+ControllerConfig load_controller_config(const ConfigNode& root);
+
+//! Reads configs/controller.yaml (or `path` when not empty).
+ControllerConfig load_controller_config_file(const std::string& path = "");
+
+}  // namespace juggler

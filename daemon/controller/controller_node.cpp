@@ -1,0 +1,224 @@
+#include "controller_node.hpp"
+
+#include <poll.h>
+#include <pthread.h>
+#include <sched.h>
+#include <spdlog/spdlog.h>
+#include <sys/timerfd.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace juggler {
+
+std::int64_t monotonic_us() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+void LoopStats::add_period(double us) {
+  if (np_ < kN) period_[np_++] = us;
+}
+void LoopStats::add_compute(double us) {
+  if (nc_ < kN) compute_[nc_++] = us;
+}
+
+namespace {
+// Percentile p (0..1) of the first n values (reorders them).
+double percentile(std::array<double, 512>& v, int n, double p) {
+  if (n == 0) return 0;
+  const int k = std::min(n - 1, static_cast<int>(p * n));
+  std::nth_element(v.begin(), v.begin() + k, v.begin() + n);
+  return v[k];
+}
+}  // namespace
+
+LoopTiming LoopStats::take() {
+  LoopTiming t;
+  t.period_us_max = np_ ? *std::max_element(period_.begin(), period_.begin() + np_) : 0;
+  t.compute_us_max = nc_ ? *std::max_element(compute_.begin(), compute_.begin() + nc_) : 0;
+  t.period_us_p99 = percentile(period_, np_, 0.99);
+  t.period_us_p50 = percentile(period_, np_, 0.5);
+  t.compute_us_p99 = percentile(compute_, nc_, 0.99);
+  t.compute_us_p50 = percentile(compute_, nc_, 0.5);
+  np_ = nc_ = 0;
+  return t;
+}
+
+std::string with_receive_buffer(const std::string& url) {
+  std::string u = url.empty() ? std::string("udpm://239.255.76.67:7667?ttl=0") : url;
+  if (u.rfind("udpm://", 0) != 0 || u.find("recv_buf_size") != std::string::npos) return u;
+  return u + (u.find('?') == std::string::npos ? "?" : "&") + "recv_buf_size=2097152";
+}
+
+ControllerNode::ControllerNode(const ControllerConfig& config, const RobotDescription& robot)
+    : config_(config),
+      robot_(robot),
+      controller_(config, robot),
+      lcm_(with_receive_buffer(config.lcm_url)),
+      intake_lcm_(with_receive_buffer(config.lcm_url)),
+      command_msg_(make_command_message()),
+      report_msg_(make_status_message()) {
+  if (!lcm_.good() || !intake_lcm_.good())
+    throw std::runtime_error("LCM failed to start on '" + (config.lcm_url.empty() ? std::string("default URL") : config.lcm_url) +
+                             "' (a multicast route is needed: ip route add 224.0.0.0/4 dev lo)");
+  // Size the status message once so decoding a well-formed status never allocates.
+  status_msg_.num_joints = kNumJoints;
+  for (auto* v : {&status_msg_.joint_position_measured, &status_msg_.joint_velocity_estimated,
+                  &status_msg_.joint_position_commanded, &status_msg_.joint_position_ipo, &status_msg_.joint_torque_measured,
+                  &status_msg_.joint_torque_commanded, &status_msg_.joint_torque_external})
+    v->assign(kNumJoints, 0.0);
+  lcm_subscribe(lcm_.getUnderlyingLCM(), "IIWA_STATUS", &ControllerNode::on_status, this);
+  lcm_subscribe(lcm_.getUnderlyingLCM(), "SCHUNK_WSG_STATUS", &ControllerNode::on_wsg, this);
+}
+
+ControllerNode::~ControllerNode() {
+  intake_stop_ = true;
+  if (intake_.joinable()) intake_.join();
+  PreparedPlan* p = nullptr;
+  while (to_loop_.pop(p)) delete p;
+  while (from_loop_.pop(p)) delete p;
+  while (controller_.take_retired(p)) delete p;
+}
+
+void ControllerNode::start_intake() {
+  intake_ = std::thread([this] {
+    // Below the loop but above ordinary work when permitted: the intake socket also sees every status and
+    // command on the bus, and a starved reader would lose a PLAN to a full receive buffer.
+    sched_param sp{};
+    sp.sched_priority = std::max(1, config_.rt_priority - 20);
+    pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    intake_loop();
+  });
+}
+
+void ControllerNode::on_status(const lcm_recv_buf_t* rbuf, const char*, void* self) {
+  static_cast<ControllerNode*>(self)->handle_status(rbuf);
+}
+
+void ControllerNode::on_wsg(const lcm_recv_buf_t* rbuf, const char*, void* self) {
+  auto* n = static_cast<ControllerNode*>(self);
+  if (n->wsg_msg_.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0)
+    n->controller_.reject_message("SCHUNK_WSG_STATUS: cannot decode (wrong type or truncated)");
+}
+
+void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
+  const std::int64_t t0 = monotonic_us();
+  if (last_status_wall_us_) {
+    const double gap = static_cast<double>(t0 - last_status_wall_us_);
+    stats_.add_period(gap);
+    const auto missed = static_cast<std::int64_t>(gap / config_.period_us + 0.5) - 1;
+    for (std::int64_t i = 0; i < missed && i < 1000000; ++i) controller_.count_missed_cycle();
+  }
+  last_status_wall_us_ = t0;
+  if (status_msg_.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) {
+    controller_.reject_message("IIWA_STATUS: cannot decode (wrong type or truncated)");
+    return;
+  }
+  char why[kReasonLength];
+  if (!from_lcm(status_msg_, state_, why, sizeof why)) {
+    controller_.reject_message(why);
+    return;
+  }
+  if (!controller_.update(state_, command_)) return;
+  to_lcm(command_, command_msg_);
+  const int n = command_msg_.encode(buf_.data(), 0, static_cast<int>(buf_.size()));
+  if (n > 0) lcm_publish(lcm_.getUnderlyingLCM(), "IIWA_COMMAND", buf_.data(), static_cast<unsigned>(n));
+  const int ng = controller_.take_gripper_commands(grip_.data(), static_cast<int>(grip_.size()));
+  for (int i = 0; i < ng; ++i) {
+    schunk_wsg_command_t g{};
+    to_lcm(grip_[i], g);
+    const int m = g.encode(buf_.data(), 0, static_cast<int>(buf_.size()));
+    if (m > 0) lcm_publish(lcm_.getUnderlyingLCM(), "SCHUNK_WSG_COMMAND", buf_.data(), static_cast<unsigned>(m));
+  }
+  stats_.add_compute(static_cast<double>(monotonic_us() - t0));
+  // Plans handed over by the intake thread are spliced after the command went out (they take effect from
+  // the next status on), so a splice never delays a command.
+  PreparedPlan* p = nullptr;
+  while (to_loop_.pop(p))
+    if (!controller_.submit(p)) from_loop_.push(p);
+  while (controller_.take_retired(p)) from_loop_.push(p);
+}
+
+void ControllerNode::publish_status() {
+  to_lcm(controller_.status(), stats_.take(), report_msg_);
+  controller_.reset_interval();
+  const int n = report_msg_.encode(buf_.data(), 0, static_cast<int>(buf_.size()));
+  if (n > 0) lcm_publish(lcm_.getUnderlyingLCM(), "CONTROLLER_STATUS", buf_.data(), static_cast<unsigned>(n));
+}
+
+void ControllerNode::on_timer(std::int64_t now_us) {
+  if (last_status_wall_us_ && controller_.watchdog(now_us, last_status_wall_us_))
+    controller_.reject_message("IIWA_STATUS: stale (no status for longer than timeouts.status_ms); stopped commanding");
+  PreparedPlan* p = nullptr;
+  while (controller_.take_retired(p)) from_loop_.push(p);
+  if (now_us - last_report_wall_us_ >= static_cast<std::int64_t>(1e6 / config_.status_rate_hz)) {
+    last_report_wall_us_ = now_us;
+    publish_status();
+  }
+}
+
+int ControllerNode::run(const std::atomic<bool>& stop) {
+  const int tfd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK);
+  if (tfd < 0) throw std::runtime_error("timerfd_create failed");
+  itimerspec its{};
+  const long period_ns = static_cast<long>(config_.period_us * 1000);
+  its.it_interval.tv_sec = period_ns / 1000000000;
+  its.it_interval.tv_nsec = period_ns % 1000000000;
+  its.it_value = its.it_interval;
+  timerfd_settime(tfd, 0, &its, nullptr);
+  pollfd fds[2] = {{lcm_.getFileno(), POLLIN, 0}, {tfd, POLLIN, 0}};
+  while (!stop.load(std::memory_order_relaxed)) {
+    const int r = poll(fds, 2, 100);
+    if (r < 0) continue;  // EINTR (signals)
+    if (fds[0].revents & POLLIN) lcm_handle(lcm_.getUnderlyingLCM());
+    if (fds[1].revents & POLLIN) {
+      std::uint64_t expirations = 0;
+      if (read(tfd, &expirations, sizeof expirations) < 0) expirations = 0;
+      on_timer(monotonic_us());
+    }
+  }
+  close(tfd);
+  return 0;
+}
+
+void ControllerNode::intake_loop() {
+  struct Handler {
+    ControllerNode* node;
+    void on_plan(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+      auto prepared = std::make_unique<PreparedPlan>();
+      plan_t msg;
+      if (msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) {
+        prepared->rejection = "PLAN: cannot decode (wrong type or truncated)";
+      } else {
+        PlanInput in;
+        const auto why = from_lcm(msg, in);
+        if (!why.empty()) {
+          prepared->plan_id = msg.plan_id;
+          prepared->rejection = why;
+        } else {
+          prepared = prepare_plan(in, node->config_, node->robot_);
+        }
+      }
+      if (!prepared->rejection.empty()) spdlog::warn("rejected: {}", prepared->rejection);
+      PreparedPlan* raw = prepared.release();
+      if (!node->to_loop_.push(raw)) {
+        spdlog::warn("plan {} dropped: hand-over queue full", raw->plan_id);
+        delete raw;
+      }
+    }
+  } handler{this};
+  intake_lcm_.subscribe("PLAN", &Handler::on_plan, &handler);
+  while (!intake_stop_) {
+    intake_lcm_.handleTimeout(10);
+    PreparedPlan* p = nullptr;
+    while (from_loop_.pop(p)) delete p;
+    const auto path = controller_.fault_recorder().write_pending(config_.fault_dump_dir);
+    if (!path.empty()) spdlog::error("fault: the last cycles are in {}", path);
+  }
+}
+
+}  // namespace juggler

@@ -1,0 +1,83 @@
+// The juggler-controller process loop: one thread poll()s the LCM file descriptor and a timerfd (the
+// watchdog at the fixed rate); each IIWA_STATUS is answered with one IIWA_COMMAND of the same utime.
+// PLAN messages are decoded and prepared by a second, non-real-time intake thread (its own LCM instance)
+// and handed over through lock-free SPSC queues; that thread also frees retired plans and writes fault dumps.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "controller.hpp"
+#include "spsc_queue.hpp"
+#include "translate.hpp"
+
+namespace juggler {
+
+//! Wall-clock statistics over fixed rings (real-time safe).
+class LoopStats {
+ public:
+  void add_period(double us);   //!< status-to-status period [us]
+  void add_compute(double us);  //!< status receipt to command sent [us]
+  LoopTiming take();            //!< percentiles of the interval, then reset
+
+ private:
+  static constexpr int kN = 512;
+  std::array<double, kN> period_{}, compute_{};
+  int np_ = 0, nc_ = 0;
+};
+
+//! The process: LCM wiring, the loop thread and the intake thread.
+class ControllerNode {
+ public:
+  //! Throws std::runtime_error when LCM cannot start.
+  ControllerNode(const ControllerConfig& config, const RobotDescription& robot);
+  ~ControllerNode();
+  //! Starts the intake thread (call before apply_realtime so it does not inherit SCHED_FIFO).
+  void start_intake();
+  //! Runs the loop in the calling thread until `stop` becomes true; returns the exit code.
+  int run(const std::atomic<bool>& stop);
+  Controller& controller() { return controller_; }
+
+ private:
+  static void on_status(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
+  static void on_wsg(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
+  void handle_status(const lcm_recv_buf_t* rbuf);
+  void on_timer(std::int64_t now_us);
+  void publish_status();
+  void intake_loop();
+
+  ControllerConfig config_;
+  RobotDescription robot_;
+  Controller controller_;
+  lcm::LCM lcm_;
+  lcm::LCM intake_lcm_;
+  iiwa_status_t status_msg_;
+  iiwa_command_t command_msg_;
+  schunk_wsg_status_t wsg_msg_{};
+  controller_status_t report_msg_;
+  RobotState state_;
+  Command command_;
+  std::array<std::uint8_t, 4096> buf_{};
+  std::array<GripperCommand, 8> grip_{};
+  LoopStats stats_;
+  std::int64_t last_status_wall_us_ = 0;
+  std::int64_t last_report_wall_us_ = 0;
+  SpscQueue<PreparedPlan*, 16> to_loop_;
+  SpscQueue<PreparedPlan*, 64> from_loop_;
+  std::atomic<bool> intake_stop_{false};
+  std::thread intake_;
+};
+
+//! The LCM URL with a 2 MiB receive buffer for udpm (the default URL when empty).
+std::string with_receive_buffer(const std::string& url);
+
+//! Monotonic wall clock [us] (CLOCK_MONOTONIC).
+std::int64_t monotonic_us();
+
+}  // namespace juggler

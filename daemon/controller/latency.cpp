@@ -1,0 +1,370 @@
+// juggler-latency: over real udpm LCM against juggler-sim (real time) at the FRI period, the controller's loop
+// period histogram, status-to-command latency and missed cycles; then, in the same run and at the same
+// period and priority, the bus's own two-process ping-pong and cyclictest; and the ratios.
+#include <CLI/CLI.hpp>
+#include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
+#include <poll.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <juggler/controller_status_t.hpp>
+
+#include "controller_node.hpp"
+#include "realtime.hpp"
+
+namespace {
+
+using juggler::monotonic_us;
+
+std::string self_dir() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  std::string p(buf, n > 0 ? n : 0);
+  return p.substr(0, p.rfind('/'));
+}
+
+// Starts a process (SCHED_FIFO `priority` when > 0 and permitted), output to `log`.
+pid_t spawn(const std::vector<std::string>& args, const std::string& log, int priority = 0) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (priority > 0) {
+      sched_param sp{};
+      sp.sched_priority = priority;
+      sched_setscheduler(0, SCHED_FIFO, &sp);
+    }
+    FILE* f = std::freopen(log.c_str(), "w", stdout);
+    (void)f;
+    dup2(fileno(stdout), fileno(stderr));
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+void stop(pid_t pid) {
+  if (pid <= 0) return;
+  kill(pid, SIGTERM);
+  for (int i = 0; i < 100; ++i) {
+    if (waitpid(pid, nullptr, WNOHANG) == pid) return;
+    usleep(20000);
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+}
+
+//! p50 / p99 / p99.9 / max of a sample set [us].
+struct Pct {
+  double p50 = 0, p99 = 0, p999 = 0, max = 0;
+  long n = 0;
+};
+Pct percentiles(std::vector<double> v) {
+  Pct p;
+  p.n = static_cast<long>(v.size());
+  if (v.empty()) return p;
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) { return v[std::min<std::size_t>(v.size() - 1, static_cast<std::size_t>(q * v.size()))]; };
+  p.p50 = at(0.5);
+  p.p99 = at(0.99);
+  p.p999 = at(0.999);
+  p.max = v.back();
+  return p;
+}
+nlohmann::json to_json(const Pct& p) {
+  return {{"p50_us", p.p50}, {"p99_us", p.p99}, {"p99_9_us", p.p999}, {"max_us", p.max}, {"samples", p.n}};
+}
+
+// --- part 1: controller against the simulator --------------------------------------------------------
+struct Observer {
+  std::map<std::int64_t, std::int64_t> status_at, command_at;  // utime -> receipt [us, monotonic]
+  juggler::controller_status_t last{};
+  std::int64_t missed_max = 0;
+  double ctrl_period_p99_max = 0, ctrl_compute_p99_max = 0;
+  bool measuring = false;
+  void on_status(const lcm::ReceiveBuffer* rb, const std::string&) {
+    if (!measuring || rb->data_size < 16) return;
+    std::int64_t u = 0;
+    for (int b = 0; b < 8; ++b) u = (u << 8) | static_cast<const std::uint8_t*>(rb->data)[8 + b];
+    status_at[u] = monotonic_us();
+  }
+  void on_command(const lcm::ReceiveBuffer* rb, const std::string&) {
+    if (!measuring || rb->data_size < 16) return;
+    std::int64_t u = 0;
+    for (int b = 0; b < 8; ++b) u = (u << 8) | static_cast<const std::uint8_t*>(rb->data)[8 + b];
+    command_at[u] = monotonic_us();
+  }
+  void on_ctrl(const lcm::ReceiveBuffer*, const std::string&, const juggler::controller_status_t* m) {
+    last = *m;
+    if (!measuring) return;
+    ctrl_period_p99_max = std::max(ctrl_period_p99_max, m->period_us_p99);
+    ctrl_compute_p99_max = std::max(ctrl_compute_p99_max, m->compute_us_p99);
+  }
+};
+
+void pump(lcm::LCM& lcm, double seconds) {
+  const std::int64_t end = monotonic_us() + static_cast<std::int64_t>(seconds * 1e6);
+  while (monotonic_us() < end) lcm.handleTimeout(10);
+}
+
+// --- part 2: the bus's own ping-pong -------------------------------------------------------------------
+int echo_main(const std::string& url, int priority) {
+  juggler::RealtimeRequest r;
+  r.priority = priority;
+  r.cpu = -1;
+  juggler::apply_realtime(r);
+  lcm::LCM lcm(url);
+  struct E {
+    lcm::LCM* l;
+    void on(const lcm::ReceiveBuffer* rb, const std::string&) { l->publish("LATENCY_PONG", rb->data, rb->data_size); }
+  } e{&lcm};
+  lcm.subscribe("LATENCY_PING", &E::on, &e);
+  while (true) lcm.handle();
+}
+
+Pct ping_pong(const std::string& url, double seconds, int period_us, int priority, long* lost) {
+  const pid_t child = spawn({self_dir() + "/juggler-latency", "--echo", "--lcm-url", url, "--priority",
+                             std::to_string(priority)},
+                            "/dev/null");
+  lcm::LCM lcm(url);
+  struct P {
+    std::int64_t sent = 0, seq = 0;
+    std::vector<double> rtt;
+    bool got = false;
+    void on(const lcm::ReceiveBuffer* rb, const std::string&) {
+      std::int64_t s;
+      std::memcpy(&s, rb->data, 8);
+      if (s == seq) {
+        rtt.push_back(static_cast<double>(monotonic_us() - sent));
+        got = true;
+      }
+    }
+  } p;
+  lcm.subscribe("LATENCY_PONG", &P::on, &p);
+  usleep(300000);  // the echo process subscribes
+  const long n = static_cast<long>(seconds * 1e6 / period_us);
+  *lost = 0;
+  timespec next;
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  for (long i = 0; i < n + 200; ++i) {
+    p.seq = i;
+    p.got = false;
+    p.sent = monotonic_us();
+    lcm.publish("LATENCY_PING", &i, sizeof i);
+    const std::int64_t deadline = p.sent + 20000;
+    while (!p.got && monotonic_us() < deadline) lcm.handleTimeout(20);
+    if (!p.got && i >= 200) ++*lost;
+    if (i == 199) p.rtt.clear();  // warm-up
+    next.tv_nsec += period_us * 1000L;
+    while (next.tv_nsec >= 1000000000L) {
+      next.tv_nsec -= 1000000000L;
+      ++next.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+  }
+  kill(child, SIGKILL);
+  waitpid(child, nullptr, 0);
+  return percentiles(p.rtt);
+}
+
+// --- part 3: cyclictest ----------------------------------------------------------------------------------
+Pct cyclictest(double seconds, int period_us, int priority, std::string* note) {
+  const long loops = static_cast<long>(seconds * 1e6 / period_us);
+  const std::string cmd = "cyclictest -m -p " + std::to_string(priority) + " -i " + std::to_string(period_us) +
+                          " -l " + std::to_string(loops) + " -q -h 20000 2>&1";
+  FILE* f = popen(cmd.c_str(), "r");
+  Pct p;
+  if (!f) {
+    *note = "cyclictest could not start";
+    return p;
+  }
+  std::vector<std::pair<long, long>> hist;
+  long overflows = 0, maxlat = 0;
+  char line[4096];
+  while (std::fgets(line, sizeof line, f)) {
+    long a, b;
+    if (line[0] != '#' && std::sscanf(line, "%ld %ld", &a, &b) == 2) hist.emplace_back(a, b);
+    if (std::sscanf(line, "# Histogram Overflows: %ld", &a) == 1) overflows = a;
+    if (std::sscanf(line, "# Max Latencies: %ld", &a) == 1) maxlat = a;
+  }
+  const int rc = pclose(f);
+  if (hist.empty()) {
+    *note = "cyclictest gave no histogram (exit " + std::to_string(rc) + ")";
+    return p;
+  }
+  long total = overflows;
+  for (const auto& h : hist) total += h.second;
+  auto at = [&](double q) {
+    const long want = static_cast<long>(std::ceil(q * total));
+    long acc = 0;
+    for (const auto& h : hist) {
+      acc += h.second;
+      if (acc >= want) return static_cast<double>(h.first);
+    }
+    return static_cast<double>(maxlat);
+  };
+  p.n = total;
+  p.p50 = at(0.5);
+  p.p99 = at(0.99);
+  p.p999 = at(0.999);
+  p.max = static_cast<double>(maxlat);
+  return p;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"juggler-latency: controller loop timing against juggler-sim, with the bus's ping-pong and cyclictest"};
+  double seconds = 10;
+  int period_us = 1000, priority = 80;
+  bool json = false, echo = false;
+  std::string url;
+  app.add_option("--seconds", seconds, "measurement time of each part [s]");
+  app.add_option("--period-us", period_us, "FRI period [us]: 1000, 2000 or 5000");
+  app.add_option("--priority", priority, "SCHED_FIFO priority of the controller, the ping-pong and cyclictest");
+  app.add_option("--lcm-url", url, "LCM URL (default: a private udpm port)");
+  app.add_flag("--json", json, "one JSON object on stdout");
+  app.add_flag("--echo", echo, "(internal) the ping-pong echo process");
+  CLI11_PARSE(app, argc, argv);
+  if (url.empty()) url = "udpm://239.255.76.67:" + std::to_string(7950 + getpid() % 40) + "?ttl=0";
+  if (echo) return echo_main(url, priority);
+
+  juggler::RealtimeRequest rq;
+  rq.priority = std::max(1, priority - 10);  // the observer below the controller
+  rq.cpu = -1;
+  const auto rt = juggler::apply_realtime(rq);
+  const std::string bin = self_dir();
+  const std::string logdir = "/tmp";
+  const pid_t sim = spawn({bin + "/juggler-sim", "--realtime", "--period-us", std::to_string(period_us), "--lcm-url", url,
+                           "--balls", "0"},
+                          logdir + "/juggler-latency-sim.log", std::max(1, priority - 1));  // the robot side: real time too
+  const pid_t ctrl = spawn({bin + "/juggler-controller", "--lcm-url", url, "--rt", "ignore"}, logdir + "/juggler-latency-controller.log");
+  Observer obs;
+  lcm::LCM lcm(url);
+  lcm.subscribe("IIWA_STATUS", &Observer::on_status, &obs);
+  lcm.subscribe("IIWA_COMMAND", &Observer::on_command, &obs);
+  lcm.subscribe("CONTROLLER_STATUS", &Observer::on_ctrl, &obs);
+  if (!json) std::fprintf(stderr, "juggler-latency: observer %s; warming up 1.5 s, then %.1f s against juggler-sim\n", rt.line.c_str(), seconds);
+  pump(lcm, 1.5);
+  const auto missed0 = obs.last.missed_cycles;
+  obs.measuring = true;
+  pump(lcm, seconds);
+  obs.measuring = false;
+  pump(lcm, 0.1);
+  const auto ctrl_status = obs.last;
+  stop(ctrl);
+  stop(sim);
+
+  // Period: consecutive commands (by utime); latency: status receipt to command receipt, same utime.
+  std::vector<double> period, jitter, latency;
+  long unanswered = 0;
+  std::int64_t prev_u = -1, prev_t = 0;
+  for (const auto& [u, t] : obs.command_at) {
+    if (prev_u >= 0 && u - prev_u == period_us) {
+      period.push_back(static_cast<double>(t - prev_t));
+      jitter.push_back(std::abs(static_cast<double>(t - prev_t) - period_us));
+    }
+    prev_u = u;
+    prev_t = t;
+  }
+  std::vector<double> status_jitter;  // the simulator's own pacing, as seen here
+  prev_u = -1;
+  for (const auto& [u, t] : obs.status_at) {
+    if (prev_u >= 0 && u - prev_u == period_us) status_jitter.push_back(std::abs(static_cast<double>(t - prev_t) - period_us));
+    prev_u = u;
+    prev_t = t;
+  }
+  for (const auto& [u, t] : obs.status_at) {
+    const auto it = obs.command_at.find(u);
+    if (it == obs.command_at.end()) {
+      ++unanswered;
+      continue;
+    }
+    latency.push_back(static_cast<double>(it->second - t));
+  }
+  const Pct per = percentiles(period), jit = percentiles(jitter), lat = percentiles(latency);
+  const Pct sjit = percentiles(status_jitter);
+  std::map<long, long> hist;  // 50 us bins of the period
+  for (double p : period) ++hist[static_cast<long>(p / 50) * 50];
+
+  if (!json) std::fprintf(stderr, "juggler-latency: bus ping-pong, %.1f s at %d us\n", seconds, period_us);
+  long lost = 0;
+  const Pct pp = ping_pong(url, seconds, period_us, priority, &lost);
+  if (!json) std::fprintf(stderr, "juggler-latency: cyclictest, %.1f s at %d us, priority %d\n", seconds, period_us, priority);
+  std::string ct_note;
+  const Pct ct = cyclictest(seconds, period_us, priority, &ct_note);
+
+  const double jitter_ratio = ct.p99 > 0 ? jit.p99 / ct.p99 : 0;
+  const double latency_ratio = pp.p99 > 0 ? lat.p99 / pp.p99 : 0;
+  const long statuses = static_cast<long>(obs.status_at.size());
+  const long missed = static_cast<long>(ctrl_status.missed_cycles - missed0);
+  if (json) {
+    nlohmann::json h = nlohmann::json::object();
+    for (const auto& [bin_us, n] : hist) h[std::to_string(bin_us)] = n;
+    nlohmann::json j = {
+        {"bench", "latency"},
+        {"period_us", period_us},
+        {"seconds", seconds},
+        {"priority", priority},
+        {"controller",
+         {{"statuses", statuses},
+          {"unanswered_statuses", unanswered},
+          {"missed_cycles", missed},
+          {"period", to_json(per)},
+          {"period_jitter", to_json(jit)},
+          {"simulator_status_period_jitter", to_json(sjit)},
+          {"period_histogram_50us_bins", h},
+          {"status_to_command", to_json(lat)},
+          {"self_reported_compute_p99_us_max", obs.ctrl_compute_p99_max},
+          {"lifecycle", ctrl_status.lifecycle}}},
+        {"bus_ping_pong_rtt", to_json(pp)},
+        {"bus_ping_pong_lost", lost},
+        {"cyclictest_latency", to_json(ct)},
+        {"cyclictest_note", ct_note},
+        {"ratio_period_jitter_p99_to_cyclictest_p99", jitter_ratio},
+        {"ratio_status_to_command_p99_to_ping_pong_p99", latency_ratio},
+        {"targets", {{"jitter_ratio_max", 1.5}, {"latency_ratio_max", 1.5}}},
+        {"definitions",
+         "status_to_command: this observer's receipt of IIWA_STATUS to its receipt of the IIWA_COMMAND with the same "
+         "utime (the controller's turnaround plus about one bus hop); ping-pong: round trip through a second process; "
+         "period jitter: |command-to-command interval - period|"}};
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("\njuggler-latency: %.1f s at %d us, priority %d (%s)\n", seconds, period_us, priority, rt.line.c_str());
+    std::printf("controller against juggler-sim (real time): %ld statuses, %ld unanswered, %ld missed cycles\n", statuses,
+                unanswered, missed);
+    std::printf("  %-34s %9s %9s %9s %9s\n", "[us]", "p50", "p99", "p99.9", "max");
+    auto row = [](const char* name, const Pct& p) {
+      std::printf("  %-34s %9.1f %9.1f %9.1f %9.1f\n", name, p.p50, p.p99, p.p999, p.max);
+    };
+    row("loop period", per);
+    row("loop period jitter", jit);
+    row("(simulator's status period jitter)", sjit);
+    row("status-to-command", lat);
+    std::printf("  %-34s %9s %9.1f   (the controller's own CONTROLLER_STATUS, worst report)\n",
+                "controller compute (receipt->sent)", "", obs.ctrl_compute_p99_max);
+    row("bus ping-pong round trip", pp);
+    row("cyclictest latency", ct);
+    std::printf("  period histogram (50 us bins):");
+    for (const auto& [b, n] : hist) std::printf(" %ld:%ld", b, n);
+    std::printf("\n  ratios: jitter p99 / cyclictest p99 = %.2f (target <= 1.5); status-to-command p99 / ping-pong p99 = %.2f (target <= 1.5)\n",
+                jitter_ratio, latency_ratio);
+    if (!ct_note.empty()) std::printf("  note: %s\n", ct_note.c_str());
+    std::printf("  ping-pong lost: %ld\n", lost);
+  }
+  return 0;
+}

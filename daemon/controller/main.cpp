@@ -1,0 +1,52 @@
+// juggler-controller: the hard-real-time torque streaming daemon. See docs/controller.md.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <csignal>
+#include <iostream>
+
+#include "controller_node.hpp"
+#include "realtime.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"juggler-controller: streams IIWA_COMMAND (positions + torque overlay) from PLAN splines"};
+  std::string config_path, robot, profile, lcm_url, rt = "ignore";
+  app.add_option("--config", config_path, "controller config (default configs/controller.yaml)");
+  app.add_option("--robot", robot, "robot: iiwa7 | iiwa14 | path to a robot .yaml (overrides the config)");
+  app.add_option("--profile", profile, "limit profile: manufacturer | seed (overrides the config)");
+  app.add_option("--lcm-url", lcm_url, "LCM URL (overrides the config)");
+  app.add_option("--rt", rt, "real-time settings: enforce (fail if not obtained) | ignore")
+      ->check(CLI::IsMember({"enforce", "ignore"}));
+  CLI11_PARSE(app, argc, argv);
+  try {
+    auto config = juggler::load_controller_config_file(config_path);
+    if (!robot.empty()) config.robot = robot;
+    if (!profile.empty()) config.profile = profile;
+    if (!lcm_url.empty()) config.lcm_url = lcm_url;
+    const auto description = juggler::load_robot(config.robot, config.profile);
+    juggler::ControllerNode node(config, description);
+    node.start_intake();  // before the loop thread's set-up: the intake runs SCHED_FIFO priority - 20 if permitted
+    juggler::RealtimeRequest req;
+    req.priority = config.rt_priority;
+    req.cpu = config.rt_cpu;
+    req.lock_memory = config.rt_lock_memory;
+    req.enforce = rt == "enforce";
+    const auto got = juggler::apply_realtime(req);
+    std::cout << "juggler-controller: " << got.line << std::endl;
+    std::cout << "juggler-controller: " << description.model << ", profile " << description.profile.name
+              << ", gravity " << (config.robot_compensates_gravity ? "compensated by the robot" : "in the overlay")
+              << ", period " << config.period_us << " us; waiting for IIWA_STATUS" << std::endl;
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    return node.run(g_stop);
+  } catch (const std::exception& e) {
+    std::cerr << "juggler-controller: " << e.what() << std::endl;
+    return 1;
+  }
+}

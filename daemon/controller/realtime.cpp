@@ -1,0 +1,44 @@
+#include "realtime.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+namespace juggler {
+
+RealtimeResult apply_realtime(const RealtimeRequest& r) {
+  RealtimeResult out;
+  std::string line = "real time:";
+  sched_param sp{};
+  sp.sched_priority = r.priority;
+  const int e1 = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  out.fifo = e1 == 0;
+  line += " SCHED_FIFO " + std::to_string(r.priority) + (out.fifo ? " yes" : std::string(" NO (") + std::strerror(e1) + ")");
+  if (r.lock_memory) {
+    out.locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+    line += std::string(", mlockall ") + (out.locked ? "yes" : std::string("NO (") + std::strerror(errno) + ")");
+  } else {
+    line += ", mlockall not requested";
+  }
+  if (r.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(r.cpu, &set);
+    const int e3 = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+    out.pinned = e3 == 0;
+    line += ", CPU " + std::to_string(r.cpu) + (out.pinned ? " yes" : std::string(" NO (") + std::strerror(e3) + ")");
+  } else {
+    line += ", CPU affinity not requested";
+  }
+  line += r.enforce ? " [--rt enforce]" : " [--rt ignore]";
+  out.line = line;
+  const bool ok = out.fifo && (out.locked || !r.lock_memory) && (out.pinned || r.cpu < 0);
+  if (r.enforce && !ok) throw std::runtime_error(line + ": not all real-time settings obtained");
+  return out;
+}
+
+}  // namespace juggler

@@ -1,0 +1,141 @@
+#include "translate.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+namespace juggler {
+
+bool from_lcm(const iiwa_status_t& m, RobotState& out, char* why, int len) {
+  if (m.num_joints != kNumJoints || m.joint_position_measured.size() != kNumJoints ||
+      m.joint_velocity_estimated.size() != kNumJoints) {
+    std::snprintf(why, len, "IIWA_STATUS: num_joints %d, expected %d", m.num_joints, kNumJoints);
+    return false;
+  }
+  out.utime = m.utime;
+  std::memcpy(out.q.data(), m.joint_position_measured.data(), sizeof(double) * kNumJoints);
+  std::memcpy(out.qd.data(), m.joint_velocity_estimated.data(), sizeof(double) * kNumJoints);
+  return true;
+}
+
+iiwa_command_t make_command_message() {
+  iiwa_command_t m;
+  m.utime = 0;
+  m.num_joints = kNumJoints;
+  m.joint_position.assign(kNumJoints, 0.0);
+  m.num_torques = kNumJoints;
+  m.joint_torque.assign(kNumJoints, 0.0);
+  return m;
+}
+
+void to_lcm(const Command& c, iiwa_command_t& m) {
+  m.utime = c.utime;
+  std::memcpy(m.joint_position.data(), c.q_rad.data(), sizeof(double) * kNumJoints);
+  std::memcpy(m.joint_torque.data(), c.tau_nm.data(), sizeof(double) * kNumJoints);
+}
+
+void to_lcm(const GripperCommand& g, schunk_wsg_command_t& m) {
+  m.utime = g.utime;
+  m.target_position_mm = g.width_mm;
+  m.force = g.force_n;
+}
+
+controller_status_t make_status_message() {
+  controller_status_t m{};
+  m.last_rejection.reserve(kReasonLength + 1);
+  m.last_fault.reserve(kReasonLength + 1);
+  return m;
+}
+
+void to_lcm(const ControllerStatus& s, const LoopTiming& t, controller_status_t& m) {
+  m.utime = s.utime;
+  m.lifecycle = static_cast<int8_t>(s.lifecycle);
+  m.mode = static_cast<int8_t>(s.mode);
+  m.active_segment_id = s.active_segment_id;
+  m.queued_segments = s.queued_segments;
+  for (int j = 0; j < kNumJoints; ++j) {
+    m.tracking_error_rad[j] = s.tracking_error_rad(j);
+    m.tracking_error_rms_rad[j] = s.tracking_samples ? std::sqrt(s.tracking_sq_sum(j) / s.tracking_samples) : 0.0;
+    m.desired_position_rad[j] = s.desired_q_rad(j);
+  }
+  m.period_us_p50 = t.period_us_p50;
+  m.period_us_p99 = t.period_us_p99;
+  m.period_us_max = t.period_us_max;
+  m.compute_us_p50 = t.compute_us_p50;
+  m.compute_us_p99 = t.compute_us_p99;
+  m.compute_us_max = t.compute_us_max;
+  m.cycles = s.cycles;
+  m.missed_cycles = s.missed_cycles;
+  m.plans_accepted = s.plans_accepted;
+  m.plans_rejected = s.plans_rejected;
+  m.last_rejection.assign(s.last_rejection, strnlen(s.last_rejection, kReasonLength));
+  m.messages_rejected = s.messages_rejected;
+  m.faults = s.faults;
+  m.last_fault.assign(s.last_fault, strnlen(s.last_fault, kReasonLength));
+  m.holding_ball = s.holding_ball;
+  m.activations = s.activations;
+}
+
+std::string from_lcm(const plan_t& m, PlanInput& out) {
+  out = PlanInput();
+  out.utime = m.utime;
+  out.plan_id = m.plan_id;
+  out.held_mass_kg = m.held_mass_kg;
+  for (const auto& s : m.segments) {
+    SegmentInput in;
+    in.segment_id = s.segment_id;
+    in.start_utime = s.start_utime;
+    in.degree = s.degree;
+    in.knots = s.knots;
+    in.control_points.resize(s.control_points.size());
+    for (std::size_t r = 0; r < s.control_points.size(); ++r)
+      for (int j = 0; j < kNumJoints; ++j) in.control_points[r][j] = s.control_points[r][j];
+    out.segments.push_back(std::move(in));
+  }
+  for (std::size_t i = 0; i < m.events.size(); ++i) {
+    const auto& e = m.events[i];
+    if (e.kind != gripper_event_t::KIND_OPEN && e.kind != gripper_event_t::KIND_CLOSE)
+      return "plan " + std::to_string(m.plan_id) + ": gripper event " + std::to_string(i) + " has unknown kind " +
+             std::to_string(e.kind);
+    GripperEvent g;
+    g.utime = e.utime;
+    g.width_mm = e.target_width_mm;
+    g.force_n = e.force_n;
+    g.ball_id = e.ball_id;
+    g.close = e.kind == gripper_event_t::KIND_CLOSE;
+    out.events.push_back(g);
+  }
+  return "";
+}
+
+plan_t to_lcm(const PlanInput& in) {
+  plan_t m;
+  m.utime = in.utime;
+  m.plan_id = in.plan_id;
+  m.held_mass_kg = in.held_mass_kg;
+  for (const auto& s : in.segments) {
+    spline_segment_t seg;
+    seg.segment_id = s.segment_id;
+    seg.start_utime = s.start_utime;
+    seg.degree = s.degree;
+    seg.knots = s.knots;
+    seg.num_knots = static_cast<int32_t>(s.knots.size());
+    for (const auto& p : s.control_points) seg.control_points.emplace_back(p.begin(), p.end());
+    seg.num_control_points = static_cast<int32_t>(s.control_points.size());
+    m.segments.push_back(std::move(seg));
+  }
+  m.num_segments = static_cast<int32_t>(m.segments.size());
+  for (const auto& g : in.events) {
+    gripper_event_t e;
+    e.utime = g.utime;
+    e.target_width_mm = g.width_mm;
+    e.force_n = g.force_n;
+    e.ball_id = g.ball_id;
+    e.kind = g.close ? gripper_event_t::KIND_CLOSE : gripper_event_t::KIND_OPEN;
+    m.events.push_back(e);
+  }
+  m.num_events = static_cast<int32_t>(m.events.size());
+  return m;
+}
+
+}  // namespace juggler

@@ -1,0 +1,36 @@
+// configs/controller.yaml loads; bad configs fail at start naming the key.
+#include <gtest/gtest.h>
+
+#include "controller_config.hpp"
+
+using namespace juggler;
+
+namespace {
+std::string error_of(const std::string& yaml) {
+  try {
+    load_controller_config(ConfigNode::parse(yaml, "test.yaml"));
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(ControllerConfig, ShippedConfigLoads) {
+  const auto c = load_controller_config_file(JUGGLER_SOURCE_DIR "/configs/controller.yaml");
+  EXPECT_EQ(c.robot, "iiwa7");
+  EXPECT_TRUE(c.robot_compensates_gravity);
+  EXPECT_GT(c.kp(0), 0);
+  EXPECT_GT(c.robot_damping(0), 0);
+}
+
+TEST(ControllerConfig, BadConfigsNameTheKey) {
+  EXPECT_NE(error_of("gains: {kp_nm_per_rad: [1, 2, 3]}").find("gains.kp_nm_per_rad"), std::string::npos)
+      << error_of("gains: {kp_nm_per_rad: [1, 2, 3]}");
+  EXPECT_NE(error_of("timeouts: {status_msec: 5}").find("status_msec"), std::string::npos);
+  EXPECT_NE(error_of("dynamics: {evaluate_at: sometimes}").find("dynamics.evaluate_at"), std::string::npos);
+  EXPECT_NE(error_of("timeouts: {status_ms: -1}").find("timeouts.status_ms"), std::string::npos);
+  EXPECT_NE(error_of("realtime: {priority: 120}").find("realtime.priority"), std::string::npos);
+  EXPECT_NE(error_of("robots: iiwa7").find("robots"), std::string::npos);
+  EXPECT_EQ(error_of("robot: iiwa14"), "");
+}
