@@ -47,6 +47,9 @@ int main(int argc, char** argv) {
   std::string camera_config = juggler::config_dir() + "/perception.yaml";
   app.add_flag("--cameras", cameras_on, "render and publish CAMERA_<name> (overrides cameras.enabled)");
   app.add_option("--camera-config", camera_config, "camera rig: section 'cameras' of this file (docs/perception.md)");
+  double camera_noise = -1;
+  app.add_option("--camera-noise", camera_noise, "depth noise scale (0: off, 1: the config's model)")
+      ->check(CLI::Range(0.0, 10.0));
   CLI11_PARSE(app, argc, argv);
 
   juggler::sim::SimConfig cfg;
@@ -66,6 +69,10 @@ int main(int argc, char** argv) {
     if (cameras_on || app.count("--camera-config") || std::ifstream(camera_config).good()) {
       rig = juggler::sim::load_camera_rig_config_file(camera_config);
       if (cameras_on) rig.enabled = true;
+      if (camera_noise >= 0) {
+        rig.noise.enabled = camera_noise > 0;
+        rig.noise.sigma_coeff_per_m *= camera_noise;
+      }
       if (rig.enabled) cfg.model.cameras = juggler::sim::camera_specs(rig);  // the rig's list is the model's
     }
     juggler::sim::finish_sim_config(cfg);

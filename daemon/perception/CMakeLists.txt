@@ -1,0 +1,20 @@
+# Perception: depth images to ball states. The core knows nothing of LCM; translate.* and main.cpp do.
+add_library(juggler_perception_core STATIC
+  camera_model.cpp detector.cpp frame_set.cpp perception.cpp segmentation.cpp sphere_fit.cpp tracker.cpp)
+target_include_directories(juggler_perception_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(juggler_perception_core PUBLIC juggler_common Eigen3::Eigen ${OpenCV_LIBS})
+target_include_directories(juggler_perception_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_sources(juggler_perception_core PRIVATE gripper.cpp)
+
+add_library(juggler_perception_translate STATIC translate.cpp)
+target_link_libraries(juggler_perception_translate PUBLIC juggler_perception_core juggler_msgs)
+
+# The in-process rendered run (benchmark and tests); uses the simulator's camera rig (sim/cameras).
+add_library(juggler_perception_run STATIC ballistic_run.cpp)
+target_link_libraries(juggler_perception_run PUBLIC juggler_perception_translate juggler_sim_cameras)
+
+add_executable(juggler-bench-perception bench_perception.cpp)
+target_link_libraries(juggler-bench-perception PRIVATE juggler_perception_run nlohmann_json::nlohmann_json)
+
+add_executable(juggler-perception main.cpp)
+target_link_libraries(juggler-perception PRIVATE juggler_perception_translate spdlog::spdlog)

@@ -1,0 +1,223 @@
+// juggler-perception: CAMERA_<name> image arrays in, BALL_STATE (per frame set) and PERCEPTION_STATUS (10 Hz)
+// out. Uses IIWA_STATUS and SCHUNK_WSG_STATUS, when present, to remove the gripper's points and to know a
+// held ball. Bad input is counted and reported on the status; the process carries on with the cameras it has.
+#include <juggler/iiwa_status_t.hpp>
+#include <juggler/lockstep_ack_t.hpp>
+#include <juggler/schunk_wsg_status_t.hpp>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <deque>
+#include <lcm/lcm-cpp.hpp>
+#include <memory>
+#include <optional>
+
+#include "gripper.hpp"
+#include "perception.hpp"
+#include "robot_kdl.hpp"
+#include "translate.hpp"
+
+using namespace juggler;
+using namespace juggler::perception;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+class Node {
+ public:
+  Node(lcm::LCM& lcm, PerceptionConfig cfg, std::optional<RobotDescription> robot, std::string participant)
+      : lcm_(lcm),
+        participant_(std::move(participant)),
+        pipe_(cfg),
+        frames_(static_cast<int>(cfg.cameras.size()), static_cast<std::int64_t>(cfg.camera_timeout_s * 1e6)),
+        robot_(std::move(robot)) {
+    if (robot_) kin_ = std::make_unique<RobotKinematics>(*robot_);
+  }
+
+  void on_camera(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    try {
+      const std::string name = channel.substr(7);  // after "CAMERA_"
+      const auto& cams = pipe_.config().cameras;
+      const auto it = std::find_if(cams.begin(), cams.end(), [&](const CameraModel& c) { return c.name == name; });
+      if (it == cams.end()) {
+        note("ignoring " + channel + ": no such camera in the config");
+        return;
+      }
+      const int index = static_cast<int>(it - cams.begin());
+      juggler::image_array_t msg;
+      if (msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) {
+        frames_.reject(index, "undecodable (truncated or wrong type)");
+        note(channel + ": undecodable message (truncated or wrong type)");
+        return;
+      }
+      DecodedFrame f;
+      std::string err;
+      if (!decode_image_array(msg, index, *it, f, err)) {
+        frames_.reject(index, err);
+        note(channel + ": rejected: " + err);
+        return;
+      }
+      newest_utime_ = std::max(newest_utime_, f.utime);
+      last_frame_wall_ = std::chrono::steady_clock::now();
+      if (auto set = frames_.add(std::move(f))) process(*set);
+    } catch (const std::exception& e) {
+      note(channel + ": error: " + e.what());
+    }
+  }
+
+  void on_iiwa(const lcm::ReceiveBuffer*, const std::string&, const juggler::iiwa_status_t* s) {
+    newest_utime_ = std::max(newest_utime_, s->utime);
+    if (!participant_.empty()) {
+      // Lockstep: the frames of time t precede the status of t, so everything up to t is in; process the
+      // pending set now (deterministically) and tell the simulator it may step on.
+      if (auto set = frames_.flush()) process(*set);
+      juggler::lockstep_ack_t ack;
+      ack.utime = s->utime;
+      ack.participant = participant_;
+      lcm_.publish("LOCKSTEP_ACK", &ack);
+    }
+    if (!kin_ || s->num_joints != kNumJoints) return;
+    JointVector q, qd;
+    for (int i = 0; i < kNumJoints; ++i) {
+      q[i] = s->joint_position_measured[i];
+      qd[i] = s->joint_velocity_estimated[i];
+    }
+    if (!q.allFinite() || !qd.allFinite()) return;
+    grasp_pose_ = kin_->grasp_pose(q);
+    grasp_velocity_ = (kin_->jacobian(q) * qd).head<3>();
+    have_arm_ = true;
+  }
+
+  void on_wsg(const lcm::ReceiveBuffer*, const std::string&, const juggler::schunk_wsg_status_t* s) {
+    opening_mm_ = s->actual_position_mm;
+    have_wsg_ = true;
+  }
+
+  //! A set still incomplete `wait` after its last frame is processed with what it has (lost datagrams).
+  void flush_stale(std::chrono::milliseconds wait) {
+    if (std::chrono::steady_clock::now() - last_frame_wall_ < wait) return;
+    if (auto set = frames_.flush()) process(*set);
+  }
+
+  void publish_status() {
+    std::vector<double> lat(latency_.begin(), latency_.end());
+    LatencyStats ls;
+    if (!lat.empty()) {
+      std::sort(lat.begin(), lat.end());
+      ls.p50_ms = lat[lat.size() / 2];
+      ls.p99_ms = lat[std::min(lat.size() - 1, static_cast<std::size_t>(0.99 * lat.size()))];
+    }
+    std::string msg = last_message_;
+    for (int i = 0; i < static_cast<int>(pipe_.config().cameras.size()); ++i)
+      if (!frames_.camera_ok(i, newest_utime_))
+        msg = "camera " + pipe_.config().cameras[i].name + " not ok; " + msg;
+    const auto s = to_status(pipe_.config().cameras, frames_, newest_utime_, pipe_.tracker().num_confirmed(), ls, msg);
+    lcm_.publish("PERCEPTION_STATUS", &s);
+  }
+
+ private:
+  void process(const FrameSet& set) {
+    std::vector<ExclusionBox> boxes;
+    GripperState grip;
+    if (robot_ && have_arm_ && have_wsg_) {
+      if (pipe_.config().remove_gripper_points) boxes = gripper_boxes(robot_->gripper, grasp_pose_, opening_mm_);
+      grip = gripper_state(grasp_pose_, grasp_velocity_, opening_mm_, pipe_.config().ball_radius_m,
+                           pipe_.config().gripper_ball_width_tol_mm);
+    }
+    const PipelineResult r = pipe_.process(set, boxes, grip);
+    latency_.push_back(r.latency_ms);
+    if (latency_.size() > 300) latency_.pop_front();
+    const auto msg = to_ball_state(pipe_.tracker(), set.utime);
+    lcm_.publish("BALL_STATE", &msg);
+  }
+
+  void note(const std::string& m) {
+    if (m != last_message_) spdlog::warn("{}", m);
+    last_message_ = m;
+  }
+
+  lcm::LCM& lcm_;
+  std::string participant_;
+  Pipeline pipe_;
+  FrameSetAssembler frames_;
+  std::optional<RobotDescription> robot_;
+  std::unique_ptr<RobotKinematics> kin_;
+  Eigen::Isometry3d grasp_pose_ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d grasp_velocity_ = Eigen::Vector3d::Zero();
+  double opening_mm_ = 110;
+  bool have_arm_ = false, have_wsg_ = false;
+  std::int64_t newest_utime_ = 0;
+  std::deque<double> latency_;
+  std::chrono::steady_clock::time_point last_frame_wall_;
+  std::string last_message_ = "ok";
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"juggler-perception: ball states from the depth cameras"};
+  std::string config = config_dir() + "/perception.yaml";
+  std::string robot = "iiwa7";
+  std::string url;
+  std::string segmentation;
+  double status_hz = 10;
+  std::string participant;
+  double noise = -1;
+  app.add_option("--config", config, "cameras + perception config (YAML)");
+  app.add_option("--robot", robot, "robot description for the gripper (iiwa7, iiwa14, a .yaml path, or none)");
+  app.add_option("--lcm-url", url, "LCM URL (default: LCM's default group with a 4 MB receive buffer)");
+  app.add_option("--segmentation", segmentation, "override perception.segmentation: label or color")
+      ->check(CLI::IsMember({"label", "color"}));
+  app.add_option("--status-hz", status_hz, "PERCEPTION_STATUS rate [Hz]")->check(CLI::Range(0.1, 1000.0));
+  app.add_option("--lockstep-participant", participant,
+                 "answer each IIWA_STATUS with LOCKSTEP_ACK under this name (juggler-sim --participants NAME)");
+  app.add_option("--noise", noise,
+                 "depth noise scale the cameras carry (0: noiseless; 1: the default model); scales the sphere "
+                 "fit's inlier threshold (not below 3 mm)")->check(CLI::Range(0.0, 10.0));
+  CLI11_PARSE(app, argc, argv);
+
+  PerceptionConfig cfg;
+  std::optional<RobotDescription> desc;
+  try {
+    cfg = load_perception_config(ConfigNode::load_file(config));
+    if (segmentation == "label") cfg.segmentation = Segmentation::kLabel;
+    if (segmentation == "color") cfg.segmentation = Segmentation::kColor;
+    if (robot != "none") desc = load_robot(robot);
+    if (noise >= 0) cfg.detector.fit.inlier_threshold_m = std::max(0.003, cfg.detector.fit.inlier_threshold_m * noise);
+  } catch (const std::exception& e) {
+    spdlog::error("juggler-perception: {}", e.what());
+    return 2;
+  }
+  // Image arrays are large: a bigger kernel receive buffer keeps udpm from dropping fragments.
+  if (url.empty()) url = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+  lcm::LCM lcm(url);
+  if (!lcm.good()) {
+    spdlog::error("juggler-perception: LCM is not good (url '{}'); a multicast route may be missing", url);
+    return 3;
+  }
+  Node node(lcm, cfg, desc, participant);
+  lcm.subscribe("CAMERA_.*", &Node::on_camera, &node);
+  lcm.subscribe("IIWA_STATUS", &Node::on_iiwa, &node)->setQueueCapacity(1);
+  lcm.subscribe("SCHUNK_WSG_STATUS", &Node::on_wsg, &node)->setQueueCapacity(1);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  spdlog::info("juggler-perception: {} cameras, segmentation {}, config {}", cfg.cameras.size(),
+               cfg.segmentation == Segmentation::kLabel ? "label" : "color", config);
+  const auto period = std::chrono::duration<double>(1.0 / status_hz);
+  auto next_status = std::chrono::steady_clock::now();
+  while (!g_stop) {
+    lcm.handleTimeout(10);
+    node.flush_stale(std::chrono::milliseconds(30));
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= next_status) {  // status pacing only: no robot decision reads the wall clock
+      node.publish_status();
+      next_status = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+    }
+  }
+  return 0;
+}

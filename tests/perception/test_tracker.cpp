@@ -1,0 +1,143 @@
+// Ballistic Kalman tracking, association with stable ids, the held ball, and frame-set assembly.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "frame_set.hpp"
+#include "tracker.hpp"
+
+using namespace juggler::perception;
+
+namespace {
+
+BallDetection det(const Eigen::Vector3d& p, double sigma = 0.001) {
+  BallDetection d;
+  d.center = p;
+  d.covariance = sigma * sigma * Eigen::Matrix3d::Identity();
+  d.num_points = 50;
+  d.num_cameras = 3;
+  return d;
+}
+
+Eigen::Vector3d ballistic(const Eigen::Vector3d& p0, const Eigen::Vector3d& v0, double t) {
+  return p0 + v0 * t + 0.5 * Eigen::Vector3d(0, 0, -9.81) * t * t;
+}
+
+}  // namespace
+
+TEST(Tracker, BallisticVelocityConverges) {
+  BallTracker tr;
+  std::mt19937 rng(1);
+  std::normal_distribution<double> g(0, 0.001);
+  const Eigen::Vector3d p0(0.4, 0, 0.8), v0(0.3, -0.2, 3.0);
+  for (int k = 0; k <= 30; ++k) {
+    const double t = k / 60.0;
+    tr.update(static_cast<std::int64_t>(t * 1e6), {det(ballistic(p0, v0, t) + Eigen::Vector3d(g(rng), g(rng), g(rng)))});
+  }
+  ASSERT_EQ(tr.num_confirmed(), 1);
+  const Track& t = tr.tracks()[0];
+  const double tf = 30 / 60.0;
+  EXPECT_LT((t.x.head<3>() - ballistic(p0, v0, tf)).norm(), 0.002);
+  EXPECT_LT((t.x.tail<3>() - (v0 + Eigen::Vector3d(0, 0, -9.81) * tf)).norm(), 0.08);
+  EXPECT_GT(t.quality(30), 0.95);
+  EXPECT_LT(t.P(3, 3), 0.01);
+}
+
+TEST(Tracker, CrossingBallsKeepTheirIds) {
+  BallTracker tr;
+  // Two balls thrown towards each other, passing 5 cm apart.
+  const Eigen::Vector3d a0(0.0, 0, 1.0), av(1.0, 0, 2.0), b0(0.6, 0.05, 1.0), bv(-1.0, 0, 2.0);
+  int id_a = -1, id_b = -1;
+  for (int k = 0; k <= 40; ++k) {
+    const double t = k / 60.0;
+    std::vector<BallDetection> d{det(ballistic(a0, av, t)), det(ballistic(b0, bv, t))};
+    if (k % 2) std::swap(d[0], d[1]);  // detection order carries no identity
+    tr.update(static_cast<std::int64_t>(t * 1e6), d);
+    if (k == 5) {
+      for (const auto& tk : tr.tracks())
+        ((tk.x.x() < 0.3) ? id_a : id_b) = tk.id;
+    }
+  }
+  ASSERT_EQ(tr.num_confirmed(), 2);
+  ASSERT_NE(id_a, -1);
+  for (const auto& tk : tr.tracks()) {
+    if (tk.id == id_a) EXPECT_GT(tk.x.x(), 0.3);  // a moved to +x
+    else if (tk.id == id_b) EXPECT_LT(tk.x.x(), 0.3);
+    else ADD_FAILURE() << "unexpected new track " << tk.id;
+  }
+}
+
+TEST(Tracker, HeldBallIsKnownWithoutDetectionsAndFliesOnRelease) {
+  BallTracker tr;
+  GripperState grip;
+  grip.valid = true;
+  grip.holding = true;
+  grip.grasp_point_m = Eigen::Vector3d(0.5, 0, 0.9);
+  tr.update(0, {}, grip);  // hidden by the fingers: still there
+  ASSERT_EQ(tr.num_confirmed(), 1);
+  EXPECT_TRUE(tr.tracks()[0].held);
+  const int id = tr.tracks()[0].id;
+  tr.update(16667, {det(grip.grasp_point_m + Eigen::Vector3d(0.005, 0, 0))}, grip);  // seen: same ball
+  ASSERT_EQ(tr.tracks().size(), 1u);
+  grip.velocity_mps = Eigen::Vector3d(0, 0, 3);
+  tr.update(33333, {}, grip);
+  grip.holding = false;  // release
+  const Eigen::Vector3d p0 = grip.grasp_point_m, v0 = grip.velocity_mps;
+  for (int k = 1; k <= 10; ++k) {
+    const double t = k / 60.0;
+    tr.update(33333 + static_cast<std::int64_t>(t * 1e6), {det(ballistic(p0, v0, t))}, grip);
+  }
+  ASSERT_EQ(tr.tracks().size(), 1u);
+  EXPECT_EQ(tr.tracks()[0].id, id);
+  EXPECT_FALSE(tr.tracks()[0].held);
+  EXPECT_NEAR(tr.tracks()[0].x[5], 3 - 9.81 * 10 / 60.0, 0.05);
+}
+
+TEST(Tracker, LostTrackIsDropped) {
+  BallTracker tr;
+  for (int k = 0; k < 5; ++k) tr.update(k * 16667, {det({0, 0, 1})});
+  ASSERT_EQ(tr.num_confirmed(), 1);
+  tr.update(5 * 16667 + 400000, {});
+  EXPECT_EQ(tr.tracks().size(), 0u);
+}
+
+TEST(FrameSet, CompletesWithAllCamerasAndCarriesOnWhenOneStops) {
+  FrameSetAssembler a(3, 100000);
+  auto frame = [](int cam, std::int64_t t) {
+    DecodedFrame f;
+    f.camera = cam;
+    f.utime = t;
+    return f;
+  };
+  // Start-up: cameras come alive one by one.
+  int sets = 0;
+  for (std::int64_t t = 0; t < 10 * 16667; t += 16667)
+    for (int c = 0; c < 3; ++c) sets += a.add(frame(c, t)).has_value() ? 1 : 0;
+  EXPECT_GE(sets, 9);
+  // Steady state: one set per instant, with three frames.
+  auto s = std::optional<FrameSet>();
+  for (int c = 0; c < 3; ++c) s = a.add(frame(c, 200000));
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->frames.size(), 3u);
+  EXPECT_EQ(s->utime, 200000);
+  // Camera 2 stops: the set at 216667 is flushed by the next instant, then sets complete without it.
+  a.add(frame(0, 216667));
+  a.add(frame(1, 216667));
+  std::int64_t t = 233334;
+  std::optional<FrameSet> last;
+  for (int k = 0; k < 10; ++k, t += 16667) {
+    auto r = a.add(frame(0, t));
+    if (r) last = r;
+    r = a.add(frame(1, t));
+    if (r) last = r;
+  }
+  ASSERT_TRUE(last);
+  EXPECT_EQ(last->frames.size(), 2u);
+  EXPECT_EQ(last->utime, t - 16667);  // complete at once: camera 2 is no longer waited for
+  EXPECT_FALSE(a.camera_ok(2, t));
+  EXPECT_TRUE(a.camera_ok(0, t - 16667));
+  // Late frames are counted, not used.
+  const auto late_before = a.health()[2].late;
+  EXPECT_FALSE(a.add(frame(2, 216667)).has_value());
+  EXPECT_EQ(a.health()[2].late, late_before + 1);
+}
