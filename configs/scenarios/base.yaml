@@ -1,6 +1,7 @@
 # The process graph every scenario runs (included by the scenario files; their keys win).
 # Arguments may use ${robot} ${profile} ${mode} ${balls} ${height_m} ${duration_s} ${seed} ${ball_source}
-# ${noise} ${out}. The simulator's clean exit after duration_s ends the run.
+# ${noise} ${out}. The simulator's clean exit after duration_s ends the run. In lockstep every process
+# that must see each instant (controller, planner, perception) is a registered participant (docs/sim.md).
 robot: iiwa7
 profile: manufacturer
 mode: lockstep
@@ -12,8 +13,15 @@ seed: 1
 noise: 0
 processes:
   - name: sim
+    when: {ball_source: truth}
     cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner"]
+    ends_run: true
+  - name: sim
+    when: {ball_source: perception}
+    cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
+          --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner,perception",
+          --cameras, --camera-noise, "${noise}"]
     ends_run: true
   - name: controller
     cmd: [juggler-controller, --robot, "${robot}", --profile, "${profile}", --rt, ignore]
@@ -23,6 +31,6 @@ processes:
           --height, "${height_m}", --source, "${ball_source}"]
     restart: on-failure
   - name: perception
-    cmd: [juggler-perception, --noise, "${noise}"]
-    restart: on-failure
     when: {ball_source: perception}
+    cmd: [juggler-perception, --noise, "${noise}", --lockstep-participant, perception]
+    restart: on-failure

@@ -1,0 +1,113 @@
+// LogReader on intact, truncated, corrupted, empty and missing logs (written with lcm::LogFile).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include "log_reader.hpp"
+
+using namespace juggler::lcmtypes;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string temp_log(const std::string& tag) {
+  return (fs::temp_directory_path() / ("juggler_test_" + tag + "_" + std::to_string(getpid()) + ".lcmlog")).string();
+}
+
+//! Writes `n` events of 100 bytes on channel "CH<i%3>"; returns the file size.
+int64_t write_log(const std::string& path, int n) {
+  lcm::LogFile log(path, "w");
+  std::vector<uint8_t> data(100);
+  for (int i = 0; i < n; ++i) {
+    lcm::LogEvent ev;
+    ev.timestamp = 1000000 + 1000 * i;
+    ev.channel = "CH" + std::to_string(i % 3);
+    ev.datalen = static_cast<int32_t>(data.size());
+    data[0] = static_cast<uint8_t>(i);
+    ev.data = data.data();
+    log.writeEvent(&ev);
+  }
+  return 0;
+}
+
+int count(LogReader& r) {
+  int n = 0;
+  while (r.next()) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST(LogReader, ReadsIntactLog) {
+  const auto path = temp_log("intact");
+  write_log(path, 50);
+  LogReader r(path);
+  EXPECT_EQ(count(r), 50);
+  EXPECT_FALSE(r.damaged());
+  EXPECT_EQ(r.good_end(), r.file_size());
+  EXPECT_EQ(r.damage_description(), "");
+  r.rewind();
+  EXPECT_EQ(count(r), 50);
+  fs::remove(path);
+}
+
+TEST(LogReader, TruncatedLogIsReadUpToTheBreak) {
+  const auto path = temp_log("trunc");
+  write_log(path, 50);
+  const auto size = fs::file_size(path);
+  const auto event_bytes = size / 50;
+  fs::resize_file(path, size - event_bytes / 2);  // cut the last event in half
+  LogReader r(path);
+  EXPECT_EQ(count(r), 49);
+  EXPECT_TRUE(r.truncated());
+  EXPECT_EQ(r.good_end(), static_cast<int64_t>(49 * event_bytes));
+  const std::string what = r.damage_description();
+  EXPECT_NE(what.find("breaks at byte " + std::to_string(49 * event_bytes)), std::string::npos) << what;
+  EXPECT_NE(what.find("after 49 complete events"), std::string::npos) << what;
+  fs::remove(path);
+}
+
+TEST(LogReader, CorruptBytesInTheMiddleAreSkippedAndReported) {
+  const auto path = temp_log("corrupt");
+  write_log(path, 10);
+  const auto event_bytes = static_cast<std::streamoff>(fs::file_size(path) / 10);
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(3 * event_bytes);  // destroy the sync word of event 3
+    f.write("\0\0\0\0", 4);
+  }
+  LogReader r(path);
+  // lcm::LogFile also refuses the event before a bad header, so events 2 and 3 are lost, 0-1 and 4-9 read.
+  EXPECT_EQ(count(r), 8);
+  EXPECT_FALSE(r.truncated());
+  ASSERT_EQ(r.gaps().size(), 1u);
+  EXPECT_EQ(r.gaps()[0].offset, 2 * event_bytes);
+  EXPECT_EQ(r.gaps()[0].bytes, 2 * event_bytes);
+  EXPECT_NE(r.damage_description().find("skipped"), std::string::npos);
+  fs::remove(path);
+}
+
+TEST(LogReader, MissingEmptyAndForeignFilesFailClearly) {
+  EXPECT_THROW(LogReader("/nonexistent/x.lcmlog"), LogError);
+  const auto path = temp_log("empty");
+  { std::ofstream f(path); }
+  try {
+    LogReader r(path);
+    FAIL();
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("empty"), std::string::npos);
+  }
+  { std::ofstream f(path); f << "this is not an LCM log, just some text\n"; }
+  LogReader r(path);
+  try {
+    r.next();
+    FAIL();
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("no readable LCM event"), std::string::npos);
+  }
+  fs::remove(path);
+}

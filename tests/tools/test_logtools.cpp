@@ -1,0 +1,87 @@
+// Pieces of the log tools without processes: plot ticks and drawing, interval statistics, constant names,
+// the derivative used for desired velocity, and the metadata helpers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "figure.hpp"
+#include "lcm_schema.hpp"
+#include "log_summary.hpp"
+#include "metadata.hpp"
+#include "run_data.hpp"
+
+using namespace juggler;
+
+TEST(Figure, NiceTicksCoverTheRangeInRoundSteps) {
+  const auto t = plot::nice_ticks(0.0, 1.0, 5);
+  ASSERT_EQ(t.size(), 6u);
+  EXPECT_NEAR(t[1] - t[0], 0.2, 1e-12);
+  const auto u = plot::nice_ticks(-176.0, 176.0, 4);
+  EXPECT_NEAR(u[1] - u[0], 100.0, 1e-9);
+  EXPECT_GE(u.front(), -176.0);
+  EXPECT_LE(u.back(), 176.0);
+  EXPECT_TRUE(plot::nice_ticks(1.0, 1.0).empty());
+  EXPECT_TRUE(plot::nice_ticks(0.0, NAN).empty());
+}
+
+TEST(Figure, RendersItsSizeAndDrawsTheSeriesColour) {
+  plot::Figure f(1, 2, 400, 200, "test");
+  plot::Series s;
+  for (int i = 0; i <= 100; ++i) {
+    s.x.push_back(i * 0.01);
+    s.y.push_back(std::sin(6.28 * i * 0.01));
+  }
+  s.color = cv::Scalar(0, 0, 255);
+  s.thickness = 2;
+  f.at(0, 0).add(s);
+  plot::Bars b{{0, 1, 2}, {3, 5}, cv::Scalar(255, 0, 0), "bars", 0.1};
+  f.at(0, 1).bars(b);
+  const cv::Mat img = f.render();
+  EXPECT_EQ(img.cols, 400);
+  EXPECT_EQ(img.rows, 200);
+  int red = 0, blue = 0;
+  for (int r = 0; r < img.rows; ++r)
+    for (int c = 0; c < img.cols; ++c) {
+      const auto& p = img.at<cv::Vec3b>(r, c);
+      red += (c < 200 && p[2] > 200 && p[0] < 80 && p[1] < 80);
+      blue += (c >= 200 && p[0] > 200 && p[1] < 80 && p[2] < 80);
+    }
+  EXPECT_GT(red, 100);
+  EXPECT_GT(blue, 1000);
+  EXPECT_THROW(plot::Figure(0, 1, 400, 200, ""), std::invalid_argument);
+  EXPECT_THROW(f.save("/nonexistent/dir/x.png"), std::exception);
+}
+
+TEST(LogSummary, IntervalStatsAndConstantNames) {
+  std::vector<double> v(100, 1.0);
+  v[10] = 5.0;
+  const auto s = tools::interval_stats(v);
+  EXPECT_EQ(s.n, 100);
+  EXPECT_DOUBLE_EQ(s.p50_ms, 1.0);
+  EXPECT_DOUBLE_EQ(s.max_ms, 5.0);
+  EXPECT_EQ(s.late, 1);
+  EXPECT_NEAR(s.mean_ms, 1.04, 1e-12);
+  const auto reg = lcmtypes::load_project_types();
+  EXPECT_EQ(tools::constant_name(reg, "juggler.sim_event_t", "TYPE_", 1), "CATCH");
+  EXPECT_EQ(tools::constant_name(reg, "juggler.sim_event_t", "TYPE_", 3), "DROP");
+  EXPECT_EQ(tools::constant_name(reg, "juggler.sim_event_t", "TYPE_", 99), "99");
+  EXPECT_EQ(tools::constant_name(reg, "juggler.nope_t", "TYPE_", 1), "1");
+}
+
+TEST(RunData, DerivativeOfALine) {
+  const std::vector<double> t = {0, 0.001, 0.002, 0.003}, y = {0, 0.002, 0.004, 0.006};
+  for (double d : tools::derivative(t, y)) EXPECT_NEAR(d, 2.0, 1e-9);
+  EXPECT_EQ(tools::derivative({0, 0}, {1, 2})[0], 0.0);  // zero dt
+}
+
+TEST(Metadata, PathsTimeAndGit) {
+  EXPECT_EQ(tools::metadata_path("a/b.lcmlog"), "a/b.lcmlog.json");
+  const std::string now = tools::utc_now_iso();
+  EXPECT_EQ(now.size(), 24u) << now;
+  EXPECT_EQ(now.back(), 'Z');
+  const auto git = tools::git_revision("/nonexistent");
+  EXPECT_EQ(git["revision"], "unknown");
+  EXPECT_THROW(tools::file_entry("/nonexistent/file.yaml"), std::runtime_error);
+  EXPECT_TRUE(tools::read_metadata("/nonexistent/x.lcmlog").is_null());
+  EXPECT_FALSE(tools::msgs_texts("").empty());
+}

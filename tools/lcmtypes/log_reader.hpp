@@ -1,0 +1,65 @@
+// Reads LCM log files with lcm::LogFile and keeps track of where a damaged log breaks.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace juggler::lcmtypes {
+
+//! A log that cannot be opened or holds no LCM event at all; what() names the file and the reason.
+class LogError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+//! Bytes the reader had to skip to find the next event's sync word.
+struct LogGap {
+  int64_t offset = 0;  //!< [bytes] where the unreadable bytes start
+  int64_t bytes = 0;   //!< how many were skipped
+};
+
+//! Sequential reader of one LCM log (lcm-logger's format) that records damage instead of hiding it.
+class LogReader {
+ public:
+  //! Opens the log; throws LogError if it does not exist, is not a regular file or is empty.
+  explicit LogReader(const std::string& path);
+
+  //! Next event, or nullptr at the end (complete or broken). Valid until the next call.
+  const lcm::LogEvent* next();
+  //! Starts again from the first event (for --loop).
+  void rewind();
+
+  const std::string& path() const { return path_; }
+  int64_t file_size() const { return file_size_; }    //!< [bytes]
+  int64_t events_read() const { return events_; }     //!< complete events returned so far
+  int64_t good_end() const { return good_end_; }      //!< [bytes] offset just after the last complete event
+  const std::vector<LogGap>& gaps() const { return gaps_; }
+  //! True once the end was reached with bytes after the last complete event (a truncated or damaged tail).
+  bool truncated() const { return at_end_ && good_end_ < file_size_; }
+  //! True once next() has returned nullptr.
+  bool at_end() const { return at_end_; }
+  //! True when the log is damaged (truncated tail or skipped bytes).
+  bool damaged() const { return truncated() || !gaps_.empty(); }
+  //! One-line description of the damage ("" when the log is intact or not yet read to its end).
+  std::string damage_description() const;
+
+ private:
+  void open();
+  int64_t find_sync(int64_t from) const;  // offset of the next sync word at or after `from`, -1 if none
+
+  std::string path_;
+  std::unique_ptr<lcm::LogFile> log_;
+  int64_t file_size_ = 0;
+  int64_t events_ = 0;
+  int64_t good_end_ = 0;
+  int64_t last_utime_ = 0;
+  bool at_end_ = false;
+  std::vector<LogGap> gaps_;
+};
+
+}  // namespace juggler::lcmtypes

@@ -1,0 +1,167 @@
+// juggler-record: records the bus with Debian's lcm-logger and writes LOG.json beside the log (scenario,
+// configs, git revision, start/end time, what was recorded). The log stays a plain lcm-logger file.
+#include <CLI/CLI.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <thread>
+
+#include "log_reader.hpp"
+#include "metadata.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+std::string default_log_name() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "juggler-%Y%m%d-%H%M%S.lcmlog", &tm);
+  return buf;
+}
+
+std::vector<std::string> source_configs() {
+  std::vector<std::string> out;
+  const fs::path dir = fs::path(JUGGLER_SOURCE_DIR) / "configs";
+  if (!fs::is_directory(dir)) return out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().extension() == ".yaml") out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"juggler-record: record the LCM bus with lcm-logger; writes LOG and LOG.json (metadata)"};
+  std::string out = default_log_name(), url, scenario, channels = ".*";
+  std::vector<std::string> configs;
+  double seconds = 0;
+  bool quiet = false;
+  app.add_option("--out,-o", out, "log file to write (default: juggler-<UTC time>.lcmlog)");
+  app.add_option("--seconds", seconds, "stop after this long [s] (default: until Ctrl-C)")->check(CLI::NonNegativeNumber);
+  app.add_option("--scenario", scenario, "scenario file to store in the metadata")->check(CLI::ExistingFile);
+  app.add_option("--config", configs, "config files to store (default: every configs/**/*.yaml)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--channels", channels, "channel regex passed to lcm-logger -c");
+  app.add_option("--lcm-url", url, "LCM URL (default: $LCM_DEFAULT_URL or LCM's default)");
+  app.add_flag("--quiet,-q", quiet, "no progress line");
+  CLI11_PARSE(app, argc, argv);
+
+  if (configs.empty()) configs = source_configs();
+  const fs::path out_path(out);
+  if (out_path.has_parent_path() && !fs::is_directory(out_path.parent_path())) {
+    std::cerr << "juggler-record: directory " << out_path.parent_path() << " does not exist\n";
+    return 1;
+  }
+  nlohmann::json meta;
+  try {
+    meta = juggler::tools::start_metadata(out, url, scenario, configs);
+  } catch (const std::exception& e) {
+    std::cerr << "juggler-record: " << e.what() << "\n";
+    return 1;
+  }
+  std::vector<std::string> args = {"lcm-logger", "-f", "-q", "-c", channels};
+  if (!url.empty()) args.push_back("--lcm-url=" + url);
+  args.push_back(out);
+  std::string cmdline;
+  for (const auto& a : args) cmdline += (cmdline.empty() ? "" : " ") + a;
+  meta["command"] = cmdline;
+  write_json(juggler::tools::metadata_path(out), meta);
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const pid_t pid = fork();
+  if (pid < 0) {
+    std::perror("juggler-record: fork");
+    return 1;
+  }
+  if (pid == 0) {
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    std::vector<char*> cargs;
+    for (auto& a : args) cargs.push_back(a.data());
+    cargs.push_back(nullptr);
+    execvp("lcm-logger", cargs.data());
+    std::perror("juggler-record: cannot run lcm-logger (is liblcm-bin installed?)");
+    _exit(127);
+  }
+  if (!quiet) std::cerr << "juggler-record: " << cmdline << "\n";
+  const auto start = std::chrono::steady_clock::now();
+  int status = 0;
+  bool exited = false;
+  double elapsed = 0;
+  while (true) {
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid) {
+      exited = true;
+      break;
+    }
+    elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (g_stop || (seconds > 0 && elapsed >= seconds)) break;
+    if (!quiet && isatty(STDERR_FILENO)) {
+      std::error_code ec;
+      const auto size = fs::file_size(out, ec);
+      std::fprintf(stderr, "\rrecording %s: %.1f s, %.2f MB   ", out.c_str(), elapsed, ec ? 0.0 : size / 1e6);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (!exited) {
+    kill(pid, SIGINT);
+    for (int i = 0; i < 100 && waitpid(pid, &status, WNOHANG) != pid; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (waitpid(pid, &status, WNOHANG) == 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+    }
+  } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::cerr << "\njuggler-record: lcm-logger exited early (status " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1)
+              << "); no LCM (multicast route?) or bad arguments\n";
+    return 1;
+  }
+  if (!quiet && isatty(STDERR_FILENO)) std::cerr << "\n";
+
+  meta["end_time_utc"] = juggler::tools::utc_now_iso();
+  meta["duration_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::map<std::string, int64_t> counts;
+  int64_t events = 0;
+  std::error_code ec;
+  meta["bytes"] = fs::exists(out, ec) ? static_cast<int64_t>(fs::file_size(out, ec)) : 0;
+  if (fs::exists(out, ec) && fs::file_size(out, ec) > 0) {
+    try {
+      juggler::lcmtypes::LogReader reader(out);
+      while (const auto* ev = reader.next()) {
+        ++counts[ev->channel];
+        ++events;
+      }
+    } catch (const std::exception& e) {
+      meta["read_error"] = e.what();
+    }
+  }
+  meta["events"] = events;
+  meta["channels"] = counts;
+  write_json(juggler::tools::metadata_path(out), meta);
+  if (!quiet)
+    std::cerr << "juggler-record: wrote " << out << " (" << events << " events on " << counts.size()
+              << " channels) and " << juggler::tools::metadata_path(out) << "\n";
+  return 0;
+}

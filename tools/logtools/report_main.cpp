@@ -1,0 +1,37 @@
+// juggler-report: text (or --json) summary of an LCM log: channels, catches/releases/drops, controller
+// timing, status period, errors, and where a damaged log breaks.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "log_reader.hpp"
+#include "log_summary.hpp"
+#include "metadata.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "juggler-report: summary of an LCM log (channels, catches, drops, timing, errors).\n"
+      "Exit status: 0 intact log, 3 damaged log (partial report), 1 error."};
+  std::string log_path, msgs_dir;
+  bool json = false;
+  app.add_option("LOG", log_path, "lcm-logger file")->required();
+  app.add_flag("--json", json, "print one JSON object");
+  app.add_option("--msgs-dir", msgs_dir, "directory of .lcm type definitions (default: the source tree's msgs/)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const auto reg = juggler::tools::registry_for_log(log_path, msgs_dir);
+    const auto summary = juggler::tools::summarize_log(log_path, reg);
+    if (json)
+      std::cout << juggler::tools::to_json(summary).dump(2) << std::endl;
+    else
+      std::cout << juggler::tools::to_text(summary);
+    if (summary.damaged) {
+      std::cerr << "juggler-report: partial report: " << summary.damage << "\n";
+      return 3;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "juggler-report: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
