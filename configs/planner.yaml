@@ -1,0 +1,78 @@
+# juggler-planner: the juggling planner (daemon/planner, docs/planner.md).
+process:
+  robot: iiwa7                 # iiwa7 | iiwa14 (or a robot .yaml)
+  profile: manufacturer        # manufacturer | seed
+  ball_source: truth           # truth (BALL_TRUTH from the simulator) | perception (BALL_STATE)
+  splice_lead_s: 0.01          # a new plan starts this long after the newest IIWA_STATUS
+  release_settle_s: 0.01       # wait after a release before taking the ball state
+  max_future_s: 0.005          # ball states further ahead of the robot clock are rejected
+  max_age_s: 0.2
+  max_ball_speed_mps: 15
+  workspace_radius_m: 4
+  status_period_s: 0.1
+  launch_first_ball: false     # ask the simulator to launch a ball to the gripper once waiting
+  launch_apex_m: 0.3
+
+# windows: finite finger speed, the hand moves with the ball while the fingers close / open (physically
+#   right, but the iiwa must then fall at g with the ball: infeasible under the manufacturer limits and only
+#   ~0.05 m balls under the seed's; see docs/planner.md)
+# instant: the seed's model, position and velocity matched at one instant (translational Jacobian only);
+#   the fingers open one release window before the throw (the ball rides on the gripper body)
+contact: instant
+
+# Comfortable joint configurations [deg] (the seed's forward-kinematics approach) per contact model; the
+# catch posture is the throw posture turned about joint 1 (a lateral offset: 12 deg keeps 3 balls apart
+# in the air; 3 deg under the manufacturer limits, where only one ball is feasible anyway).
+# Found by scans (docs/planner.md). instant: arm reaching forward, gripper tilted 20 deg (the seed's
+# heights under the seed profile). windows: wrist above the shoulder so that following the falling ball
+# bends the elbow (no stretched-arm singularity); the gripper points straight up.
+configurations:
+  instant:
+    manufacturer:
+      throw_deg: [0, 90, 0, -20, 0, -90, 0]
+      catch_deg: [3, 90, 0, -20, 0, -90, 0]
+    seed:
+      throw_deg: [0, 90, 0, -20, 0, -90, 0]
+      catch_deg: [12, 90, 0, -20, 0, -90, 0]
+  windows:
+    throw_deg: [0, 50, 0, -50, 0, -80, 0]
+    catch_deg: [12, 50, 0, -50, 0, -80, 0]
+
+ball: {radius_m: 0.02, mass_kg: 0.024}
+
+pattern: {balls: 1, apex_m: 0.2, dwell_s: 0.5}   # feasible for the iiwa 7 under both profiles (instant)
+
+gripper:
+  open_width_mm: 60            # waiting for a ball: 10 mm clearance each side of the 40 mm ball
+  grip_width_mm: 34            # closing target (the fingers stop on the ball at 40 mm and squeeze)
+  release_gap_mm: 6            # the released ball is free once the fingers have opened this much
+  force_n: 40
+  speed_mm_s: 420              # WSG 50 finger speed limit
+  accel_mm_s2: 5000
+  latency_s: 0.002
+
+optimiser:
+  degree: 5
+  knot_spacing_s: 0.04
+  w_length: 1.0                # the seed's sum of squared control-point differences
+  w_accel_s2: 0.01             # plus this weight on the acceleration control points
+  use_nlopt: true              # repair hull violations of the KKT solution with NLopt SLSQP
+  nlopt_max_evals: 300
+  nlopt_max_time_s: 0.002      # per joint: a real-time budget (the result is checked anyway)
+  window_control_points: 8
+  track_dt_s: 0.005
+  torque_check_dt_s: 0.004
+  min_free_s: 0.04
+  stop_durations_s: [0.4, 0.7, 1.0, 1.5, 2.5]
+
+ik: {null_gain: 2.0, tilt_weight: 0.3, max_iterations: 60}
+
+margins:
+  velocity_scale: 0.97         # share of the profile's limits the optimiser may use
+  acceleration_scale: 0.97
+  torque_scale: 0.97
+  range_margin_deg: 5
+  separation_margin_m: 0.01    # balls in flight keep 2 radii + this apart
+
+catch: {window_s: 0.02, candidates: 3, accept_ratio: 1.0}   # catch time +- window_s, tried in turn; the first using <= accept_ratio
+# of every limit is taken (1.0: the first feasible; 0.9 seeks margin at ~3x the solve time)

@@ -1,0 +1,41 @@
+// The juggling envelope of a robot and limit profile: the highest one-ball throw, and for 2, 3, 4 balls
+// whether a one-hand pattern exists, with its heights, beat and dwell, and the limit that binds.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "planner.hpp"
+
+namespace juggler::planner {
+
+//! The best pattern found for one ball count.
+struct EnvelopeEntry {
+  int balls = 0;
+  bool exists = false;
+  double apex_m = 0, beat_s = 0, dwell_s = 0, flight_s = 0;  //!< of the highest feasible pattern
+  double throw_speed_mps = 0;        //!< [m/s] ball speed at the throw
+  std::string binding;               //!< limit nearest at the best pattern, e.g. "acceleration joint 2"
+  std::string blocked_by;            //!< why the next higher apex fails (dwell giving the best attempt)
+  int patterns_tried = 0;
+  std::vector<std::pair<double, bool>> heights;  //!< (apex, feasible for some dwell) for the scanned grid
+};
+
+//! Search grid of the envelope.
+struct EnvelopeOptions {
+  double apex_min_m = 0.05, apex_max_m = 3.0, apex_step_m = 0.05;
+  double dwell_min_s = 0.1, dwell_max_s = 1.2, dwell_step_s = 0.025;
+  std::vector<double> extra_heights_m{0.2, 0.75, 2.0};  //!< always scanned (the seed's heights)
+};
+
+//! Scans apex x dwell for `balls`; the planner's pattern is left at the last one tried.
+EnvelopeEntry search_pattern(Planner& planner, int balls, const EnvelopeOptions& options = {});
+
+//! True when a pattern with `balls` and `apex_m` exists for some dwell on the grid (dwell out if so).
+bool feasible_apex(Planner& planner, int balls, double apex_m, const EnvelopeOptions& options, double* dwell_s,
+                   std::string* why = nullptr);
+
+//! "velocity joint 4" etc.
+std::string limit_label(LimitKind k, int joint);
+
+}  // namespace juggler::planner

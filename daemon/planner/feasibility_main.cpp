@@ -1,0 +1,95 @@
+// juggler-feasibility: prints the juggling envelope of a robot and limit profile (table, or --json).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "feasibility.hpp"
+#include "planner_config.hpp"
+
+using namespace juggler;
+using namespace juggler::planner;
+
+int main(int argc, char** argv) {
+  CLI::App app{"juggler-feasibility: the juggling envelope (highest one-ball throw, 2-4 ball patterns)"};
+  std::string robot = "iiwa7", profile = "manufacturer", config = default_planner_config();
+  bool json = false, search = false;
+  std::string contact;
+  int max_balls = 4;
+  EnvelopeOptions eo;
+  app.add_option("--robot", robot, "iiwa7 | iiwa14 (or a robot .yaml)");
+  app.add_option("--profile", profile, "manufacturer | seed");
+  app.add_option("--config", config, "planner configuration");
+  app.add_option("--max-balls", max_balls, "1..4");
+  app.add_option("--apex-step", eo.apex_step_m, "[m] apex grid step");
+  app.add_option("--dwell-step", eo.dwell_step_s, "[s] dwell grid step");
+  app.add_flag("--search-configs", search, "replace the configured throw/catch postures by the helper's search");
+  app.add_option("--contact", contact, "windows (finite finger speed, default) | instant (the seed's model)");
+  app.add_flag("--json", json, "one JSON object on stdout");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    PlannerConfig cfg;
+    load_planner_config(config, &cfg, nullptr, profile);
+    if (contact == "instant") set_contact_model(&cfg, ContactModel::Instant);
+    else if (contact == "windows") set_contact_model(&cfg, ContactModel::Windows);
+    else if (!contact.empty()) throw std::invalid_argument("--contact must be windows or instant, got '" + contact + "'");
+    cfg.traj.nlopt_max_time_s = 0.5;  // offline: limited by evaluations, not by the real-time budget
+    const auto desc = load_robot(robot, profile);
+    if (search) {
+      Arm arm(desc, cfg.ik);
+      const Eigen::Vector3d up(0, 0, 1);
+      cfg.q_throw = arm.search_configuration(cfg.q_throw, up, up);
+      cfg.q_catch = arm.search_configuration(cfg.q_catch, up, up, 400, 2);
+    }
+    Planner pl(desc, cfg);
+    nlohmann::json out;
+    out["robot"] = desc.name;
+    out["model"] = desc.model;
+    out["profile"] = profile;
+    out["contact"] = cfg.contact == ContactModel::Instant ? "instant" : "windows";
+    int bj = -1;
+    const double vmax = pl.arm().max_speed_along(cfg.q_throw, Eigen::Vector3d::UnitZ(), &bj);
+    out["throw_pose_max_up_speed_mps"] = vmax;
+    out["throw_pose_speed_binding"] = "velocity joint " + std::to_string(bj + 1);
+    const auto t0 = std::chrono::steady_clock::now();
+    nlohmann::json entries = nlohmann::json::array();
+    std::vector<EnvelopeEntry> es;
+    for (int b = 1; b <= max_balls; ++b) {
+      auto e = search_pattern(pl, b, eo);
+      es.push_back(e);
+      nlohmann::json j{{"balls", b}, {"exists", e.exists}, {"apex_m", e.apex_m}, {"beat_s", e.beat_s},
+                       {"dwell_s", e.dwell_s}, {"flight_s", e.flight_s}, {"throw_speed_mps", e.throw_speed_mps},
+                       {"binding", e.binding}, {"blocked_by", e.blocked_by}};
+      if (b == 1) {
+        nlohmann::json seed;
+        for (auto& [h, ok] : e.heights)
+          if (h == 0.2 || h == 0.75 || h == 2.0) seed[std::to_string(h).substr(0, 4)] = ok;
+        j["seed_heights_feasible"] = seed;
+      }
+      entries.push_back(j);
+    }
+    out["patterns"] = entries;
+    out["search_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (json) {
+      std::cout << out.dump() << std::endl;
+      return 0;
+    }
+    std::printf("contact model: %s\n", out["contact"].get<std::string>().c_str());
+    std::printf("%s (%s), profile %s; throw pose: up to %.2f m/s upward hand speed (%s)\n", desc.model.c_str(),
+                desc.name.c_str(), profile.c_str(), vmax, out["throw_pose_speed_binding"].get<std::string>().c_str());
+    std::printf("%-6s %-7s %-8s %-8s %-8s %-9s %-10s %-28s %s\n", "balls", "exists", "apex_m", "beat_s", "dwell_s",
+                "flight_s", "v_throw", "binding (at best)", "blocked above by");
+    for (const auto& e : es)
+      std::printf("%-6d %-7s %-8.2f %-8.3f %-8.3f %-9.3f %-10.2f %-28s %s\n", e.balls, e.exists ? "yes" : "no", e.apex_m,
+                  e.beat_s, e.dwell_s, e.flight_s, e.throw_speed_mps, e.binding.c_str(), e.blocked_by.c_str());
+    std::printf("seed one-ball heights:");
+    for (auto& [h, ok] : es[0].heights)
+      if (h == 0.2 || h == 0.75 || h == 2.0) std::printf("  %.2f m %s", h, ok ? "feasible" : "INFEASIBLE");
+    std::printf("\n(search %.1f s)\n", out["search_s"].get<double>());
+  } catch (const std::exception& ex) {
+    std::fprintf(stderr, "juggler-feasibility: %s\n", ex.what());
+    return 1;
+  }
+  return 0;
+}

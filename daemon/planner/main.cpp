@@ -1,0 +1,343 @@
+// juggler-planner: plans the arm's juggling motion on the LCM bus. Subscribes IIWA_STATUS,
+// SCHUNK_WSG_STATUS, BALL_TRUTH or BALL_STATE (configs/planner.yaml: process.ball_source), SIM_EVENT;
+// publishes PLAN (spline segments in the robot clock + gripper events) and PLANNER_STATUS.
+// Start: move from the measured pose to the catch configuration, open the gripper and wait; a ball seen
+// falling toward the hand is caught, and after every release the planner re-plans from the measured
+// ball. Every plan ends at rest (catch the next ball nominally, then stop and hold), so a failed re-plan
+// leaves a safe plan in force; the failure and its reason go out on PLANNER_STATUS.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <deque>
+#include <juggler/lockstep_ack_t.hpp>
+#include <juggler/schunk_wsg_status_t.hpp>
+#include <juggler/sim_event_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+#include <map>
+
+#include "planner_config.hpp"
+#include "translate.hpp"
+
+using namespace juggler;
+using namespace juggler::planner;
+
+namespace {
+
+enum class Phase { WaitStatus, MovingToCatch, Waiting, Juggling, Stopped };
+const char* phase_name(Phase p) {
+  switch (p) {
+    case Phase::WaitStatus: return "waiting for IIWA_STATUS";
+    case Phase::MovingToCatch: return "moving to the catch configuration";
+    case Phase::Waiting: return "waiting for a ball";
+    case Phase::Juggling: return "juggling";
+    case Phase::Stopped: return "stopped (holding)";
+  }
+  return "?";
+}
+
+class Node {
+ public:
+  Node(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc, bool ack)
+      : lcm_(lcm), pl_(robot, cfg), cfg_(cfg), pc_(pc), ack_(ack) {
+    const auto err = pl_.set_pattern(cfg.pattern);
+    if (!err.empty()) {
+      spdlog::warn("pattern {} ball(s), apex {:.2f} m, dwell {:.2f} s is infeasible: {}", cfg.pattern.balls,
+                   cfg.pattern.apex_m, cfg.pattern.dwell_s, err);
+      last_message_ = "pattern infeasible: " + err;
+    } else {
+      const auto& n = pl_.nominal();
+      spdlog::info("pattern {} ball(s): apex {:.2f} m, beat {:.3f} s, dwell {:.3f} s, throw {:.2f} m/s, catch at [{:.3f} {:.3f} {:.3f}]",
+                   cfg.pattern.balls, cfg.pattern.apex_m, n.beat_s, n.spec.dwell_s, n.ballistic.v_throw.norm(),
+                   n.p_catch.x(), n.p_catch.y(), n.p_catch.z());
+    }
+    pattern_ = std::to_string(cfg.pattern.balls) + " ball(s), " + std::to_string(cfg.pattern.apex_m).substr(0, 4) + " m";
+  }
+
+  void on_status(const lcm::ReceiveBuffer*, const std::string&, const iiwa_status_t* m) {
+    ArmState s;
+    const auto why = from_lcm(*m, &s);
+    if (!why.empty()) {
+      spdlog::warn("{}", why);
+      return;
+    }
+    if (arm_.utime == 0) spdlog::info("first IIWA_STATUS at utime {}", s.utime);
+    arm_ = s;
+    step();
+    if (ack_) {
+      lockstep_ack_t a;
+      a.utime = s.utime;
+      a.participant = "planner";
+      lcm_.publish("LOCKSTEP_ACK", &a);
+    }
+  }
+
+  void on_truth(const lcm::ReceiveBuffer*, const std::string&, const ball_truth_t* m) { take(from_lcm(*m)); }
+  void on_state(const lcm::ReceiveBuffer*, const std::string&, const ball_state_t* m) { take(from_lcm(*m)); }
+  void on_wsg(const lcm::ReceiveBuffer*, const std::string&, const schunk_wsg_status_t* m) { wsg_mm_ = m->actual_position_mm; }
+
+  void on_event(const lcm::ReceiveBuffer*, const std::string&, const sim_event_t* m) {
+    if (m->type == sim_event_t::TYPE_DROP) {
+      spdlog::warn("ball {} dropped: {}", m->ball_id, m->detail);
+      if (phase_ == Phase::Juggling && m->ball_id == expected_ball_) stop_here("ball dropped");
+    } else if (m->type == sim_event_t::TYPE_RESET) {
+      spdlog::info("simulator reset: starting over");
+      phase_ = Phase::WaitStatus;
+      balls_.clear();
+    } else if (m->type == sim_event_t::TYPE_RELEASE) {
+      spdlog::debug("release of ball {} at {}", m->ball_id, m->utime);
+    }
+  }
+
+  void publish_status() {
+    planner_status_t s{};
+    s.utime = arm_.utime;
+    s.pattern = pattern_ + " (" + phase_name(phase_) + ")";
+    s.num_balls = cfg_.pattern.balls;
+    s.plans = plans_;
+    s.failures = failures_;
+    s.solve_ms_last = solve_ms_.empty() ? 0 : solve_ms_.back();
+    std::vector<double> v(solve_ms_.begin(), solve_ms_.end());
+    std::sort(v.begin(), v.end());
+    s.solve_ms_p50 = v.empty() ? 0 : v[v.size() / 2];
+    s.solve_ms_p99 = v.empty() ? 0 : v[std::min(v.size() - 1, static_cast<std::size_t>(0.99 * v.size()))];
+    s.next_catch_utime = to_utime(next_catch_s_);
+    s.next_catch_ball = expected_ball_;
+    for (int k = 0; k < 3; ++k) s.next_catch_position[k] = next_catch_p_(k);
+    s.margin_velocity = margins_[0];
+    s.margin_acceleration = margins_[1];
+    s.margin_torque = margins_[2];
+    s.ball_states_rejected = rejected_;
+    s.last_message = last_message_;
+    lcm_.publish("PLANNER_STATUS", &s);
+  }
+
+ private:
+  double now() const { return to_seconds(arm_.utime); }
+  double splice_time() const { return to_seconds(arm_.utime + to_utime(pc_.splice_lead_s)); }
+
+  void take(const std::vector<BallObservation>& obs) {
+    for (const auto& b : obs) {
+      if (!b.in_flight) {
+        balls_.erase(b.id);
+        continue;
+      }
+      const auto why = check_ball_state(b.p, b.v, to_seconds(b.utime), now(), pc_.max_future_s, pc_.max_age_s,
+                                        pc_.max_ball_speed_mps, Eigen::Vector3d::Zero(), pc_.workspace_radius_m);
+      if (!why.empty() && arm_.utime > 0) {
+        ++rejected_;
+        last_message_ = "ball " + std::to_string(b.id) + " rejected: " + why;
+        continue;
+      }
+      balls_[b.id] = BallFlight{b.p, b.v, to_seconds(b.utime)};
+    }
+  }
+
+  void publish(const Plan& p, const std::string& what) {
+    auto m = to_lcm(p, ++plans_, &segment_id_, arm_.utime, cfg_.ball_mass_kg);
+    lcm_.publish("PLAN", &m);
+    current_ = p;
+    spdlog::info("PLAN {}: {} ({} segments, {:.3f}..{:.3f} s)", plans_, what, p.pieces.size(), p.t_begin(), p.t_end());
+  }
+
+  void stop_here(const std::string& why) {
+    const auto st = pl_.stop(splice_time(), current_.sample(splice_time(), 2), holding_at(splice_time()));
+    if (st.ok) publish(st.plan, "stop: " + why);
+    last_message_ = "stopped: " + why;
+    phase_ = Phase::Stopped;
+  }
+
+  bool holding_at(double t) const { return !current_.pieces.empty() && current_.holding_at(t); }
+
+  // The next ball to catch: in flight, descending to the catch height soonest.
+  bool next_ball(int* id, double* t_catch) const {
+    const double zc = pl_.nominal().p_catch.z();
+    double best = INFINITY;
+    for (const auto& [bid, f] : balls_) {
+      const double dt = time_to_descend_to(f, zc);
+      if (dt < 0) continue;
+      const double t = f.t0_s + dt;
+      if (t > now() + 0.02 && t < best && (last_released_ != bid || now() > release_end_s_)) {
+        best = t;
+        *id = bid;
+      }
+    }
+    *t_catch = best;
+    return std::isfinite(best);
+  }
+
+  void plan_catch(int id, double t_catch, const char* what) {
+    const auto& n = pl_.nominal();
+    ReplanRequest rq;
+    rq.t_splice_s = splice_time();
+    rq.state = current_.sample(rq.t_splice_s, 2);
+    rq.ball = balls_.at(id);
+    rq.ball_id = id;
+    rq.t_catch_nominal_s = t_catch;
+    rq.t_release_s = std::round((t_catch + n.spec.dwell_s) * 1e6) * 1e-6;
+    rq.next_ball_id = cfg_.pattern.balls == 1 ? id : -1;
+    const auto r = pl_.replan(rq);
+    solve_ms_.push_back(r.solve_ms);
+    if (solve_ms_.size() > 1000) solve_ms_.pop_front();
+    if (!r.ok) {
+      ++failures_;
+      last_message_ = std::string(what) + " failed: " + r.why + " (keeping the plan in force: it ends at rest)";
+      spdlog::warn("{}", last_message_);
+      attempted_ball_ = id;
+      return;
+    }
+    const auto rep = pl_.checker().check(r.plan, CheckOptions{0.004});
+    margins_ = {rep.margin_velocity, rep.margin_acceleration, rep.margin_torque};
+    publish(r.plan, std::string(what) + " ball " + std::to_string(id));
+    expected_ball_ = id;
+    next_catch_s_ = r.t_catch_s;
+    next_catch_p_ = r.p_catch;
+    release_s_ = rq.t_release_s;
+    released_ball_ = id;
+    release_end_s_ = rq.t_release_s + n.w_release_s + pc_.release_settle_s;
+    attempted_ball_ = -1;
+    phase_ = Phase::Juggling;
+  }
+
+  void step() {
+    const auto& n = pl_.nominal();
+    switch (phase_) {
+      case Phase::WaitStatus: {
+        const auto r = pl_.move_to(splice_time(), arm_.q, cfg_.q_catch, false);
+        if (!r.ok) {
+          last_message_ = "cannot move to the catch configuration: " + r.why;
+          spdlog::error("{}", last_message_);
+          phase_ = Phase::Stopped;
+          return;
+        }
+        Plan p = r.plan;
+        p.events.push_back({splice_time(), false, cfg_.gripper.open_width_mm, cfg_.gripper.force_n, -1});
+        publish(p, "move to the catch configuration");
+        phase_ = Phase::MovingToCatch;
+        break;
+      }
+      case Phase::MovingToCatch:
+        if (now() > current_.t_end()) {
+          phase_ = Phase::Waiting;
+          spdlog::info("at the catch configuration; waiting for a ball");
+          if (pc_.launch_first_ball && n.ok) launch();
+        }
+        break;
+      case Phase::Waiting: {
+        int id = -1;
+        double tc = 0;
+        if (n.ok && next_ball(&id, &tc) && id != attempted_ball_) plan_catch(id, tc, "first catch of");
+        break;
+      }
+      case Phase::Juggling: {
+        // after the release (fingers open + settle) re-plan from the measured state of the next ball
+        if (now() < release_end_s_ || replanned_for_ == release_s_) break;
+        int id = -1;
+        double tc = 0;
+        if (next_ball(&id, &tc)) {
+          replanned_for_ = release_s_;
+          plan_catch(id, tc, "re-plan after release for");
+        } else if (now() > current_.t_end()) {
+          phase_ = Phase::Stopped;
+          last_message_ = "no ball to catch: holding";
+        }
+        break;
+      }
+      case Phase::Stopped:
+        break;
+    }
+  }
+
+  void launch() {
+    const auto& n = pl_.nominal();
+    const Eigen::Vector3d from = n.p_catch + Eigen::Vector3d(0.0, 0.25, -0.1);
+    const auto th = throw_for_apex(from, n.p_catch, pc_.launch_apex_m + 0.1);
+    auto m = launch_message(arm_.utime, from, th.v_throw);
+    lcm_.publish("SIM_CONTROL", &m);
+    spdlog::info("asked the simulator to launch a ball to the catch point (apex {:.2f} m)", pc_.launch_apex_m);
+  }
+
+  lcm::LCM& lcm_;
+  Planner pl_;
+  PlannerConfig cfg_;
+  ProcessConfig pc_;
+  bool ack_;
+  ArmState arm_;
+  double wsg_mm_ = 0;
+  Phase phase_ = Phase::WaitStatus;
+  Plan current_;
+  std::map<int, BallFlight> balls_;
+  int64_t plans_ = 0, failures_ = 0, rejected_ = 0, segment_id_ = 1;
+  std::deque<double> solve_ms_;
+  std::string last_message_, pattern_;
+  int expected_ball_ = -1, released_ball_ = -1, last_released_ = -1, attempted_ball_ = -1;
+  double next_catch_s_ = 0, release_s_ = -1, release_end_s_ = INFINITY, replanned_for_ = -2;
+  Eigen::Vector3d next_catch_p_ = Eigen::Vector3d::Zero();
+  std::array<double, 3> margins_{1, 1, 1};
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"juggler-planner: the juggling planner (PLAN, PLANNER_STATUS)"};
+  std::string config = default_planner_config(), robot, profile, source, url;
+  double apex = 0, dwell = 0, duration = 0;
+  int balls = 0;
+  bool launch = false, ack = false;
+  app.add_option("--config", config, "planner configuration (configs/planner.yaml)");
+  app.add_option("--robot", robot, "iiwa7 | iiwa14 (overrides the configuration)");
+  app.add_option("--profile", profile, "manufacturer | seed");
+  app.add_option("--ball-source", source, "truth | perception");
+  app.add_option("--lcm-url", url, "LCM URL (default: LCM's)");
+  app.add_option("--balls", balls, "pattern balls");
+  app.add_option("--apex", apex, "[m] pattern apex above the throw point");
+  app.add_option("--dwell", dwell, "[s] pattern dwell");
+  app.add_option("--duration", duration, "[s] wall time to run (0: forever)");
+  app.add_flag("--launch", launch, "ask the simulator to launch the first ball once at the catch configuration");
+  app.add_flag("--lockstep-ack", ack, "answer every IIWA_STATUS with LOCKSTEP_ACK (participant 'planner')");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    PlannerConfig cfg;
+    ProcessConfig pc;
+    load_planner_config(config, nullptr, &pc);
+    if (!robot.empty()) pc.robot = robot;
+    if (!profile.empty()) pc.profile = profile;
+    if (!source.empty()) pc.ball_source = source;
+    if (!url.empty()) pc.lcm_url = url;
+    if (pc.ball_source != "truth" && pc.ball_source != "perception")
+      throw std::invalid_argument("--ball-source must be truth or perception");
+    load_planner_config(config, &cfg, nullptr, pc.profile);
+    if (balls > 0) cfg.pattern.balls = balls;
+    if (apex > 0) cfg.pattern.apex_m = apex;
+    if (dwell > 0) cfg.pattern.dwell_s = dwell;
+    pc.launch_first_ball = pc.launch_first_ball || launch;
+    const auto desc = load_robot(pc.robot, pc.profile);
+    lcm::LCM lcm(pc.lcm_url);
+    if (!lcm.good()) throw std::runtime_error("LCM not available (" + pc.lcm_url + "); a multicast route may be missing");
+    Node node(lcm, desc, cfg, pc, ack);
+    lcm.subscribe("IIWA_STATUS", &Node::on_status, &node)->setQueueCapacity(1);
+    lcm.subscribe("SCHUNK_WSG_STATUS", &Node::on_wsg, &node);
+    lcm.subscribe("SIM_EVENT", &Node::on_event, &node);
+    if (pc.ball_source == "truth")
+      lcm.subscribe("BALL_TRUTH", &Node::on_truth, &node)->setQueueCapacity(2);
+    else
+      lcm.subscribe("BALL_STATE", &Node::on_state, &node)->setQueueCapacity(2);
+    spdlog::info("juggler-planner: {} {} profile, balls from {}", desc.model, pc.profile, pc.ball_source);
+    const auto t0 = std::chrono::steady_clock::now();
+    auto last_status = t0;
+    while (true) {
+      lcm.handleTimeout(10);
+      const auto t = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(t - last_status).count() >= pc.status_period_s) {
+        node.publish_status();
+        last_status = t;
+      }
+      if (duration > 0 && std::chrono::duration<double>(t - t0).count() > duration) break;
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("juggler-planner: {}", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,90 @@
+// A planned motion: timed B-spline pieces of the joints, gripper events and the ball-tracking windows
+// (where the grasp point must move with a ball), plus the checker that samples it against every limit.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "ballistics.hpp"
+#include "bspline.hpp"
+#include "robot_description.hpp"
+#include "robot_kdl.hpp"
+#include "trajopt.hpp"
+
+namespace juggler::planner {
+
+//! One piece of a plan: a spline whose local time 0 is at absolute time t0_s (robot clock, seconds).
+struct PlanPiece {
+  double t0_s = 0;
+  BSpline spline;
+  bool holding = false;  //!< a ball is in the hand over this piece (adds its mass to the dynamics)
+  std::string label;     //!< "to-catch", "catch", "dwell", "release", "return", "stop", "move", "hold"
+  double t1_s() const { return t0_s + spline.t_end(); }
+};
+
+//! A timed gripper command.
+struct GripperEvent {
+  double t_s = 0;          //!< [s] robot clock at which the command is sent
+  bool close = false;      //!< close on a ball (else open)
+  double width_mm = 0;     //!< [mm] target opening
+  double force_n = 0;      //!< [N]
+  int ball_id = -1;
+};
+
+//! An interval over which the grasp point must coincide with a ball in flight.
+struct TrackWindow {
+  double t0_s = 0, t1_s = 0;
+  BallFlight ball;
+  int ball_id = -1;
+  bool is_catch = false;  //!< catch (fingers closing) or release (fingers opening)
+};
+
+//! A complete plan from pieces.front().t0_s to the end of the last piece.
+struct Plan {
+  std::vector<PlanPiece> pieces;
+  std::vector<GripperEvent> events;
+  std::vector<TrackWindow> windows;
+  double t_begin() const { return pieces.empty() ? 0 : pieces.front().t0_s; }
+  double t_end() const { return pieces.empty() ? 0 : pieces.back().t1_s(); }
+  //! Index of the piece in force at t (the last whose start is <= t).
+  int piece_at(double t_s) const;
+  //! q, qd, qdd at t_s (clamped to the plan).
+  JointSample sample(double t_s, int order = 2) const;
+  bool holding_at(double t_s) const;
+};
+
+//! Limits at which the checker counts a violation, and its tolerances.
+struct CheckOptions {
+  double dt_s = 1e-3;                 //!< sampling period (1 kHz)
+  double tracking_tolerance_m = 1e-3; //!< grasp point vs ball inside windows
+  double continuity_tolerance = 1e-6; //!< q [rad], qd [rad/s], qdd [rad/s^2] jumps at piece joins
+};
+
+//! Outcome of a check; margins are min over samples of 1 - |value| / limit (negative: broken).
+struct CheckReport {
+  int samples = 0;
+  int violations = 0;
+  double margin_position = 1, margin_velocity = 1, margin_acceleration = 1, margin_torque = 1;
+  double max_tracking_error_m = 0;
+  double max_discontinuity = 0;
+  LimitKind binding = LimitKind::None;  //!< the kind with the smallest margin
+  int binding_joint = -1;
+  std::string first_violation;          //!< e.g. "t=0.412 s: velocity joint 4 |qd| 2.31 > 2.27 rad/s"
+  bool ok() const { return violations == 0; }
+};
+
+//! Samples plans against the hard joint ranges, speed, acceleration and torque limits of a profile.
+class LimitChecker {
+ public:
+  LimitChecker(const RobotDescription& robot, double ball_mass_kg, double ball_radius_m);
+  //! Checks the plan on [t_from, t_to] (whole plan when t_to <= t_from) every options.dt_s.
+  CheckReport check(const Plan& plan, const CheckOptions& options = {}, double t_from = 0, double t_to = 0);
+  //! Only the torques of a plan, every dt_s: the smallest margin 1 - |tau| / tau_max and its joint.
+  double torque_margin(const Plan& plan, double t_from, double t_to, double dt_s, int* joint = nullptr);
+
+ private:
+  RobotDescription robot_;
+  RobotKinematics empty_, held_;
+};
+
+}  // namespace juggler::planner

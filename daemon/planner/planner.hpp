@@ -1,0 +1,166 @@
+// The juggling planner core: the nominal pattern (throw and catch configurations, ballistic velocities,
+// beat and dwell, gripper windows), its steady-state cycle, and re-planning from a measured ball flight:
+// splice state -> catch (time chosen in a window, configuration by differential IK) -> dwell -> the
+// nominal throw -> return -> nominal catch -> stop and hold (so every plan ends at rest, safely).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "arm.hpp"
+#include "ballistics.hpp"
+#include "plan.hpp"
+#include "trajopt.hpp"
+
+namespace juggler::planner {
+
+//! Finger timing of the WSG 50 (trapezoidal finger motion from rest).
+struct GripperTiming {
+  double ball_diameter_mm = 40;
+  double open_width_mm = 60;      //!< [mm] opening while waiting for a ball
+  double grip_width_mm = 34;      //!< [mm] closing target (squeezes the ball)
+  double release_gap_mm = 6;      //!< [mm] total finger gap at which a released ball is free
+  double force_n = 40;            //!< [N]
+  double speed_mm_s = 420;        //!< [mm/s] finger speed limit
+  double accel_mm_s2 = 5000;      //!< [mm/s^2] finger acceleration limit
+  double latency_s = 0.002;       //!< [s] from the command to finger motion
+  double close_window_s() const;  //!< [s] command to contact (open -> ball diameter)
+  double release_window_s() const;  //!< [s] command to ball free (gap reached)
+};
+
+//! A one-hand pattern: every beat the hand catches one ball and throws one.
+struct PatternSpec {
+  int balls = 1;             //!< balls in the pattern
+  double apex_m = 0.3;       //!< [m] apex above the throw point
+  double dwell_s = 0.4;      //!< [s] catch (fingers start closing) to throw (fingers start opening)
+};
+
+//! How the hand meets the ball at a catch and a release.
+enum class ContactModel {
+  Windows,  //!< finite finger speed: the hand moves with the ball over the closing / opening windows
+  Instant,  //!< the seed's model: position and velocity matched at one instant (qdd = 0 there)
+};
+
+//! Everything the planner core needs (configs/planner.yaml).
+struct PlannerConfig {
+  ContactModel contact = ContactModel::Windows;
+  JointVector q_throw = JointVector::Zero();  //!< [rad] comfortable throw configuration (of the contact model)
+  JointVector q_catch = JointVector::Zero();  //!< [rad] comfortable catch configuration
+  JointVector postures[2][2] = {};            //!< [model][throw, catch] as configured (Windows = 0, Instant = 1)
+  double ball_radius_m = 0.02, ball_mass_kg = 0.024;
+  PatternSpec pattern;
+  GripperTiming gripper;
+  TrajOptOptions traj;
+  IkOptions ik;
+  double velocity_scale = 0.97;      //!< share of the profile's limits the optimiser may use
+  double acceleration_scale = 0.97;
+  double torque_scale = 0.97;
+  double range_margin_rad = 0.087;   //!< [rad] kept from the hard joint ranges
+  double catch_window_s = 0.02;      //!< [s] catch time may move by +- this for margin
+  int catch_candidates = 3;          //!< catch times tried in the window
+  double accept_ratio = 1.0;         //!< a candidate using at most this share of every limit is taken at once
+  double separation_margin_m = 0.01; //!< [m] balls in flight keep 2 radii + this apart
+  double min_free_s = 0.04;          //!< [s] shortest free segment
+  double track_dt_s = 0.005;         //!< [s] resolved-rate step of the ball-tracking windows
+  int window_control_points = 8;     //!< control points of a window's fitted spline
+  double torque_check_dt_s = 0.004;  //!< [s] inverse-dynamics check period inside the re-plan
+  std::vector<double> stop_durations_s{0.4, 0.7, 1.0, 1.5, 2.5};  //!< tried in order for the final stop
+};
+
+//! The nominal pattern and its steady-state cycle.
+struct Nominal {
+  PatternSpec spec;
+  Eigen::Vector3d p_throw, p_catch;   //!< [m] grasp points at the throw / catch configurations
+  Eigen::Vector3d axis_throw, axis_catch;
+  ThrowSolution ballistic;            //!< velocities and flight time throw -> catch
+  double beat_s = 0, flight_s = 0, empty_s = 0;  //!< beat, throw->catch flight, throw->next catch
+  double w_catch_s = 0, w_release_s = 0;
+  double min_separation_m = 0;        //!< closest approach of two balls of the pattern
+  Plan cycle;                         //!< one beat: catch at t = 0 ... next catch at beat_s
+  Plan tail;                          //!< release at t = 0, return, catch, stop at rest (holding)
+  Boundary release_boundary;          //!< arm state where the throw begins (end of the dwell)
+  JointVector catch_qd = JointVector::Zero();  //!< joint velocity at the nominal catch (min-max optimal)
+  CheckReport cycle_check;            //!< the cycle against all limits at 1 kHz
+  bool ok = false;
+  std::string why;                    //!< reason when not ok
+  LimitKind binding = LimitKind::None;
+  int binding_joint = -1;
+};
+
+//! A re-planning problem: continue from `state` at `t_splice_s`, catch `ball`, throw it at `t_release_s`.
+struct ReplanRequest {
+  double t_splice_s = 0;
+  JointSample state;                  //!< plan state at the splice (the new plan starts on it)
+  BallFlight ball;                    //!< predicted flight of the ball to catch next
+  int ball_id = 0;
+  double t_catch_nominal_s = 0;       //!< [s] scheduled catch time (fingers start closing)
+  double t_release_s = 0;             //!< [s] scheduled throw of that ball (fingers start opening)
+  int next_ball_id = 0;               //!< ball expected at the catch after that throw
+};
+
+//! A re-planning answer.
+struct ReplanResult {
+  bool ok = false;
+  Plan plan;
+  double solve_ms = 0;
+  double t_catch_s = 0;
+  Eigen::Vector3d p_catch = Eigen::Vector3d::Zero();
+  JointVector q_catch = JointVector::Zero();
+  double worst_ratio = 0;             //!< max hull ratio (<= 1)
+  double torque_margin = 0;
+  bool used_nlopt = false;
+  int candidates = 0;
+  LimitKind binding = LimitKind::None;
+  int binding_joint = -1;
+  std::string why;
+};
+
+//! The planner core. Not thread-safe (owns KDL solvers).
+class Planner {
+ public:
+  Planner(const RobotDescription& robot, const PlannerConfig& config);
+
+  //! Sets the pattern and computes its nominal cycle and tail; returns "" if feasible, else the reason.
+  std::string set_pattern(const PatternSpec& spec);
+  const Nominal& nominal() const { return nominal_; }
+
+  //! Re-plans from a splice state to catch a ball and throw it on schedule (see ReplanRequest).
+  ReplanResult replan(const ReplanRequest& request);
+
+  //! A rest-to-rest move from q_from to q_to starting at t0_s (duration grows until within limits).
+  ReplanResult move_to(double t0_s, const JointVector& q_from, const JointVector& q_to, bool holding);
+
+  //! Stop: from `state` at t0_s to rest, as soon as the limits allow.
+  ReplanResult stop(double t0_s, const JointSample& state, bool holding);
+
+  const JointLimits& limits() const { return limits_; }
+  const PlannerConfig& config() const { return cfg_; }
+  Arm& arm() { return arm_; }
+  LimitChecker& checker() { return checker_; }
+  const RobotDescription& robot() const { return robot_; }
+
+ private:
+  //! A catch or release at t0: the tracking piece (window model) and the boundaries before and after it.
+  struct Event {
+    bool has_piece = false;
+    PlanPiece piece;
+    Boundary before, after;
+    double ratio = 0;  //!< sampled limit ratio of the piece
+    LimitKind kind = LimitKind::None;
+    int joint = -1;
+    std::string why;   //!< empty when usable
+  };
+  Event make_event(const BallFlight& ball, double t0, double w, const JointVector& q0, const JointVector& q_comfort,
+                   const char* label, const JointVector* bias = nullptr);
+  RobotDescription robot_;
+  PlannerConfig cfg_;
+  Arm arm_;
+  LimitChecker checker_;
+  JointLimits limits_;
+  Nominal nominal_;
+};
+
+//! Boundary from a spline evaluated at local time t (q, qd, qdd all set).
+Boundary boundary_at(const BSpline& s, double t_local);
+
+}  // namespace juggler::planner

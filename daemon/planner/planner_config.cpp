@@ -1,0 +1,158 @@
+#include "planner_config.hpp"
+
+#include <cmath>
+
+namespace juggler::planner {
+
+namespace {
+JointVector joints_deg(const ConfigNode& n) {
+  const auto v = n.as_doubles(kNumJoints);
+  JointVector q;
+  for (int i = 0; i < kNumJoints; ++i) q(i) = v[i] * M_PI / 180.0;
+  return q;
+}
+double positive(const ConfigNode& parent, const std::string& key, double def) {
+  const double v = parent.get(key, def);
+  if (!(v > 0) || !std::isfinite(v)) parent[key].fail("must be a positive number");
+  return v;
+}
+}  // namespace
+
+void set_contact_model(PlannerConfig* c, ContactModel m) {
+  c->contact = m;
+  const int k = m == ContactModel::Instant ? 1 : 0;
+  if (!c->postures[k][0].isZero() || !c->postures[k][1].isZero()) {
+    c->q_throw = c->postures[k][0];
+    c->q_catch = c->postures[k][1];
+  }
+  if (m == ContactModel::Instant) c->ik.tilt_weight = 0;  // the seed's method: translational Jacobian only
+}
+
+std::string default_planner_config() { return config_dir() + "/planner.yaml"; }
+
+void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfig* p, const std::string& profile_in) {
+  auto root = ConfigNode::load_file(path);
+  root.check_keys({"process", "contact", "configurations", "ball", "pattern", "gripper", "optimiser", "ik", "margins", "catch"});
+  if (root.has("process") && p) {
+    auto n = root["process"];
+    n.check_keys({"robot", "profile", "ball_source", "lcm_url", "splice_lead_s", "release_settle_s", "max_future_s",
+                  "max_age_s", "max_ball_speed_mps", "workspace_radius_m", "status_period_s", "launch_first_ball",
+                  "launch_apex_m"});
+    p->robot = n.get("robot", p->robot);
+    p->profile = n.get("profile", p->profile);
+    p->ball_source = n.get("ball_source", p->ball_source);
+    if (p->ball_source != "truth" && p->ball_source != "perception")
+      n["ball_source"].fail("must be 'truth' or 'perception', got '" + p->ball_source + "'");
+    p->lcm_url = n.get("lcm_url", p->lcm_url);
+    p->splice_lead_s = positive(n, "splice_lead_s", p->splice_lead_s);
+    p->release_settle_s = positive(n, "release_settle_s", p->release_settle_s);
+    p->max_future_s = positive(n, "max_future_s", p->max_future_s);
+    p->max_age_s = positive(n, "max_age_s", p->max_age_s);
+    p->max_ball_speed_mps = positive(n, "max_ball_speed_mps", p->max_ball_speed_mps);
+    p->workspace_radius_m = positive(n, "workspace_radius_m", p->workspace_radius_m);
+    p->status_period_s = positive(n, "status_period_s", p->status_period_s);
+    p->launch_first_ball = n.get("launch_first_ball", p->launch_first_ball);
+    p->launch_apex_m = positive(n, "launch_apex_m", p->launch_apex_m);
+  }
+  if (!c) return;
+  if (root.has("contact")) {
+    const auto m = root["contact"].as_string();
+    if (m == "windows") {
+      c->contact = ContactModel::Windows;
+    } else if (m == "instant") {
+      c->contact = ContactModel::Instant;
+    }
+    else root["contact"].fail("must be 'windows' (finite finger speed) or 'instant' (the seed's model), got '" + m + "'");
+  }
+  // comfortable configurations: per contact model (configurations.windows / .instant), optionally per
+  // limit profile inside (configurations.<model>.<profile>)
+  const std::string profile = profile_in.empty() ? (p ? p->profile : std::string("manufacturer")) : profile_in;
+  auto cf = root["configurations"];
+  cf.check_keys({"windows", "instant"});
+  const char* models[2] = {"windows", "instant"};
+  for (int m = 0; m < 2; ++m) {
+    auto e = cf[models[m]];
+    if (e.has(profile)) e = e[profile];
+    e.check_keys({"throw_deg", "catch_deg", "manufacturer", "seed"});
+    c->postures[m][0] = joints_deg(e["throw_deg"]);
+    c->postures[m][1] = joints_deg(e["catch_deg"]);
+  }
+  if (root.has("ball")) {
+    auto n = root["ball"];
+    n.check_keys({"radius_m", "mass_kg"});
+    c->ball_radius_m = positive(n, "radius_m", c->ball_radius_m);
+    c->ball_mass_kg = positive(n, "mass_kg", c->ball_mass_kg);
+    c->gripper.ball_diameter_mm = 2000 * c->ball_radius_m;
+  }
+  if (root.has("pattern")) {
+    auto n = root["pattern"];
+    n.check_keys({"balls", "apex_m", "dwell_s"});
+    c->pattern.balls = n.get("balls", c->pattern.balls);
+    if (c->pattern.balls < 1 || c->pattern.balls > 4) n["balls"].fail("must be 1..4");
+    c->pattern.apex_m = positive(n, "apex_m", c->pattern.apex_m);
+    c->pattern.dwell_s = positive(n, "dwell_s", c->pattern.dwell_s);
+  }
+  if (root.has("gripper")) {
+    auto n = root["gripper"];
+    n.check_keys({"open_width_mm", "grip_width_mm", "release_gap_mm", "force_n", "speed_mm_s", "accel_mm_s2", "latency_s"});
+    auto& g = c->gripper;
+    g.open_width_mm = positive(n, "open_width_mm", g.open_width_mm);
+    g.grip_width_mm = positive(n, "grip_width_mm", g.grip_width_mm);
+    g.release_gap_mm = positive(n, "release_gap_mm", g.release_gap_mm);
+    g.force_n = positive(n, "force_n", g.force_n);
+    g.speed_mm_s = positive(n, "speed_mm_s", g.speed_mm_s);
+    g.accel_mm_s2 = positive(n, "accel_mm_s2", g.accel_mm_s2);
+    g.latency_s = n.get("latency_s", g.latency_s);
+    if (g.open_width_mm <= g.ball_diameter_mm) n["open_width_mm"].fail("must exceed the ball diameter");
+    if (g.open_width_mm > 110) n["open_width_mm"].fail("WSG 50 stroke is 0-110 mm");
+    if (g.speed_mm_s > 420) n["speed_mm_s"].fail("WSG 50 fingers move at most 420 mm/s");
+  }
+  if (root.has("optimiser")) {
+    auto n = root["optimiser"];
+    n.check_keys({"degree", "knot_spacing_s", "w_length", "w_accel_s2", "use_nlopt", "nlopt_max_evals", "nlopt_max_time_s", "window_control_points",
+                  "track_dt_s", "torque_check_dt_s", "min_free_s", "stop_durations_s"});
+    auto& t = c->traj;
+    t.degree = n.get("degree", t.degree);
+    if (t.degree < 3 || t.degree > 7) n["degree"].fail("must be 3..7");
+    t.knot_spacing_s = positive(n, "knot_spacing_s", t.knot_spacing_s);
+    t.w_length = n.get("w_length", t.w_length);
+    t.w_accel_s2 = n.get("w_accel_s2", t.w_accel_s2);
+    t.use_nlopt = n.get("use_nlopt", t.use_nlopt);
+    t.nlopt_max_evals = n.get("nlopt_max_evals", t.nlopt_max_evals);
+    t.nlopt_max_time_s = positive(n, "nlopt_max_time_s", t.nlopt_max_time_s);
+    c->window_control_points = n.get("window_control_points", c->window_control_points);
+    c->track_dt_s = positive(n, "track_dt_s", c->track_dt_s);
+    c->torque_check_dt_s = positive(n, "torque_check_dt_s", c->torque_check_dt_s);
+    c->min_free_s = positive(n, "min_free_s", c->min_free_s);
+    if (n.has("stop_durations_s")) c->stop_durations_s = n["stop_durations_s"].as_doubles();
+  }
+  if (root.has("ik")) {
+    auto n = root["ik"];
+    n.check_keys({"null_gain", "tilt_weight", "max_iterations"});
+    c->ik.null_gain = n.get("null_gain", c->ik.null_gain);
+    c->ik.tilt_weight = n.get("tilt_weight", c->ik.tilt_weight);
+    c->ik.max_iterations = n.get("max_iterations", c->ik.max_iterations);
+  }
+  if (root.has("margins")) {
+    auto n = root["margins"];
+    n.check_keys({"velocity_scale", "acceleration_scale", "torque_scale", "range_margin_deg", "separation_margin_m"});
+    c->velocity_scale = positive(n, "velocity_scale", c->velocity_scale);
+    c->acceleration_scale = positive(n, "acceleration_scale", c->acceleration_scale);
+    c->torque_scale = positive(n, "torque_scale", c->torque_scale);
+    for (const char* k : {"velocity_scale", "acceleration_scale", "torque_scale"})
+      if (n.get(k, 0.5) > 1) n[k].fail("must be <= 1 (a share of the profile's limit)");
+    c->range_margin_rad = n.get("range_margin_deg", c->range_margin_rad * 180 / M_PI) * M_PI / 180;
+    c->ik.range_margin_rad = c->range_margin_rad;
+    c->separation_margin_m = n.get("separation_margin_m", c->separation_margin_m);
+  }
+  if (root.has("catch")) {
+    auto n = root["catch"];
+    n.check_keys({"window_s", "candidates", "accept_ratio"});
+    c->accept_ratio = n.get("accept_ratio", c->accept_ratio);
+    c->catch_window_s = n.get("window_s", c->catch_window_s);
+    c->catch_candidates = n.get("candidates", c->catch_candidates);
+  }
+  set_contact_model(c, c->contact);
+}
+
+}  // namespace juggler::planner

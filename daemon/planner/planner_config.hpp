@@ -1,0 +1,39 @@
+// Loading configs/planner.yaml into PlannerConfig (core) and ProcessConfig (the juggler-planner process).
+#pragma once
+
+#include <string>
+
+#include "config.hpp"
+#include "planner.hpp"
+
+namespace juggler::planner {
+
+//! Settings of the juggler-planner process (LCM side).
+struct ProcessConfig {
+  std::string robot = "iiwa7";          //!< robot name or path
+  std::string profile = "manufacturer"; //!< limit profile
+  std::string ball_source = "truth";    //!< "truth" (BALL_TRUTH) or "perception" (BALL_STATE)
+  std::string lcm_url;                  //!< empty: LCM default
+  double splice_lead_s = 0.01;          //!< [s] a new plan starts this long after the newest status
+  double release_settle_s = 0.01;       //!< [s] wait after a release before trusting the ball state
+  double max_future_s = 0.005;          //!< [s] ball states further ahead of the robot clock are rejected
+  double max_age_s = 0.2;               //!< [s] older ball states are rejected
+  double max_ball_speed_mps = 15;       //!< faster ball states are rejected
+  double workspace_radius_m = 4;        //!< ball states farther from the base are rejected
+  double status_period_s = 0.1;         //!< PLANNER_STATUS period
+  bool launch_first_ball = false;       //!< send SIM_CONTROL LAUNCH_TO_GRIPPER once waiting at the catch pose
+  double launch_apex_m = 0.3;           //!< [m] apex of that launch above the catch point
+};
+
+//! Reads the file; throws ConfigError naming the key on a bad value or an unknown key. The comfortable
+//! configurations are taken for `profile` (empty: the process profile, else "manufacturer").
+void load_planner_config(const std::string& path, PlannerConfig* core, ProcessConfig* process,
+                         const std::string& profile = "");
+
+//! Switches the contact model; Instant also selects the seed's translational-only velocity task.
+void set_contact_model(PlannerConfig* config, ContactModel model);
+
+//! Path of configs/planner.yaml.
+std::string default_planner_config();
+
+}  // namespace juggler::planner

@@ -1,0 +1,49 @@
+// LCM <-> planner core translation for juggler-planner (the core never sees generated types).
+#pragma once
+
+#include <juggler/ball_state_t.hpp>
+#include <juggler/ball_truth_t.hpp>
+#include <juggler/iiwa_status_t.hpp>
+#include <juggler/plan_t.hpp>
+#include <juggler/planner_status_t.hpp>
+#include <juggler/sim_control_t.hpp>
+#include <string>
+#include <vector>
+
+#include "plan.hpp"
+
+namespace juggler::planner {
+
+//! The measured arm state from IIWA_STATUS.
+struct ArmState {
+  int64_t utime = 0;
+  JointVector q = JointVector::Zero(), qd = JointVector::Zero();
+};
+
+//! One ball observation (from BALL_TRUTH or BALL_STATE).
+struct BallObservation {
+  int id = -1;
+  int64_t utime = 0;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
+  bool in_flight = false;  //!< free flight (not held, not dropped / idle)
+};
+
+//! "" or the reason the status is unusable.
+std::string from_lcm(const iiwa_status_t& m, ArmState* out);
+//! Ball observations of a BALL_TRUTH message.
+std::vector<BallObservation> from_lcm(const ball_truth_t& m);
+//! Ball observations of a BALL_STATE message.
+std::vector<BallObservation> from_lcm(const ball_state_t& m);
+
+//! A PLAN message: one spline_segment_t per piece (start_utime = piece start), the gripper events.
+plan_t to_lcm(const Plan& plan, int64_t plan_id, int64_t* next_segment_id, int64_t now_utime, double held_mass_kg);
+
+//! A SIM_CONTROL launch of a ball from `from` with velocity `v`.
+sim_control_t launch_message(int64_t utime, const Eigen::Vector3d& from, const Eigen::Vector3d& v);
+
+//! Robot-clock microseconds of seconds (rounded).
+inline int64_t to_utime(double t_s) { return static_cast<int64_t>(std::llround(t_s * 1e6)); }
+//! Seconds of robot-clock microseconds.
+inline double to_seconds(int64_t utime) { return utime * 1e-6; }
+
+}  // namespace juggler::planner
