@@ -6,15 +6,6 @@
 #include "scenario.hpp"
 #include "supervisor.hpp"
 
-namespace {
-std::string self_dir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return "";
-  std::string p(buf, n);
-  return p.substr(0, p.find_last_of('/'));
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Start the simulator, controller, planner and perception of a scenario as supervised processes.\n"
@@ -36,7 +27,7 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
-    juggler::launch::Supervisor sup(s.processes, s.faults, self_dir());
+    juggler::launch::Supervisor sup(s.processes, s.faults, juggler::launch::self_dir());
     const auto out = sup.run(max_wall_s);
     if (out.exit_code == 1)
       std::fprintf(stderr, "launch: process '%s' failed: %s\n", out.failed_process.c_str(), out.reason.c_str());

@@ -63,6 +63,9 @@ class Supervisor {
   std::string bin_dir_;
 };
 
+//! Folder of the running executable (build/bin), where the other juggler-* executables live.
+std::string self_dir();
+
 //! "never" | "on-failure" | "always"; throws std::invalid_argument otherwise.
 Restart parse_restart(const std::string& s);
 

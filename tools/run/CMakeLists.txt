@@ -4,4 +4,4 @@ target_link_libraries(juggler_run_summary PUBLIC juggler_common juggler_msgs nlo
 add_executable(juggler-run main.cpp)
 target_link_libraries(juggler-run PRIVATE juggler_run_summary juggler_launch)
 add_executable(juggler-bench-juggling bench_juggling.cpp)
-target_link_libraries(juggler-bench-juggling PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(juggler-bench-juggling PRIVATE juggler_launch nlohmann_json::nlohmann_json)

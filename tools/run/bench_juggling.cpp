@@ -7,15 +7,10 @@
 #include <fstream>
 #include <iostream>
 
+#include "supervisor.hpp"
+
 namespace {
 
-std::string self_dir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return ".";
-  std::string p(buf, n);
-  return p.substr(0, p.find_last_of('/'));
-}
 
 struct Row {
   std::string scenario;
@@ -45,7 +40,7 @@ int main(int argc, char** argv) {
   for (const auto& r : rows) {
     if (!only.empty() && std::find(only.begin(), only.end(), r.scenario) == only.end()) continue;
     const std::string out = out_root + "/" + r.scenario;
-    std::string cmd = "'" + self_dir() + "/juggler-run' " + r.scenario + " --no-plot --out '" + out + "'";
+    std::string cmd = "'" + juggler::launch::self_dir() + "/juggler-run' " + r.scenario + " --no-plot --out '" + out + "'";
     if (seconds > 0) cmd += " --seconds " + std::to_string(seconds);
     cmd += " > '" + out + ".log' 2>&1";
     if (std::system(("mkdir -p '" + out_root + "'").c_str()) != 0) return 2;

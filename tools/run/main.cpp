@@ -15,13 +15,6 @@
 
 namespace {
 
-std::string self_dir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return "";
-  std::string p(buf, n);
-  return p.substr(0, p.find_last_of('/'));
-}
 
 std::string timestamp() {
   char buf[32];
@@ -82,7 +75,7 @@ int main(int argc, char** argv) {
                 scen.robot.c_str(), scen.profile.c_str(), scen.balls, scen.balls > 1 ? "s" : "", scen.mode.c_str(),
                 scen.duration_s, out_dir.c_str());
     const auto t0 = std::chrono::steady_clock::now();
-    juggler::launch::Supervisor sup(procs, scen.faults, self_dir());
+    juggler::launch::Supervisor sup(procs, scen.faults, juggler::launch::self_dir());
     const auto outcome = sup.run(max_wall_s);
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -108,8 +101,8 @@ int main(int argc, char** argv) {
     j["min_catches"] = min_catches;
     j["ok"] = ok;
     std::ofstream(out_dir + "/summary.json") << j.dump(2) << "\n";
-    if (plot && access((self_dir() + "/juggler-plot").c_str(), X_OK) == 0) {
-      const std::string cmd = "'" + self_dir() + "/juggler-plot' '" + log + "' --out '" + out_dir + "' >/dev/null 2>&1";
+    if (plot && access((juggler::launch::self_dir() + "/juggler-plot").c_str(), X_OK) == 0) {
+      const std::string cmd = "'" + juggler::launch::self_dir() + "/juggler-plot' '" + log + "' --out '" + out_dir + "' >/dev/null 2>&1";
       if (std::system(cmd.c_str()) != 0) std::printf("run: plotting failed (see juggler-plot %s)\n", log.c_str());
     }
     std::printf("\n== %s: %s\n", scen.name.c_str(), ok ? "OK" : "NOT OK");
