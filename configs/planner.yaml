@@ -11,7 +11,9 @@ process:
   workspace_radius_m: 4
   status_period_s: 0.1
   launch_first_ball: false     # ask the simulator to launch a ball to the gripper once waiting
-  launch_apex_m: 0.3
+  launch_apex_m: 0.1          # [m] apex of that ball above the catch point (0: the pattern apex); low: a slow
+                               # first catch, which the hand reaches from rest
+  launch_offset_m: [0, 0.25, -0.35]   # [m] launch point relative to the catch point (below: a longer flight)
 
 # windows: finite finger speed, the hand moves with the ball while the fingers close / open (physically
 #   right, but the iiwa must then fall at g with the ball: infeasible under the manufacturer limits and only

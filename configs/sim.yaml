@@ -52,4 +52,9 @@ events:                       # optional
   release_ms: 10
   catch_speed_mps: 0.2
 
+faults:                       # optional, all 0 (off) by default (docs/sim.md "Faults")
+  drop_status_fraction: 0     # share of IIWA_STATUS not sent (seeded by `seed` and the status utime)
+  drop_command_fraction: 0    # share of IIWA_COMMAND received and ignored (seeded by `seed` and the command utime)
+  release_velocity_sigma: 0   # relative std dev of a ball's velocity at RELEASE (0.02 = 2 % of its speed, isotropic)
+
 cameras: []                   # optional: {name, pos, lookat, fovy_deg, width, height, rate_hz}

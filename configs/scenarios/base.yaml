@@ -1,13 +1,13 @@
 # The process graph every scenario runs (included by the scenario files; their keys win).
 # Arguments may use ${robot} ${profile} ${mode} ${balls} ${height_m} ${duration_s} ${seed} ${ball_source}
-# ${noise} ${out}. The simulator's clean exit after duration_s ends the run. In lockstep every process
+# ${noise} ${out} ${config_dir} (the configs/ folder). The simulator's clean exit after duration_s ends the run. In lockstep every process
 # that must see each instant (controller, planner, perception) is a registered participant (docs/sim.md).
 robot: iiwa7
 profile: manufacturer
 mode: lockstep
 ball_source: truth
 balls: 1
-height_m: 0.5
+height_m: 0.2
 duration_s: 20
 seed: 1
 noise: 0
@@ -24,11 +24,12 @@ processes:
           --cameras, --camera-noise, "${noise}"]
     ends_run: true
   - name: controller
-    cmd: [juggler-controller, --robot, "${robot}", --profile, "${profile}", --rt, ignore]
+    cmd: [juggler-controller, --config, "${config_dir}/scenarios/controller_juggling.yaml", --robot, "${robot}",
+          --profile, "${profile}", --rt, ignore]   # lower wrist kd: see controller_juggling.yaml
     restart: on-failure
-  - name: planner
+  - name: planner              # height_m is the apex above the throw point; --launch throws the first ball
     cmd: [juggler-planner, --robot, "${robot}", --profile, "${profile}", --balls, "${balls}",
-          --height, "${height_m}", --source, "${ball_source}"]
+          --apex, "${height_m}", --ball-source, "${ball_source}", --lockstep-ack, --launch]
     restart: on-failure
   - name: perception
     when: {ball_source: perception}

@@ -249,6 +249,23 @@ bool Controller::update(const RobotState& s, Command& out) {
     reject_message(why);
     return false;
   }
+  // Physically impossible readings (beyond the hard stops, or far beyond the speed limits) are corrupt data,
+  // not a robot state: rejected like non-finite ones, so they can neither re-latch nor move the hold pose.
+  JointVector q_check = s.q;
+  if (const auto p = clamp_position_to_range(q_check, lower_, upper_, -kImplausibleRangeExcessRad)) {
+    char why[kReasonLength];
+    std::snprintf(why, sizeof why, "IIWA_STATUS: joint %d measured position %.3g rad beyond its hard stop", p.joint + 1,
+                  p.value);
+    reject_message(why);
+    return false;
+  }
+  if (const auto v = check_speed(s.qd, robot_.profile.velocity_rad_s, kImplausibleSpeedFactor - 1)) {
+    char why[kReasonLength];
+    std::snprintf(why, sizeof why, "IIWA_STATUS: joint %d estimated velocity %.3g rad/s is implausible", v.joint + 1,
+                  v.value);
+    reject_message(why);
+    return false;
+  }
   if (status_.lifecycle == Lifecycle::kInactive || (have_status_ && s.utime < status_.utime)) activate(s);
   have_status_ = true;
   const std::int64_t now = s.utime;

@@ -17,6 +17,8 @@
 namespace juggler {
 
 constexpr int kMaxQueuedEvents = 64;  //!< gripper events waiting for their time
+constexpr double kImplausibleRangeExcessRad = 0.1;  //!< [rad] a measured position this far beyond a hard stop is corrupt
+constexpr double kImplausibleSpeedFactor = 10;      //!< a measured speed this many times the profile's is corrupt
 
 //! The allocation-free torque-streaming controller of one arm.
 class Controller {

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace juggler {
@@ -101,29 +102,42 @@ void ControllerNode::on_status(const lcm_recv_buf_t* rbuf, const char*, void* se
 
 void ControllerNode::on_wsg(const lcm_recv_buf_t* rbuf, const char*, void* self) {
   auto* n = static_cast<ControllerNode*>(self);
-  if (n->wsg_msg_.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0)
-    n->controller_.reject_message("SCHUNK_WSG_STATUS: cannot decode (wrong type or truncated)");
+  schunk_wsg_status_t m{};
+  if (m.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) != static_cast<int>(rbuf->data_size)) {
+    n->controller_.reject_message("SCHUNK_WSG_STATUS: cannot decode (wrong type, truncated or trailing bytes)");
+  } else if (!std::isfinite(m.actual_position_mm) || !std::isfinite(m.actual_force) ||
+             !std::isfinite(m.actual_speed_mm_per_s) || m.utime < 0) {
+    n->controller_.reject_message("SCHUNK_WSG_STATUS: non-finite value or negative utime");
+  } else {
+    n->wsg_msg_ = m;
+  }
 }
 
 void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
   const std::int64_t t0 = monotonic_us();
+  char why[kReasonLength] = "IIWA_STATUS: cannot decode (wrong type or truncated)";
+  // Checked before the generated decoder sees it (which would allocate any num_joints, or throw).
+  if (!check_status_bytes(rbuf->data, static_cast<int>(rbuf->data_size), why, sizeof why) ||
+      status_msg_.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0 ||
+      !from_lcm(status_msg_, state_, why, sizeof why)) {
+    controller_.reject_message(why);
+    return;  // garbage is not a status: it neither feeds the watchdog nor counts as a cycle
+  }
+  // Missed cycles: periods without a status, from the wall-clock gap (a late status) or from the robot
+  // clock's gap (a lost status; in lockstep the wall gap can be short), whichever is larger.
+  std::int64_t missed = 0;
   if (last_status_wall_us_) {
     const double gap = static_cast<double>(t0 - last_status_wall_us_);
     stats_.add_period(gap);
-    const auto missed = static_cast<std::int64_t>(gap / config_.period_us + 0.5) - 1;
-    for (std::int64_t i = 0; i < missed && i < 1000000; ++i) controller_.count_missed_cycle();
+    missed = static_cast<std::int64_t>(gap / config_.period_us + 0.5) - 1;
   }
+  if (last_status_utime_ >= 0 && state_.utime > last_status_utime_)
+    missed = std::max<std::int64_t>(
+        missed, static_cast<std::int64_t>((state_.utime - last_status_utime_) / config_.period_us + 0.5) - 1);
+  for (std::int64_t i = 0; i < missed && i < 1000000; ++i) controller_.count_missed_cycle();
   last_status_wall_us_ = t0;
-  if (status_msg_.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) {
-    controller_.reject_message("IIWA_STATUS: cannot decode (wrong type or truncated)");
-    return;
-  }
-  char why[kReasonLength];
-  if (!from_lcm(status_msg_, state_, why, sizeof why)) {
-    controller_.reject_message(why);
-    return;
-  }
   if (!controller_.update(state_, command_)) return;
+  last_status_utime_ = state_.utime;
   to_lcm(command_, command_msg_);
   const int n = command_msg_.encode(buf_.data(), 0, static_cast<int>(buf_.size()));
   if (n > 0) lcm_publish(lcm_.getUnderlyingLCM(), "IIWA_COMMAND", buf_.data(), static_cast<unsigned>(n));
@@ -188,10 +202,22 @@ int ControllerNode::run(const std::atomic<bool>& stop) {
 void ControllerNode::intake_loop() {
   struct Handler {
     ControllerNode* node;
+    long rejected = 0;
     void on_plan(const lcm::ReceiveBuffer* rbuf, const std::string&) {
       auto prepared = std::make_unique<PreparedPlan>();
       plan_t msg;
-      if (msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) {
+      const std::string bad = check_plan_bytes(rbuf->data, static_cast<int>(rbuf->data_size));
+      int decoded = -1;
+      if (bad.empty()) {
+        try {
+          decoded = msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size));
+        } catch (const std::exception&) {
+          decoded = -1;
+        }
+      }
+      if (!bad.empty()) {
+        prepared->rejection = bad;
+      } else if (decoded < 0) {
         prepared->rejection = "PLAN: cannot decode (wrong type or truncated)";
       } else {
         PlanInput in;
@@ -203,7 +229,8 @@ void ControllerNode::intake_loop() {
           prepared = prepare_plan(in, node->config_, node->robot_);
         }
       }
-      if (!prepared->rejection.empty()) spdlog::warn("rejected: {}", prepared->rejection);
+      if (!prepared->rejection.empty() && (++rejected <= 10 || rejected % 1000 == 0))
+        spdlog::warn("rejected #{}: {}", rejected, prepared->rejection);
       PreparedPlan* raw = prepared.release();
       if (!node->to_loop_.push(raw)) {
         spdlog::warn("plan {} dropped: hand-over queue full", raw->plan_id);

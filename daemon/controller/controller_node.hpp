@@ -67,6 +67,7 @@ class ControllerNode {
   std::array<GripperCommand, 8> grip_{};
   LoopStats stats_;
   std::int64_t last_status_wall_us_ = 0;
+  std::int64_t last_status_utime_ = -1;  // [us] robot clock of the newest status answered
   std::int64_t last_report_wall_us_ = 0;
   SpscQueue<PreparedPlan*, 16> to_loop_;
   SpscQueue<PreparedPlan*, 64> from_loop_;

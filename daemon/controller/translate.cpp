@@ -2,16 +2,102 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <cstring>
+#include <vector>
 
 namespace juggler {
 
+namespace {
+// LCM encodes integers big-endian.
+std::int64_t be64(const std::uint8_t* p) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
+  return static_cast<std::int64_t>(v);
+}
+std::int32_t be32(const std::uint8_t* p) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v = (v << 8) | p[i];
+  return static_cast<std::int32_t>(v);
+}
+}  // namespace
+
+bool check_status_bytes(const void* data, int size, char* why, int len) {
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  constexpr int kSize = 8 + 8 + 4 + 7 * kNumJoints * 8;  // hash, utime, num_joints, 7 arrays of 7 doubles
+  if (size < 8 || be64(p) != iiwa_status_t::getHash()) {
+    std::snprintf(why, len, "IIWA_STATUS: not an iiwa_status_t (fingerprint or length %d)", size);
+    return false;
+  }
+  if (size < 20 || be32(p + 16) != kNumJoints) {
+    std::snprintf(why, len, "IIWA_STATUS: num_joints %d, expected %d", size < 20 ? -1 : be32(p + 16), kNumJoints);
+    return false;
+  }
+  if (size != kSize) {
+    std::snprintf(why, len, "IIWA_STATUS: %d bytes, a 7-joint status has %d (truncated or trailing bytes)", size, kSize);
+    return false;
+  }
+  return true;
+}
+
+std::string check_plan_bytes(const void* data, int size) {
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  int pos = 0;
+  auto need = [&](std::int64_t n) { return n >= 0 && pos + n <= size; };
+  auto count = [&](const char* what, std::int64_t elem_bytes, std::int32_t& n) -> std::string {
+    if (!need(4)) return std::string("PLAN: truncated before ") + what;
+    n = be32(p + pos);
+    pos += 4;
+    if (n < 0 || !need(static_cast<std::int64_t>(n) * elem_bytes))
+      return std::string("PLAN: ") + what + " = " + std::to_string(n) + " does not fit the message";
+    return "";
+  };
+  if (size < 8 || be64(p) != plan_t::getHash()) return "PLAN: not a plan_t (fingerprint or length)";
+  pos = 8;
+  if (!need(16)) return "PLAN: truncated";
+  pos += 16;  // utime, plan_id
+  std::int32_t ns = 0, n = 0;
+  if (auto e = count("num_segments", 8 + 8 + 4 + 4 + 4, ns); !e.empty()) return e;
+  for (std::int32_t i = 0; i < ns; ++i) {
+    if (!need(20)) return "PLAN: truncated segment";
+    pos += 20;  // segment_id, start_utime, degree
+    if (auto e = count("num_knots", 8, n); !e.empty()) return e;
+    pos += 8 * n;
+    if (auto e = count("num_control_points", 8 * kNumJoints, n); !e.empty()) return e;
+    pos += 8 * kNumJoints * n;
+  }
+  if (auto e = count("num_events", 8 + 8 + 8 + 4 + 1, n); !e.empty()) return e;
+  pos += 29 * n;
+  if (!need(8)) return "PLAN: truncated";
+  pos += 8;
+  if (pos != size) return "PLAN: " + std::to_string(size - pos) + " trailing bytes";
+  return "";
+}
+
 bool from_lcm(const iiwa_status_t& m, RobotState& out, char* why, int len) {
-  if (m.num_joints != kNumJoints || m.joint_position_measured.size() != kNumJoints ||
-      m.joint_velocity_estimated.size() != kNumJoints) {
+  const std::vector<double>* arrays[] = {&m.joint_position_measured, &m.joint_velocity_estimated,
+                                         &m.joint_position_commanded, &m.joint_position_ipo,
+                                         &m.joint_torque_measured, &m.joint_torque_commanded,
+                                         &m.joint_torque_external};
+  static const char* const names[] = {"joint_position_measured", "joint_velocity_estimated", "joint_position_commanded",
+                                      "joint_position_ipo", "joint_torque_measured", "joint_torque_commanded",
+                                      "joint_torque_external"};
+  bool sizes_ok = m.num_joints == kNumJoints;
+  for (const auto* a : arrays) sizes_ok = sizes_ok && a->size() == kNumJoints;
+  if (!sizes_ok) {
     std::snprintf(why, len, "IIWA_STATUS: num_joints %d, expected %d", m.num_joints, kNumJoints);
     return false;
   }
+  if (m.utime < 0) {
+    std::snprintf(why, len, "IIWA_STATUS: negative utime %lld", static_cast<long long>(m.utime));
+    return false;
+  }
+  for (int a = 0; a < 7; ++a)
+    for (int j = 0; j < kNumJoints; ++j)
+      if (!std::isfinite((*arrays[a])[j])) {
+        std::snprintf(why, len, "IIWA_STATUS: %s[%d] is not finite", names[a], j);
+        return false;
+      }
   out.utime = m.utime;
   std::memcpy(out.q.data(), m.joint_position_measured.data(), sizeof(double) * kNumJoints);
   std::memcpy(out.qd.data(), m.joint_velocity_estimated.data(), sizeof(double) * kNumJoints);

@@ -21,8 +21,15 @@ struct LoopTiming {
   double compute_us_p50 = 0, compute_us_p99 = 0, compute_us_max = 0;  //!< [us] status receipt to command sent
 };
 
-//! Real-time: IIWA_STATUS -> RobotState; false with the reason in `why` on wrong sizes.
+//! Real-time: IIWA_STATUS -> RobotState; false with the reason in `why` on wrong sizes, a negative utime
+//! or a non-finite value in any field.
 bool from_lcm(const iiwa_status_t& m, RobotState& out, char* why, int why_len);
+//! Real-time: checks IIWA_STATUS bytes before decoding (fingerprint, num_joints = 7, exact length), so the
+//! generated decoder never allocates or throws; false with the reason in `why`.
+bool check_status_bytes(const void* data, int size, char* why, int why_len);
+//! Not real-time: checks PLAN bytes before decoding (fingerprint, every count fits the remaining bytes), so the
+//! generated decoder never allocates more than the message holds; "" or the reason.
+std::string check_plan_bytes(const void* data, int size);
 //! An IIWA_COMMAND sized for torque mode (7 positions, 7 torques).
 iiwa_command_t make_command_message();
 //! Real-time: Command -> IIWA_COMMAND (sized by make_command_message).

@@ -17,4 +17,4 @@ add_executable(juggler-bench-perception bench_perception.cpp)
 target_link_libraries(juggler-bench-perception PRIVATE juggler_perception_run nlohmann_json::nlohmann_json)
 
 add_executable(juggler-perception main.cpp)
-target_link_libraries(juggler-perception PRIVATE juggler_perception_translate spdlog::spdlog)
+target_link_libraries(juggler-perception PRIVATE juggler_perception_translate juggler_bus spdlog::spdlog)

@@ -12,6 +12,8 @@
 #include <csignal>
 #include <deque>
 #include <lcm/lcm-cpp.hpp>
+
+#include "checked_subscriptions.hpp"
 #include <memory>
 #include <optional>
 
@@ -202,8 +204,13 @@ int main(int argc, char** argv) {
   }
   Node node(lcm, cfg, desc, participant);
   lcm.subscribe("CAMERA_.*", &Node::on_camera, &node);
-  lcm.subscribe("IIWA_STATUS", &Node::on_iiwa, &node)->setQueueCapacity(1);
-  lcm.subscribe("SCHUNK_WSG_STATUS", &Node::on_wsg, &node)->setQueueCapacity(1);
+  // Malformed robot status is counted and dropped, never decoded into the pipeline (daemon/bus).
+  juggler::bus::CheckedSubscriptions subs(lcm);
+  subs.add<juggler::iiwa_status_t>(
+      "IIWA_STATUS", [&](const juggler::iiwa_status_t& m, const std::string& ch) { node.on_iiwa(nullptr, ch, &m); }, 1);
+  subs.add<juggler::schunk_wsg_status_t>(
+      "SCHUNK_WSG_STATUS",
+      [&](const juggler::schunk_wsg_status_t& m, const std::string& ch) { node.on_wsg(nullptr, ch, &m); }, 1);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   spdlog::info("juggler-perception: {} cameras, segmentation {}, config {}", cfg.cameras.size(),

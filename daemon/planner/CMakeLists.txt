@@ -14,5 +14,5 @@ endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   add_executable(juggler-planner main.cpp translate.cpp)
-  target_link_libraries(juggler-planner PRIVATE juggler_planner_core juggler_msgs spdlog::spdlog Threads::Threads)
+  target_link_libraries(juggler-planner PRIVATE juggler_planner_core juggler_msgs juggler_bus spdlog::spdlog Threads::Threads)
 endif()

@@ -11,10 +11,14 @@
 #include <algorithm>
 #include <chrono>
 #include <deque>
+#include <juggler/controller_status_t.hpp>
+#include <juggler/fri_state_t.hpp>
 #include <juggler/lockstep_ack_t.hpp>
 #include <juggler/schunk_wsg_status_t.hpp>
 #include <juggler/sim_event_t.hpp>
 #include <lcm/lcm-cpp.hpp>
+
+#include "checked_subscriptions.hpp"
 #include <map>
 
 #include "planner_config.hpp"
@@ -41,7 +45,19 @@ class Node {
  public:
   Node(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc, bool ack)
       : lcm_(lcm), pl_(robot, cfg), cfg_(cfg), pc_(pc), ack_(ack) {
-    const auto err = pl_.set_pattern(cfg.pattern);
+    auto err = pl_.set_pattern(cfg.pattern);
+    if (!err.empty()) {  // the configured dwell does not fit this apex: take the first dwell that does
+      for (double d = 0.2; d <= 1.5 + 1e-9 && !err.empty(); d += 0.05) {
+        PatternSpec sp = cfg.pattern;
+        sp.dwell_s = d;
+        if (pl_.set_pattern(sp).empty()) {
+          spdlog::info("dwell {:.2f} s is infeasible ({}); using dwell {:.2f} s", cfg.pattern.dwell_s, err, d);
+          cfg_.pattern = sp;
+          err.clear();
+        }
+      }
+      if (!err.empty()) err = pl_.set_pattern(cfg.pattern);
+    }
     if (!err.empty()) {
       spdlog::warn("pattern {} ball(s), apex {:.2f} m, dwell {:.2f} s is infeasible: {}", cfg.pattern.balls,
                    cfg.pattern.apex_m, cfg.pattern.dwell_s, err);
@@ -76,6 +92,33 @@ class Node {
   void on_truth(const lcm::ReceiveBuffer*, const std::string&, const ball_truth_t* m) { take(from_lcm(*m)); }
   void on_state(const lcm::ReceiveBuffer*, const std::string&, const ball_state_t* m) { take(from_lcm(*m)); }
   void on_wsg(const lcm::ReceiveBuffer*, const std::string&, const schunk_wsg_status_t* m) { wsg_mm_ = m->actual_position_mm; }
+
+  // The robot's FRI session: the arm follows commands only once COMMANDING_ACTIVE with the brakes off (a plan
+  // started earlier would run ahead of the braked arm).
+  void on_fri(const lcm::ReceiveBuffer*, const std::string&, const fri_state_t* m) {
+    fri_active_ = m->session_state == fri_state_t::SESSION_COMMANDING_ACTIVE && !m->brakes_engaged &&
+                  m->fault == fri_state_t::FAULT_NONE;
+  }
+
+  // The controller's state: the first plan must start where the controller holds the arm (its desired
+  // position, not the measured one), only once it is active; a rejected plan is reported and, while
+  // moving to the catch configuration, retried from the controller's new hold pose.
+  void on_controller(const lcm::ReceiveBuffer*, const std::string&, const controller_status_t* m) {
+    ctrl_active_ = m->lifecycle == controller_status_t::LIFECYCLE_ACTIVE;
+    ctrl_holding_ = m->mode == controller_status_t::MODE_HOLD;
+    bool finite = true;
+    for (int k = 0; k < 7; ++k) {
+      ctrl_q_(k) = m->desired_position_rad[k];
+      finite = finite && std::isfinite(ctrl_q_(k));
+    }
+    have_ctrl_ = finite;
+    if (ctrl_rejected_ >= 0 && m->plans_rejected > ctrl_rejected_) {
+      last_message_ = std::string("controller rejected a plan: ") + m->last_rejection;
+      spdlog::warn("{}", last_message_);
+      if (phase_ == Phase::MovingToCatch) phase_ = Phase::WaitStatus;
+    }
+    ctrl_rejected_ = m->plans_rejected;
+  }
 
   void on_event(const lcm::ReceiveBuffer*, const std::string&, const sim_event_t* m) {
     if (m->type == sim_event_t::TYPE_DROP) {
@@ -204,7 +247,8 @@ class Node {
     const auto& n = pl_.nominal();
     switch (phase_) {
       case Phase::WaitStatus: {
-        const auto r = pl_.move_to(splice_time(), arm_.q, cfg_.q_catch, false);
+        if (!fri_active_ || !have_ctrl_ || !ctrl_active_ || !ctrl_holding_) break;  // the controller must hold the arm first
+        const auto r = pl_.move_to(splice_time(), ctrl_q_, cfg_.q_catch, false);
         if (!r.ok) {
           last_message_ = "cannot move to the catch configuration: " + r.why;
           spdlog::error("{}", last_message_);
@@ -251,11 +295,14 @@ class Node {
 
   void launch() {
     const auto& n = pl_.nominal();
-    const Eigen::Vector3d from = n.p_catch + Eigen::Vector3d(0.0, 0.25, -0.1);
-    const auto th = throw_for_apex(from, n.p_catch, pc_.launch_apex_m + 0.1);
+    // from beside and below the catch point (process.launch_offset_m), falling onto the hand from
+    // launch_apex_m above it (0: the pattern's apex)
+    const Eigen::Vector3d from = n.p_catch + pc_.launch_offset_m;
+    const double apex = pc_.launch_apex_m > 0 ? pc_.launch_apex_m : cfg_.pattern.apex_m;
+    const auto th = throw_for_apex(from, n.p_catch, apex - pc_.launch_offset_m.z());
     auto m = launch_message(arm_.utime, from, th.v_throw);
     lcm_.publish("SIM_CONTROL", &m);
-    spdlog::info("asked the simulator to launch a ball to the catch point (apex {:.2f} m)", pc_.launch_apex_m);
+    spdlog::info("asked the simulator to launch a ball to the catch point (apex {:.2f} m)", apex);
   }
 
   lcm::LCM& lcm_;
@@ -265,6 +312,9 @@ class Node {
   bool ack_;
   ArmState arm_;
   double wsg_mm_ = 0;
+  bool fri_active_ = false, have_ctrl_ = false, ctrl_active_ = false, ctrl_holding_ = false;
+  int64_t ctrl_rejected_ = -1;
+  JointVector ctrl_q_ = JointVector::Zero();
   Phase phase_ = Phase::WaitStatus;
   Plan current_;
   std::map<int, BallFlight> balls_;
@@ -316,13 +366,17 @@ int main(int argc, char** argv) {
     lcm::LCM lcm(pc.lcm_url);
     if (!lcm.good()) throw std::runtime_error("LCM not available (" + pc.lcm_url + "); a multicast route may be missing");
     Node node(lcm, desc, cfg, pc, ack);
-    lcm.subscribe("IIWA_STATUS", &Node::on_status, &node)->setQueueCapacity(1);
-    lcm.subscribe("SCHUNK_WSG_STATUS", &Node::on_wsg, &node);
-    lcm.subscribe("SIM_EVENT", &Node::on_event, &node);
+    // Checked subscriptions: a malformed message is counted and dropped, never decoded into the planner.
+    juggler::bus::CheckedSubscriptions subs(lcm);
+    subs.add<iiwa_status_t>("IIWA_STATUS", [&](const iiwa_status_t& m, const std::string& ch) { node.on_status(nullptr, ch, &m); }, 1);
+    subs.add<schunk_wsg_status_t>("SCHUNK_WSG_STATUS", [&](const schunk_wsg_status_t& m, const std::string& ch) { node.on_wsg(nullptr, ch, &m); });
+    subs.add<sim_event_t>("SIM_EVENT", [&](const sim_event_t& m, const std::string& ch) { node.on_event(nullptr, ch, &m); });
+    subs.add<controller_status_t>("CONTROLLER_STATUS", [&](const controller_status_t& m, const std::string& ch) { node.on_controller(nullptr, ch, &m); });
+    subs.add<fri_state_t>("IIWA_FRI_STATE", [&](const fri_state_t& m, const std::string& ch) { node.on_fri(nullptr, ch, &m); });
     if (pc.ball_source == "truth")
-      lcm.subscribe("BALL_TRUTH", &Node::on_truth, &node)->setQueueCapacity(2);
+      subs.add<ball_truth_t>("BALL_TRUTH", [&](const ball_truth_t& m, const std::string& ch) { node.on_truth(nullptr, ch, &m); }, 2);
     else
-      lcm.subscribe("BALL_STATE", &Node::on_state, &node)->setQueueCapacity(2);
+      subs.add<ball_state_t>("BALL_STATE", [&](const ball_state_t& m, const std::string& ch) { node.on_state(nullptr, ch, &m); }, 2);
     spdlog::info("juggler-planner: {} {} profile, balls from {}", desc.model, pc.profile, pc.ball_source);
     const auto t0 = std::chrono::steady_clock::now();
     auto last_status = t0;

@@ -241,9 +241,11 @@ ReplanResult Planner::move_to(double t0, const JointVector& q_from, const JointV
   ReplanResult r;
   const double start = now_ms();
   const JointVector dq = (q_to - q_from).cwiseAbs();
+  // at about half the speed and acceleration limits: a repositioning is not urgent, and the measured speed
+  // of a fast point-to-point move overshoots the plan (the robot faults at its speed limit)
   double T = 0.2;
   for (int j = 0; j < kNumJoints; ++j)
-    T = std::max({T, 1.9 * dq(j) / limits_.qd_max(j), std::sqrt(6.0 * dq(j) / limits_.qdd_max(j))});
+    T = std::max({T, 3.8 * dq(j) / limits_.qd_max(j), std::sqrt(12.0 * dq(j) / limits_.qdd_max(j))});
   for (int it = 0; it < 25; ++it, T *= 1.2) {
     auto seg = solve_segment(T, rest_at(q_from), rest_at(q_to), limits_, cfg_.traj);
     r.binding = seg.binding;

@@ -37,7 +37,7 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
     auto n = root["process"];
     n.check_keys({"robot", "profile", "ball_source", "lcm_url", "splice_lead_s", "release_settle_s", "max_future_s",
                   "max_age_s", "max_ball_speed_mps", "workspace_radius_m", "status_period_s", "launch_first_ball",
-                  "launch_apex_m"});
+                  "launch_apex_m", "launch_offset_m"});
     p->robot = n.get("robot", p->robot);
     p->profile = n.get("profile", p->profile);
     p->ball_source = n.get("ball_source", p->ball_source);
@@ -52,7 +52,14 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
     p->workspace_radius_m = positive(n, "workspace_radius_m", p->workspace_radius_m);
     p->status_period_s = positive(n, "status_period_s", p->status_period_s);
     p->launch_first_ball = n.get("launch_first_ball", p->launch_first_ball);
-    p->launch_apex_m = positive(n, "launch_apex_m", p->launch_apex_m);
+    p->launch_apex_m = n.get("launch_apex_m", p->launch_apex_m);
+    if (p->launch_apex_m < 0) n["launch_apex_m"].fail("must be >= 0 (0: the pattern apex)");
+    if (n.has("launch_offset_m")) {
+      const auto o = n["launch_offset_m"];
+      if (o.size() != 3) o.fail("expected [x, y, z] in m");
+      for (int k = 0; k < 3; ++k) p->launch_offset_m(k) = o.at(k).as_double();
+      if (!(p->launch_offset_m.z() < 0)) o.fail("z must be negative (the ball is launched from below the catch point)");
+    }
   }
   if (!c) return;
   if (root.has("contact")) {

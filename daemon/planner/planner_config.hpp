@@ -22,7 +22,8 @@ struct ProcessConfig {
   double workspace_radius_m = 4;        //!< ball states farther from the base are rejected
   double status_period_s = 0.1;         //!< PLANNER_STATUS period
   bool launch_first_ball = false;       //!< send SIM_CONTROL LAUNCH_TO_GRIPPER once waiting at the catch pose
-  double launch_apex_m = 0.3;           //!< [m] apex of that launch above the catch point
+  Eigen::Vector3d launch_offset_m{0.0, 0.25, -0.3};  //!< [m] launch point relative to the catch point
+  double launch_apex_m = 0;             //!< [m] apex of that launch above the catch point (0: the pattern apex)
 };
 
 //! Reads the file; throws ConfigError naming the key on a bad value or an unknown key. The comfortable

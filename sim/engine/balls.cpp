@@ -45,8 +45,33 @@ void Engine::place_ball(int id, const Eigen::Vector3d& pos, const Eigen::Vector3
   track_[id] = BallTrack();
 }
 
+std::string Engine::check_control(const ControlRequest& req) const {
+  const int n = cfg_.model.balls.count;
+  switch (req.type) {
+    case ControlType::kReset:
+      return req.seed < 0 ? "negative seed" : "";
+    case ControlType::kPause:
+    case ControlType::kResume:
+      return "";
+    case ControlType::kLaunch:
+    case ControlType::kLaunchToGripper:
+      if (!finite3(req.pos) || !finite3(req.vel)) return "non-finite position or velocity";
+      if (req.ball_id >= n || req.ball_id < -1) return "ball_id " + std::to_string(req.ball_id) + " out of range";
+      if (req.type == ControlType::kLaunch && (req.pos.z() < 0 || req.pos.norm() > 10))
+        return "launch position outside the cell";
+      if (req.type == ControlType::kLaunch && req.vel.norm() > 30) return "launch speed above 30 m/s";
+      return "";
+    case ControlType::kPerturb:
+      if (!finite3(req.vel) || req.vel.norm() > 30) return "bad velocity change";
+      if (req.ball_id >= n || req.ball_id < -1) return "ball_id " + std::to_string(req.ball_id) + " out of range";
+      return "";
+  }
+  return "unknown control type " + std::to_string(static_cast<int>(req.type));
+}
+
 std::string Engine::control(const ControlRequest& req) {
   const int n = cfg_.model.balls.count;
+  if (std::string why = check_control(req); !why.empty()) return why;
   switch (req.type) {
     case ControlType::kReset:
       if (req.seed < 0) return "negative seed";
@@ -154,7 +179,16 @@ void Engine::update_balls() {
       if (t.off_periods * period_ms >= cfg_.events.release_ms) {
         b.phase = BallPhase::kFlight;
         t.rest_periods = 0;
-        emit(EventType::kRelease, i, -1, b.pos, b.vel, "left the fingers");
+        std::string detail = "left the fingers";
+        if (cfg_.faults.release_velocity_sigma > 0) {  // fault knob: perturb the release velocity
+          const Eigen::Vector3d dv = release_perturbation(b.vel, cfg_.faults.release_velocity_sigma, fault_rng_);
+          mjtNum* v = d_->qvel + ix_.ball_dof[i];
+          for (int k = 0; k < 3; ++k) v[k] += dv(k);
+          b.vel += dv;
+          ++releases_perturbed_;
+          detail += "; velocity perturbed by " + std::to_string(static_cast<int>(std::lround(1e3 * dv.norm()))) + " mm/s";
+        }
+        emit(EventType::kRelease, i, -1, b.pos, b.vel, detail);
       }
     }
   }

@@ -78,6 +78,7 @@ void Engine::reset_state() {
   mj_forward(m_.get(), d_.get());
   grasp_prev_ = grasp_point();
   rng_.seed(cfg_.seed);
+  fault_rng_.seed(cfg_.seed ^ 0xFA017FA017ull);
 
   balls_.clear();
   track_.assign(cfg_.model.balls.count, BallTrack());

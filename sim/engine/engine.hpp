@@ -33,6 +33,9 @@ class Engine {
   std::string submit_wsg_command(const WsgCommand& cmd);
   //! Applies a SIM_CONTROL request (RESET, LAUNCH, PERTURB, LAUNCH_TO_GRIPPER); "" or the reason.
   std::string control(const ControlRequest& req);
+  //! The checks of control() that do not depend on the state (so a request can be refused before it is
+  //! scheduled for a later sim time); "" or the reason.
+  std::string check_control(const ControlRequest& req) const;
 
   //! Advances one FRI period (period_us / timestep physics steps) using the latest commands.
   void step_period();
@@ -48,6 +51,8 @@ class Engine {
   Eigen::Vector3d grasp_point() const;
   //! [m/s] velocity of the grasp point.
   Eigen::Vector3d grasp_velocity() const;
+  //! Releases whose ball velocity was perturbed (faults.release_velocity_sigma > 0).
+  int64_t releases_perturbed() const { return releases_perturbed_; }
   //! The configuration this engine was built with.
   const SimConfig& config() const { return cfg_; }
 
@@ -86,6 +91,8 @@ class Engine {
   int64_t utime_ = 0;
   int64_t steps_ = 0;
   std::mt19937_64 rng_;
+  std::mt19937_64 fault_rng_;   // release perturbations (own stream: turning faults on keeps launches identical)
+  int64_t releases_perturbed_ = 0;
 
   FriSession session_;
   ArmCommand cmd_;           // latest accepted command

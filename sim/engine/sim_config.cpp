@@ -74,7 +74,7 @@ CameraSpec load_camera(const ConfigNode& n) {
 
 SimConfig load_sim_config(const ConfigNode& root) {
   root.check_keys({"robot", "profile", "initial_q_deg", "seed", "lcm_url", "timestep_s", "contact_timeconst_s",
-                   "floor", "clock", "fri", "wsg", "balls", "launcher", "events", "cameras"});
+                   "floor", "clock", "fri", "wsg", "balls", "launcher", "events", "cameras", "faults"});
   SimConfig c;
   c.robot_name = root["robot"].as_string();
   c.profile = root["profile"].as_string();
@@ -118,6 +118,20 @@ SimConfig load_sim_config(const ConfigNode& root) {
     c.events.release_ms = e.get("release_ms", c.events.release_ms);
     c.events.catch_speed_mps = e.get("catch_speed_mps", c.events.catch_speed_mps);
   }
+  if (root.has("faults")) {
+    auto f = root["faults"];
+    f.check_keys({"drop_status_fraction", "drop_command_fraction", "release_velocity_sigma"});
+    auto fraction = [&](const char* key) {
+      const double v = f.get(key, 0.0);
+      if (!(v >= 0 && v <= 1)) f[key].fail("must be a fraction in [0, 1]");
+      return v;
+    };
+    c.faults.drop_status_fraction = fraction("drop_status_fraction");
+    c.faults.drop_command_fraction = fraction("drop_command_fraction");
+    c.faults.release_velocity_sigma = f.get("release_velocity_sigma", 0.0);
+    if (!(c.faults.release_velocity_sigma >= 0 && c.faults.release_velocity_sigma <= 1))
+      f["release_velocity_sigma"].fail("must be a relative std dev in [0, 1] (0.02 = 2 %)");
+  }
   if (root.has("cameras")) {
     auto cams = root["cameras"];
     if (!cams.is_sequence() && !cams.yaml().IsNull()) cams.fail("expected a list of cameras");
@@ -141,6 +155,11 @@ void finish_sim_config(SimConfig& c) {
       throw ConfigError(where + "initial_q_deg: joint " + std::to_string(i + 1) + " outside its range");
   if (c.model.balls.count < 0 || c.model.balls.count > 20)
     throw ConfigError(where + "balls.count: expected 0..20, found " + std::to_string(c.model.balls.count));
+  const auto& f = c.faults;
+  for (double v : {f.drop_status_fraction, f.drop_command_fraction, f.release_velocity_sigma})
+    if (!(v >= 0 && v <= 1))
+      throw ConfigError(where + "faults: drop fractions and release_velocity_sigma must be in [0, 1], found " +
+                        std::to_string(v));
   const auto& g = c.robot.gripper;
   if (c.wsg.initial_opening_mm < g.stroke_min_mm || c.wsg.initial_opening_mm > g.stroke_max_mm)
     throw ConfigError(where + "wsg.initial_opening_mm: outside the stroke");

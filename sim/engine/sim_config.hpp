@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "config.hpp"
+#include "faults.hpp"
 #include "robot_description.hpp"
 #include "sim_model.hpp"
 
@@ -71,6 +72,7 @@ struct SimConfig {
   ClockConfig clock;
   LauncherConfig launcher;
   EventConfig events;
+  FaultConfig faults;                 //!< injected faults (all off by default)
 };
 
 //! Reads a sim config; every value has a default except what the file names wrongly. Throws ConfigError.

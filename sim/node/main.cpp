@@ -50,6 +50,13 @@ int main(int argc, char** argv) {
   double camera_noise = -1;
   app.add_option("--camera-noise", camera_noise, "depth noise scale (0: off, 1: the config's model)")
       ->check(CLI::Range(0.0, 10.0));
+  double drop_fraction = -1, release_sigma = -1;
+  app.add_option("--drop-fraction", drop_fraction,
+                 "fault: drop this share of IIWA_STATUS sent and IIWA_COMMAND received (sets faults.drop_*)")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--release-sigma", release_sigma,
+                 "fault: relative std dev of each ball's velocity at RELEASE (faults.release_velocity_sigma)")
+      ->check(CLI::Range(0.0, 1.0));
   CLI11_PARSE(app, argc, argv);
 
   juggler::sim::SimConfig cfg;
@@ -66,6 +73,8 @@ int main(int argc, char** argv) {
     if (duration >= 0) cfg.clock.duration_s = duration;
     if (!lcm_url.empty()) cfg.lcm_url = lcm_url;
     if (app.count("--participants")) cfg.clock.participants = split(participants);
+    if (drop_fraction >= 0) cfg.faults.drop_status_fraction = cfg.faults.drop_command_fraction = drop_fraction;
+    if (release_sigma >= 0) cfg.faults.release_velocity_sigma = release_sigma;
     if (cameras_on || app.count("--camera-config") || std::ifstream(camera_config).good()) {
       rig = juggler::sim::load_camera_rig_config_file(camera_config);
       if (cameras_on) rig.enabled = true;
@@ -98,8 +107,16 @@ int main(int argc, char** argv) {
                  cfg.profile.c_str(), cfg.clock.lockstep ? "lockstep" : "realtime",
                  static_cast<long long>(cfg.clock.period_us), cfg.model.balls.count,
                  static_cast<unsigned long long>(cfg.seed));
+    if (cfg.faults.drop_status_fraction > 0 || cfg.faults.drop_command_fraction > 0 || cfg.faults.release_velocity_sigma > 0)
+      std::fprintf(stderr, "juggler-sim: faults on: drop %.4f of statuses, %.4f of commands; release velocity sigma %.4f\n",
+                   cfg.faults.drop_status_fraction, cfg.faults.drop_command_fraction, cfg.faults.release_velocity_sigma);
     runner.run();
     const auto& s = runner.stats();
+    const auto& f = cfg.faults;
+    if (f.drop_status_fraction > 0 || f.drop_command_fraction > 0 || f.release_velocity_sigma > 0)
+      std::fprintf(stderr, "juggler-sim: faults: %lld statuses dropped, %lld commands dropped, %lld releases perturbed\n",
+                   static_cast<long long>(s.statuses_dropped), static_cast<long long>(s.commands_dropped),
+                   static_cast<long long>(engine.releases_perturbed()));
     std::fprintf(stderr, "juggler-sim: %.3f s simulated in %.3f s (x%.2f), %lld overruns, %lld lockstep timeouts\n",
                  s.sim_s, s.wall_s, s.wall_s > 0 ? s.sim_s / s.wall_s : 0.0, static_cast<long long>(s.overruns),
                  static_cast<long long>(s.lockstep_timeouts));

@@ -63,6 +63,15 @@ void Runner::on_arm_command(const lcm::ReceiveBuffer* rbuf, const std::string& c
   std::string why = decode_arm_command(rbuf->data, static_cast<int>(rbuf->data_size), cmd);
   if (!why.empty()) return reject(channel, why);
   const bool answers_now = cmd.utime == engine_.utime();
+  const auto& faults = engine_.config().faults;
+  if (drop_packet(engine_.config().seed, DropStream::kCommand, cmd.utime, faults.drop_command_fraction)) {
+    // Fault knob: lost on the way in. The controller did answer, so lockstep does not wait for it.
+    ++stats_.commands_dropped;
+    if (answers_now)
+      for (auto& p : participants_)
+        if (p.name == "controller") answered(p, cmd.utime);
+    return;
+  }
   why = engine_.submit_arm_command(cmd);
   if (why.empty()) {
     ++stats_.commands_accepted;
@@ -90,10 +99,14 @@ void Runner::on_control(const lcm::ReceiveBuffer* rbuf, const std::string& chann
   ControlRequest req;
   std::string why = decode_control(rbuf->data, static_cast<int>(rbuf->data_size), req);
   if (!why.empty()) return reject(channel, why);
+  why = engine_.check_control(req);  // refuse bad requests now, not when (if ever) their time comes
+  if (!why.empty()) return reject(channel, why);
   if (clock_.lockstep && req.utime > engine_.utime()) {
-    scheduled_.push_back(req);  // applied at that sim time (deterministic)
-    std::stable_sort(scheduled_.begin(), scheduled_.end(),
-                     [](const ControlRequest& a, const ControlRequest& b) { return a.utime < b.utime; });
+    if (scheduled_.size() >= 1000) return reject(channel, "1000 requests already scheduled");
+    // applied at that sim time (deterministic); after those scheduled for the same time
+    const auto at = std::upper_bound(scheduled_.begin(), scheduled_.end(), req,
+                                     [](const ControlRequest& a, const ControlRequest& b) { return a.utime < b.utime; });
+    scheduled_.insert(at, req);
     return;
   }
   apply_control(req);
@@ -118,6 +131,7 @@ void Runner::on_ack(const lcm::ReceiveBuffer* rbuf, const std::string& channel) 
   std::string name;
   const std::string why = decode_ack(rbuf->data, static_cast<int>(rbuf->data_size), utime, name);
   if (!why.empty()) return reject(channel, why);
+  if (utime < 0) return reject(channel, "negative utime " + std::to_string(utime));
   for (auto& p : participants_)
     if (p.name == name && p.name != "controller") return answered(p, utime);
   if (clock_.lockstep) reject(channel, "unknown participant '" + name + "'");
@@ -127,7 +141,15 @@ void Runner::publish_outputs() {
   to_lcm(engine_.arm_status(), iiwa_msg_);
   to_lcm(engine_.wsg_status(), wsg_msg_);
   published_at_ = Clock::now();
-  out_.publish("IIWA_STATUS", &iiwa_msg_);
+  if (drop_decided_utime_ != engine_.utime()) {  // one decision per status time (re-publishing keeps it)
+    drop_decided_utime_ = engine_.utime();
+    if (drop_packet(engine_.config().seed, DropStream::kStatus, engine_.utime(),
+                    engine_.config().faults.drop_status_fraction)) {
+      dropped_utime_ = engine_.utime();
+      ++stats_.statuses_dropped;
+    }
+  }
+  if (!status_dropped_now()) out_.publish("IIWA_STATUS", &iiwa_msg_);
   if (engine_.utime() % clock_.wsg_status_period_us < engine_.period_us()) out_.publish("SCHUNK_WSG_STATUS", &wsg_msg_);
   if (publish_truth_) {
     to_lcm(engine_.utime(), engine_.balls(), truth_msg_);
@@ -177,6 +199,9 @@ void Runner::publish_sim_status(bool force) {
   m.commands_accepted = stats_.commands_accepted;
   m.commands_guarded = stats_.commands_guarded;
   m.lockstep_timeouts = stats_.lockstep_timeouts;
+  m.statuses_dropped = stats_.statuses_dropped;
+  m.commands_dropped = stats_.commands_dropped;
+  m.releases_perturbed = engine_.releases_perturbed();
   for (const auto& [ch, n] : stats_.rejected) {
     m.rejected_channel.push_back(ch);
     m.rejected_count.push_back(n);
@@ -210,7 +235,8 @@ bool Runner::all_answered() const {
 void Runner::wait_for_answers() {
   const auto timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(clock_.lockstep_timeout_s));
   const int fd = lcm_.getFileno();
-  if (all_answered() && engine_.utime() % (10 * engine_.period_us()) == 0) {
+  if (status_dropped_now() || (all_answered() && engine_.utime() % (10 * engine_.period_us()) == 0)) {
+    // A dropped status (fault knob) is answered by nobody: step on as if the answers were missing.
     // Nobody to wait for: still take SIM_CONTROL and commands, without blocking (every 10 periods).
     pollfd p{fd, POLLIN, 0};
     int budget = 256;

@@ -25,6 +25,8 @@ struct RunStats {
   int64_t lockstep_timeouts = 0;     //!< lockstep: answers that did not come within the wait timeout
   int64_t commands_accepted = 0;
   int64_t commands_guarded = 0;      //!< ignored by the start command guard
+  int64_t statuses_dropped = 0;      //!< IIWA_STATUS not sent (faults.drop_status_fraction)
+  int64_t commands_dropped = 0;      //!< IIWA_COMMAND received and ignored (faults.drop_command_fraction)
   std::map<std::string, int64_t> rejected;  //!< per channel
   std::string last_rejection;
   std::vector<float> answer_us;      //!< lockstep: wall time from status publish to the controller's answer
@@ -79,6 +81,7 @@ class Runner {
   void publish_sim_status(bool force);
   bool serve_until(Clock::time_point deadline);  // handles LCM until then; false if stop requested
   bool all_answered() const;
+  bool status_dropped_now() const { return dropped_utime_ == engine_.utime(); }
   void wait_for_answers();
 
   Engine& engine_;
@@ -98,6 +101,8 @@ class Runner {
   int64_t last_sim_status_utime_ = 0;
   Clock::time_point last_sim_status_wall_;
   int64_t last_fri_utime_ = -1;
+  int64_t drop_decided_utime_ = -1;  // the status of this utime has had its drop decision
+  int64_t dropped_utime_ = -1;       // the status of this utime was dropped (nobody is waited for then)
   FriState last_fri_;
   RunStats stats_;
 

@@ -99,7 +99,13 @@ std::string decode_control(const void* data, int size, ControlRequest& out) {
 
 std::string decode_ack(const void* data, int size, int64_t& utime, std::string& participant) {
   lockstep_ack_t msg{};
-  std::string why = decode(data, size, msg);
+  std::string why = check_hash<lockstep_ack_t>(data, size);
+  if (!why.empty()) return why;
+  // The generated decoder trusts the string length's sign (INT_MIN would read 2 GB past the buffer).
+  if (size < 20) return "truncated lockstep_ack_t";
+  const int32_t len = be32(static_cast<const uint8_t*>(data) + 16);
+  if (len < 1 || len > size - 20) return "participant string length " + std::to_string(len) + " does not fit";
+  why = decode(data, size, msg);
   if (!why.empty()) return why;
   utime = msg.utime;
   participant = msg.participant;

@@ -192,6 +192,9 @@ TEST(Allocations, NoneInTheRealLoopOverLcm) {
   // fed 1 kHz statuses by another thread over udpm on a private port; counted after 500 warm-up cycles.
   auto cfg = config();
   cfg.lcm_url = "udpm://239.255.76.67:" + std::to_string(7600 + getpid() % 150) + "?ttl=0";
+  // This test counts allocations, not staleness: a publisher thread descheduled for 50 ms on a loaded VM
+  // must not turn into a (correct) stale-status re-activation here. Staleness has its own tests.
+  cfg.status_timeout_ms = 2000;
   ControllerNode node(cfg, robot7());
   node.start_intake();
   std::atomic<bool> stop{false};

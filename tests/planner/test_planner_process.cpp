@@ -1,11 +1,15 @@
-// juggler-planner as a process over real udpm LCM: fed IIWA_STATUS of an arm at rest, it publishes a PLAN
-// that starts on the measured pose and moves to the catch posture (gripper opened), and PLANNER_STATUS.
+// juggler-planner as a process over real udpm LCM: fed IIWA_STATUS of an arm at rest, IIWA_FRI_STATE and
+// CONTROLLER_STATUS, it publishes no PLAN before the robot commands and the controller holds, then a PLAN
+// that starts on the controller's hold pose (not the measured one) and moves to the catch posture (gripper
+// opened), and PLANNER_STATUS.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <juggler/controller_status_t.hpp>
+#include <juggler/fri_state_t.hpp>
 #include <juggler/iiwa_status_t.hpp>
 #include <juggler/plan_t.hpp>
 #include <juggler/planner_status_t.hpp>
@@ -34,7 +38,7 @@ TEST(PlannerProcess, MovesToTheCatchPostureAndReports) {
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    execl(JUGGLER_PLANNER_BIN, JUGGLER_PLANNER_BIN, "--profile", "seed", "--duration", "4", nullptr);
+    execl(JUGGLER_PLANNER_BIN, JUGGLER_PLANNER_BIN, "--profile", "seed", "--duration", "5", nullptr);
     _exit(127);
   }
   juggler::iiwa_status_t s{};
@@ -43,17 +47,31 @@ TEST(PlannerProcess, MovesToTheCatchPostureAndReports) {
                   &s.joint_position_ipo, &s.joint_torque_measured, &s.joint_torque_commanded, &s.joint_torque_external})
     v->assign(7, 0.0);
   s.joint_position_measured[1] = 0.2;
+  juggler::controller_status_t c{};
+  c.lifecycle = juggler::controller_status_t::LIFECYCLE_ACTIVE;
+  c.mode = juggler::controller_status_t::MODE_HOLD;
+  for (int j = 0; j < 7; ++j) c.desired_position_rad[j] = s.joint_position_measured[j];
+  c.desired_position_rad[1] = 0.203;  // the controller holds 3 mrad above the sagging measured pose
+  juggler::fri_state_t f{};
+  f.session_state = juggler::fri_state_t::SESSION_COMMANDING_WAIT;
   const auto t0 = std::chrono::steady_clock::now();
   int64_t utime = 1000000;
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(2500)) {
-    s.utime = utime;
+  int plans_before_active = -1;
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(3000)) {
+    const bool active = std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(1000);
+    if (active && plans_before_active < 0) plans_before_active = sink.plans;
+    f.session_state = active ? juggler::fri_state_t::SESSION_COMMANDING_ACTIVE : juggler::fri_state_t::SESSION_COMMANDING_WAIT;
+    s.utime = f.utime = c.utime = utime;
     utime += 5000;
+    lcm.publish("IIWA_FRI_STATE", &f);
+    lcm.publish("CONTROLLER_STATUS", &c);
     lcm.publish("IIWA_STATUS", &s);
     lcm.handleTimeout(5);
   }
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);
+  EXPECT_EQ(plans_before_active, 0);  // no PLAN while the robot is not commanding
   ASSERT_GE(sink.plans, 1);
   EXPECT_GE(sink.statuses, 5);
   const auto& p = sink.first;
@@ -65,7 +83,7 @@ TEST(PlannerProcess, MovesToTheCatchPostureAndReports) {
     for (int j = 0; j < 7; ++j) P(r, j) = seg.control_points[r][j];
   juggler::BSpline sp(seg.degree, seg.knots, P);
   const auto a = sp.evaluate(sp.t_begin(), 1);
-  EXPECT_NEAR(a.q(1), 0.2, 1e-6);  // starts on the measured pose, at rest
+  EXPECT_NEAR(a.q(1), 0.203, 1e-6);  // starts on the controller's hold pose, at rest
   EXPECT_LT(a.qd.norm(), 1e-6);
   ASSERT_GE(p.num_events, 1);
   EXPECT_EQ(p.events[0].kind, juggler::gripper_event_t::KIND_OPEN);

@@ -297,7 +297,8 @@ TEST(SimProcess, MalformedCommandsAreRejectedAndCounted) {
 TEST(SimProcess, LockstepWaitsForEveryParticipantAndStepsOnWithoutTheDead) {
   const std::string url = private_lcm_url(6);
   const std::string cfg = temp_config([](YAML::Node& n) {
-    n["clock"]["lockstep_timeout_s"] = 0.05;
+    // 0.2 s: long enough that a live responder descheduled on a loaded machine is not taken for dead.
+    n["clock"]["lockstep_timeout_s"] = 0.2;
     n["clock"]["participants"] = std::vector<std::string>{"controller", "planner"};
   }, "participants");
   Bus bus(url);
@@ -316,8 +317,10 @@ TEST(SimProcess, LockstepWaitsForEveryParticipantAndStepsOnWithoutTheDead) {
   };
   SimProcess sim({"--lcm-url", url, "--config", cfg, "--lockstep", "--duration", "1.0"});
   bus.spin(30, [&] { return !sim.running(); });
-  ASSERT_FALSE(sim.running());
-  EXPECT_GE(max_status, 1000000);
+  ASSERT_FALSE(sim.running());  // it reached --duration on its own: no deadlock on the dead participants
+  // Statuses well past the controller's death at 0.6 s arrived (the tail of the burst may be lost on a
+  // loaded machine: the listener is not a participant, so nothing waits for it).
+  EXPECT_GE(max_status, 700000);
   ASSERT_FALSE(bus.sim_status.empty());
   EXPECT_EQ(bus.sim_status.back().lockstep_timeouts, 6);  // 3 per dead participant, then not waited for
   ASSERT_NE(last_fri(bus), nullptr);

@@ -22,7 +22,8 @@ YAML::Node load_with_includes(const std::string& path, int depth) {
   if (depth > 4) throw ConfigError(path + ": include: nested too deeply");
   if (node.IsMap() && node["include"]) {
     const std::string dir = path.substr(0, path.find_last_of('/') + 1);
-    auto base = load_with_includes(dir + node["include"].as<std::string>(), depth + 1);
+    const auto inc = node["include"].as<std::string>();
+    auto base = load_with_includes(inc[0] == '/' ? inc : dir + inc, depth + 1);
     node.remove("include");
     return merge(base, node);
   }
@@ -80,7 +81,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
         {"${robot}", s.robot},           {"${profile}", s.profile},         {"${mode}", s.mode},
         {"${balls}", std::to_string(s.balls)}, {"${height_m}", fmt(s.height_m)}, {"${duration_s}", fmt(s.duration_s)},
         {"${seed}", std::to_string(s.seed)},   {"${ball_source}", s.ball_source}, {"${noise}", fmt(s.noise)},
-        {"${out}", out_dir.empty() ? std::string(".") : out_dir}};
+        {"${out}", out_dir.empty() ? std::string(".") : out_dir}, {"${config_dir}", config_dir()}};
     for (const auto& [k, v] : vars)
       for (std::size_t p; (p = a.find(k)) != std::string::npos;) a.replace(p, std::string(k).size(), v);
     return a;

@@ -1,0 +1,14 @@
+# The highest one-ball throw of the iiwa 7 under the manufacturer profile: 0.25 m
+# (`juggler-feasibility --robot iiwa7 --profile manufacturer --contact instant`: beat 0.88 s, dwell 0.43 s,
+# binding joint 2 acceleration; above 0.25 m the catch velocity exceeds joint 2's speed limit).
+include: base.yaml
+name: one_ball_max
+robot: iiwa7
+profile: manufacturer
+mode: lockstep
+ball_source: truth
+balls: 1
+height_m: 0.25
+duration_s: 20
+seed: 1
+noise: 0

@@ -1,0 +1,77 @@
+// LCM subscriptions that never let a malformed message through or crash the process.
+// LCM 1.3.1's generated decoders size arrays and strings from the claimed counts before checking the bytes
+// (a negative count throws std::length_error or std::bad_alloc inside lcm.handle()). Here every message is
+// checked for its fingerprint, decoded inside try/catch and must consume the whole buffer; what fails is
+// counted with its reason and dropped.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+#include <lcm/lcm_coretypes.h>
+
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <list>
+#include <string>
+
+namespace juggler::bus {
+
+//! Decodes `rbuf` into `out`. Returns "" on success, else why the message was rejected.
+template <class Msg>
+std::string decode_checked(const lcm::ReceiveBuffer* rbuf, Msg& out) {
+  if (rbuf->data_size < 8) return "shorter than a fingerprint (" + std::to_string(rbuf->data_size) + " bytes)";
+  int64_t hash = 0;
+  if (__int64_t_decode_array(rbuf->data, 0, 8, &hash, 1) != 8) return "unreadable fingerprint";
+  if (hash != Msg::getHash()) return "wrong fingerprint for " + std::string(Msg::getTypeName());
+  try {
+    const int n = out.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size));
+    if (n < 0) return "truncated or inconsistent " + std::string(Msg::getTypeName());
+    if (static_cast<uint32_t>(n) != rbuf->data_size)
+      return std::to_string(rbuf->data_size - n) + " trailing bytes after " + Msg::getTypeName();
+  } catch (const std::exception& e) {
+    return std::string("impossible sizes in ") + Msg::getTypeName() + " (" + e.what() + ")";
+  }
+  return "";
+}
+
+//! Owns checked subscriptions on one LCM instance and counts what they rejected.
+class CheckedSubscriptions {
+ public:
+  explicit CheckedSubscriptions(lcm::LCM& lcm) : lcm_(lcm) {}
+  CheckedSubscriptions(const CheckedSubscriptions&) = delete;
+  CheckedSubscriptions& operator=(const CheckedSubscriptions&) = delete;
+
+  //! Calls `handler(msg, channel)` for each well-formed `Msg` on `channel` (a regex, as LCM's).
+  template <class Msg>
+  lcm::Subscription* add(const std::string& channel, std::function<void(const Msg&, const std::string&)> handler,
+                         int queue_capacity = 0) {
+    entries_.push_back(Entry{[this, handler](const lcm::ReceiveBuffer* rbuf, const std::string& ch) {
+      Msg msg;
+      const std::string why = decode_checked(rbuf, msg);
+      if (!why.empty()) {
+        ++rejected_;
+        last_rejection_ = ch + ": " + why;
+        return;
+      }
+      handler(msg, ch);
+    }});
+    auto* sub = lcm_.subscribe(channel, &Entry::handle, &entries_.back());
+    if (sub && queue_capacity > 0) sub->setQueueCapacity(queue_capacity);
+    return sub;
+  }
+
+  long rejected() const { return rejected_; }                               //!< malformed messages dropped
+  const std::string& last_rejection() const { return last_rejection_; }    //!< "<channel>: <reason>"
+
+ private:
+  struct Entry {
+    std::function<void(const lcm::ReceiveBuffer*, const std::string&)> f;
+    void handle(const lcm::ReceiveBuffer* rbuf, const std::string& channel) { f(rbuf, channel); }
+  };
+  lcm::LCM& lcm_;
+  std::list<Entry> entries_;  // stable addresses for LCM's handler pointers
+  long rejected_ = 0;
+  std::string last_rejection_;
+};
+
+}  // namespace juggler::bus

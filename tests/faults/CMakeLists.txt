@@ -1,0 +1,19 @@
+# Faults (issue 7): injected malformed messages, dropped packets, replay check. Real processes over udpm LCM.
+if(TARGET juggler-sim AND TARGET juggler-controller AND TARGET juggler-inject AND TARGET juggler-replay-check)
+  add_executable(test_faults_integration test_faults_integration.cpp)
+  target_include_directories(test_faults_integration PRIVATE ${JUGGLER_SOURCE_DIR}/tests/controller)
+  target_link_libraries(test_faults_integration PRIVATE juggler_controller_node GTest::gtest_main)
+  add_dependencies(test_faults_integration juggler-sim juggler-controller juggler-inject juggler-replay-check)
+  foreach(t DroppedPacketsInLockstepCostOnlyMissedCycles InjectionAtHighRateCrashesNothingAndIsCounted
+            ReplayCheckPassesOnARecordedRunAndFailsOnACorruptedCommand)
+    add_test(NAME faults_integration_${t} COMMAND test_faults_integration --gtest_filter=Faults.${t})
+    set_tests_properties(faults_integration_${t} PROPERTIES LABELS integration TIMEOUT 90)
+  endforeach()
+endif()
+if(TARGET juggler_inject_garbage AND TARGET juggler_sim_node)
+  add_executable(test_faults_garbage test_garbage.cpp)
+  target_link_libraries(test_faults_garbage PRIVATE juggler_inject_garbage juggler_sim_node juggler_controller_node
+                        GTest::gtest_main)
+  add_test(NAME faults_garbage COMMAND test_faults_garbage)
+  set_tests_properties(faults_garbage PROPERTIES TIMEOUT 60)
+endif()
