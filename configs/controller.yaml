@@ -6,7 +6,10 @@ period_us: 1000              # [us] FRI period the watchdog expects
 
 gains:                       # PD on the tracking error, added to the inverse-dynamics feed-forward
   kp_nm_per_rad: [800, 800, 500, 500, 200, 100, 50]
-  kd_nms_per_rad: [40, 40, 25, 25, 8, 4, 2]
+  # kd of joints 3, 5, 7 kept low: higher values made the low-inertia wrist modes (3/5/7 turning against
+  # each other near a stretched wrist) oscillate at the 1 kHz Nyquist rate until the robot faulted on joint
+  # 5 speed (seen in lockstep juggling, move to the catch posture).
+  kd_nms_per_rad: [40, 40, 10, 25, 3, 4, 0.5]
 
 dynamics:
   robot_compensates_gravity: true   # FRI torque mode: the robot adds g(q) itself, the overlay excludes it

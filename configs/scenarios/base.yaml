@@ -24,8 +24,7 @@ processes:
           --cameras, --camera-noise, "${noise}"]
     ends_run: true
   - name: controller
-    cmd: [juggler-controller, --config, "${config_dir}/scenarios/controller_juggling.yaml", --robot, "${robot}",
-          --profile, "${profile}", --rt, ignore]   # lower wrist kd: see controller_juggling.yaml
+    cmd: [juggler-controller, --robot, "${robot}", --profile, "${profile}", --rt, ignore]
     restart: on-failure
   - name: planner              # height_m is the apex above the throw point; --launch throws the first ball
     cmd: [juggler-planner, --robot, "${robot}", --profile, "${profile}", --balls, "${balls}",

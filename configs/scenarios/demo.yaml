@@ -5,6 +5,7 @@
 # contact model finds none at all (joint 4 acceleration in the catch window).
 # Ball states from GROUND TRUTH: the perception loop (perception_one_ball) has not yet been shown to catch
 # in closed loop; the ground-truth loop is the one measured (see docs/planner.md "Closed loop").
+# Measured (13:4x, build-juggling, `juggler-run demo --seconds N`): 15 s: 4 in a row, 0 violations.
 include: base.yaml
 name: demo
 robot: iiwa7
