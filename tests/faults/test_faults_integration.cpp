@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "controller_node.hpp"
@@ -275,6 +276,16 @@ TEST(Faults, ReplayCheckPassesOnARecordedRunAndFailsOnACorruptedCommand) {
   // The same log with one torque of one command (in the middle of the move) changed by 1e-6 Nm.
   const std::string bad = log_base() + "_corrupted.lcmlog";
   {
+    // Only a command whose status the logger caught is compared (UDP may lose a few on a loaded machine).
+    std::set<int64_t> logged_status;
+    {
+      lcm::LogFile scan(log, "r");
+      ASSERT_TRUE(scan.good());
+      while (const lcm::LogEvent* e = scan.readNextEvent()) {
+        iiwa_status_t st;
+        if (e->channel == "IIWA_STATUS" && st.decode(e->data, 0, e->datalen) > 0) logged_status.insert(st.utime);
+      }
+    }
     lcm::LogFile in(log, "r"), outlog(bad, "w");
     ASSERT_TRUE(in.good() && outlog.good());
     int n = 0, changed = 0;
@@ -283,7 +294,8 @@ TEST(Faults, ReplayCheckPassesOnARecordedRunAndFailsOnACorruptedCommand) {
       std::vector<std::uint8_t> bytes(static_cast<const std::uint8_t*>(e->data),
                                       static_cast<const std::uint8_t*>(e->data) + e->datalen);
       iiwa_command_t m;
-      if (e->channel == "IIWA_COMMAND" && m.decode(e->data, 0, e->datalen) > 0 && m.utime >= end - 750'000 && !changed) {
+      if (e->channel == "IIWA_COMMAND" && m.decode(e->data, 0, e->datalen) > 0 && m.utime >= end - 750'000 && !changed &&
+          logged_status.count(m.utime)) {
         ++n;
         m.joint_torque[3] += 1e-6;
         bytes.resize(static_cast<std::size_t>(m.getEncodedSize()));
