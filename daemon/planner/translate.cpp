@@ -17,38 +17,37 @@ std::string from_lcm(const iiwa_status_t& m, ArmState* out) {
   return "";
 }
 
-std::vector<BallObservation> from_lcm(const ball_truth_t& m) {
+namespace {
+
+// The balls of a BALL_TRUTH or BALL_STATE message; `flying(i)` says whether ball i is in free flight.
+template <class Msg, class Flying>
+std::vector<BallObservation> balls_of(const Msg& m, Flying flying) {
   std::vector<BallObservation> out;
   for (int i = 0; i < m.num_balls && i < static_cast<int>(m.id.size()); ++i) {
     if (i >= static_cast<int>(m.position.size()) || i >= static_cast<int>(m.velocity.size()) ||
-        m.position[i].size() < 3 || m.velocity[i].size() < 3 || i >= static_cast<int>(m.phase.size()))
+        m.position[i].size() < 3 || m.velocity[i].size() < 3)
       break;
     BallObservation b;
     b.id = m.id[i];
     b.utime = m.utime;
     b.p = Eigen::Vector3d(m.position[i][0], m.position[i][1], m.position[i][2]);
     b.v = Eigen::Vector3d(m.velocity[i][0], m.velocity[i][1], m.velocity[i][2]);
-    b.in_flight = m.phase[i] == ball_truth_t::PHASE_FLIGHT;
+    b.in_flight = flying(i);
     out.push_back(b);
   }
   return out;
 }
 
+}  // namespace
+
+std::vector<BallObservation> from_lcm(const ball_truth_t& m) {
+  return balls_of(m, [&](int i) {
+    return i < static_cast<int>(m.phase.size()) && m.phase[i] == ball_truth_t::PHASE_FLIGHT;
+  });
+}
+
 std::vector<BallObservation> from_lcm(const ball_state_t& m) {
-  std::vector<BallObservation> out;
-  for (int i = 0; i < m.num_balls && i < static_cast<int>(m.id.size()); ++i) {
-    if (i >= static_cast<int>(m.position.size()) || i >= static_cast<int>(m.velocity.size()) ||
-        m.position[i].size() < 3 || m.velocity[i].size() < 3 || i >= static_cast<int>(m.held.size()))
-      break;
-    BallObservation b;
-    b.id = m.id[i];
-    b.utime = m.utime;
-    b.p = Eigen::Vector3d(m.position[i][0], m.position[i][1], m.position[i][2]);
-    b.v = Eigen::Vector3d(m.velocity[i][0], m.velocity[i][1], m.velocity[i][2]);
-    b.in_flight = !m.held[i];
-    out.push_back(b);
-  }
-  return out;
+  return balls_of(m, [&](int i) { return i >= static_cast<int>(m.held.size()) || !m.held[i]; });
 }
 
 plan_t to_lcm(const Plan& plan, int64_t plan_id, int64_t* next_segment_id, int64_t now_utime, double held_mass_kg) {
