@@ -47,9 +47,7 @@ int main(int argc, char** argv) {
   try {
     PlannerConfig cfg;
     load_planner_config(config, &cfg, nullptr, profile);
-    if (contact == "instant") set_contact_model(&cfg, ContactModel::Instant);
-    else if (contact == "windows") set_contact_model(&cfg, ContactModel::Windows);
-    else if (!contact.empty()) throw std::invalid_argument("--contact must be windows or instant");
+    apply_contact_flag(&cfg, contact);
     const auto desc = load_robot(robot, profile);
     Planner pl(desc, cfg);
     PatternSpec spec = cfg.pattern;

@@ -31,9 +31,7 @@ int main(int argc, char** argv) {
   try {
     PlannerConfig cfg;
     load_planner_config(config, &cfg, nullptr, profile);
-    if (contact == "instant") set_contact_model(&cfg, ContactModel::Instant);
-    else if (contact == "windows") set_contact_model(&cfg, ContactModel::Windows);
-    else if (!contact.empty()) throw std::invalid_argument("--contact must be windows or instant, got '" + contact + "'");
+    apply_contact_flag(&cfg, contact);
     cfg.traj.nlopt_max_time_s = 0.5;  // offline: limited by evaluations, not by the real-time budget
     const auto desc = load_robot(robot, profile);
     if (search) {

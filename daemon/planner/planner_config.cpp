@@ -1,5 +1,7 @@
 #include "planner_config.hpp"
 
+#include <stdexcept>
+
 #include <cmath>
 
 namespace juggler::planner {
@@ -17,6 +19,12 @@ double positive(const ConfigNode& parent, const std::string& key, double def) {
   return v;
 }
 }  // namespace
+
+void apply_contact_flag(PlannerConfig* c, const std::string& contact) {
+  if (contact == "instant") set_contact_model(c, ContactModel::Instant);
+  else if (contact == "windows") set_contact_model(c, ContactModel::Windows);
+  else if (!contact.empty()) throw std::invalid_argument("--contact must be windows or instant, got '" + contact + "'");
+}
 
 void set_contact_model(PlannerConfig* c, ContactModel m) {
   c->contact = m;

@@ -33,6 +33,8 @@ void load_planner_config(const std::string& path, PlannerConfig* core, ProcessCo
 
 //! Switches the contact model; Instant also selects the seed's translational-only velocity task.
 void set_contact_model(PlannerConfig* config, ContactModel model);
+//! Applies a --contact flag: "windows", "instant", or "" (keep the config's); throws std::invalid_argument otherwise.
+void apply_contact_flag(PlannerConfig* config, const std::string& contact);
 
 //! Path of configs/planner.yaml.
 std::string default_planner_config();
