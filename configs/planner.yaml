@@ -20,7 +20,7 @@ process:
 #   ~0.05 m balls under the seed's; see docs/planner.md)
 # instant: the seed's model, position and velocity matched at one instant (translational Jacobian only);
 #   the fingers open one release window before the throw (the ball rides on the gripper body)
-contact: instant
+contact: windows
 
 # Comfortable joint configurations [deg] (the seed's forward-kinematics approach) per contact model; the
 # catch posture is the throw posture turned about joint 1 (a lateral offset: 12 deg keeps 3 balls apart
@@ -37,15 +37,16 @@ configurations:
       throw_deg: [0, 90, 0, -20, 0, -90, 0]
       catch_deg: [12, 90, 0, -20, 0, -90, 0]
   windows:
-    throw_deg: [0, 50, 0, -50, 0, -80, 0]
-    catch_deg: [12, 50, 0, -50, 0, -80, 0]
+    throw_deg: [0, 80, 0, -30, 0, -90, 0]
+    catch_deg: [3, 80, 0, -30, 0, -90, 0]
 
 ball: {radius_m: 0.02, mass_kg: 0.024}
 
 pattern: {balls: 1, apex_m: 0.2, dwell_s: 0.5}   # feasible for the iiwa 7 under both profiles (instant)
 
 gripper:
-  open_width_mm: 60            # waiting for a ball: 10 mm clearance each side of the 40 mm ball
+  open_width_mm: 50            # waiting for a ball: 5 mm clearance each side of the 40 mm ball
+  release_width_mm: 90         # letting a ball go: 25 mm each side while it rises out of the fingers
   grip_width_mm: 34            # closing target (the fingers stop on the ball at 40 mm and squeeze)
   release_gap_mm: 6            # the released ball is free once the fingers have opened this much
   force_n: 40
@@ -61,13 +62,11 @@ optimiser:
   use_nlopt: true              # repair hull violations of the KKT solution with NLopt SLSQP
   nlopt_max_evals: 300
   nlopt_max_time_s: 0.002      # per joint: a real-time budget (the result is checked anyway)
-  window_control_points: 8
-  track_dt_s: 0.005
   torque_check_dt_s: 0.004
   min_free_s: 0.04
   stop_durations_s: [0.4, 0.7, 1.0, 1.5, 2.5]
 
-ik: {null_gain: 2.0, tilt_weight: 0.3, max_iterations: 60}
+ik: {null_gain: 2.0, tilt_weight: 0.0, max_iterations: 60}
 
 margins:
   velocity_scale: 0.97         # share of the profile's limits the optimiser may use
@@ -76,5 +75,14 @@ margins:
   range_margin_deg: 5
   separation_margin_m: 0.01    # balls in flight keep 2 radii + this apart
 
-catch: {window_s: 0.02, candidates: 3, accept_ratio: 1.0}   # catch time +- window_s, tried in turn; the first using <= accept_ratio
+# windows model. Catch: over the closing window the ball stays within catch_box_mm of the grasp point (grasp
+# frame: x the fingers' closing axis, y across the pads, z the gripper axis): 5 mm clearance each side at the
+# 50 mm opening, the 22 mm pads, 12 mm above the palm. The hand's acceleration at the middle of the window may use
+# box_share of that (a relative acceleration a held for w/2 moves the ball a w^2 / 8). Release: the fingers open
+# one release window before the throw instant, when the pads let go; the hand then decelerates
+# release_decel_mps2 more than g along the gripper axis (+- release_box_mps2) so that the ball rises out of the
+# fingers. For clear_s before a catch window and after a release the ball must not touch the palm or fingers.
+tolerance: {catch_box_mm: [4, 8, 10], box_share: 0.8, release_decel_mps2: 2, release_box_mps2: [2, 2, 3], clear_s: 0.1}
+
+catch: {window_s: 0.03, candidates: 5, accept_ratio: 1.0}   # catch time +- window_s, tried in turn; the first using <= accept_ratio
 # of every limit is taken (1.0: the first feasible; 0.9 seeks margin at ~3x the solve time)

@@ -1,11 +1,10 @@
-# One ball at 0.2 m (apex above the throw point), iiwa 7, manufacturer profile, ground-truth ball states.
-# Feasible: juggler-feasibility --robot iiwa7 --profile manufacturer --contact instant gives one ball up to
-# 0.25 m there (binding: joint 2 acceleration; above: joint 2 catch speed).
-# Measured (13:4x, build-juggling, `juggler-run one_ball_0p2 --seconds N`): 3-5 catches in a row (10-20 s), 0 limit violations; then a drop (re-plan: catch point out of reach).
+# One ball at 0.2 m (apex above the throw point), iiwa 7, ground-truth ball states. With the finite-finger-
+# speed catch model the manufacturer profile reaches 0.15 m only (one_ball_max), so this runs under the SEED
+# profile, which reaches 0.25 m (`juggler-feasibility --robot iiwa7 --profile seed`: 0.2 m feasible).
 include: base.yaml
 name: one_ball_0p2
 robot: iiwa7
-profile: manufacturer
+profile: seed
 mode: lockstep
 ball_source: truth
 balls: 1

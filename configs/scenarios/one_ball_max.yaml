@@ -1,7 +1,9 @@
-# The highest one-ball throw of the iiwa 7 under the manufacturer profile: 0.25 m
-# (`juggler-feasibility --robot iiwa7 --profile manufacturer --contact instant`: beat 0.88 s, dwell 0.43 s,
-# binding joint 2 acceleration; above 0.25 m the catch velocity exceeds joint 2's speed limit).
-# Measured (13:4x, build-juggling, `juggler-run one_ball_max --seconds N`): 15 s: 4 in a row, 0 violations; drop after 'catch point out of reach (IK error 0.066 m)'.
+# The highest one-ball throw of the iiwa 7 under the manufacturer profile with the finite-finger-speed
+# catch model: 0.15 m (`juggler-feasibility --robot iiwa7 --profile manufacturer --apex-step 0.025`: beat
+# 0.85 s with dwell 0.5 s; binding joint 2 acceleration; above it the ball no longer stays between the pads
+# while the fingers close, see docs/planner.md).
+# Measured (`juggler-run one_ball_max --seconds 30..120`, 4 runs): 3 to 27 catches in a row, 0 limit violations;
+# a drop follows a failed re-plan ("to catch: acceleration limit of joint 6").
 include: base.yaml
 name: one_ball_max
 robot: iiwa7
@@ -9,7 +11,7 @@ profile: manufacturer
 mode: lockstep
 ball_source: truth
 balls: 1
-height_m: 0.25
+height_m: 0.15
 duration_s: 20
 seed: 1
 noise: 0

@@ -22,6 +22,87 @@ Eigen::Vector3d Arm::axis(const JointVector& q) { return kin_.grasp_pose(q).line
 
 Eigen::Matrix<double, 3, kNumJoints> Arm::jacobian_v(const JointVector& q) { return kin_.jacobian(q).topRows<3>(); }
 
+Eigen::Matrix3d Arm::rotation(const JointVector& q) { return kin_.grasp_pose(q).linear(); }
+
+Eigen::Vector3d Arm::velocity_product(const JointVector& q, const JointVector& qd) {
+  const double n = qd.norm();
+  if (n < 1e-12) return Eigen::Vector3d::Zero();
+  const double h = 1e-4 / n;  // a 1e-4 rad step along qd
+  return (jacobian_v(q + h * qd) - jacobian_v(q - h * qd)) * qd / (2 * h);
+}
+
+namespace {
+// weighted pseudo-inverse W J^T (J W J^T)^-1 of the translational Jacobian, W = diag(w)
+Eigen::Matrix<double, kNumJoints, 3> weighted_pinv(const Eigen::Matrix<double, 3, kNumJoints>& J, const JointVector& w) {
+  const Eigen::Matrix<double, kNumJoints, 3> WJt = w.asDiagonal() * J.transpose();
+  Eigen::Matrix3d M = J * WJt;
+  M.diagonal().array() += kDamping;
+  return WJt * M.ldlt().solve(Eigen::Matrix3d::Identity());
+}
+}  // namespace
+
+namespace {
+// Joint values x = P (centre + R delta - offset) for a hand quantity (acceleration or jerk) within +- box of
+// `centre` (grasp frame R): the centre itself when it keeps every |x_i| <= share * limit_i, otherwise the
+// point nearest the centre on the way to the least-used solution (min sum (x_i / limit_i)^2 over the box,
+// a 3-variable box QP by coordinate descent) that does, or that solution.
+JointVector within_box(const Eigen::Matrix<double, kNumJoints, 3>& P, const Eigen::Vector3d& centre,
+                       const Eigen::Vector3d& offset, const Eigen::Matrix3d& R, const Eigen::Vector3d& box,
+                       const JointVector& limit, double share, Eigen::Vector3d* chosen) {
+  const JointVector inv = limit.cwiseInverse();
+  const JointVector x_c = P * (centre - offset);
+  auto ratio = [&](const JointVector& x) { return x.cwiseProduct(inv).cwiseAbs().maxCoeff(); };
+  if (ratio(x_c) <= share) {
+    if (chosen) *chosen = centre;
+    return x_c;
+  }
+  const Eigen::Matrix<double, kNumJoints, 3> S = inv.asDiagonal() * P * R;
+  Eigen::Vector3d delta = Eigen::Vector3d::Zero();
+  JointVector s = inv.asDiagonal() * x_c;
+  for (int sweep = 0; sweep < 100; ++sweep) {
+    double moved = 0;
+    for (int i = 0; i < 3; ++i) {
+      const double nn = S.col(i).squaredNorm();
+      if (nn < 1e-15) continue;
+      const double di = std::clamp(delta(i) - S.col(i).dot(s) / nn, -box(i), box(i));
+      s += S.col(i) * (di - delta(i));
+      moved = std::max(moved, std::abs(di - delta(i)));
+      delta(i) = di;
+    }
+    if (moved < 1e-9) break;
+  }
+  const JointVector step = P * (R * delta);
+  double lo = 0, hi = 1;
+  if (ratio(x_c + step) <= share) {
+    for (int it = 0; it < 30; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (ratio(x_c + mid * step) <= share ? hi : lo) = mid;
+    }
+  }
+  if (chosen) *chosen = centre + hi * (R * delta);
+  return x_c + hi * step;
+}
+}  // namespace
+
+JointVector Arm::contact_jerk(const JointVector& q, const JointVector& qd, const JointVector& qdd, const Eigen::Vector3d& box,
+                              const JointVector& qddd_max) {
+  // hand acceleration f = J(q) qdd + dJ/dt qd; its rate with zero joint jerk by central differences
+  auto f = [&](const JointVector& qq, const JointVector& qqd) -> Eigen::Vector3d {
+    return jacobian_v(qq) * qdd + velocity_product(qq, qqd);
+  };
+  const double h = 1e-4 / std::max(1e-6, qd.norm() + qdd.norm());
+  const Eigen::Vector3d rate = (f(q + h * qd, qd + h * qdd) - f(q - h * qd, qd - h * qdd)) / (2 * h);
+  const auto P = weighted_pinv(jacobian_v(q), qddd_max.array().square());
+  return within_box(P, Eigen::Vector3d::Zero(), rate, rotation(q), box, qddd_max, 0.0, nullptr);
+}
+
+JointVector Arm::contact_acceleration(const JointVector& q, const JointVector& qd, const Eigen::Vector3d& a_centre,
+                                      const Eigen::Vector3d& box, const JointVector& qdd_max, double share,
+                                      Eigen::Vector3d* a_out) {
+  const auto P = weighted_pinv(jacobian_v(q), qdd_max.array().square());
+  return within_box(P, a_centre, velocity_product(q, qd), rotation(q), box, qdd_max, share, a_out);
+}
+
 // The velocity task: hand velocity (3 rows) and, when tilt_weight > 0, no tilting of the gripper axis
 // (world x, y angular rates, 2 rows) so the ball keeps leaving / arriving along the gripper axis.
 int Arm::task(const JointVector& q, const Eigen::Vector3d& v, Eigen::Matrix<double, 5, kNumJoints>* A,

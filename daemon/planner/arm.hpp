@@ -1,6 +1,6 @@
 // Arm-side helpers of the planner: grasp-point kinematics, joint velocities by the (limit-weighted)
 // pseudo-inverse of the translational Jacobian with a null-space pull toward a comfortable posture,
-// differential IK, tracking of a ballistic path, and the search for good throw configurations.
+// differential IK, and the search for good throw configurations.
 #pragma once
 
 #include <Eigen/Core>
@@ -36,6 +36,22 @@ class Arm {
   Eigen::Vector3d position(const JointVector& q);  //!< [m] grasp point (held ball centre), world
   Eigen::Vector3d axis(const JointVector& q);      //!< gripper z axis (the direction the ball leaves along)
   Eigen::Matrix<double, 3, kNumJoints> jacobian_v(const JointVector& q);  //!< translational 3x7
+  Eigen::Matrix3d rotation(const JointVector& q);  //!< grasp frame in the world (columns: x closing axis, y, z axis)
+  //! [m/s^2] dJ/dt qd: the grasp point's acceleration at q, qd when qdd = 0 (central differences along qd).
+  Eigen::Vector3d velocity_product(const JointVector& q, const JointVector& qd);
+
+  //! Joint acceleration at (q, qd) for a hand acceleration a = a_centre + R delta, delta within +- box (grasp
+  //! frame R): a_centre itself if no joint then needs more than `share` of its limit, else the acceleration
+  //! nearest a_centre toward the one using the joints least (min sum_i (qdd_i / qdd_max_i)^2) that keeps
+  //! within `share`, or that one. Weighted pseudo-inverse of the translational Jacobian (no null-space
+  //! motion); `a_out` receives the chosen hand acceleration (world).
+  JointVector contact_acceleration(const JointVector& q, const JointVector& qd, const Eigen::Vector3d& a_centre,
+                                   const Eigen::Vector3d& box, const JointVector& qdd_max, double share,
+                                   Eigen::Vector3d* a_out = nullptr);
+  //! Joint jerk at (q, qd, qdd) for a hand jerk within +- box (grasp frame) that uses the joints least
+  //! (weights qddd_max).
+  JointVector contact_jerk(const JointVector& q, const JointVector& qd, const JointVector& qdd, const Eigen::Vector3d& box,
+                           const JointVector& qddd_max);
 
   //! qd = Aw+ b + (I - Aw+ A) k (q_comfort - q), Aw+ weighted by the velocity limits; the task A qd = b is
   //! the hand velocity v plus (tilt_weight > 0) no tilting of the gripper axis.
@@ -77,38 +93,5 @@ class Arm {
   RobotKinematics kin_;
   JointVector w_;  //!< velocity weights (vmax^2)
 };
-
-//! Joint path that makes the grasp point follow a ballistic flight (resolved rate, RK2) over [t0, t1].
-struct TrackedPath {
-  std::vector<double> t_s;         //!< [s] sample times
-  std::vector<JointVector> q;      //!< [rad]
-  double max_error_m = 0;          //!< [m] largest grasp-point deviation from the ball at the samples
-};
-
-//! Tracks `ball_p(t)`, `ball_v(t)` (callable) from q0 at t0 to t1 with step dt_s.
-template <class PosFn, class VelFn>
-TrackedPath track_path(Arm& arm, const JointVector& q0, const JointVector& q_comfort, double t0, double t1,
-                       double dt_s, PosFn pos, VelFn vel, const JointVector* bias = nullptr,
-                       double gain_per_s = 50.0) {
-  TrackedPath out;
-  const int n = std::max(2, static_cast<int>(std::ceil((t1 - t0) / dt_s - 1e-9)) + 1);
-  const double h = (t1 - t0) / (n - 1);
-  JointVector q = q0;
-  for (int k = 0; k < n; ++k) {
-    const double t = t0 + k * h;
-    out.t_s.push_back(t);
-    out.q.push_back(q);
-    out.max_error_m = std::max(out.max_error_m, (arm.position(q) - pos(t)).norm());
-    if (k + 1 == n) break;
-    auto f = [&](const JointVector& qq, double tt) {
-      const Eigen::Vector3d v = vel(tt) + gain_per_s * (pos(tt) - arm.position(qq));
-      return arm.joint_velocity(qq, v, q_comfort, bias);
-    };
-    const JointVector k1 = f(q, t);
-    const JointVector k2 = f(q + h * k1, t + h);
-    q += 0.5 * h * (k1 + k2);
-  }
-  return out;
-}
 
 }  // namespace juggler::planner

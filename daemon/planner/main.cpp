@@ -331,7 +331,7 @@ class Node {
 
 int main(int argc, char** argv) {
   CLI::App app{"juggler-planner: the juggling planner (PLAN, PLANNER_STATUS)"};
-  std::string config = default_planner_config(), robot, profile, source, url;
+  std::string config = default_planner_config(), robot, profile, source, url, contact;
   double apex = 0, dwell = 0, duration = 0;
   int balls = 0;
   bool launch = false, ack = false;
@@ -340,6 +340,7 @@ int main(int argc, char** argv) {
   app.add_option("--profile", profile, "manufacturer | seed");
   app.add_option("--ball-source", source, "truth | perception");
   app.add_option("--lcm-url", url, "LCM URL (default: LCM's)");
+  app.add_option("--contact", contact, "windows (finite finger speed) | instant (the seed's model); default: the configuration's");
   app.add_option("--balls", balls, "pattern balls");
   app.add_option("--apex", apex, "[m] pattern apex above the throw point");
   app.add_option("--dwell", dwell, "[s] pattern dwell");
@@ -358,6 +359,7 @@ int main(int argc, char** argv) {
     if (pc.ball_source != "truth" && pc.ball_source != "perception")
       throw std::invalid_argument("--ball-source must be truth or perception");
     load_planner_config(config, &cfg, nullptr, pc.profile);
+    apply_contact_flag(&cfg, contact);
     if (balls > 0) cfg.pattern.balls = balls;
     if (apex > 0) cfg.pattern.apex_m = apex;
     if (dwell > 0) cfg.pattern.dwell_s = dwell;

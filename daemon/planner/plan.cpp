@@ -21,7 +21,49 @@ JointSample Plan::sample(double t, int order) const {
 bool Plan::holding_at(double t) const { return !pieces.empty() && pieces[piece_at(t)].holding; }
 
 LimitChecker::LimitChecker(const RobotDescription& robot, double m, double r)
-    : robot_(robot), empty_(robot), held_(robot, m, r) {}
+    : robot_(robot), empty_(robot), held_(robot, m, r), ball_radius_m_(r) {}
+
+double LimitChecker::penetration(const Eigen::Vector3d& e, double opening) const {
+  const auto& g = robot_.gripper;
+  const Eigen::Vector3d c = e + g.grasp_point;  // ball centre in the flange frame
+  // signed distance from the ball centre to a box (positive outside), minus the radius
+  auto depth = [&](const Eigen::Vector3d& centre, const Eigen::Vector3d& half) {
+    const Eigen::Vector3d d = (c - centre).cwiseAbs() - half;
+    const double outside = d.cwiseMax(0.0).norm(), inside = std::min(d.maxCoeff(), 0.0);
+    return ball_radius_m_ - (outside + inside);
+  };
+  double p = depth({0, 0, g.body_half_size.z()}, g.body_half_size);
+  const double zf = g.finger_base_z + g.finger_half_size.z();
+  for (int side : {-1, 1})
+    p = std::max(p, depth({side * (0.5 * opening + g.finger_half_size.x()), 0, zf}, g.finger_half_size));
+  return p;
+}
+
+double LimitChecker::window_ratio(const Plan& plan, const TrackWindow& w, double dt, double tol, double* t_worst,
+                                  Eigen::Vector3d* offset) {
+  double worst = 0;
+  auto sample = [&](double t, bool inside) {
+    if (t < plan.t_begin() - 1e-9 || t > plan.t_end() + 1e-9) return;
+    const auto T = empty_.grasp_pose(plan.sample(t, 0).q);
+    const Eigen::Vector3d e = T.linear().transpose() * (w.ball.position(t) - T.translation());
+    double r;
+    if (inside)
+      r = w.box_m.isZero() ? e.norm() / tol : e.cwiseAbs().cwiseQuotient(w.box_m).maxCoeff();
+    else
+      r = 1 + penetration(e, w.opening_m) / ball_radius_m_;
+    if (r > worst) {
+      worst = r;
+      if (t_worst) *t_worst = t;
+      if (offset) *offset = e;
+    }
+  };
+  for (double t = w.t0_s; t <= w.t1_s + 1e-9; t += dt) sample(t, true);
+  if (w.clear_s > 0) {
+    const double a = w.is_catch ? w.t0_s - w.clear_s : w.t1_s, b = w.is_catch ? w.t0_s : w.t1_s + w.clear_s;
+    for (double t = a; t <= b + 1e-9; t += dt) sample(t, false);
+  }
+  return worst;
+}
 
 double LimitChecker::torque_margin(const Plan& plan, double t0, double t1, double dt, int* joint) {
   double margin = 1;
@@ -84,14 +126,23 @@ CheckReport LimitChecker::check(const Plan& plan, const CheckOptions& o, double 
     auto& kin = plan.holding_at(t) ? held_ : empty_;
     const JointVector tau = kin.inverse_dynamics(s.q, s.qd, s.qdd);
     for (int j = 0; j < kNumJoints; ++j) note(t, LimitKind::Torque, j, tau(j), L.torque_nm(j), r.margin_torque);
-    for (const auto& w : plan.windows) {
-      if (t < w.t0_s - 1e-9 || t > w.t1_s + 1e-9) continue;
-      const double e = (empty_.grasp_pose(s.q).translation() - w.ball.position(t)).norm();
-      r.max_tracking_error_m = std::max(r.max_tracking_error_m, e);
-      if (e > o.tracking_tolerance_m) {
-        if (r.violations == 0) r.first_violation = "t=" + std::to_string(t) + " s: grasp point " + std::to_string(e * 1e3) + " mm off the ball";
-        ++r.violations;
+  }
+  // the ball inside its box while the fingers move, and clear of the gripper around the windows
+  for (const auto& w : plan.windows) {
+    if (w.t1_s < t_from || w.t0_s > t_to) continue;
+    double tw = 0;
+    Eigen::Vector3d e = Eigen::Vector3d::Zero();
+    const double ratio = window_ratio(plan, w, o.dt_s, o.tracking_tolerance_m, &tw, &e);
+    r.max_window_ratio = std::max(r.max_window_ratio, ratio);
+    if (tw >= w.t0_s - 1e-9 && tw <= w.t1_s + 1e-9) r.max_tracking_error_m = std::max(r.max_tracking_error_m, e.norm());
+    if (ratio > 1) {
+      if (r.violations == 0) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "t=%.4f s: ball %s at [%.1f %.1f %.1f] mm from the grasp point (ratio %.2f)", tw,
+                      w.is_catch ? "catch" : "release", 1e3 * e.x(), 1e3 * e.y(), 1e3 * e.z(), ratio);
+        r.first_violation = buf;
       }
+      ++r.violations;
     }
   }
   // continuity at the joins

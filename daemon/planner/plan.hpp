@@ -31,12 +31,18 @@ struct GripperEvent {
   int ball_id = -1;
 };
 
-//! An interval over which the grasp point must coincide with a ball in flight.
+//! An interval over which the fingers move (closing on a ball, or opening to let it go): the ball must stay
+//! inside a box around the grasp point (gripper frame: x the fingers' closing axis, y across the pads, z the
+//! gripper axis), and for `clear_s` before a catch window / after a release window it must not touch the
+//! palm or the open fingers.
 struct TrackWindow {
   double t0_s = 0, t1_s = 0;
   BallFlight ball;
   int ball_id = -1;
   bool is_catch = false;  //!< catch (fingers closing) or release (fingers opening)
+  Eigen::Vector3d box_m = Eigen::Vector3d::Zero();  //!< [m] half extents (zero: within the checker's tracking tolerance)
+  double clear_s = 0;       //!< [s] ball clear of the gripper this long before (catch) / after (release)
+  double opening_m = 0.05;  //!< [m] finger opening during that clearance interval
 };
 
 //! A complete plan from pieces.front().t0_s to the end of the last piece.
@@ -65,7 +71,8 @@ struct CheckReport {
   int samples = 0;
   int violations = 0;
   double margin_position = 1, margin_velocity = 1, margin_acceleration = 1, margin_torque = 1;
-  double max_tracking_error_m = 0;
+  double max_tracking_error_m = 0;   //!< [m] largest ball offset from the grasp point inside the windows
+  double max_window_ratio = 0;       //!< largest offset / box (or gripper penetration + 1) over the windows
   double max_discontinuity = 0;
   LimitKind binding = LimitKind::None;  //!< the kind with the smallest margin
   int binding_joint = -1;
@@ -81,10 +88,18 @@ class LimitChecker {
   CheckReport check(const Plan& plan, const CheckOptions& options = {}, double t_from = 0, double t_to = 0);
   //! Only the torques of a plan, every dt_s: the smallest margin 1 - |tau| / tau_max and its joint.
   double torque_margin(const Plan& plan, double t_from, double t_to, double dt_s, int* joint = nullptr);
+  //! One window of a plan every dt_s: max over samples of |offset_i| / box_i inside the window and of
+  //! 1 + penetration / radius (ball into palm or fingers) over the clearance interval; <= 1 is good.
+  //! `t_worst` and `offset_m` (gripper frame) receive the worst sample.
+  double window_ratio(const Plan& plan, const TrackWindow& w, double dt_s, double tracking_tolerance_m,
+                      double* t_worst = nullptr, Eigen::Vector3d* offset_m = nullptr);
 
  private:
+  //! [m] depth of a ball (centre `e` in the grasp frame) into the palm or a finger at `opening_m` (<= 0: clear).
+  double penetration(const Eigen::Vector3d& e, double opening_m) const;
   RobotDescription robot_;
   RobotKinematics empty_, held_;
+  double ball_radius_m_;
 };
 
 }  // namespace juggler::planner

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <sstream>
+#include <cstdio>
 
 namespace juggler::planner {
 
@@ -32,6 +35,10 @@ double GripperTiming::close_window_s() const {
   return latency_s + finger_time(open_width_mm - ball_diameter_mm, speed_mm_s, accel_mm_s2);
 }
 
+double GripperTiming::preshape_s() const {
+  return latency_s + finger_time(release_width_mm - open_width_mm, speed_mm_s, accel_mm_s2);
+}
+
 double GripperTiming::release_window_s() const {
   return latency_s + finger_time(release_gap_mm, speed_mm_s, accel_mm_s2);
 }
@@ -53,47 +60,76 @@ Planner::Planner(const RobotDescription& robot, const PlannerConfig& cfg)
   limits_.qdd_max = robot.profile.acceleration_rad_s2 * cfg.acceleration_scale;
 }
 
-Planner::Event Planner::make_event(const BallFlight& ball, double t0, double w, const JointVector& q0,
-                                  const JointVector& qc, const char* label, const JointVector* given_bias) {
+Planner::Event Planner::make_event(const BallFlight& ball, double t0, const JointVector& q0, const JointVector& qc,
+                                  bool is_catch, const JointVector* given_bias) {
   Event ev;
   // the fastest joint velocity for the ball's velocity here (min-max), kept in the null space of the task;
   // re-plans pass the nominal one (near the nominal configuration it is as good, and cheaper)
   const JointVector bias = given_bias ? *given_bias : arm_.minmax_joint_velocity(q0, ball.velocity(t0));
-  if (cfg_.contact == ContactModel::Instant || w <= 0) {
-    ev.before.q = q0;
-    ev.before.qd = arm_.joint_velocity(q0, ball.velocity(t0), qc, &bias);
-    ev.before.qdd.setZero();
-    ev.after = ev.before;
-    const JointVector r = ev.before.qd.cwiseAbs().cwiseQuotient(limits_.qd_max);
-    ev.ratio = r.maxCoeff(&ev.joint);
-    ev.kind = LimitKind::Velocity;
-    if ((arm_.jacobian_v(q0) * ev.before.qd - ball.velocity(t0)).norm() > 1e-3) ev.why = "singular configuration";
-    return ev;
+  ev.state.q = q0;
+  ev.state.qd = arm_.joint_velocity(q0, ball.velocity(t0), qc, &bias);
+  ev.state.qdd.setZero();
+  const bool windows = cfg_.contact == ContactModel::Windows;
+  const double w = windows && is_catch ? nominal_.w_catch_s : 0.0;
+  if (windows && !is_catch) {
+    // the ball leaves the pads now: from here on the hand must fall behind it (decelerate harder than g along
+    // the gripper axis), not drift sideways into a finger
+    const Eigen::Vector3d a = Eigen::Vector3d(0, 0, -kGravity) - cfg_.release_decel_mps2 * arm_.axis(q0);
+    ev.state.qdd = arm_.contact_acceleration(q0, ev.state.qd, a, cfg_.release_box_mps2, limits_.qdd_max, cfg_.accel_share);
   }
-  const auto path = track_path(
-      arm_, q0, qc, t0, t0 + w, cfg_.track_dt_s, [&](double t) { return ball.position(t); },
-      [&](double t) { return ball.velocity(t); }, &bias);
-  const int n = std::min<int>(cfg_.window_control_points, static_cast<int>(path.t_s.size()));
-  if (n < cfg_.traj.degree + 1) {
-    ev.why = "window too short";
-    return ev;
+  if (w > 0) {
+    // relative acceleration d held over the window moves the ball d w^2 / 8 from its place at the middle
+    // relative jerk j held over w/2 moves it j w^3 / 48: the box is shared between the two
+    const Eigen::Vector3d box_a = cfg_.catch_box_m * (8.0 / (w * w)) * cfg_.box_share;
+    const Eigen::Vector3d box_j = cfg_.catch_box_m * (48.0 / (w * w * w)) * (1 - cfg_.box_share);
+    ev.state.qdd = arm_.contact_acceleration(q0, ev.state.qd, Eigen::Vector3d(0, 0, -kGravity), box_a, limits_.qdd_max,
+                                             cfg_.accel_share);
+    ev.state.qddd = arm_.contact_jerk(q0, ev.state.qd, ev.state.qdd, box_j, limits_.qdd_max);
+    // the window piece: q(tau) = q + qd tau + qdd tau^2 / 2 + qddd tau^3 / 6, exactly a quintic B-spline
+    std::vector<double> ts;
+    std::vector<JointVector> qs;
+    for (int k = 0; k <= 12; ++k) {
+      const double tau = w * (k / 12.0 - 0.5);
+      ts.push_back(t0 + tau);
+      qs.push_back(ev.state.q + tau * (ev.state.qd + tau / 2 * (ev.state.qdd + tau / 3 * ev.state.qddd)));
+    }
+    ev.has_piece = true;
+    ev.piece.t0_s = t0 - 0.5 * w;
+    ev.piece.spline = fit_samples(ts, qs, cfg_.traj.degree, cfg_.traj.degree + 1);
+    ev.piece.label = "catch";
+    ev.before = boundary_at(ev.piece.spline, 0);
+    ev.after = boundary_at(ev.piece.spline, w);
+  } else {
+    ev.before = ev.after = ev.state;
   }
-  ev.has_piece = true;
-  ev.piece.t0_s = t0;
-  ev.piece.spline = fit_samples(path.t_s, path.q, cfg_.traj.degree, n);
-  ev.piece.label = label;
-  ev.piece.holding = true;
-  if (path.max_error_m > 1e-3 || !ev.piece.spline.control_points().allFinite()) {
-    ev.why = std::string("cannot track the ball over the ") + label + " window (" + std::to_string(path.max_error_m) + " m)";
-    ev.kind = LimitKind::Tracking;
-    return ev;
-  }
-  ev.before = boundary_at(ev.piece.spline, 0);
-  ev.after = boundary_at(ev.piece.spline, w);
-  ev.ratio = sampled_ratio(ev.piece.spline, limits_, 0.002, &ev.kind, &ev.joint);
-  if (ev.ratio > 1)
-    ev.why = std::string(limit_name(ev.kind)) + " limit of joint " + std::to_string(ev.joint + 1) + " in the " + label + " window";
+  int jv = 0, ja = 0;
+  LimitKind ka = LimitKind::Acceleration;
+  const double rv = ev.state.qd.cwiseAbs().cwiseQuotient(limits_.qd_max).maxCoeff(&jv);
+  const double ra = ev.has_piece ? sampled_ratio(ev.piece.spline, limits_, 0.002, &ka, &ja)
+                                 : ev.state.qdd.cwiseAbs().cwiseQuotient(limits_.qdd_max).maxCoeff(&ja);
+  ev.ratio = std::max(rv, ra);
+  ev.kind = rv >= ra ? LimitKind::Velocity : ka;
+  ev.joint = rv >= ra ? jv : ja;
+  const char* what = is_catch ? "catch" : "throw";
+  if ((arm_.jacobian_v(q0) * ev.state.qd - ball.velocity(t0)).norm() > 1e-3)
+    ev.why = "singular configuration";
+  else if (ev.ratio > 1)
+    ev.why = std::string(what) + ": " + limit_name(ev.kind) + " limit of joint " + std::to_string(ev.joint + 1);
   return ev;
+}
+
+TrackWindow Planner::window(double t, const BallFlight& ball, int ball_id, bool is_catch) const {
+  const double w = is_catch ? nominal_.w_catch_s : 0.0;  // a release: the instant the pads let go
+  TrackWindow tw;
+  tw.t0_s = t - 0.5 * w;
+  tw.t1_s = t + 0.5 * w;
+  tw.ball = ball;
+  tw.ball_id = ball_id;
+  tw.is_catch = is_catch;
+  tw.box_m = cfg_.catch_box_m;
+  tw.clear_s = cfg_.clear_s;
+  tw.opening_m = 1e-3 * (is_catch ? cfg_.gripper.open_width_mm : cfg_.gripper.release_width_mm);
+  return tw;
 }
 
 std::string Planner::set_pattern(const PatternSpec& spec) {
@@ -120,11 +156,15 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
   n.empty_s = round_us(n.beat_s - spec.dwell_s);
   const bool instant = cfg_.contact == ContactModel::Instant;
   n.w_catch_s = instant ? 0.0 : round_us(cfg_.gripper.close_window_s());
-  n.w_release_s = instant ? 0.0 : round_us(cfg_.gripper.release_window_s());
+  n.w_release_s = 0;  // the ball leaves at the throw instant (both models)
+  // Windows: the catch instant is the middle of the closing window. Both: the fingers open one release window
+  // before the throw instant, when the pads let go of the ball.
+  n.lead_catch_s = 0.5 * n.w_catch_s;
+  n.lead_release_s = round_us(cfg_.gripper.release_window_s());
   n.spec.dwell_s = round_us(spec.dwell_s);
   const double D = n.spec.dwell_s, E = n.empty_s, wc = n.w_catch_s, wr = n.w_release_s;
-  if (D - wc < cfg_.min_free_s) return fail("dwell " + std::to_string(D) + " s leaves no time to carry the ball");
-  if (E - wr < cfg_.min_free_s)
+  if (D - 0.5 * (wc + wr) < cfg_.min_free_s) return fail("dwell " + std::to_string(D) + " s leaves no time to carry the ball");
+  if (E - 0.5 * (wc + wr) < cfg_.min_free_s)
     return fail("empty-hand time " + std::to_string(E) + " s too short (beat " + std::to_string(n.beat_s) + " s)");
   // separation of the balls of the pattern (same parabola, shifted by whole beats)
   n.min_separation_m = INFINITY;
@@ -141,60 +181,58 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
 
   const BallFlight catch_ball{n.p_catch, n.ballistic.v_catch, 0.0};
   const BallFlight release_ball{n.p_throw, n.ballistic.v_throw, D};
-  const Event ec = make_event(catch_ball, 0, wc, cfg_.q_catch, cfg_.q_catch, "catch");
+  const Event ec = make_event(catch_ball, 0, cfg_.q_catch, cfg_.q_catch, true);
   if (!ec.why.empty()) return fail(ec.why, ec.kind, ec.joint);
-  const Event er = make_event(release_ball, D, wr, cfg_.q_throw, cfg_.q_throw, "release");
+  const Event er = make_event(release_ball, D, cfg_.q_throw, cfg_.q_throw, false);
   if (!er.why.empty()) return fail(er.why, er.kind, er.joint);
-  if (ec.ratio > 1) return fail("catch velocity beyond the limit of joint " + std::to_string(ec.joint + 1), ec.kind, ec.joint);
-  if (er.ratio > 1) return fail("throw velocity beyond the limit of joint " + std::to_string(er.joint + 1), er.kind, er.joint);
-  auto dwell = solve_segment(D - wc, ec.after, er.before, limits_, cfg_.traj);
+  const double hc = 0.5 * wc, hr = 0.5 * wr;  // half windows
+  auto dwell = solve_segment(D - hc - hr, ec.after, er.before, limits_, cfg_.traj);
   if (!dwell.ok) return fail("dwell: " + dwell.why, dwell.binding, dwell.binding_joint);
-  auto ret = solve_segment(E - wr, er.after, ec.before, limits_, cfg_.traj);
+  auto ret = solve_segment(E - hc - hr, er.after, ec.before, limits_, cfg_.traj);
   if (!ret.ok) return fail("return: " + ret.why, ret.binding, ret.binding_joint);
   n.binding = dwell.worst_ratio > ret.worst_ratio ? dwell.binding : ret.binding;
   n.binding_joint = dwell.worst_ratio > ret.worst_ratio ? dwell.binding_joint : ret.binding_joint;
-  const PlanPiece pd{wc, dwell.spline, true, "dwell"};
-  const PlanPiece pe{D + wr, ret.spline, false, "return"};
+  // one beat from the start of the catch window: catch, dwell, release, return
+  const PlanPiece pd{hc, dwell.spline, true, "dwell"};
+  const PlanPiece pe{D + hr, ret.spline, false, "return"};
   n.cycle.pieces.clear();
   if (ec.has_piece) n.cycle.pieces.push_back(ec.piece);
   n.cycle.pieces.push_back(pd);
   if (er.has_piece) n.cycle.pieces.push_back(er.piece);
   n.cycle.pieces.push_back(pe);
-  if (!instant) n.cycle.windows = {{0, wc, catch_ball, 0, true}, {D, D + wr, release_ball, 0, false}};
+  if (!instant) n.cycle.windows = {window(0, catch_ball, 0, true), window(D, release_ball, 0, false)};
   n.cycle_check = checker_.check(n.cycle);
   const double tmargin = 1 - cfg_.torque_scale;
   if (!n.cycle_check.ok() || n.cycle_check.margin_torque < tmargin) {
     if (n.cycle_check.margin_torque < tmargin)
       return fail("torque limit of joint " + std::to_string(n.cycle_check.binding_joint + 1) + " (margin " +
                       std::to_string(n.cycle_check.margin_torque) + ")", LimitKind::Torque, n.cycle_check.binding_joint);
-    return fail("cycle check: " + n.cycle_check.first_violation, n.cycle_check.binding, n.cycle_check.binding_joint);
+    const LimitKind k = n.cycle_check.max_window_ratio > 1 ? LimitKind::Tracking : n.cycle_check.binding;
+    return fail("cycle check: " + n.cycle_check.first_violation, k, n.cycle_check.binding_joint);
   }
-  // the tail: release at 0, return, the nominal catch, stop at rest holding the ball
+  // the tail, local time 0 at the throw: release, return, the nominal catch at E, stop at rest holding the ball
   n.tail = Plan{};
-  if (er.has_piece) {
-    PlanPiece tr = er.piece;
-    tr.t0_s = 0;
-    n.tail.pieces.push_back(tr);
-  }
-  PlanPiece te = pe;
-  te.t0_s = wr;
-  n.tail.pieces.push_back(te);
-  if (ec.has_piece) {
-    PlanPiece tc = ec.piece;
-    tc.t0_s = E;
-    n.tail.pieces.push_back(tc);
-  }
+  auto shifted = [](PlanPiece piece, double t0) {
+    piece.t0_s = t0;
+    return piece;
+  };
+  if (er.has_piece) n.tail.pieces.push_back(shifted(er.piece, -hr));
+  n.tail.pieces.push_back(shifted(pe, hr));
+  if (ec.has_piece) n.tail.pieces.push_back(shifted(ec.piece, E - hc));
   n.release_boundary = er.before;
-  n.catch_qd = ec.before.qd;
-  if (!instant) {
-    const BallFlight tail_catch{n.p_catch, n.ballistic.v_catch, E};
-    const BallFlight tail_release{n.p_throw, n.ballistic.v_throw, 0};
-    n.tail.windows = {{0, wr, tail_release, 0, false}, {E, E + wc, tail_catch, 0, true}};
-  }
+  n.catch_qd = ec.state.qd;
   const auto& last = n.tail.pieces.back();
-  auto st = stop(E + wc, last.spline.evaluate(last.spline.t_end(), 2), true);
+  auto st = stop(E + (ec.has_piece ? hc : 0.0), last.spline.evaluate(ec.has_piece ? wc : E - hc - hr, 2), true);
   if (!st.ok) return fail("cannot stop after the catch: " + st.why, st.binding, st.binding_joint);
   for (const auto& p : st.plan.pieces) n.tail.pieces.push_back(p);
+  if (!instant) {
+    n.tail.windows = {window(0, BallFlight{n.p_throw, n.ballistic.v_throw, 0}, 0, false),
+                      window(E, BallFlight{n.p_catch, n.ballistic.v_catch, E}, 0, true)};
+    const auto tail_check = checker_.check(n.tail);
+    if (!tail_check.ok())
+      return fail("tail check: " + tail_check.first_violation,
+                  tail_check.max_window_ratio > 1 ? LimitKind::Tracking : tail_check.binding, tail_check.binding_joint);
+  }
   n.ok = true;
   n.why.clear();
   return "";
@@ -284,11 +322,13 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
     r.solve_ms = now_ms() - start;
     return r;
   }
-  const double ts = q.t_splice_s, tr = q.t_release_s, wc = n.w_catch_s;
+  const double ts = q.t_splice_s, tr = q.t_release_s;
   const Boundary b_splice{q.state.q, q.state.qd, q.state.qdd, true, true, true};
   const Boundary b_release = n.release_boundary;
+  const bool windows = cfg_.contact == ContactModel::Windows;
+  const double hc = 0.5 * n.w_catch_s, hr = 0.5 * n.w_release_s;
   struct Candidate {
-    double t_c, ratio;
+    double t_c, ratio, window_ratio = 0;
     PlanPiece to, c, dwell;
     JointVector q_c;
     bool nlopt = false, has_c = false;
@@ -301,7 +341,7 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
     const double step = nc > 1 ? cfg_.catch_window_s / ((nc - 1) / 2 + ((nc - 1) % 2)) : 0;
     const double tc = round_us(q.t_catch_nominal_s + k * step);
     ++r.candidates;
-    if (tc - ts < cfg_.min_free_s || tr - tc - wc < cfg_.min_free_s) {
+    if (tc - hc - ts < cfg_.min_free_s || tr - tc - hc - hr < cfg_.min_free_s) {
       r.why = "no time: catch " + std::to_string(tc - ts) + " s after the splice";
       r.binding = LimitKind::Solver;
       continue;
@@ -324,36 +364,46 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
     Candidate c;
     c.t_c = tc;
     c.q_c = ik.q;
-    const Event ev = make_event(q.ball, tc, wc, ik.q, cfg_.q_catch, "catch", &n.catch_qd);
-    if (!ev.why.empty() || ev.ratio > 1) {
-      r.why = ev.why.empty() ? "catch velocity beyond the limit of joint " + std::to_string(ev.joint + 1) : ev.why;
+    const Event ev = make_event(q.ball, tc, ik.q, cfg_.q_catch, true, &n.catch_qd);
+    if (!ev.why.empty()) {
+      r.why = ev.why;
       r.binding = ev.kind;
       r.binding_joint = ev.joint;
       continue;
     }
-    const double rw = ev.ratio;
     c.has_c = ev.has_piece;
     c.c = ev.piece;
-    auto s1 = solve_segment(tc - ts, b_splice, ev.before, limits_, cfg_.traj);
+    auto s1 = solve_segment(tc - hc - ts, b_splice, ev.before, limits_, cfg_.traj);
     if (!s1.ok) {
       r.why = "to catch: " + s1.why;
       r.binding = s1.binding;
       r.binding_joint = s1.binding_joint;
-      if (s1.used_nlopt) break;  // NLopt found no way: neighbouring catch times will not either (time budget)
+
       continue;
     }
-    auto s2 = solve_segment(tr - tc - wc, ev.after, b_release, limits_, cfg_.traj);
+    auto s2 = solve_segment(tr - hr - tc - hc, ev.after, b_release, limits_, cfg_.traj);
     if (!s2.ok) {
       r.why = "dwell: " + s2.why;
       r.binding = s2.binding;
       r.binding_joint = s2.binding_joint;
-      if (s2.used_nlopt) break;
+
       continue;
     }
-    c.ratio = std::max({rw, s1.worst_ratio, s2.worst_ratio});
-    c.nlopt = s1.used_nlopt || s2.used_nlopt;
     c.to = {ts, s1.spline, false, "to-catch"};
-    c.dwell = {tc + wc, s2.spline, true, "dwell"};
+    c.dwell = {tc + hc, s2.spline, true, "dwell"};
+    if (windows) {
+      // the ball between the pads while the fingers close, clear of them before
+      Plan p;
+      p.pieces = {c.to, c.c, c.dwell};
+      c.window_ratio = checker_.window_ratio(p, window(tc, q.ball, q.ball_id, true), 1e-3, 1e-3);
+      if (c.window_ratio > 1) {
+        r.why = "the ball leaves the pads' box while the fingers close (ratio " + std::to_string(c.window_ratio) + ")";
+        r.binding = LimitKind::Tracking;
+        continue;
+      }
+    }
+    c.ratio = std::max({ev.ratio, s1.worst_ratio, s2.worst_ratio, c.window_ratio});
+    c.nlopt = s1.used_nlopt || s2.used_nlopt;
     good.push_back(std::move(c));
     if (good.back().ratio <= cfg_.accept_ratio) break;  // margin enough: no need to try other catch times
   }
@@ -364,7 +414,7 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
     if (c.has_c) p.pieces.push_back(c.c);
     p.pieces.push_back(c.dwell);
     int j = -1;
-    const double tm = checker_.torque_margin(p, ts, tr, cfg_.torque_check_dt_s, &j);
+    const double tm = checker_.torque_margin(p, ts, tr - hr, cfg_.torque_check_dt_s, &j);
     if (tm < 1 - cfg_.torque_scale) {
       r.why = "torque limit of joint " + std::to_string(j + 1);
       r.binding = LimitKind::Torque;
@@ -375,7 +425,7 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
       piece.t0_s += tr;
       p.pieces.push_back(piece);
     }
-    if (c.has_c) p.windows.push_back({c.t_c, c.t_c + wc, q.ball, q.ball_id, true});
+    if (windows) p.windows.push_back(window(c.t_c, q.ball, q.ball_id, true));
     for (auto w : n.tail.windows) {
       w.t0_s += tr;
       w.t1_s += tr;
@@ -384,12 +434,13 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
       p.windows.push_back(w);
     }
     const auto& g = cfg_.gripper;
-    p.events.push_back({c.t_c, true, g.grip_width_mm, g.force_n, q.ball_id});
-    // instant model: the fingers open before the throw instant (the ball rides on the gripper body while the
-    // hand accelerates up and leaves when the hand decelerates faster than g); windows: at the throw
-    const double t_open = cfg_.contact == ContactModel::Instant ? round_us(tr - cfg_.gripper.release_window_s()) : tr;
-    p.events.push_back({t_open, false, g.open_width_mm, g.force_n, q.ball_id});
-    p.events.push_back({tr + n.empty_s, true, g.grip_width_mm, g.force_n, q.next_ball_id});
+    p.events.push_back({round_us(c.t_c - n.lead_catch_s), true, g.grip_width_mm, g.force_n, q.ball_id});
+    p.events.push_back({round_us(tr - n.lead_release_s), false, g.release_width_mm, g.force_n, q.ball_id});
+    // back to the catch opening once the ball is out of the fingers (or as late as the next catch allows)
+    const double t_next_close = tr + n.empty_s - n.lead_catch_s;
+    const double t_pre = std::min(tr + cfg_.clear_s, t_next_close - g.preshape_s());
+    if (t_pre > tr) p.events.push_back({round_us(t_pre), false, g.open_width_mm, g.force_n, q.next_ball_id});
+    p.events.push_back({round_us(tr + n.empty_s - n.lead_catch_s), true, g.grip_width_mm, g.force_n, q.next_ball_id});
     r.ok = true;
     r.why.clear();
     r.plan = std::move(p);

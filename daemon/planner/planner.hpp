@@ -17,7 +17,8 @@ namespace juggler::planner {
 //! Finger timing of the WSG 50 (trapezoidal finger motion from rest).
 struct GripperTiming {
   double ball_diameter_mm = 40;
-  double open_width_mm = 60;      //!< [mm] opening while waiting for a ball
+  double open_width_mm = 50;      //!< [mm] opening while waiting for a ball
+  double release_width_mm = 90;   //!< [mm] opening when letting a ball go (room while it rises out)
   double grip_width_mm = 34;      //!< [mm] closing target (squeezes the ball)
   double release_gap_mm = 6;      //!< [mm] total finger gap at which a released ball is free
   double force_n = 40;            //!< [N]
@@ -25,6 +26,7 @@ struct GripperTiming {
   double accel_mm_s2 = 5000;      //!< [mm/s^2] finger acceleration limit
   double latency_s = 0.002;       //!< [s] from the command to finger motion
   double close_window_s() const;  //!< [s] command to contact (open -> ball diameter)
+  double preshape_s() const;      //!< [s] release width -> open width
   double release_window_s() const;  //!< [s] command to ball free (gap reached)
 };
 
@@ -37,7 +39,10 @@ struct PatternSpec {
 
 //! How the hand meets the ball at a catch and a release.
 enum class ContactModel {
-  Windows,  //!< finite finger speed: the hand moves with the ball over the closing / opening windows
+  //! finite finger speed: at the middle of the closing / opening window the grasp point has the ball's
+  //! position and velocity and an acceleration near the ball's (g) so that over the whole window the ball
+  //! stays within a box between the pads; before a catch and after a release it stays clear of the gripper
+  Windows,
   Instant,  //!< the seed's model: position and velocity matched at one instant (qdd = 0 there)
 };
 
@@ -60,9 +65,17 @@ struct PlannerConfig {
   int catch_candidates = 3;          //!< catch times tried in the window
   double accept_ratio = 1.0;         //!< a candidate using at most this share of every limit is taken at once
   double separation_margin_m = 0.01; //!< [m] balls in flight keep 2 radii + this apart
+  //! [m] half extents of the box (grasp frame: closing axis, across the pads, gripper axis) the ball stays in
+  //! while the fingers close on it / open to let it go (Windows)
+  Eigen::Vector3d catch_box_m{0.004, 0.008, 0.010};
+  //! [m/s^2] at a release (Windows) the hand decelerates this much more than g along the gripper axis, within
+  //! +- release_box_mps2 (grasp frame), so the ball rises out of the open fingers
+  double release_decel_mps2 = 3;
+  Eigen::Vector3d release_box_mps2{2, 2, 3};
+  double box_share = 0.8;            //!< share of the catch box for the acceleration at the instant (rest: jerk)
+  double accel_share = 0.9;          //!< contact accelerations stay at the ball's (g) unless a joint needs more than this share
+  double clear_s = 0.1;              //!< [s] ball clear of palm and fingers before a catch / after a release window
   double min_free_s = 0.04;          //!< [s] shortest free segment
-  double track_dt_s = 0.005;         //!< [s] resolved-rate step of the ball-tracking windows
-  int window_control_points = 8;     //!< control points of a window's fitted spline
   double torque_check_dt_s = 0.004;  //!< [s] inverse-dynamics check period inside the re-plan
   std::vector<double> stop_durations_s{0.4, 0.7, 1.0, 1.5, 2.5};  //!< tried in order for the final stop
 };
@@ -74,7 +87,9 @@ struct Nominal {
   Eigen::Vector3d axis_throw, axis_catch;
   ThrowSolution ballistic;            //!< velocities and flight time throw -> catch
   double beat_s = 0, flight_s = 0, empty_s = 0;  //!< beat, throw->catch flight, throw->next catch
-  double w_catch_s = 0, w_release_s = 0;
+  double w_catch_s = 0;               //!< [s] closing window (Windows model; 0 for Instant)
+  double w_release_s = 0;             //!< [s] after the throw instant until the ball is free (0: at once)
+  double lead_catch_s = 0, lead_release_s = 0;  //!< [s] gripper command this long before the catch / throw instant
   double min_separation_m = 0;        //!< closest approach of two balls of the pattern
   Plan cycle;                         //!< one beat: catch at t = 0 ... next catch at beat_s
   Plan tail;                          //!< release at t = 0, return, catch, stop at rest (holding)
@@ -140,18 +155,22 @@ class Planner {
   const RobotDescription& robot() const { return robot_; }
 
  private:
-  //! A catch or release at t0: the tracking piece (window model) and the boundaries before and after it.
+  //! A catch or release at an instant: the arm state there and (Windows) the window piece around it, a
+  //! constant-jerk joint motion whose grasp point has the chosen acceleration and zero jerk at the instant.
   struct Event {
+    Boundary state;          //!< at the instant
     bool has_piece = false;
-    PlanPiece piece;
-    Boundary before, after;
-    double ratio = 0;  //!< sampled limit ratio of the piece
+    PlanPiece piece;         //!< [t - w/2, t + w/2] (Windows)
+    Boundary before, after;  //!< at the piece's ends (= state without a piece)
+    double ratio = 0;  //!< max of |qd| / limit and |qdd| / limit there (and over the piece)
     LimitKind kind = LimitKind::None;
     int joint = -1;
     std::string why;   //!< empty when usable
   };
-  Event make_event(const BallFlight& ball, double t0, double w, const JointVector& q0, const JointVector& q_comfort,
-                   const char* label, const JointVector* bias = nullptr);
+  Event make_event(const BallFlight& ball, double t0, const JointVector& q0, const JointVector& q_comfort, bool is_catch,
+                   const JointVector* bias = nullptr);
+  //! The finger window around a catch / release instant t (Windows model).
+  TrackWindow window(double t, const BallFlight& ball, int ball_id, bool is_catch) const;
   RobotDescription robot_;
   PlannerConfig cfg_;
   Arm arm_;

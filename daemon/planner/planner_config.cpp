@@ -40,7 +40,7 @@ std::string default_planner_config() { return config_dir() + "/planner.yaml"; }
 
 void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfig* p, const std::string& profile_in) {
   auto root = ConfigNode::load_file(path);
-  root.check_keys({"process", "contact", "configurations", "ball", "pattern", "gripper", "optimiser", "ik", "margins", "catch"});
+  root.check_keys({"process", "contact", "configurations", "ball", "pattern", "gripper", "optimiser", "ik", "margins", "catch", "tolerance"});
   if (root.has("process") && p) {
     auto n = root["process"];
     n.check_keys({"robot", "profile", "ball_source", "lcm_url", "splice_lead_s", "release_settle_s", "max_future_s",
@@ -109,10 +109,13 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
   }
   if (root.has("gripper")) {
     auto n = root["gripper"];
-    n.check_keys({"open_width_mm", "grip_width_mm", "release_gap_mm", "force_n", "speed_mm_s", "accel_mm_s2", "latency_s"});
+    n.check_keys({"open_width_mm", "release_width_mm", "grip_width_mm", "release_gap_mm", "force_n", "speed_mm_s", "accel_mm_s2", "latency_s"});
     auto& g = c->gripper;
     g.open_width_mm = positive(n, "open_width_mm", g.open_width_mm);
     g.grip_width_mm = positive(n, "grip_width_mm", g.grip_width_mm);
+    g.release_width_mm = positive(n, "release_width_mm", g.release_width_mm);
+    if (g.release_width_mm < g.open_width_mm || g.release_width_mm > 110)
+      n["release_width_mm"].fail("must be between open_width_mm and the 110 mm stroke");
     g.release_gap_mm = positive(n, "release_gap_mm", g.release_gap_mm);
     g.force_n = positive(n, "force_n", g.force_n);
     g.speed_mm_s = positive(n, "speed_mm_s", g.speed_mm_s);
@@ -124,8 +127,8 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
   }
   if (root.has("optimiser")) {
     auto n = root["optimiser"];
-    n.check_keys({"degree", "knot_spacing_s", "w_length", "w_accel_s2", "use_nlopt", "nlopt_max_evals", "nlopt_max_time_s", "window_control_points",
-                  "track_dt_s", "torque_check_dt_s", "min_free_s", "stop_durations_s"});
+    n.check_keys({"degree", "knot_spacing_s", "w_length", "w_accel_s2", "use_nlopt", "nlopt_max_evals", "nlopt_max_time_s",
+                  "torque_check_dt_s", "min_free_s", "stop_durations_s"});
     auto& t = c->traj;
     t.degree = n.get("degree", t.degree);
     if (t.degree < 3 || t.degree > 7) n["degree"].fail("must be 3..7");
@@ -135,8 +138,6 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
     t.use_nlopt = n.get("use_nlopt", t.use_nlopt);
     t.nlopt_max_evals = n.get("nlopt_max_evals", t.nlopt_max_evals);
     t.nlopt_max_time_s = positive(n, "nlopt_max_time_s", t.nlopt_max_time_s);
-    c->window_control_points = n.get("window_control_points", c->window_control_points);
-    c->track_dt_s = positive(n, "track_dt_s", c->track_dt_s);
     c->torque_check_dt_s = positive(n, "torque_check_dt_s", c->torque_check_dt_s);
     c->min_free_s = positive(n, "min_free_s", c->min_free_s);
     if (n.has("stop_durations_s")) c->stop_durations_s = n["stop_durations_s"].as_doubles();
@@ -166,6 +167,26 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
     c->accept_ratio = n.get("accept_ratio", c->accept_ratio);
     c->catch_window_s = n.get("window_s", c->catch_window_s);
     c->catch_candidates = n.get("candidates", c->catch_candidates);
+  }
+  if (root.has("tolerance")) {
+    auto n = root["tolerance"];
+    n.check_keys({"catch_box_mm", "box_share", "accel_share", "release_decel_mps2", "release_box_mps2", "clear_s"});
+    c->accel_share = n.get("accel_share", c->accel_share);
+    if (!(c->accel_share > 0 && c->accel_share <= 1)) n["accel_share"].fail("must be in (0, 1]");
+    c->box_share = n.get("box_share", c->box_share);
+    if (!(c->box_share > 0 && c->box_share <= 1)) n["box_share"].fail("must be in (0, 1]");
+    auto three_positive = [&](const char* k) {
+      const auto v = n[k].as_doubles(3);
+      for (double x : v)
+        if (!(x > 0) || !std::isfinite(x)) n[k].fail("must be three positive numbers");
+      return Eigen::Vector3d(v[0], v[1], v[2]);
+    };
+    if (n.has("catch_box_mm")) c->catch_box_m = 1e-3 * three_positive("catch_box_mm");
+    if (n.has("release_box_mps2")) c->release_box_mps2 = three_positive("release_box_mps2");
+    c->release_decel_mps2 = n.get("release_decel_mps2", c->release_decel_mps2);
+    if (!(c->release_decel_mps2 >= 0)) n["release_decel_mps2"].fail("must be >= 0");
+    c->clear_s = n.get("clear_s", c->clear_s);
+    if (!(c->clear_s >= 0)) n["clear_s"].fail("must be >= 0");
   }
   set_contact_model(c, c->contact);
 }

@@ -16,6 +16,8 @@ namespace juggler::planner {
 struct Boundary {
   JointVector q = JointVector::Zero(), qd = JointVector::Zero(), qdd = JointVector::Zero();
   bool has_q = true, has_qd = true, has_qdd = true;
+  JointVector qddd = JointVector::Zero();  //!< [rad/s^3] jerk, used when has_qddd (degree >= 4)
+  bool has_qddd = false;
 };
 
 //! Joint limits used by the optimiser (already shrunk by the planner's margins).
@@ -54,12 +56,13 @@ struct SegmentResult {
   std::string why;                //!< reason when not ok
 };
 
+//! Least-squares B-spline fit of samples (t_k, q_k) over [t_begin, t_end], shifted to start at 0.
+BSpline fit_samples(const std::vector<double>& t_s, const std::vector<JointVector>& q, int degree, int num_control_points);
+
 //! Solves one segment of `duration_s` from `start` to `end` within `limits`.
 SegmentResult solve_segment(double duration_s, const Boundary& start, const Boundary& end, const JointLimits& limits,
                             const TrajOptOptions& options = {});
 
-//! Least-squares B-spline fit of samples (t_k, q_k) over [t_begin, t_end], shifted to start at 0.
-BSpline fit_samples(const std::vector<double>& t_s, const std::vector<JointVector>& q, int degree, int num_control_points);
 
 }  // namespace juggler::planner
 

@@ -60,20 +60,62 @@ TEST(PlannerCore, SeedNominalCycleWithinAllLimitsAt1kHz) {
   EXPECT_TRUE(pl.checker().check(n.tail).ok());
 }
 
-TEST(PlannerCore, WindowsModelTracksTheBallWhileTheFingersMove) {
-  Fixture f("seed", ContactModel::Windows);
-  // a posture with the wrist above the shoulder (moving down bends the elbow) and a low throw: the hand
-  // must fall at g with the ball, which the seed's 50 rad/s^2 allow only for slow balls (docs/planner.md)
-  EXPECT_NEAR(f.cfg.q_throw(1), 50 * M_PI / 180, 1e-12);  // the windows posture of configs/planner.yaml
+TEST(PlannerCore, WindowsModelKeepsTheBallBetweenThePadsWhileTheFingersMove) {
+  Fixture f("manufacturer", ContactModel::Windows);
   Planner pl(f.robot, f.cfg);
-  ASSERT_EQ(pl.set_pattern({1, 0.1, 0.45}), "") << pl.nominal().why;
+  ASSERT_EQ(pl.set_pattern({1, 0.15, 0.5}), "") << pl.nominal().why;
   const auto& n = pl.nominal();
-  EXPECT_GT(n.w_catch_s, 0.05);  // 20 mm of finger travel at <= 420 mm/s, 5000 mm/s^2
-  EXPECT_GT(n.w_release_s, 0.02);
+  EXPECT_GT(n.w_catch_s, 0.05);  // 10 mm of finger travel at <= 420 mm/s, 5000 mm/s^2
+  EXPECT_NEAR(n.lead_catch_s, 0.5 * n.w_catch_s, 1e-12);
+  EXPECT_GT(n.lead_release_s, 0.04);  // the fingers open before the throw instant
   ASSERT_EQ(n.cycle.windows.size(), 2u);
   EXPECT_TRUE(n.cycle_check.ok()) << n.cycle_check.first_violation;
-  EXPECT_LT(n.cycle_check.max_tracking_error_m, 1e-3);
+  EXPECT_LE(n.cycle_check.max_window_ratio, 1.0);
   EXPECT_LT(n.cycle_check.max_discontinuity, 1e-6);
+  // over the closing window the ball stays inside the box around the grasp point (grasp frame)
+  const auto& w = n.cycle.windows[0];
+  ASSERT_TRUE(w.is_catch);
+  for (double t = w.t0_s; t <= w.t1_s; t += 1e-3) {
+    const auto s = n.cycle.sample(t, 0);
+    const auto R = pl.arm().rotation(s.q);
+    const Eigen::Vector3d e = R.transpose() * (w.ball.position(t) - pl.arm().position(s.q));
+    for (int i = 0; i < 3; ++i) EXPECT_LE(std::abs(e(i)), f.cfg.catch_box_m(i) + 1e-9) << "t " << t << " axis " << i;
+  }
+  // at the catch instant the hand moves with the ball and accelerates downward (not exactly at g: the box)
+  const auto c = n.cycle.sample(0, 2);
+  EXPECT_LT((pl.arm().position(c.q) - n.p_catch).norm(), 1e-6);
+  EXPECT_LT((pl.arm().jacobian_v(c.q) * c.qd - n.ballistic.v_catch).norm(), 1e-6);
+  const Eigen::Vector3d a = pl.arm().jacobian_v(c.q) * c.qdd + pl.arm().velocity_product(c.q, c.qd);
+  EXPECT_LT(a.z(), 0.0);
+  // at the throw instant the hand decelerates at least about as hard as g: the ball rises out of the fingers
+  const auto r = n.cycle.sample(0.5, 2);
+  const Eigen::Vector3d ar = pl.arm().jacobian_v(r.q) * r.qdd + pl.arm().velocity_product(r.q, r.qd);
+  EXPECT_LT(ar.dot(pl.arm().axis(r.q)), -kGravity + 1e-6 + f.cfg.release_box_mps2.z());
+  // a ball that comes in sideways (3 cm off) is refused, not caught with the fingers in its way
+  Plan bad = n.cycle;
+  bad.windows[0].ball.p0.x() += 0.03;
+  EXPECT_GT(pl.checker().window_ratio(bad, bad.windows[0], 1e-3, 1e-3), 1.0);
+  EXPECT_FALSE(pl.checker().check(bad).ok());
+}
+
+TEST(PlannerCore, WindowsModelGripperEventsAtTheFingerTimes) {
+  Fixture f("manufacturer", ContactModel::Windows);
+  Planner pl(f.robot, f.cfg);
+  ASSERT_EQ(pl.set_pattern({1, 0.15, 0.5}), "") << pl.nominal().why;
+  const auto& n = pl.nominal();
+  BallFlight truth;
+  const auto r = perturbed_replan(pl, 0.002, 0.001, 3, &truth);
+  ASSERT_TRUE(r.ok) << r.why;
+  EXPECT_TRUE(pl.checker().check(r.plan).ok()) << pl.checker().check(r.plan).first_violation;
+  ASSERT_GE(r.plan.events.size(), 4u);
+  EXPECT_TRUE(r.plan.events[0].close);
+  EXPECT_NEAR(r.plan.events[0].t_s, r.t_catch_s - 0.5 * n.w_catch_s, 1e-6);  // fingers reach the ball at t + w/2
+  EXPECT_FALSE(r.plan.events[1].close);
+  EXPECT_DOUBLE_EQ(r.plan.events[1].width_mm, f.cfg.gripper.release_width_mm);
+  EXPECT_FALSE(r.plan.events[2].close);  // back to the catch opening before the next catch
+  EXPECT_DOUBLE_EQ(r.plan.events[2].width_mm, f.cfg.gripper.open_width_mm);
+  EXPECT_TRUE(r.plan.events[3].close);
+  EXPECT_LT(r.plan.events[2].t_s + f.cfg.gripper.preshape_s(), r.plan.events[3].t_s + 1e-6);
 }
 
 TEST(PlannerCore, PerturbedReleaseRecovered) {
@@ -102,7 +144,7 @@ TEST(PlannerCore, PerturbedReleaseRecovered) {
     EXPECT_LT((pl.arm().jacobian_v(c.q) * c.qd - truth.velocity(r.t_catch_s)).norm(), 1e-3);
     const auto rep = pl.checker().check(r.plan);
     EXPECT_TRUE(rep.ok()) << rep.first_violation;
-    ASSERT_EQ(r.plan.events.size(), 3u);
+    ASSERT_GE(r.plan.events.size(), 3u);
     EXPECT_TRUE(r.plan.events[0].close);
     EXPECT_NEAR(r.plan.events[0].t_s, r.t_catch_s, 1e-12);
     EXPECT_FALSE(r.plan.events[1].close);
