@@ -15,19 +15,18 @@ process:
                                # first catch, which the hand reaches from rest
   launch_offset_m: [0, 0.25, -0.35]   # [m] launch point relative to the catch point (below: a longer flight)
 
-# windows: finite finger speed, the hand moves with the ball while the fingers close / open (physically
-#   right, but the iiwa must then fall at g with the ball: infeasible under the manufacturer limits and only
-#   ~0.05 m balls under the seed's; see docs/planner.md)
-# instant: the seed's model, position and velocity matched at one instant (translational Jacobian only);
-#   the fingers open one release window before the throw (the ball rides on the gripper body)
+# windows: finite finger speed (the WSG's): the ball stays between the pads while the fingers close, and
+#   leaves them when they open with the hand falling behind it (`tolerance:` below; docs/planner.md "Method")
+# instant: the seed's model, position and velocity matched at one instant with qdd = 0 (the ball then
+#   bounces off the decelerating palm in the simulator); kept to reproduce the seed's heights
 contact: windows
 
 # Comfortable joint configurations [deg] (the seed's forward-kinematics approach) per contact model; the
 # catch posture is the throw posture turned about joint 1 (a lateral offset: 12 deg keeps 3 balls apart
 # in the air; 3 deg under the manufacturer limits, where only one ball is feasible anyway).
 # Found by scans (docs/planner.md). instant: arm reaching forward, gripper tilted 20 deg (the seed's
-# heights under the seed profile). windows: wrist above the shoulder so that following the falling ball
-# bends the elbow (no stretched-arm singularity); the gripper points straight up.
+# heights under the seed profile). windows: the upper arm 10 deg above horizontal, the elbow bent 30 deg
+# (the forearm grazes the floor less often at the bottom of the dwell than with joint 2 at 90 deg).
 configurations:
   instant:
     manufacturer:
@@ -42,7 +41,7 @@ configurations:
 
 ball: {radius_m: 0.02, mass_kg: 0.024}
 
-pattern: {balls: 1, apex_m: 0.2, dwell_s: 0.5}   # feasible for the iiwa 7 under both profiles (instant)
+pattern: {balls: 1, apex_m: 0.15, dwell_s: 0.5}   # the highest one-ball throw of the iiwa 7 under the manufacturer profile (windows)
 
 gripper:
   open_width_mm: 50            # waiting for a ball: 5 mm clearance each side of the 40 mm ball
@@ -66,6 +65,8 @@ optimiser:
   min_free_s: 0.04
   stop_durations_s: [0.4, 0.7, 1.0, 1.5, 2.5]
 
+# tilt_weight 0: the translational Jacobian only (as the seed); keeping the gripper axis fixed (0.3) leaves
+# the manufacturer profile no one-ball pattern with the windows model
 ik: {null_gain: 2.0, tilt_weight: 0.0, max_iterations: 60}
 
 margins:
