@@ -29,7 +29,8 @@ perception:
   erode_px: 0
   ball_radius_m: 0.02
   camera_timeout_s: 0.1     # a camera silent this long is reported not ok and no longer waited for
-  gripper_ball_width_tol_mm: 8
+  gripper_ball_width_tol_mm: 8  # holding a ball: closed within this of its diameter ...
+  gripper_min_force_n: 2        # [N] ... and squeezing (closed on nothing, the WSG stops at its target, no force)
   remove_gripper_points: true
   merge_distance_m: 0.025
   min_blob_pixels: 4
@@ -40,6 +41,8 @@ perception:
     min_meas_sigma_m: 0.0007
     gate_chi2: 25
     gate_distance_m: 0.2
+    reacquire_dv_mps: 6.0     # a ball off its gate (a bounce), within this velocity change of its prediction ...
+    reacquire_max_gap_s: 0.1  # ... and seen this recently, keeps its id
     confirm_hits: 3
     max_coast_s: 0.3
     init_velocity_sigma_mps: 4.0

@@ -6,19 +6,19 @@ model: LBR iiwa 14 R820
 payload_kg: 14.0
 joints:
   - {name: iiwa_joint_1, origin: [0, 0, 0.1575], axis: [0, 0, 1], range_deg: [-170, 170],
-     mass: 5.76, com: [0, -0.03, 0.12], inertia: [0.0330, 0.0333, 0.0123, 0, 0, 0]}
+     mass: 5.76, com: [0, -0.03, 0.12], inertia: [0.0330, 0.0333, 0.0123, 0, 0, 0], radius: 0.065}
   - {name: iiwa_joint_2, origin: [0, 0, 0.2025], axis: [0, 1, 0], range_deg: [-120, 120],
-     mass: 6.35, com: [0.0003, 0.042, 0.059], inertia: [0.0305, 0.0304, 0.0110, 0, 0, 0]}
+     mass: 6.35, com: [0.0003, 0.042, 0.059], inertia: [0.0305, 0.0304, 0.0110, 0, 0, 0], radius: 0.065}
   - {name: iiwa_joint_3, origin: [0, 0, 0.2045], axis: [0, 0, 1], range_deg: [-170, 170],
-     mass: 3.5, com: [0, 0.03, 0.13], inertia: [0.0250, 0.0238, 0.0076, 0, 0, 0]}
+     mass: 3.5, com: [0, 0.03, 0.13], inertia: [0.0250, 0.0238, 0.0076, 0, 0, 0], radius: 0.06}
   - {name: iiwa_joint_4, origin: [0, 0, 0.2155], axis: [0, -1, 0], range_deg: [-120, 120],
-     mass: 3.5, com: [0, -0.034, 0.067], inertia: [0.0170, 0.0164, 0.0060, 0, 0, 0]}
+     mass: 3.5, com: [0, -0.034, 0.067], inertia: [0.0170, 0.0164, 0.0060, 0, 0, 0], radius: 0.06}
   - {name: iiwa_joint_5, origin: [0, 0, 0.1845], axis: [0, 0, 1], range_deg: [-170, 170],
-     mass: 3.5, com: [0.0001, 0.021, 0.076], inertia: [0.0100, 0.0087, 0.0045, 0, 0, 0]}
+     mass: 3.5, com: [0.0001, 0.021, 0.076], inertia: [0.0100, 0.0087, 0.0045, 0, 0, 0], radius: 0.055}
   - {name: iiwa_joint_6, origin: [0, 0, 0.2155], axis: [0, 1, 0], range_deg: [-120, 120],
-     mass: 1.8, com: [0, 0.0006, 0.0004], inertia: [0.0049, 0.0047, 0.0036, 0, 0, 0]}
+     mass: 1.8, com: [0, 0.0006, 0.0004], inertia: [0.0049, 0.0047, 0.0036, 0, 0, 0], radius: 0.05}
   - {name: iiwa_joint_7, origin: [0, 0, 0.081], axis: [0, 0, 1], range_deg: [-175, 175],
-     mass: 1.2, com: [0, 0, 0.02], inertia: [0.0010, 0.0010, 0.0010, 0, 0, 0]}
+     mass: 1.2, com: [0, 0, 0.02], inertia: [0.0010, 0.0010, 0.0010, 0, 0, 0], radius: 0.045}
 flange: [0, 0, 0.045]
 base_mass: 5.0
 

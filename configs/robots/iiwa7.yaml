@@ -7,25 +7,27 @@
 # frame); `com` and `inertia` of a link are in its joint's frame: inertia = [ixx, iyy, izz, ixy, ixz, iyz]
 # about the centre of mass [kg m^2]. Link offsets base->A2, A2->A4, A4->A6, A6->flange are the
 # manufacturer's 0.34, 0.40, 0.40, 0.126 m; masses and inertias are plausible public-model values
+# `radius`: the link's collision capsule (joint origin to the next joint / the flange), for the simulator's
+# floor contacts and the planner's floor clearance.
 # (total 15.5 kg of links above the base).
 name: iiwa7
 model: LBR iiwa 7 R800
 payload_kg: 7.0
 joints:
   - {name: iiwa_joint_1, origin: [0, 0, 0.1575], axis: [0, 0, 1], range_deg: [-170, 170],
-     mass: 2.7025, com: [0, -0.03, 0.12], inertia: [0.0170, 0.0162, 0.0060, 0, 0, 0]}
+     mass: 2.7025, com: [0, -0.03, 0.12], inertia: [0.0170, 0.0162, 0.0060, 0, 0, 0], radius: 0.065}
   - {name: iiwa_joint_2, origin: [0, 0, 0.1825], axis: [0, 1, 0], range_deg: [-120, 120],
-     mass: 2.7258, com: [0.0003, 0.042, 0.059], inertia: [0.0170, 0.0164, 0.0062, 0, 0, 0]}
+     mass: 2.7258, com: [0.0003, 0.042, 0.059], inertia: [0.0170, 0.0164, 0.0062, 0, 0, 0], radius: 0.065}
   - {name: iiwa_joint_3, origin: [0, 0, 0.2], axis: [0, 0, 1], range_deg: [-170, 170],
-     mass: 3.175, com: [0, 0.03, 0.13], inertia: [0.0250, 0.0238, 0.0076, 0, 0, 0]}
+     mass: 3.175, com: [0, 0.03, 0.13], inertia: [0.0250, 0.0238, 0.0076, 0, 0, 0], radius: 0.06}
   - {name: iiwa_joint_4, origin: [0, 0, 0.2], axis: [0, -1, 0], range_deg: [-120, 120],
-     mass: 2.73, com: [0, -0.034, 0.067], inertia: [0.0170, 0.0164, 0.0060, 0, 0, 0]}
+     mass: 2.73, com: [0, -0.034, 0.067], inertia: [0.0170, 0.0164, 0.0060, 0, 0, 0], radius: 0.06}
   - {name: iiwa_joint_5, origin: [0, 0, 0.2], axis: [0, 0, 1], range_deg: [-170, 170],
-     mass: 1.69, com: [0.0001, 0.021, 0.076], inertia: [0.0100, 0.0087, 0.0045, 0, 0, 0]}
+     mass: 1.69, com: [0.0001, 0.021, 0.076], inertia: [0.0100, 0.0087, 0.0045, 0, 0, 0], radius: 0.055}
   - {name: iiwa_joint_6, origin: [0, 0, 0.2], axis: [0, 1, 0], range_deg: [-120, 120],
-     mass: 1.8, com: [0, 0.0006, 0.0004], inertia: [0.0049, 0.0047, 0.0036, 0, 0, 0]}
+     mass: 1.8, com: [0, 0.0006, 0.0004], inertia: [0.0049, 0.0047, 0.0036, 0, 0, 0], radius: 0.05}
   - {name: iiwa_joint_7, origin: [0, 0, 0.081], axis: [0, 0, 1], range_deg: [-175, 175],
-     mass: 0.4, com: [0, 0, 0.02], inertia: [0.0010, 0.0010, 0.0010, 0, 0, 0]}
+     mass: 0.4, com: [0, 0, 0.02], inertia: [0.0010, 0.0010, 0.0010, 0, 0, 0], radius: 0.045}
 flange: [0, 0, 0.045]      # flange in joint 7's frame
 base_mass: 3.863           # link 0 (fixed to the world; no effect on the dynamics)
 

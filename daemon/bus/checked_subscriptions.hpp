@@ -1,8 +1,9 @@
 // LCM subscriptions that never let a malformed message through or crash the process.
 // LCM 1.3.1's generated decoders size arrays and strings from the claimed counts before checking the bytes
-// (a negative count throws std::length_error or std::bad_alloc inside lcm.handle()). Here every message is
-// checked for its fingerprint, decoded inside try/catch and must consume the whole buffer; what fails is
-// counted with its reason and dropped.
+// (a negative count throws std::length_error or std::bad_alloc inside lcm.handle(), a count of INT_MAX
+// zero-fills gigabytes, a string length of INT_MIN reads 2 GB past the buffer). Here every message is checked
+// for its fingerprint, its counts and string lengths are walked against the msgs/*.lcm schema, it is decoded
+// inside try/catch and must consume the whole buffer; what fails is counted with its reason and dropped.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
@@ -14,6 +15,8 @@
 #include <list>
 #include <string>
 
+#include "lcm_check.hpp"  // tools/lcmtypes
+
 namespace juggler::bus {
 
 //! Decodes `rbuf` into `out`. Returns "" on success, else why the message was rejected.
@@ -23,6 +26,12 @@ std::string decode_checked(const lcm::ReceiveBuffer* rbuf, Msg& out) {
   int64_t hash = 0;
   if (__int64_t_decode_array(rbuf->data, 0, 8, &hash, 1) != 8) return "unreadable fingerprint";
   if (hash != Msg::getHash()) return "wrong fingerprint for " + std::string(Msg::getTypeName());
+  // Counts and string lengths walked against the schema first (tools/lcmtypes/lcm_check.hpp): the generated
+  // decoder would allocate gigabytes for a count of INT_MAX and read past the buffer for a length of INT_MIN.
+  const auto* lengths = lcmtypes::project_length_checker();
+  if (!lengths) return "no message schema to check " + std::string(Msg::getTypeName()) + " against";
+  const std::string bad = lengths->check(rbuf->data, rbuf->data_size);
+  if (!bad.empty()) return bad;
   try {
     const int n = out.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size));
     if (n < 0) return "truncated or inconsistent " + std::string(Msg::getTypeName());

@@ -90,7 +90,7 @@ RobotDescription load_robot(const std::string& name_or_path, const std::string& 
   if (joints.size() != kNumJoints) joints.fail("expected 7 joints, found " + std::to_string(joints.size()));
   for (int i = 0; i < kNumJoints; ++i) {
     auto j = joints.at(i);
-    j.check_keys({"name", "origin", "axis", "range_deg", "mass", "com", "inertia"});
+    j.check_keys({"name", "origin", "axis", "range_deg", "mass", "com", "inertia", "radius"});
     auto& d = r.joints[i];
     d.name = j["name"].as_string();
     d.origin = j["origin"].as_vec3();
@@ -104,6 +104,8 @@ RobotDescription load_robot(const std::string& name_or_path, const std::string& 
     if (d.mass_kg <= 0) j["mass"].fail("mass must be positive");
     d.com = j["com"].as_vec3();
     d.inertia = inertia_from(j["inertia"]);
+    d.radius_m = j.get("radius", d.radius_m);
+    if (!(d.radius_m > 0 && d.radius_m < 0.3)) j["radius"].fail("must be in (0, 0.3) m");
   }
   r.flange = root["flange"].as_vec3();
   r.base_mass_kg = root["base_mass"].as_double();

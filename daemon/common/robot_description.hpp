@@ -21,6 +21,7 @@ struct JointDescription {
   double mass_kg = 0;        //!< [kg] link mass
   Eigen::Vector3d com;       //!< [m] link centre of mass in the joint frame
   Eigen::Matrix3d inertia;   //!< [kg m^2] about the centre of mass, joint-frame axes
+  double radius_m = 0.06;    //!< [m] collision capsule of the link (joint origin to the next one / the flange)
 };
 
 //! Limits of one profile ("manufacturer" or "seed").

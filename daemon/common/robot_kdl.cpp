@@ -59,23 +59,37 @@ RobotKinematics::RobotKinematics(const RobotDescription& robot, double held_mass
       tau_(kNumJoints),
       J_(kNumJoints),
       M_(kNumJoints),
-      f_ext_(chain_.getNrOfSegments(), KDL::Wrench::Zero()) {
+      f_ext_(chain_.getNrOfSegments(), KDL::Wrench::Zero()),
+      frames_(chain_.getNrOfSegments()) {
   fk_ = std::make_unique<KDL::ChainFkSolverPos_recursive>(chain_);
   jac_ = std::make_unique<KDL::ChainJntToJacSolver>(chain_);
   id_ = std::make_unique<KDL::ChainIdSolver_RNE>(chain_, KDL::Vector(0, 0, -kGravity));
   dyn_ = std::make_unique<KDL::ChainDynParam>(chain_, KDL::Vector(0, 0, -kGravity));
 }
 
-Eigen::Isometry3d RobotKinematics::grasp_pose(const JointVector& q) {
-  q_.data = q;
-  KDL::Frame f;
-  fk_->JntToCart(q_, f);
+namespace {
+Eigen::Isometry3d to_eigen(const KDL::Frame& f) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   for (int r = 0; r < 3; ++r) {
     T.translation()(r) = f.p(r);
     for (int c = 0; c < 3; ++c) T.linear()(r, c) = f.M(r, c);
   }
   return T;
+}
+}  // namespace
+
+Eigen::Isometry3d RobotKinematics::grasp_pose(const JointVector& q) {
+  q_.data = q;
+  KDL::Frame f;
+  fk_->JntToCart(q_, f);
+  return to_eigen(f);
+}
+
+void RobotKinematics::link_poses(const JointVector& q, std::vector<Eigen::Isometry3d>& out) {
+  q_.data = q;
+  fk_->JntToCart(q_, frames_);
+  out.resize(frames_.size());
+  for (std::size_t i = 0; i < frames_.size(); ++i) out[i] = to_eigen(frames_[i]);
 }
 
 Eigen::Matrix<double, 6, kNumJoints> RobotKinematics::jacobian(const JointVector& q) {

@@ -10,6 +10,7 @@
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 #include <memory>
+#include <vector>
 
 #include "robot_description.hpp"
 
@@ -27,6 +28,9 @@ class RobotKinematics {
 
   //! Pose of the grasp point in the world (base) frame.
   Eigen::Isometry3d grasp_pose(const JointVector& q);
+  //! Frames of links 1..7 (at their joints) and of the grasp point, world; `out` needs kNumJoints + 1 entries
+  //! (allocation-free once sized).
+  void link_poses(const JointVector& q, std::vector<Eigen::Isometry3d>& out);
   //! 6x7 geometric Jacobian of the grasp point (rows: linear [m/s], angular [rad/s], world frame).
   Eigen::Matrix<double, 6, kNumJoints> jacobian(const JointVector& q);
   //! tau = M(q) qdd + C(q, qd) qd + g(q) [Nm], multibody sign convention.
@@ -48,6 +52,7 @@ class RobotKinematics {
   KDL::Jacobian J_;
   KDL::JntSpaceInertiaMatrix M_;
   KDL::Wrenches f_ext_;
+  std::vector<KDL::Frame> frames_;
 };
 
 }  // namespace juggler

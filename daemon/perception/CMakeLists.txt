@@ -1,13 +1,21 @@
 # Perception: depth images to ball states. The core knows nothing of LCM; translate.* and main.cpp do.
+# The camera models alone (Eigen, no OpenCV): also used by the scoring of logs.
+add_library(juggler_perception_cameras STATIC camera_model.cpp)
+target_include_directories(juggler_perception_cameras PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(juggler_perception_cameras PUBLIC juggler_common Eigen3::Eigen)
+
 add_library(juggler_perception_core STATIC
-  camera_model.cpp detector.cpp frame_set.cpp perception.cpp segmentation.cpp sphere_fit.cpp tracker.cpp)
-target_include_directories(juggler_perception_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(juggler_perception_core PUBLIC juggler_common Eigen3::Eigen ${OpenCV_LIBS})
+  detector.cpp frame_set.cpp perception.cpp segmentation.cpp sphere_fit.cpp tracker.cpp)
+target_link_libraries(juggler_perception_core PUBLIC juggler_perception_cameras ${OpenCV_LIBS})
 target_include_directories(juggler_perception_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_sources(juggler_perception_core PRIVATE gripper.cpp)
 
 add_library(juggler_perception_translate STATIC translate.cpp)
 target_link_libraries(juggler_perception_translate PUBLIC juggler_perception_core juggler_msgs)
+
+# BALL_STATE scored against BALL_TRUTH (run summaries and tests): messages and Eigen only, no OpenCV.
+add_library(juggler_perception_score STATIC score.cpp)
+target_link_libraries(juggler_perception_score PUBLIC juggler_perception_cameras juggler_msgs nlohmann_json::nlohmann_json)
 
 # The in-process rendered run (benchmark and tests); uses the simulator's camera rig (sim/cameras).
 add_library(juggler_perception_run STATIC ballistic_run.cpp)

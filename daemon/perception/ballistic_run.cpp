@@ -77,7 +77,9 @@ RunResult run_ballistic(const sim::CameraRigConfig& rig_config, const Perception
   RunResult res;
   {
     sim::CameraRig rig(m, rc);
-    Pipeline pipe(pcfg);
+    PerceptionConfig pc = pcfg;
+    if (!opt.noise) pc.detector.depth_sigma_coeff_per_m = 0;  // noiseless images (as juggler-perception --noise 0)
+    Pipeline pipe(pc);
     FrameSetAssembler frames(static_cast<int>(pcfg.cameras.size()), static_cast<std::int64_t>(pcfg.camera_timeout_s * 1e6));
     const auto flights = crossing_volleys(opt.volleys, opt.num_balls, opt.seed);
     std::map<std::pair<int, int>, int> last_id;  // (ball, volley) -> track id

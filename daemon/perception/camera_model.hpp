@@ -22,6 +22,11 @@ struct CameraModel {
   Eigen::Vector3d back_project(double u, double v, double z_m) const {
     return world_from_camera * Eigen::Vector3d((u - cx) / fx * z_m, (v - cy) / fy * z_m, z_m);
   }
+  //! Pixel coordinates (u, v) and depth z [m] along the optical axis of world point `p`; z <= 0: behind.
+  Eigen::Vector3d project(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d c = world_from_camera.inverse() * p;
+    return {fx * c.x() / c.z() + cx, fy * c.y() / c.z() + cy, c.z()};
+  }
   //! Camera centre in the world [m].
   Eigen::Vector3d origin() const { return world_from_camera.translation(); }
 };

@@ -21,6 +21,7 @@ struct Candidate {
   Eigen::Vector3d center;
   Points points;  // inliers, world frame
   int camera;
+  double depth_var_sum = 0;  // [m^2] sum over the points of their depth noise variance
 };
 
 bool excluded(const Eigen::Vector3d& p, const std::vector<ExclusionBox>& boxes) {
@@ -58,8 +59,11 @@ void frame_candidates(const CameraFrame& f, const CameraModel& cam, const Detect
       if (!fit.ok) break;
       Candidate c{fit.center, {}, f.camera};
       std::vector<char> used(pts.size(), 0);
+      const Eigen::Isometry3d camera_from_world = cam.world_from_camera.inverse();
       for (int i : fit.inliers) {
         c.points.push_back(pts[i]);
+        const double z = (camera_from_world * pts[i]).z(), s = prm.depth_sigma_coeff_per_m * z * z;
+        c.depth_var_sum += s * s;
         used[i] = 1;
       }
       out.push_back(std::move(c));
@@ -87,6 +91,7 @@ std::vector<BallDetection> detect_balls(const std::vector<CameraFrame>& frames, 
   struct Group {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     int weight = 0;
+    double depth_var_sum = 0;
     Points points;
     unsigned camera_bits = 0;
     Eigen::Vector3d mean() const { return sum / weight; }
@@ -100,6 +105,7 @@ std::vector<BallDetection> detect_balls(const std::vector<CameraFrame>& frames, 
     const int w = static_cast<int>(c.points.size());
     g->sum += w * c.center;
     g->weight += w;
+    g->depth_var_sum += c.depth_var_sum;
     g->camera_bits |= 1u << (c.camera & 31);
     g->points.insert(g->points.end(), c.points.begin(), c.points.end());
   }
@@ -110,6 +116,12 @@ std::vector<BallDetection> detect_balls(const std::vector<CameraFrame>& frames, 
     BallDetection d;
     d.center = fit.center;
     d.covariance = fit.covariance;
+    // The covariance is sigma^2 (J^T J)^-1 with sigma from the residuals; the depth noise's sigma if larger.
+    const int n = fit.num_inliers;
+    const double s2_fit = std::max(prm.fit.min_sigma_m * prm.fit.min_sigma_m,
+                                   fit.rms_m * fit.rms_m * n / std::max(1, n - 3));
+    const double s2_noise = g.points.empty() ? 0 : g.depth_var_sum / static_cast<double>(g.points.size());
+    if (s2_noise > s2_fit) d.covariance *= s2_noise / s2_fit;
     d.num_points = fit.num_inliers;
     d.num_cameras = __builtin_popcount(g.camera_bits);
     d.rms_m = fit.rms_m;

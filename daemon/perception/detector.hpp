@@ -47,6 +47,9 @@ struct DetectorParams {
   double merge_distance_m = 0.025;  //!< cameras' fits closer than this are one ball
   double max_depth_m = 5.0;         //!< [m] farther pixels are ignored
   int max_balls_per_blob = 3;       //!< sequential RANSAC rounds per blob
+  //! [1/m] the cameras' depth noise, sigma = this * z^2 per pixel (0: none). A detection's covariance is at
+  //! least what that noise gives (few pixels of a far or half-hidden ball: their residuals understate it).
+  double depth_sigma_coeff_per_m = 0;
 };
 
 //! Timing of one detect() call.

@@ -23,13 +23,16 @@ std::vector<ExclusionBox> gripper_boxes(const GripperDescription& g, const Eigen
   return boxes;
 }
 
-GripperState gripper_state(const Eigen::Isometry3d& world_from_grasp, const Eigen::Vector3d& grasp_velocity_mps,
-                           double opening_mm, double ball_radius_m, double tol_mm) {
+GripperState gripper_state(const Eigen::Isometry3d& world_from_grasp, const Eigen::Matrix<double, 6, 1>& grasp_twist,
+                           double opening_mm, double force_n, double ball_radius_m, double tol_mm,
+                           double min_force_n) {
   GripperState s;
   s.valid = true;
-  s.holding = std::abs(opening_mm - 2000.0 * ball_radius_m) < tol_mm;
+  s.holding = std::abs(opening_mm - 2000.0 * ball_radius_m) < tol_mm && force_n >= min_force_n;
   s.grasp_point_m = world_from_grasp.translation();
-  s.velocity_mps = grasp_velocity_mps;
+  s.rotation = world_from_grasp.linear();
+  s.velocity_mps = grasp_twist.head<3>();
+  s.angular_velocity_rps = grasp_twist.tail<3>();
   return s;
 }
 

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <deque>
 #include <lcm/lcm-cpp.hpp>
 
@@ -91,12 +92,13 @@ class Node {
     }
     if (!q.allFinite() || !qd.allFinite()) return;
     grasp_pose_ = kin_->grasp_pose(q);
-    grasp_velocity_ = (kin_->jacobian(q) * qd).head<3>();
+    grasp_twist_ = kin_->jacobian(q) * qd;
     have_arm_ = true;
   }
 
   void on_wsg(const lcm::ReceiveBuffer*, const std::string&, const juggler::schunk_wsg_status_t* s) {
     opening_mm_ = s->actual_position_mm;
+    force_n_ = s->actual_force;
     have_wsg_ = true;
   }
 
@@ -128,8 +130,9 @@ class Node {
     GripperState grip;
     if (robot_ && have_arm_ && have_wsg_) {
       if (pipe_.config().remove_gripper_points) boxes = gripper_boxes(robot_->gripper, grasp_pose_, opening_mm_);
-      grip = gripper_state(grasp_pose_, grasp_velocity_, opening_mm_, pipe_.config().ball_radius_m,
-                           pipe_.config().gripper_ball_width_tol_mm);
+      const auto& c = pipe_.config();
+      grip = gripper_state(grasp_pose_, grasp_twist_, opening_mm_, force_n_, c.ball_radius_m,
+                           c.gripper_ball_width_tol_mm, c.gripper_min_force_n);
     }
     const PipelineResult r = pipe_.process(set, boxes, grip);
     latency_.push_back(r.latency_ms);
@@ -150,8 +153,8 @@ class Node {
   std::optional<RobotDescription> robot_;
   std::unique_ptr<RobotKinematics> kin_;
   Eigen::Isometry3d grasp_pose_ = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d grasp_velocity_ = Eigen::Vector3d::Zero();
-  double opening_mm_ = 110;
+  Eigen::Matrix<double, 6, 1> grasp_twist_ = Eigen::Matrix<double, 6, 1>::Zero();
+  double opening_mm_ = 110, force_n_ = 0;
   bool have_arm_ = false, have_wsg_ = false;
   std::int64_t newest_utime_ = 0;
   std::deque<double> latency_;
@@ -172,7 +175,7 @@ int main(int argc, char** argv) {
   double noise = -1;
   app.add_option("--config", config, "cameras + perception config (YAML)");
   app.add_option("--robot", robot, "robot description for the gripper (iiwa7, iiwa14, a .yaml path, or none)");
-  app.add_option("--lcm-url", url, "LCM URL (default: LCM's default group with a 4 MB receive buffer)");
+  app.add_option("--lcm-url", url, "LCM URL (default: $LCM_DEFAULT_URL or LCM's default group; udpm gets a 4 MB receive buffer)");
   app.add_option("--segmentation", segmentation, "override perception.segmentation: label or color")
       ->check(CLI::IsMember({"label", "color"}));
   app.add_option("--status-hz", status_hz, "PERCEPTION_STATUS rate [Hz]")->check(CLI::Range(0.1, 1000.0));
@@ -180,7 +183,7 @@ int main(int argc, char** argv) {
                  "answer each IIWA_STATUS with LOCKSTEP_ACK under this name (juggler-sim --participants NAME)");
   app.add_option("--noise", noise,
                  "depth noise scale the cameras carry (0: noiseless; 1: the default model); scales the sphere "
-                 "fit's inlier threshold (not below 3 mm)")->check(CLI::Range(0.0, 10.0));
+                 "fit's inlier threshold (not below 3 mm) and the depth noise assumed in the detections' covariance")->check(CLI::Range(0.0, 10.0));
   CLI11_PARSE(app, argc, argv);
 
   PerceptionConfig cfg;
@@ -190,13 +193,22 @@ int main(int argc, char** argv) {
     if (segmentation == "label") cfg.segmentation = Segmentation::kLabel;
     if (segmentation == "color") cfg.segmentation = Segmentation::kColor;
     if (robot != "none") desc = load_robot(robot);
-    if (noise >= 0) cfg.detector.fit.inlier_threshold_m = std::max(0.003, cfg.detector.fit.inlier_threshold_m * noise);
+    if (noise >= 0) {
+      cfg.detector.fit.inlier_threshold_m = std::max(0.003, cfg.detector.fit.inlier_threshold_m * noise);
+      cfg.detector.depth_sigma_coeff_per_m *= noise;
+    }
   } catch (const std::exception& e) {
     spdlog::error("juggler-perception: {}", e.what());
     return 2;
   }
   // Image arrays are large: a bigger kernel receive buffer keeps udpm from dropping fragments.
-  if (url.empty()) url = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+  // Without --lcm-url, the group every other process uses: LCM_DEFAULT_URL, else LCM's default.
+  if (url.empty()) {
+    const char* env = std::getenv("LCM_DEFAULT_URL");
+    url = env && *env ? env : "udpm://239.255.76.67:7667?ttl=0";
+  }
+  if (url.rfind("udpm://", 0) == 0 && url.find("recv_buf_size") == std::string::npos)
+    url += (url.find('?') == std::string::npos ? "?" : "&") + std::string("recv_buf_size=4194304");
   lcm::LCM lcm(url);
   if (!lcm.good()) {
     spdlog::error("juggler-perception: LCM is not good (url '{}'); a multicast route may be missing", url);

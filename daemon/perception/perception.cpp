@@ -7,10 +7,15 @@ namespace juggler::perception {
 PerceptionConfig load_perception_config(const ConfigNode& root) {
   PerceptionConfig c;
   c.cameras = load_camera_models(root["cameras"]);
+  // The cameras' depth noise spec (the section the simulator renders with): sigma = coeff * z^2 per pixel.
+  if (root["cameras"].has("noise")) {
+    const ConfigNode n = root["cameras"]["noise"];
+    if (n.get("enabled", true)) c.detector.depth_sigma_coeff_per_m = n.get("sigma_coeff_per_m", 0.0);
+  }
   if (!root.has("perception")) return c;
   const ConfigNode p = root["perception"];
   p.check_keys({"segmentation", "ball_label", "hsv", "open_px", "erode_px", "ball_radius_m", "camera_timeout_s",
-                "gripper_ball_width_tol_mm", "remove_gripper_points", "fit", "tracker", "seed", "merge_distance_m",
+                "gripper_ball_width_tol_mm", "gripper_min_force_n", "remove_gripper_points", "fit", "tracker", "seed", "merge_distance_m",
                 "min_blob_pixels"});
   const std::string seg = p.get("segmentation", "label");
   if (seg == "label") c.segmentation = Segmentation::kLabel;
@@ -38,6 +43,7 @@ PerceptionConfig load_perception_config(const ConfigNode& root) {
   c.camera_timeout_s = p.get("camera_timeout_s", c.camera_timeout_s);
   if (!(c.camera_timeout_s > 0)) p["camera_timeout_s"].fail("must be > 0");
   c.gripper_ball_width_tol_mm = p.get("gripper_ball_width_tol_mm", c.gripper_ball_width_tol_mm);
+  c.gripper_min_force_n = p.get("gripper_min_force_n", c.gripper_min_force_n);
   c.remove_gripper_points = p.get("remove_gripper_points", c.remove_gripper_points);
   c.seed = static_cast<std::uint32_t>(p.get("seed", static_cast<int>(c.seed)));
   c.detector.merge_distance_m = p.get("merge_distance_m", c.detector.merge_distance_m);
@@ -57,7 +63,7 @@ PerceptionConfig load_perception_config(const ConfigNode& root) {
     const ConfigNode t = p["tracker"];
     t.check_keys({"accel_noise_mps2", "min_meas_sigma_m", "gate_chi2", "gate_distance_m", "confirm_hits",
                   "max_coast_s", "init_velocity_sigma_mps", "held_radius_m", "quality_window", "gravity_mps2",
-                  "publish_max_coast_s", "floor_z_m"});
+                  "publish_max_coast_s", "floor_z_m", "reacquire_dv_mps", "reacquire_max_gap_s"});
     auto& q = c.tracker;
     q.accel_noise_mps2 = t.get("accel_noise_mps2", q.accel_noise_mps2);
     q.min_meas_sigma_m = t.get("min_meas_sigma_m", q.min_meas_sigma_m);
@@ -71,6 +77,8 @@ PerceptionConfig load_perception_config(const ConfigNode& root) {
     q.gravity_mps2 = t.get("gravity_mps2", q.gravity_mps2);
     q.publish_max_coast_s = t.get("publish_max_coast_s", q.publish_max_coast_s);
     q.floor_z_m = t.get("floor_z_m", q.floor_z_m);
+    q.reacquire_dv_mps = t.get("reacquire_dv_mps", q.reacquire_dv_mps);
+    q.reacquire_max_gap_s = t.get("reacquire_max_gap_s", q.reacquire_max_gap_s);
     if (q.quality_window < 1 || q.quality_window > 64) t["quality_window"].fail("must be in [1, 64]");
   }
   c.detector.fit.radius_m = c.ball_radius_m;

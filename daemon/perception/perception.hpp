@@ -28,6 +28,7 @@ struct PerceptionConfig {
   double ball_radius_m = 0.02;                //!< [m] known radius
   double camera_timeout_s = 0.1;              //!< [s] a camera silent this long is left out
   double gripper_ball_width_tol_mm = 8.0;     //!< closed width within this of the diameter: holding a ball
+  double gripper_min_force_n = 2.0;           //!< [N] and squeezing with at least this grip force
   bool remove_gripper_points = true;          //!< drop points inside the gripper's boxes
   DetectorParams detector;
   TrackerParams tracker;

@@ -80,10 +80,16 @@ void BallTracker::hold(std::int64_t utime, const GripperState& grip, bool create
     tracks_.push_back(t);
     held = tracks_.end() - 1;
   }
+  if (!held->held) {  // just grasped: where in the hand is learnt from the detections while held
+    held->held_offset.setZero();
+    held->held_seen = 0;
+  }
   held->held = true;
   held->utime = held->last_meas_utime = utime;
-  held->x.head<3>() = grip.grasp_point_m;
-  held->x.tail<3>() = grip.velocity_mps;
+  // The ball moves rigidly with the grasp frame: at its offset, with the frame's velocity at that point.
+  const Eigen::Vector3d r = grip.rotation * held->held_offset;
+  held->x.head<3>() = grip.grasp_point_m + r;
+  held->x.tail<3>() = grip.velocity_mps + grip.angular_velocity_rps.cross(r);
   held->P = Matrix6d::Identity() * 1e-6;
   held->P.bottomRightCorner<3, 3>() *= 1e4;  // (0.1 m/s)^2 on the gripper's velocity
   held->history |= 1;
@@ -119,19 +125,56 @@ void BallTracker::update(std::int64_t utime, const std::vector<BallDetection>& d
           tracks_[i].P.topLeftCorner<3, 3>() + measurement_cov(dets[j], prm_.min_meas_sigma_m);
       const double m2 = e.dot(S.ldlt().solve(e));
       if (!tracks_[i].held && m2 > prm_.gate_chi2) continue;
-      pairs.emplace_back(m2 - (tracks_[i].confirmed ? 1e6 : 0), i, j);  // confirmed tracks choose first
+      pairs.emplace_back(m2, i, j);
     }
   std::sort(pairs.begin(), pairs.end());
-  std::vector<char> track_used(tracks_.size(), 0), det_used(dets.size(), 0);
-  for (const auto& [cost, i, j] : pairs) {
-    if (track_used[i] || det_used[j]) continue;
-    track_used[i] = det_used[j] = 1;
-    Track& t = tracks_[i];
-    if (!t.held) correct(t, dets[j]);
+  std::vector<char> track_used(tracks_.size(), 0), det_used(dets.size(), 0), confirmed(tracks_.size(), 0);
+  for (std::size_t i = 0; i < tracks_.size(); ++i) confirmed[i] = tracks_[i].confirmed;
+  auto seen = [&](Track& t) {
     t.last_meas_utime = utime;
     t.history |= 1;
     if (++t.hits >= prm_.confirm_hits) t.confirmed = true;
+  };
+  // Confirmed tracks choose first, then (below) the tentative ones.
+  auto associate = [&](bool of_confirmed) {
+    for (const auto& [cost, i, j] : pairs) {
+      if (static_cast<bool>(confirmed[i]) != of_confirmed || track_used[i] || det_used[j]) continue;
+      track_used[i] = det_used[j] = 1;
+      Track& t = tracks_[i];
+      if (t.held) {  // the ball sits still in the hand: average where it sits (in the grasp frame)
+        const Eigen::Vector3d off = grip.rotation.transpose() * (dets[j].center - grip.grasp_point_m);
+        t.held_seen = std::min(t.held_seen + 1, 30);
+        t.held_offset += (off - t.held_offset) / t.held_seen;
+      } else {
+        correct(t, dets[j]);
+      }
+      seen(t);
+    }
+  };
+  associate(true);
+  // A confirmed ball seen a moment ago (reacquire_max_gap_s) that left its gate now (it bounced off a finger
+  // or the arm, perhaps hidden at the bounce) but is seen where a velocity change of at most reacquire_dv_mps
+  // since then could have taken it, where no confirmed track claims the detection, is the same ball: restart
+  // its filter there, keep its id (before a tentative track, started on a stray detection, can take it).
+  for (int i = 0; i < static_cast<int>(tracks_.size()); ++i) {
+    Track& t = tracks_[i];
+    const double gap_s = (utime - t.last_meas_utime) * 1e-6;
+    if (track_used[i] || !confirmed[i] || t.held || gap_s > prm_.reacquire_max_gap_s) continue;
+    int best = -1;
+    double best_d = prm_.reacquire_dv_mps * gap_s;
+    for (int j = 0; j < static_cast<int>(dets.size()); ++j) {
+      const double d = (dets[j].center - t.x.head<3>()).norm();
+      if (!det_used[j] && d < best_d) { best_d = d; best = j; }
+    }
+    if (best < 0) continue;
+    track_used[i] = det_used[best] = 1;
+    const Eigen::Vector3d v = t.x.tail<3>();
+    start(t, utime, dets[best]);
+    t.x.tail<3>() = v;  // the prediction's velocity, with the uncertainty of a new track
+    ++t.reacquired;
+    seen(t);
   }
+  associate(false);
   // Drop stale tracks, then start new ones.
   tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
                                [&](const Track& t) {
@@ -140,22 +183,35 @@ void BallTracker::update(std::int64_t utime, const std::vector<BallDetection>& d
                                  return age_s > (t.confirmed ? prm_.max_coast_s : 0.05);
                                }),
                 tracks_.end());
+  // A detection nearer a confirmed ball detected in this set than two balls' centres can be (2 r, less a margin
+  // for the fits) is that ball seen twice (a stray partial fit of one camera), not another one.
+  auto duplicate = [&](const BallDetection& d) {
+    for (const auto& t : tracks_)
+      if (t.confirmed && t.last_meas_utime == utime && (t.x.head<3>() - d.center).norm() < 1.8 * prm_.ball_radius_m)
+        return true;
+    return false;
+  };
   for (int j = 0; j < static_cast<int>(dets.size()); ++j) {
-    if (det_used[j]) continue;
+    if (det_used[j] || duplicate(dets[j])) continue;
     Track t;
     t.id = next_id_++;
-    t.utime = t.last_meas_utime = utime;
-    t.x.head<3>() = dets[j].center;
-    t.P.setZero();
-    t.P.topLeftCorner<3, 3>() = measurement_cov(dets[j], prm_.min_meas_sigma_m);
-    t.P.bottomRightCorner<3, 3>() = prm_.init_velocity_sigma_mps * prm_.init_velocity_sigma_mps *
-                                    Eigen::Matrix3d::Identity();
+    start(t, utime, dets[j]);
     t.hits = 1;
     t.history = 1;
     t.confirmed = prm_.confirm_hits <= 1;
     tracks_.push_back(t);
   }
   hold(utime, grip, true);
+}
+
+void BallTracker::start(Track& t, std::int64_t utime, const BallDetection& d) const {
+  t.utime = t.last_meas_utime = utime;
+  t.x.head<3>() = d.center;
+  t.x.tail<3>().setZero();
+  t.P.setZero();
+  t.P.topLeftCorner<3, 3>() = measurement_cov(d, prm_.min_meas_sigma_m);
+  t.P.bottomRightCorner<3, 3>() = prm_.init_velocity_sigma_mps * prm_.init_velocity_sigma_mps *
+                                  Eigen::Matrix3d::Identity();
 }
 
 }  // namespace juggler::perception

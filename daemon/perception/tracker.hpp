@@ -22,6 +22,9 @@ struct TrackerParams {
   double min_meas_sigma_m = 0.0007;  //!< [m] floor of the measurement sigma per axis
   double gate_chi2 = 25.0;           //!< Mahalanobis gate (3 dof) for association
   double gate_distance_m = 0.2;      //!< [m] and a Euclidean gate
+  double reacquire_dv_mps = 6.0;      //!< [m/s] a ball off its gate within this velocity change of its prediction
+                                      //!< (times the time since it was seen) is re-found (a bounce) ...
+  double reacquire_max_gap_s = 0.1;   //!< [s] ... if it was seen this recently
   int confirm_hits = 3;              //!< detections before a track is published
   double max_coast_s = 0.3;          //!< [s] without detections before a free track is dropped
   double init_velocity_sigma_mps = 4.0;  //!< [m/s] of a new track
@@ -39,7 +42,9 @@ struct GripperState {
   bool valid = false;     //!< false: no robot state, held logic off
   bool holding = false;   //!< closed at a width that fits a ball
   Eigen::Vector3d grasp_point_m = Eigen::Vector3d::Zero();     //!< [m] world
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();      //!< world from grasp frame
   Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();      //!< [m/s] of the grasp point
+  Eigen::Vector3d angular_velocity_rps = Eigen::Vector3d::Zero();  //!< [rad/s] of the grasp frame, world
 };
 
 //! One tracked ball.
@@ -52,6 +57,9 @@ struct Track {
   int hits = 0;
   bool confirmed = false;
   bool held = false;
+  Eigen::Vector3d held_offset = Eigen::Vector3d::Zero();  //!< [m] held: ball centre in the grasp frame (seen)
+  int held_seen = 0;                    //!< detections averaged into held_offset
+  int reacquired = 0;                   //!< times the ball was re-found off its prediction (a bounce, a touch)
   std::uint64_t history = 0;            //!< bit i: detection i frame sets ago
   double quality(int window) const;     //!< share of the last `window` frame sets with a detection
 };
@@ -72,6 +80,7 @@ class BallTracker {
 
  private:
   void correct(Track& t, const BallDetection& d) const;
+  void start(Track& t, std::int64_t utime, const BallDetection& d) const;
   void hold(std::int64_t utime, const GripperState& grip, bool create);
   TrackerParams prm_;
   std::vector<Track> tracks_;

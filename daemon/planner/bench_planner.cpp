@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
     LimitChecker& checker = pl.checker();
     std::vector<double> times, solved_times;
     int solved = 0, nlopt = 0, violations = 0, plans_with_violations = 0;
-    double max_track = 0, max_splice = 0, max_catch_err = 0, min_margin_v = 1, min_margin_a = 1, min_margin_t = 1;
+    double min_floor = INFINITY, max_track = 0, max_splice = 0, max_catch_err = 0, min_margin_v = 1, min_margin_a = 1, min_margin_t = 1;
     std::string first_violation;
     std::map<std::string, int> reasons;
     for (int k = 0; k < trials; ++k) {
@@ -118,6 +118,7 @@ int main(int argc, char** argv) {
         if (first_violation.empty()) first_violation = rep.first_violation;
       }
       max_track = std::max(max_track, rep.max_tracking_error_m);
+      min_floor = std::min(min_floor, rep.min_floor_clearance_m);
       min_margin_v = std::min(min_margin_v, rep.margin_velocity);
       min_margin_a = std::min(min_margin_a, rep.margin_acceleration);
       min_margin_t = std::min(min_margin_t, rep.margin_torque);
@@ -137,7 +138,7 @@ int main(int argc, char** argv) {
                        {"solved_ms_p50", percentile(solved_times, 0.5)}, {"solved_ms_p99", percentile(solved_times, 0.99)}, {"target_ms_p50", 1.0}, {"target_ms_p99", 5.0},
                        {"nlopt_share", solved ? double(nlopt) / solved : 0.0}, {"check_rate_hz", 1000},
                        {"violations", violations}, {"plans_with_violations", plans_with_violations},
-                       {"first_violation", first_violation}, {"max_tracking_error_m", max_track},
+                       {"first_violation", first_violation}, {"max_tracking_error_m", max_track}, {"min_floor_clearance_m", min_floor},
                        {"max_splice_jump", max_splice}, {"max_catch_error_m", max_catch_err},
                        {"min_margin_velocity", min_margin_v}, {"min_margin_acceleration", min_margin_a},
                        {"min_margin_torque", min_margin_t}, {"unsolved_reasons", reasons}};
@@ -159,6 +160,7 @@ int main(int argc, char** argv) {
       std::printf("%-34s %d (in %d plans) %s\n", "1 kHz limit violations", violations, plans_with_violations,
                   first_violation.c_str());
       std::printf("%-34s %.2e m\n", "max grasp-ball tracking error", max_track);
+      std::printf("%-34s %.3f m (not enforced: margins.floor_clearance_m)\n", "min floor clearance of the arm", min_floor);
       std::printf("%-34s %.2e\n", "max jump at the splice", max_splice);
       std::printf("%-34s %.2e m\n", "max catch-point error", max_catch_err);
       std::printf("%-34s v %.3f  a %.3f  tau %.3f\n", "min margins (1 - |x|/limit)", min_margin_v, min_margin_a, min_margin_t);

@@ -148,6 +148,11 @@ class Node {
     s.next_catch_utime = to_utime(next_catch_s_);
     s.next_catch_ball = expected_ball_;
     for (int k = 0; k < 3; ++k) s.next_catch_position[k] = next_catch_p_(k);
+    // the ball in the hand is thrown at release_s_ with the nominal throw velocity
+    const bool to_release = release_s_ > now();
+    s.next_release_utime = to_release ? to_utime(release_s_) : 0;
+    s.next_release_ball = to_release ? released_ball_ : -1;
+    for (int k = 0; k < 3; ++k) s.next_release_velocity[k] = to_release ? pl_.nominal().ballistic.v_throw(k) : 0.0;
     s.margin_velocity = margins_[0];
     s.margin_acceleration = margins_[1];
     s.margin_torque = margins_[2];
@@ -221,6 +226,10 @@ class Node {
     rq.t_release_s = std::round((t_catch + n.spec.dwell_s) * 1e6) * 1e-6;
     rq.next_ball_id = cfg_.pattern.balls == 1 ? id : -1;
     const auto r = pl_.replan(rq);
+    // how far the measured flight takes the ball from the nominal catch (the release error, seen at the catch)
+    const Eigen::Vector3d off = rq.ball.position(t_catch) - n.p_catch;
+    spdlog::info("ball {}: catch {:.1f} {:.1f} {:.1f} mm from the nominal point; solve {:.2f} ms{}", id, 1e3 * off.x(),
+                 1e3 * off.y(), 1e3 * off.z(), r.solve_ms, r.ok ? "" : " FAILED");
     solve_ms_.push_back(r.solve_ms);
     if (solve_ms_.size() > 1000) solve_ms_.pop_front();
     if (!r.ok) {

@@ -23,6 +23,37 @@ bool Plan::holding_at(double t) const { return !pieces.empty() && pieces[piece_a
 LimitChecker::LimitChecker(const RobotDescription& robot, double m, double r)
     : robot_(robot), empty_(robot), held_(robot, m, r), ball_radius_m_(r) {}
 
+double LimitChecker::floor_clearance(const JointVector& q) {
+  empty_.link_poses(q, frames_);
+  double low = INFINITY;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const Eigen::Vector3d a = frames_[i].translation();
+    const Eigen::Vector3d b = i + 1 < kNumJoints ? frames_[i + 1].translation() : frames_[i] * robot_.flange;
+    low = std::min(low, std::min(a.z(), b.z()) - robot_.joints[i].radius_m);
+  }
+  // the gripper body's corners (a box on the flange)
+  const auto& g = robot_.gripper;
+  const Eigen::Isometry3d flange = frames_[kNumJoints - 1] * Eigen::Translation3d(robot_.flange);
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d corner((c & 1 ? 1 : -1) * g.body_half_size.x(), (c & 2 ? 1 : -1) * g.body_half_size.y(),
+                                 (c & 4 ? 2 : 0) * g.body_half_size.z());
+    low = std::min(low, (flange * corner).z());
+  }
+  return low;
+}
+
+double LimitChecker::min_floor_clearance(const Plan& plan, double t0, double t1, double dt, double* at) {
+  double low = INFINITY;
+  for (double t = t0; t <= t1 + 1e-12; t += dt) {
+    const double c = floor_clearance(plan.sample(t, 0).q);
+    if (c < low) {
+      low = c;
+      if (at) *at = t;
+    }
+  }
+  return low;
+}
+
 double LimitChecker::penetration(const Eigen::Vector3d& e, double opening) const {
   const auto& g = robot_.gripper;
   const Eigen::Vector3d c = e + g.grasp_point;  // ball centre in the flange frame
@@ -126,6 +157,16 @@ CheckReport LimitChecker::check(const Plan& plan, const CheckOptions& o, double 
     auto& kin = plan.holding_at(t) ? held_ : empty_;
     const JointVector tau = kin.inverse_dynamics(s.q, s.qd, s.qdd);
     for (int j = 0; j < kNumJoints; ++j) note(t, LimitKind::Torque, j, tau(j), L.torque_nm(j), r.margin_torque);
+    const double fc = floor_clearance(s.q);
+    r.min_floor_clearance_m = std::min(r.min_floor_clearance_m, fc);
+    if (fc < o.floor_clearance_m) {
+      if (r.violations == 0) {
+        char buf[120];
+        std::snprintf(buf, sizeof buf, "t=%.4f s: the arm %.3f m above the floor (< %.3f)", t, fc, o.floor_clearance_m);
+        r.first_violation = buf;
+      }
+      ++r.violations;
+    }
   }
   // the ball inside its box while the fingers move, and clear of the gripper around the windows
   for (const auto& w : plan.windows) {

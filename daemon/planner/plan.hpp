@@ -2,6 +2,7 @@
 // (where the grasp point must move with a ball), plus the checker that samples it against every limit.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,7 @@ struct CheckOptions {
   double dt_s = 1e-3;                 //!< sampling period (1 kHz)
   double tracking_tolerance_m = 1e-3; //!< grasp point vs ball inside windows
   double continuity_tolerance = 1e-6; //!< q [rad], qd [rad/s], qdd [rad/s^2] jumps at piece joins
+  double floor_clearance_m = -INFINITY;  //!< [m] every link capsule and the gripper body this far above the floor (-inf: not checked)
 };
 
 //! Outcome of a check; margins are min over samples of 1 - |value| / limit (negative: broken).
@@ -73,6 +75,7 @@ struct CheckReport {
   double margin_position = 1, margin_velocity = 1, margin_acceleration = 1, margin_torque = 1;
   double max_tracking_error_m = 0;   //!< [m] largest ball offset from the grasp point inside the windows
   double max_window_ratio = 0;       //!< largest offset / box (or gripper penetration + 1) over the windows
+  double min_floor_clearance_m = 1e9; //!< [m] lowest point of the arm and gripper above the floor
   double max_discontinuity = 0;
   LimitKind binding = LimitKind::None;  //!< the kind with the smallest margin
   int binding_joint = -1;
@@ -88,6 +91,10 @@ class LimitChecker {
   CheckReport check(const Plan& plan, const CheckOptions& options = {}, double t_from = 0, double t_to = 0);
   //! Only the torques of a plan, every dt_s: the smallest margin 1 - |tau| / tau_max and its joint.
   double torque_margin(const Plan& plan, double t_from, double t_to, double dt_s, int* joint = nullptr);
+  //! [m] height above the floor of the lowest point of the link capsules and the gripper body at q.
+  double floor_clearance(const JointVector& q);
+  //! The smallest floor clearance of a plan over [t_from, t_to], every dt_s (and the time of it).
+  double min_floor_clearance(const Plan& plan, double t_from, double t_to, double dt_s, double* at_s = nullptr);
   //! One window of a plan every dt_s: max over samples of |offset_i| / box_i inside the window and of
   //! 1 + penetration / radius (ball into palm or fingers) over the clearance interval; <= 1 is good.
   //! `t_worst` and `offset_m` (gripper frame) receive the worst sample.
@@ -100,6 +107,7 @@ class LimitChecker {
   RobotDescription robot_;
   RobotKinematics empty_, held_;
   double ball_radius_m_;
+  std::vector<Eigen::Isometry3d> frames_;
 };
 
 }  // namespace juggler::planner

@@ -201,7 +201,9 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
   if (er.has_piece) n.cycle.pieces.push_back(er.piece);
   n.cycle.pieces.push_back(pe);
   if (!instant) n.cycle.windows = {window(0, catch_ball, 0, true), window(D, release_ball, 0, false)};
-  n.cycle_check = checker_.check(n.cycle);
+  CheckOptions co;
+  co.floor_clearance_m = cfg_.floor_clearance_m < 0 ? -INFINITY : cfg_.floor_clearance_m;
+  n.cycle_check = checker_.check(n.cycle, co);
   const double tmargin = 1 - cfg_.torque_scale;
   if (!n.cycle_check.ok() || n.cycle_check.margin_torque < tmargin) {
     if (n.cycle_check.margin_torque < tmargin)
@@ -228,7 +230,7 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
   if (!instant) {
     n.tail.windows = {window(0, BallFlight{n.p_throw, n.ballistic.v_throw, 0}, 0, false),
                       window(E, BallFlight{n.p_catch, n.ballistic.v_catch, E}, 0, true)};
-    const auto tail_check = checker_.check(n.tail);
+    const auto tail_check = checker_.check(n.tail, co);
     if (!tail_check.ok())
       return fail("tail check: " + tail_check.first_violation,
                   tail_check.max_window_ratio > 1 ? LimitKind::Tracking : tail_check.binding, tail_check.binding_joint);
@@ -413,6 +415,13 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
     p.pieces = {c.to};
     if (c.has_c) p.pieces.push_back(c.c);
     p.pieces.push_back(c.dwell);
+    const double floor =
+        cfg_.floor_clearance_m < 0 ? INFINITY : checker_.min_floor_clearance(p, ts, tr - hr, cfg_.torque_check_dt_s * 2);
+    if (floor < cfg_.floor_clearance_m) {
+      r.why = "the arm would come " + std::to_string(floor) + " m near the floor";
+      r.binding = LimitKind::Floor;
+      continue;
+    }
     int j = -1;
     const double tm = checker_.torque_margin(p, ts, tr - hr, cfg_.torque_check_dt_s, &j);
     if (tm < 1 - cfg_.torque_scale) {

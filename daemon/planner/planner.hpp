@@ -74,6 +74,7 @@ struct PlannerConfig {
   Eigen::Vector3d release_box_mps2{2, 2, 3};
   double box_share = 0.8;            //!< share of the catch box for the acceleration at the instant (rest: jerk)
   double accel_share = 0.9;          //!< contact accelerations stay at the ball's (g) unless a joint needs more than this share
+  double floor_clearance_m = -1;     //!< [m] every link and the gripper body keep this above the floor (< 0: off)
   double clear_s = 0.1;              //!< [s] ball clear of palm and fingers before a catch / after a release window
   double min_free_s = 0.04;          //!< [s] shortest free segment
   double torque_check_dt_s = 0.004;  //!< [s] inverse-dynamics check period inside the re-plan

@@ -151,7 +151,8 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
   }
   if (root.has("margins")) {
     auto n = root["margins"];
-    n.check_keys({"velocity_scale", "acceleration_scale", "torque_scale", "range_margin_deg", "separation_margin_m"});
+    n.check_keys({"velocity_scale", "acceleration_scale", "torque_scale", "range_margin_deg", "separation_margin_m", "floor_clearance_m"});
+    c->floor_clearance_m = n.get("floor_clearance_m", c->floor_clearance_m);
     c->velocity_scale = positive(n, "velocity_scale", c->velocity_scale);
     c->acceleration_scale = positive(n, "acceleration_scale", c->acceleration_scale);
     c->torque_scale = positive(n, "torque_scale", c->torque_scale);

@@ -16,6 +16,7 @@ const char* limit_name(LimitKind k) {
     case LimitKind::Tracking: return "tracking";
     case LimitKind::Boundary: return "boundary";
     case LimitKind::Solver: return "solver";
+    case LimitKind::Floor: return "floor clearance";
   }
   return "?";
 }

@@ -41,7 +41,7 @@ struct TrajOptOptions {
 };
 
 //! Kind of a limit.
-enum class LimitKind { None, Position, Velocity, Acceleration, Torque, Tracking, Boundary, Solver };
+enum class LimitKind { None, Position, Velocity, Acceleration, Torque, Tracking, Boundary, Solver, Floor };
 //! Printable name of a limit kind.
 const char* limit_name(LimitKind k);
 

@@ -9,7 +9,6 @@
 namespace juggler::sim {
 namespace {
 
-constexpr double kArmRadius[kNumJoints] = {0.065, 0.065, 0.06, 0.06, 0.055, 0.05, 0.045};  // [m] link capsules
 
 std::string v3(const Eigen::Vector3d& v) {
   std::ostringstream s;
@@ -137,7 +136,7 @@ std::string make_mjcf(const RobotDescription& robot, const ModelOptions& o) {
       << full_inertia(j.inertia) << "\"/>\n";
     const Eigen::Vector3d tip = i + 1 < kNumJoints ? robot.joints[i + 1].origin : robot.flange;
     x << ind << "  <geom name=\"iiwa_link_" << i + 1 << "_capsule\" class=\"robot\" type=\"capsule\" fromto=\"0 0 0 "
-      << v3(tip) << "\" size=\"" << num(kArmRadius[i]) << "\" rgba=\"0.9 0.45 0.1 1\"/>\n";
+      << v3(tip) << "\" size=\"" << num(j.radius_m) << "\" rgba=\"0.9 0.45 0.1 1\"/>\n";
     if (i + 1 == kNumJoints) gripper_xml(x, robot, ind + "  ");
     ind += "  ";
   }

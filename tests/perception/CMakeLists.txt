@@ -14,14 +14,23 @@ add_test(NAME perception_render COMMAND test_perception_render)
 set_tests_properties(perception_render PROPERTIES TIMEOUT 120)
 
 add_executable(test_perception_process test_perception_process.cpp)
-target_link_libraries(test_perception_process PRIVATE juggler_perception_run GTest::gtest)
+target_link_libraries(test_perception_process PRIVATE juggler_perception_run juggler_perception_score yaml-cpp GTest::gtest)
+target_include_directories(test_perception_process PRIVATE ${CMAKE_SOURCE_DIR}/tests/sim)  # sim_process.hpp
 if(TARGET juggler-sim)
   set(JUGGLER_SIM_BIN $<TARGET_FILE:juggler-sim>)
+  add_dependencies(test_perception_process juggler-sim juggler-perception)
 else()
   set(JUGGLER_SIM_BIN "")
 endif()
-add_test(NAME perception_process COMMAND test_perception_process $<TARGET_FILE:juggler-perception> ${JUGGLER_SIM_BIN})
-set_tests_properties(perception_process PROPERTIES LABELS integration TIMEOUT 90)
+target_compile_definitions(test_perception_process PRIVATE JUGGLER_SIM_EXE="${JUGGLER_SIM_BIN}"
+                                                           JUGGLER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# One ctest entry per case (each well under a minute).
+foreach(case CarriesOnThroughBadInputAndAStoppedCamera ClosedLoopWithoutNoise ClosedLoopWithDefaultNoise)
+  add_test(NAME perception_process.${case}
+           COMMAND test_perception_process --gtest_filter=PerceptionProcess.${case} $<TARGET_FILE:juggler-perception>
+                   ${JUGGLER_SIM_BIN})
+  set_tests_properties(perception_process.${case} PROPERTIES LABELS integration TIMEOUT 60)
+endforeach()
 
 # Smoke test of the benchmark at a tiny size (the figures come from `tools/juggler bench perception`).
 add_test(NAME perception_bench_smoke

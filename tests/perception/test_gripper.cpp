@@ -33,10 +33,16 @@ TEST(Gripper, BoxesCoverTheFingersButNotTheHeldBall) {
   EXPECT_TRUE(inside(grasp * (palm_flange - g.grasp_point)));
 }
 
-TEST(Gripper, HoldingOnlyWhenClosedAtTheBallsWidth) {
+TEST(Gripper, HoldingOnlyWhenSqueezingAtTheBallsWidth) {
   const Eigen::Isometry3d pose = Eigen::Translation3d(0.4, 0, 1.0) * Eigen::Isometry3d::Identity();
-  EXPECT_TRUE(gripper_state(pose, Eigen::Vector3d::Zero(), 39.0, 0.02, 8).holding);
-  EXPECT_FALSE(gripper_state(pose, Eigen::Vector3d::Zero(), 110.0, 0.02, 8).holding);  // open
-  EXPECT_FALSE(gripper_state(pose, Eigen::Vector3d::Zero(), 2.0, 0.02, 8).holding);    // closed on nothing
-  EXPECT_EQ(gripper_state(pose, Eigen::Vector3d::Zero(), 40.0, 0.02, 8).grasp_point_m, pose.translation());
+  const Eigen::Matrix<double, 6, 1> still = Eigen::Matrix<double, 6, 1>::Zero();
+  auto holding = [&](double opening_mm, double force_n) {
+    return gripper_state(pose, still, opening_mm, force_n, 0.02, 8, 2).holding;
+  };
+  EXPECT_TRUE(holding(39.0, 15));
+  EXPECT_FALSE(holding(110.0, 0));  // open
+  EXPECT_FALSE(holding(2.0, 40));   // closed on nothing, target 0
+  EXPECT_FALSE(holding(34.0, 0));   // closed on nothing at a target near the ball's width: no grip force
+  EXPECT_FALSE(holding(44.0, 0.1)); // closing, passing the ball's width
+  EXPECT_EQ(gripper_state(pose, still, 40.0, 15, 0.02, 8, 2).grasp_point_m, pose.translation());
 }

@@ -1,6 +1,8 @@
 // Ballistic Kalman tracking, association with stable ids, the held ball, and frame-set assembly.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <random>
 
 #include "frame_set.hpp"
@@ -17,6 +19,15 @@ BallDetection det(const Eigen::Vector3d& p, double sigma = 0.001) {
   d.num_points = 50;
   d.num_cameras = 3;
   return d;
+}
+
+//! A gripper closed on a ball at `grasp`.
+GripperState holding_at(const Eigen::Vector3d& grasp) {
+  GripperState grip;
+  grip.valid = true;
+  grip.holding = true;
+  grip.grasp_point_m = grasp;
+  return grip;
 }
 
 Eigen::Vector3d ballistic(const Eigen::Vector3d& p0, const Eigen::Vector3d& v0, double t) {
@@ -69,10 +80,7 @@ TEST(Tracker, CrossingBallsKeepTheirIds) {
 
 TEST(Tracker, HeldBallIsKnownWithoutDetectionsAndFliesOnRelease) {
   BallTracker tr;
-  GripperState grip;
-  grip.valid = true;
-  grip.holding = true;
-  grip.grasp_point_m = Eigen::Vector3d(0.5, 0, 0.9);
+  GripperState grip = holding_at({0.5, 0, 0.9});
   tr.update(0, {}, grip);  // hidden by the fingers: still there
   ASSERT_EQ(tr.num_confirmed(), 1);
   EXPECT_TRUE(tr.tracks()[0].held);
@@ -91,6 +99,52 @@ TEST(Tracker, HeldBallIsKnownWithoutDetectionsAndFliesOnRelease) {
   EXPECT_EQ(tr.tracks()[0].id, id);
   EXPECT_FALSE(tr.tracks()[0].held);
   EXPECT_NEAR(tr.tracks()[0].x[5], 3 - 9.81 * 10 / 60.0, 0.05);
+}
+
+TEST(Tracker, HeldBallSitsWhereItIsSeenInTheHandAndTurnsWithIt) {
+  BallTracker tr;
+  GripperState grip = holding_at({0.5, 0, 0.9});
+  const Eigen::Vector3d in_hand(0.0, 0.006, 0.004);  // the ball sits 7 mm off the grasp point
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0, 0.001);
+  for (int k = 0; k < 20; ++k)
+    tr.update(k * 16667, {det(grip.grasp_point_m + in_hand + Eigen::Vector3d(g(rng), g(rng), g(rng)))}, grip);
+  ASSERT_EQ(tr.tracks().size(), 1u);
+  EXPECT_LT((tr.tracks()[0].x.head<3>() - (grip.grasp_point_m + in_hand)).norm(), 0.001);
+  // The hand turns 90 degrees about z and moves: the ball goes with it, hidden.
+  grip.rotation = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  grip.grasp_point_m += Eigen::Vector3d(0.1, 0, 0);
+  grip.angular_velocity_rps = Eigen::Vector3d(0, 0, 2);
+  tr.update(20 * 16667, {}, grip);
+  const Track& t = tr.tracks()[0];
+  const Eigen::Vector3d r = grip.rotation * in_hand;
+  EXPECT_LT((t.x.head<3>() - (grip.grasp_point_m + r)).norm(), 0.001);
+  EXPECT_LT((t.x.tail<3>() - grip.angular_velocity_rps.cross(r)).norm(), 0.002);
+  EXPECT_TRUE(t.held);
+}
+
+TEST(Tracker, BallThatBouncesOffAFingerKeepsItsId) {
+  BallTracker tr;
+  const Eigen::Vector3d p0(0.4, 0, 1.0), v0(0.0, 0.5, 2.0);
+  for (int k = 0; k <= 20; ++k) {
+    const double t = k / 60.0;
+    tr.update(static_cast<std::int64_t>(t * 1e6), {det(ballistic(p0, v0, t))});
+  }
+  ASSERT_EQ(tr.num_confirmed(), 1);
+  const int id = tr.tracks()[0].id;
+  // Bounce: the y velocity reverses (far outside the filter's gate), then free flight again.
+  const double tb = 20 / 60.0;
+  const Eigen::Vector3d pb = ballistic(p0, v0, tb), vb(0.0, -0.8, 2.0 - 9.81 * tb);
+  for (int k = 1; k <= 15; ++k) {
+    const double t = k / 60.0;
+    tr.update(static_cast<std::int64_t>((tb + t) * 1e6), {det(ballistic(pb, vb, t))});
+    ASSERT_EQ(tr.tracks().size(), 1u) << "a second track after the bounce, frame " << k;
+    EXPECT_EQ(tr.tracks()[0].id, id);
+  }
+  const Track& t = tr.tracks()[0];
+  EXPECT_EQ(t.reacquired, 1);
+  EXPECT_LT((t.x.head<3>() - ballistic(pb, vb, 15 / 60.0)).norm(), 0.002);
+  EXPECT_LT((t.x.tail<3>() - (vb + Eigen::Vector3d(0, 0, -9.81 * 15 / 60.0))).norm(), 0.05);
 }
 
 TEST(Tracker, LostTrackIsDropped) {

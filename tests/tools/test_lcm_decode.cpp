@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "all_msgs.hpp"
+#include "lcm_check.hpp"
 #include "lcm_decode.hpp"
 
 using namespace juggler::lcmtypes;
@@ -170,4 +171,35 @@ TEST(LcmDecode, TruncatedUnknownAndLimitedArrays) {
   const json j = decode_message(registry(), buf.data(), buf.size(), opt).value;
   ASSERT_EQ(j["joint_position_ipo"].size(), 3u);
   EXPECT_EQ(j["joint_position_ipo"][2], "... 5 more");
+}
+
+// The length check (what bus::decode_checked runs before the generated decoders) passes what the generated
+// encoders write, for every type, and refuses counts and string lengths the bytes do not hold.
+TEST(LcmCheck, PassesEveryEncodedTypeAndRefusesImpossibleLengths) {
+  const LengthChecker check(registry());
+  for_each_generated_type([&](auto msg, const char* name) {
+    const auto buf = encode(msg);
+    EXPECT_EQ(check.check(buf.data(), buf.size()), "") << name;
+    if (buf.size() > 8) {
+      EXPECT_NE(check.check(buf.data(), buf.size() - 1), "") << name << " truncated";
+    }
+  });
+  juggler::sim_status_t st{};
+  st.num_rejected = 2;
+  st.rejected_channel = {"IIWA_COMMAND", "SIM_CONTROL"};
+  st.rejected_count = {5, 1};
+  st.last_rejection = "x";
+  auto buf = encode(st);
+  EXPECT_EQ(check.check(buf.data(), buf.size()), "");
+  // num_rejected is at byte 8 + (8 + 1 + 1 + 8 * 6) = 66, the first channel's length at 70.
+  for (const uint32_t bad : {0x80000000u, 0x7FFFFFFFu, 0u}) {
+    auto b = buf;
+    for (int i = 0; i < 4; ++i) b[70 + i] = static_cast<uint8_t>(bad >> (24 - 8 * i));
+    EXPECT_NE(check.check(b.data(), b.size()).find("rejected_channel"), std::string::npos) << bad;
+    b = buf;
+    for (int i = 0; i < 4; ++i) b[66 + i] = static_cast<uint8_t>(bad >> (24 - 8 * i));
+    EXPECT_NE(check.check(b.data(), b.size()), "") << "num_rejected " << bad;
+  }
+  buf.push_back(0);
+  EXPECT_NE(check.check(buf.data(), buf.size()).find("left over"), std::string::npos);
 }

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <unistd.h>
 
+#include <chrono>
+#include <cstdlib>
 #include <fstream>
 
 #include "scenario.hpp"
@@ -98,4 +101,125 @@ TEST(Scenario, SubstitutesVariablesAndIncludes) {
   EXPECT_EQ(s.processes[0].argv[2], "iiwa14");
   EXPECT_EQ(s.processes[0].argv[4], "42");
   EXPECT_TRUE(s.processes[0].ends_run);
+}
+
+TEST(Supervisor, KillWithoutRestartStaysDownAndTheRunGoesOn) {
+  FaultSpec f;
+  f.kind = "kill";
+  f.at_s = 0.3;
+  f.process = "controller";
+  f.restart = false;
+  auto ctl = sh("controller", "sleep 30", Restart::kOnFailure);  // the policy must not bring it back
+  Supervisor s({sh("sim", "sleep 1.2; exit 0", Restart::kNever, true), ctl}, {f}, "");
+  const auto out = s.run(10);
+  EXPECT_EQ(out.exit_code, 0) << out.failed_process << " " << out.reason;
+  ASSERT_EQ(out.faults.size(), 1u);
+  EXPECT_TRUE(out.faults[0].fired);
+  EXPECT_NEAR(out.faults[0].t_wall_s, 0.3, 0.15);
+  EXPECT_GT(out.faults[0].epoch_us, 0);
+  EXPECT_EQ(out.restarts.at("controller"), 0);
+  ASSERT_GE(out.exits.size(), 2u);
+  EXPECT_EQ(out.exits[0].process, "controller");
+  EXPECT_TRUE(out.exits[0].by_fault);
+  EXPECT_FALSE(out.exits[0].restarted);
+  EXPECT_NE(out.exits[0].status.find("signal 9"), std::string::npos) << out.exits[0].status;
+  EXPECT_EQ(out.alive_at_end, std::vector<std::string>{"sim"});
+}
+
+TEST(Supervisor, FaultsFireOnTheSimulatedClockAndStartDeferredProcesses) {
+  const std::string marker = "/tmp/juggler_test_deferred_" + std::to_string(getpid());
+  std::remove(marker.c_str());
+  auto inject = sh("inject", "echo x > " + marker);
+  inject.deferred = true;
+  FaultSpec f;
+  f.kind = "malformed";
+  f.action = FaultSpec::Action::kStart;
+  f.process = "inject";
+  f.at_sim_s = 5.0;  // the clock below reaches 5 s after 0.5 s of wall time
+  const auto t0 = std::chrono::steady_clock::now();
+  auto clock = [t0] { return 10.0 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  Supervisor s({sh("sim", "sleep 1.2; exit 0", Restart::kNever, true), inject}, {f}, "", clock);
+  const auto out = s.run(10);
+  EXPECT_EQ(out.exit_code, 0) << out.failed_process << " " << out.reason;
+  ASSERT_EQ(out.faults.size(), 1u);
+  EXPECT_TRUE(out.faults[0].fired);
+  EXPECT_GE(out.faults[0].sim_s, 5.0);
+  EXPECT_NEAR(out.faults[0].t_wall_s, 0.5, 0.2);
+  std::ifstream in(marker);
+  EXPECT_TRUE(in.good()) << "the deferred process never ran";
+  bool clean_exit = false;
+  for (const auto& e : out.exits) clean_exit = clean_exit || (e.process == "inject" && e.clean && !e.at_stop);
+  EXPECT_TRUE(clean_exit);
+  std::remove(marker.c_str());
+}
+
+TEST(Supervisor, SamplesTheResidentMemoryOfEveryInstance) {
+  // The shell holds 40 MB in a variable after 0.5 s. Sampled every 0.2 s.
+  const auto big = sh("big", "sleep 0.5; x=$(head -c 40000000 /dev/zero | tr '\\0' a); sleep 30");
+  Supervisor s({sh("sim", "sleep 2.0; exit 0", Restart::kNever, true), big}, {}, "");
+  const auto out = s.run(10, 0.2);
+  EXPECT_EQ(out.exit_code, 0) << out.reason;
+  const MemorySeries* m = nullptr;
+  for (const auto& x : out.memory)
+    if (x.process == "big") m = &x;
+  ASSERT_NE(m, nullptr);
+  ASSERT_GE(m->rss_mb.size(), 5u);
+  EXPECT_EQ(m->instance, 1);
+  EXPECT_GT(m->rss_mb.back() - m->rss_mb.front(), 35.0) << "the 40 MB allocation was not seen";
+  EXPECT_LT(m->rss_mb.front(), 30.0);
+  EXPECT_GT(read_vmrss_kb(getpid()), 0);
+  EXPECT_EQ(read_vmrss_kb(-5), -1);
+}
+
+TEST(Scenario, FaultKindsBecomeArgumentsProcessesAndSignals) {
+  std::ofstream("/tmp/juggler_fault_base.yaml")
+      << "ball_source: truth\nprocesses:\n"
+         "  - {name: sim, cmd: [juggler-sim, --lcm-url, '${lcm_url}'], ends_run: true}\n"
+         "  - {name: planner, cmd: [juggler-planner], restart: on-failure}\n";
+  std::ofstream("/tmp/juggler_fault_top.yaml")
+      << "include: juggler_fault_base.yaml\nname: f\nfaults:\n"
+         "  - {kind: packet_drops, fraction: 0.01}\n"
+         "  - {kind: release_perturbed, sigma: 0.02}\n"
+         "  - {kind: kill, process: planner, at_sim_s: 6}\n"
+         "  - {kind: restart, process: planner, at_s: 2}\n"
+         "  - {kind: malformed, at_sim_s: 4, seconds: 3, rate: 1000}\n";
+  setenv("LCM_DEFAULT_URL", "udpm://239.255.76.70:7001?ttl=0", 1);
+  const auto s = load_scenario("/tmp/juggler_fault_top.yaml");
+  unsetenv("LCM_DEFAULT_URL");
+  ASSERT_EQ(s.processes.size(), 3u);
+  const std::vector<std::string> sim = {"juggler-sim",     "--lcm-url", "udpm://239.255.76.70:7001?ttl=0",
+                                        "--drop-fraction", "0.01",      "--release-sigma",
+                                        "0.02"};
+  EXPECT_EQ(s.processes[0].argv, sim);
+  EXPECT_EQ(s.processes[2].name, "inject");
+  EXPECT_TRUE(s.processes[2].deferred);
+  EXPECT_EQ(s.processes[2].argv.at(0), "juggler-inject");
+  ASSERT_EQ(s.faults.size(), 5u);
+  EXPECT_EQ(s.faults[0].action, FaultSpec::Action::kNone);
+  EXPECT_EQ(s.faults[0].params.at("fraction"), "0.01");
+  EXPECT_EQ(s.faults[2].action, FaultSpec::Action::kSignal);
+  EXPECT_EQ(s.faults[2].signal, SIGKILL);
+  EXPECT_DOUBLE_EQ(s.faults[2].at_sim_s, 6);
+  EXPECT_TRUE(s.faults[2].restart);
+  EXPECT_EQ(s.faults[3].signal, SIGTERM);
+  EXPECT_DOUBLE_EQ(s.faults[3].at_s, 2);
+  EXPECT_LT(s.faults[3].at_sim_s, 0);
+  EXPECT_EQ(s.faults[4].action, FaultSpec::Action::kStart);
+  EXPECT_EQ(s.faults[4].process, "inject");
+
+  auto fails_naming = [](const std::string& faults, const std::string& word) {
+    std::ofstream("/tmp/juggler_fault_bad.yaml") << "include: juggler_fault_base.yaml\nname: f\nfaults:\n" << faults;
+    try {
+      load_scenario("/tmp/juggler_fault_bad.yaml");
+      ADD_FAILURE() << "accepted: " << faults;
+    } catch (const juggler::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
+    }
+  };
+  fails_naming("  - {kind: meteor}\n", "unknown fault kind");
+  fails_naming("  - {kind: ball_noise, scale: 2}\n", "ball_source: perception");
+  fails_naming("  - {kind: kill, process: perception, at_s: 1}\n", "no process named 'perception'");
+  fails_naming("  - {kind: kill, process: planner}\n", "at_s");
+  fails_naming("  - {kind: packet_drops, fraction: 2}\n", "fraction");
+  fails_naming("  - {kind: kill, process: planner, at_s: 1, restart: true, when: 3}\n", "when");
 }

@@ -1,22 +1,26 @@
 // juggler-launch SCENARIO: start and supervise the processes of a scenario.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <unistd.h>
 
 #include "scenario.hpp"
+#include "sim_clock.hpp"
 #include "supervisor.hpp"
 
 
 int main(int argc, char** argv) {
   CLI::App app{"Start the simulator, controller, planner and perception of a scenario as supervised processes.\n"
                "Output lines are prefixed with the process name; Ctrl-C stops them all."};
-  std::string scenario;
+  std::string scenario, lcm_url;
   double max_wall_s = 0;
   bool dry_run = false;
   app.add_option("scenario", scenario, "scenario name (configs/scenarios/NAME.yaml) or path")->required();
   app.add_option("--max-wall-s", max_wall_s, "stop with a failure after this much wall time (0: none)");
   app.add_flag("--dry-run", dry_run, "print the command lines and exit");
+  app.add_option("--lcm-url", lcm_url, "LCM URL of every process (default: $LCM_DEFAULT_URL, else LCM's)");
   CLI11_PARSE(app, argc, argv);
+  if (!lcm_url.empty()) setenv("LCM_DEFAULT_URL", lcm_url.c_str(), 1);
   try {
     auto s = juggler::launch::load_scenario(scenario);
     if (dry_run) {
@@ -27,8 +31,11 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
-    juggler::launch::Supervisor sup(s.processes, s.faults, juggler::launch::self_dir());
+    juggler::launch::SimClock clock(s.lcm_url);  // for faults scheduled in simulated time
+    juggler::launch::Supervisor sup(s.processes, s.faults, juggler::launch::self_dir(),
+                                    [&clock] { return clock.seconds(); });
     const auto out = sup.run(max_wall_s);
+    for (const auto& f : out.faults) std::printf("launch: fault: %s\n", f.text.c_str());
     if (out.exit_code == 1)
       std::fprintf(stderr, "launch: process '%s' failed: %s\n", out.failed_process.c_str(), out.reason.c_str());
     return out.exit_code;

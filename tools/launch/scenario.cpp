@@ -2,6 +2,7 @@
 
 #include <signal.h>
 
+#include <cstdlib>
 #include <sstream>
 
 namespace juggler::launch {
@@ -52,12 +53,95 @@ std::string scenario_file(const std::string& n) {
   return config_dir() + "/scenarios/" + n + ".yaml";
 }
 
+std::string default_lcm_url() {
+  const char* env = std::getenv("LCM_DEFAULT_URL");
+  return env && *env ? env : "udpm://239.255.76.67:7667?ttl=0";
+}
+
+namespace {
+
+// One fault entry of a scenario: its kind and parameters; process-argument kinds edit the processes later.
+FaultSpec parse_fault(const ConfigNode& n, Scenario& s) {
+  FaultSpec f;
+  const bool legacy = n.has("kill");  // {kill: NAME, at_s: T, signal: KILL, restart: true}
+  f.kind = legacy ? "kill" : n["kind"].as_string();
+  for (const auto& kv : n.yaml()) {
+    const auto k = kv.first.as<std::string>();
+    if (k == "kind") continue;
+    if (kv.second.IsScalar()) {
+      f.params[k] = kv.second.as<std::string>();
+    } else {
+      std::stringstream t;
+      t << YAML::Dump(kv.second);
+      f.params[k] = t.str();
+    }
+  }
+  auto when = [&] {
+    if (n.has("at_s") == n.has("at_sim_s")) n.fail("expected one of at_s (wall time) or at_sim_s (simulated time)");
+    if (n.has("at_s")) f.at_s = n["at_s"].as_double();
+    else f.at_sim_s = n["at_sim_s"].as_double();
+    if (f.at_s < 0 || (n.has("at_sim_s") && f.at_sim_s < 0)) n.fail("a fault time must be >= 0");
+  };
+  if (legacy || f.kind == "kill" || f.kind == "restart") {
+    const bool restart_kind = f.kind == "restart";
+    if (legacy) n.check_keys({"kill", "at_s", "at_sim_s", "signal", "restart"});
+    else if (restart_kind) n.check_keys({"kind", "process", "at_s", "at_sim_s", "signal"});
+    else n.check_keys({"kind", "process", "at_s", "at_sim_s", "signal", "restart"});
+    f.action = FaultSpec::Action::kSignal;
+    f.process = (legacy ? n["kill"] : n["process"]).as_string();
+    f.signal = n.has("signal") ? signal_number(n["signal"]) : restart_kind ? SIGTERM : SIGKILL;
+    f.restart = restart_kind || n.get("restart", true);
+    when();
+  } else if (f.kind == "malformed") {
+    n.check_keys({"kind", "at_s", "at_sim_s", "seconds", "rate", "seed", "channels"});
+    f.action = FaultSpec::Action::kStart;
+    f.process = s.processes.empty() ? "inject" : "inject" + std::to_string(s.processes.size() + 1);  // inject2, ...
+    when();
+    ProcessSpec p;
+    p.name = f.process;
+    p.deferred = true;
+    const double seconds = n.get("seconds", 5.0), rate = n.get("rate", 2000.0);
+    if (seconds <= 0 || rate <= 0) n.fail("seconds and rate must be > 0");
+    p.argv = {"juggler-inject", "--seconds", fmt(seconds), "--rate", fmt(rate), "--seed",
+              std::to_string(n.get("seed", 1)), "--lcm-url", s.lcm_url};
+    if (n.has("channels")) {
+      p.argv.push_back("--channels");
+      p.argv.push_back(n["channels"].as_string());
+    }
+    s.processes.push_back(p);
+  } else if (f.kind == "release_perturbed" || f.kind == "packet_drops" || f.kind == "ball_noise") {
+    f.action = FaultSpec::Action::kNone;
+    f.process = "sim";
+    if (f.kind == "ball_noise") {
+      n.check_keys({"kind", "scale"});
+      // juggler-sim has no ground-truth noise: ball-state noise is the cameras' depth noise, through perception.
+      if (s.ball_source != "perception")
+        n.fail("ball_noise needs ball_source: perception (the simulator's ground truth has no noise option)");
+      s.noise = n["scale"].as_double();
+      if (s.noise <= 0) n["scale"].fail("must be > 0");
+    } else {
+      const char* key = f.kind == "release_perturbed" ? "sigma" : "fraction";
+      n.check_keys({"kind", key});
+      const double v = n[key].as_double();
+      if (v <= 0 || v > 1) n[key].fail("must be in (0, 1]");
+    }
+  } else {
+    n["kind"].fail("unknown fault kind '" + f.kind +
+                   "' (kill, restart, malformed, release_perturbed, packet_drops, ball_noise)");
+  }
+  return f;
+}
+
+}  // namespace
+
 Scenario load_scenario(const std::string& name_or_path, const std::string& out_dir) {
   Scenario s;
   s.file = scenario_file(name_or_path);
+  s.lcm_url = default_lcm_url();
   ConfigNode root(load_with_includes(s.file, 0), s.file, "");
   root.check_keys({"name", "description", "robot", "profile", "mode", "ball_source", "balls", "height_m",
-                   "duration_s", "seed", "noise", "processes", "faults", "targets", "planner", "sim", "perception"});
+                   "duration_s", "seed", "noise", "processes", "faults", "targets", "planner", "sim", "perception",
+                   "memory", "max_drops"});
   s.name = root.get("name", s.file);
   s.robot = root.get("robot", s.robot);
   s.profile = root.get("profile", s.profile);
@@ -72,16 +156,32 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
   s.duration_s = root.get("duration_s", s.duration_s);
   s.seed = root.get("seed", s.seed);
   s.noise = root.get("noise", s.noise);
+  if (root.has("memory")) {
+    const auto m = root["memory"];
+    m.check_keys({"max_growth_mb", "warmup_s"});
+    s.memory_max_growth_mb = m.get("max_growth_mb", s.memory_max_growth_mb);
+    s.memory_warmup_s = m.get("warmup_s", s.memory_warmup_s);
+  }
+  s.max_drops = root.get("max_drops", s.max_drops);
   std::stringstream text;
   text << root.yaml();
   s.text = text.str();
+
+  // Faults first: ball_noise sets the noise the process arguments use, malformed adds a deferred process.
+  std::vector<ProcessSpec> fault_processes;
+  if (root.has("faults")) {
+    auto f = root["faults"];
+    for (std::size_t i = 0; i < f.size(); ++i) s.faults.push_back(parse_fault(f.at(i), s));
+    fault_processes.swap(s.processes);
+  }
 
   auto subst = [&](std::string a) {
     const std::pair<const char*, std::string> vars[] = {
         {"${robot}", s.robot},           {"${profile}", s.profile},         {"${mode}", s.mode},
         {"${balls}", std::to_string(s.balls)}, {"${height_m}", fmt(s.height_m)}, {"${duration_s}", fmt(s.duration_s)},
         {"${seed}", std::to_string(s.seed)},   {"${ball_source}", s.ball_source}, {"${noise}", fmt(s.noise)},
-        {"${out}", out_dir.empty() ? std::string(".") : out_dir}, {"${config_dir}", config_dir()}};
+        {"${out}", out_dir.empty() ? std::string(".") : out_dir}, {"${config_dir}", config_dir()},
+        {"${lcm_url}", s.lcm_url}};
     for (const auto& [k, v] : vars)
       for (std::size_t p; (p = a.find(k)) != std::string::npos;) a.replace(p, std::string(k).size(), v);
     return a;
@@ -118,21 +218,18 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
     ps.start_delay_s = p.get("start_delay_s", 0.0);
     s.processes.push_back(ps);
   }
-  if (root.has("faults")) {
-    auto f = root["faults"];
-    for (std::size_t i = 0; i < f.size(); ++i) {
-      auto n = f.at(i);
-      if (!n.has("kill")) continue;  // other fault kinds are handled by the processes themselves
-      FaultSpec fs;
-      fs.at_s = n["at_s"].as_double();
-      fs.process = n["kill"].as_string();
-      fs.signal = n.has("signal") ? signal_number(n["signal"]) : SIGKILL;
-      fs.restart = n.get("restart", true);
-      bool known = false;
-      for (const auto& p : s.processes) known = known || p.name == fs.process;
-      if (!known) n["kill"].fail("no process named '" + fs.process + "' in this scenario");
-      s.faults.push_back(fs);
-    }
+  for (auto& p : fault_processes) s.processes.push_back(p);
+
+  for (std::size_t i = 0; i < s.faults.size(); ++i) {
+    auto& f = s.faults[i];
+    ProcessSpec* target = nullptr;
+    for (auto& p : s.processes)
+      if (p.name == f.process) target = &p;
+    const auto node = root["faults"].at(i);
+    if (!target) node.fail("no process named '" + f.process + "' in this scenario");
+    auto& a = target->argv;
+    if (f.kind == "release_perturbed") a.insert(a.end(), {"--release-sigma", f.params.at("sigma")});
+    if (f.kind == "packet_drops") a.insert(a.end(), {"--drop-fraction", f.params.at("fraction")});
   }
   return s;
 }

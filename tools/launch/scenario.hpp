@@ -23,14 +23,24 @@ struct Scenario {
   int seed = 1;
   double noise = 0;                      //!< ball-state / depth noise scale (0 = off, 1 = default model)
   std::vector<ProcessSpec> processes;
-  std::vector<FaultSpec> faults;
+  std::vector<FaultSpec> faults;         //!< in the order of the scenario's `faults:` list
+  std::string lcm_url;                   //!< ${lcm_url}: $LCM_DEFAULT_URL, else LCM's default group
+  double memory_max_growth_mb = -1;      //!< memory.max_growth_mb: RSS growth allowed after warm-up (< 0: none)
+  double memory_warmup_s = 30;           //!< memory.warmup_s: [s] wall time before the growth baseline
+  int max_drops = -1;                    //!< ok needs at most this many drops (< 0: any), e.g. 0 for the soak
   std::string text;                      //!< the merged YAML, for the run's metadata
 };
 
 //! Loads a scenario; `include: other.yaml` merges a base file (the scenario's keys win).
 //! Process arguments may use ${robot} ${profile} ${mode} ${balls} ${height_m} ${duration_s} ${seed}
-//! ${ball_source} ${noise} ${out}. Throws ConfigError naming the key.
+//! ${ball_source} ${noise} ${out} ${config_dir} ${lcm_url}. Faults (docs/tools.md "Faults"): kill, restart
+//! (signals on a wall or simulated-time schedule), malformed (a deferred juggler-inject process),
+//! release_perturbed / packet_drops (juggler-sim arguments), ball_noise (the depth noise scale, perception
+//! in the loop). Throws ConfigError naming the key.
 Scenario load_scenario(const std::string& path, const std::string& out_dir = "");
+
+//! $LCM_DEFAULT_URL when set, else LCM's default udpm group.
+std::string default_lcm_url();
 
 //! configs/scenarios/<name>.yaml for a bare name, else the path itself.
 std::string scenario_file(const std::string& name_or_path);

@@ -8,7 +8,9 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 #include <thread>
 
@@ -21,6 +23,11 @@ void on_signal(int) { g_interrupted = 1; }
 double now_s() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+int64_t epoch_us() {
+  using namespace std::chrono;
+  return duration_cast<microseconds>(system_clock::now().time_since_epoch()).count();
 }
 
 std::string describe_status(int status) {
@@ -47,14 +54,17 @@ Restart parse_restart(const std::string& s) {
   throw std::invalid_argument("restart policy '" + s + "' is not one of never, on-failure, always");
 }
 
-Supervisor::Supervisor(std::vector<ProcessSpec> processes, std::vector<FaultSpec> faults, std::string bin_dir)
-    : faults_(std::move(faults)), bin_dir_(std::move(bin_dir)) {
+Supervisor::Supervisor(std::vector<ProcessSpec> processes, std::vector<FaultSpec> faults, std::string bin_dir,
+                       std::function<double()> sim_clock)
+    : faults_(std::move(faults)), bin_dir_(std::move(bin_dir)), sim_clock_(std::move(sim_clock)) {
   for (auto& p : processes) {
     Child c;
     c.spec = std::move(p);
     children_.push_back(std::move(c));
   }
 }
+
+double Supervisor::elapsed() const { return now_s() - t0_; }
 
 void Supervisor::start(Child& c) {
   int fds[2];
@@ -82,6 +92,12 @@ void Supervisor::start(Child& c) {
   fcntl(fds[0], F_SETFL, O_NONBLOCK);
   c.pid = pid;
   c.out_fd = fds[0];
+  MemorySeries m;
+  m.process = c.spec.name;
+  m.instance = ++c.instances;
+  m.pid = pid;
+  c.memory = out_.memory.size();
+  out_.memory.push_back(std::move(m));
   std::fprintf(stdout, "[launch] started %s (pid %d): %s\n", c.spec.name.c_str(), pid, args[0].c_str());
   std::fflush(stdout);
 }
@@ -113,6 +129,32 @@ void Supervisor::drain(Child& c, bool all) {
   std::fflush(stdout);
 }
 
+void Supervisor::record_exit(Child& c, int status, bool by_fault, bool at_stop) {
+  ExitRecord e;
+  e.process = c.spec.name;
+  e.pid = c.pid;
+  e.t_wall_s = elapsed();
+  e.epoch_us = epoch_us();
+  e.status = describe_status(status);
+  e.clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  e.by_fault = by_fault;
+  e.at_stop = at_stop;
+  out_.exits.push_back(e);
+  c.pid = -1;
+}
+
+void Supervisor::sample_memory() {
+  const double t = elapsed();
+  for (auto& c : children_) {
+    if (c.pid <= 0) continue;
+    const long kb = read_vmrss_kb(c.pid);
+    if (kb < 0) continue;  // exited, not yet reaped
+    auto& m = out_.memory[c.memory];
+    m.t_s.push_back(t);
+    m.rss_mb.push_back(kb / 1024.0);
+  }
+}
+
 void Supervisor::stop_all() {
   for (auto& c : children_)
     if (c.pid > 0) kill(-c.pid, SIGINT);
@@ -124,7 +166,7 @@ void Supervisor::stop_all() {
       drain(c, true);
       int status = 0;
       if (waitpid(c.pid, &status, WNOHANG) == c.pid) {
-        c.pid = -1;
+        record_exit(c, status, false, true);
       } else {
         alive = true;
       }
@@ -135,8 +177,9 @@ void Supervisor::stop_all() {
         if (c.pid > 0) {
           std::fprintf(stdout, "[launch] %s did not stop on SIGINT; SIGKILL\n", c.spec.name.c_str());
           kill(-c.pid, SIGKILL);
-          waitpid(c.pid, nullptr, 0);
-          c.pid = -1;
+          int status = 0;
+          waitpid(c.pid, &status, 0);
+          record_exit(c, status, false, true);
         }
       break;
     }
@@ -145,86 +188,151 @@ void Supervisor::stop_all() {
   for (auto& c : children_) drain(c, true);
 }
 
-Outcome Supervisor::run(double max_wall_s) {
+Outcome Supervisor::run(double max_wall_s, double memory_period_s) {
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
   signal(SIGPIPE, SIG_IGN);
-  Outcome out;
-  const double t0 = now_s();
+  out_ = Outcome{};
+  out_.faults.resize(faults_.size());
+  for (std::size_t i = 0; i < faults_.size(); ++i) out_.faults[i].index = i;
+  t0_ = now_s();
+  std::vector<bool> fault_done(faults_.size(), false);
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    if (faults_[i].action != FaultSpec::Action::kNone) continue;
+    // Acts through the processes' arguments from the start.
+    auto& r = out_.faults[i];
+    r.fired = true;
+    r.t_wall_s = 0;
+    r.epoch_us = epoch_us();
+    r.sim_s = 0;
+    r.text = faults_[i].kind + " from the start";
+    fault_done[i] = true;
+  }
+  auto finish = [&] {
+    for (auto& k : children_) out_.restarts[k.spec.name] = k.restarts;
+    for (std::size_t i = 0; i < faults_.size(); ++i)
+      if (!fault_done[i]) out_.faults[i].text = "never fired: the run ended first";
+    return out_;
+  };
   for (auto& c : children_) {
+    if (c.spec.deferred) continue;
     if (c.spec.start_delay_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(c.spec.start_delay_s));
     start(c);
   }
-  std::vector<bool> fault_done(faults_.size(), false);
+  double next_sample = memory_period_s;  // the first sample after start-up
   while (!g_interrupted) {
     std::vector<pollfd> pfds;
     for (auto& c : children_)
       if (c.out_fd >= 0) pfds.push_back({c.out_fd, POLLIN, 0});
     poll(pfds.data(), pfds.size(), 20);
     for (auto& c : children_) drain(c, false);
-    const double t = now_s() - t0;
+    const double t = elapsed();
+    if (memory_period_s > 0 && t >= next_sample) {
+      sample_memory();
+      next_sample = t + memory_period_s;
+    }
     for (std::size_t i = 0; i < faults_.size(); ++i) {
-      if (fault_done[i] || t < faults_[i].at_s) continue;
+      if (fault_done[i]) continue;
+      const auto& f = faults_[i];
+      const double sim = sim_clock_ ? sim_clock_() : -1.0;
+      if (f.at_sim_s >= 0 ? sim < f.at_sim_s : t < f.at_s) continue;
       fault_done[i] = true;
+      auto& r = out_.faults[i];
+      r.t_wall_s = t;
+      r.epoch_us = epoch_us();
+      r.sim_s = sim;
       for (auto& c : children_) {
-        if (c.spec.name != faults_[i].process || c.pid <= 0) continue;
-        c.planned_restart = faults_[i].restart;
-        kill(-c.pid, faults_[i].signal);
-        out.faults_injected.push_back("t=" + std::to_string(t) + " s: signal " + std::to_string(faults_[i].signal) +
-                                      " to " + c.spec.name + (faults_[i].restart ? ", restarted" : ""));
-        std::fprintf(stdout, "[launch] fault: %s\n", out.faults_injected.back().c_str());
+        if (c.spec.name != f.process) continue;
+        char when[96];
+        std::snprintf(when, sizeof when, "t=%.2f s wall, %.3f s simulated: ", t, sim);
+        if (f.action == FaultSpec::Action::kSignal && c.pid > 0) {
+          c.planned_restart = f.restart;
+          c.fault_kill = !f.restart;
+          r.pid = c.pid;
+          r.fired = kill(-c.pid, f.signal) == 0;
+          r.text = when + std::string("signal ") + std::to_string(f.signal) + " to " + c.spec.name +
+                   (f.restart ? ", restarted" : ", not restarted");
+        } else if (f.action == FaultSpec::Action::kStart && c.pid <= 0) {
+          start(c);
+          r.pid = c.pid;
+          r.fired = true;
+          r.text = when + std::string("started ") + c.spec.name;
+        } else {
+          r.text = when + c.spec.name + (c.pid > 0 ? " was already running" : " was not running");
+        }
       }
+      if (r.text.empty()) r.text = "no process named " + f.process;
+      out_.faults_injected.push_back(f.kind + ": " + r.text);
+      std::fprintf(stdout, "[launch] fault %s: %s\n", f.kind.c_str(), r.text.c_str());
     }
     for (auto& c : children_) {
       if (c.pid <= 0) continue;
       int status = 0;
       if (waitpid(c.pid, &status, WNOHANG) != c.pid) continue;
       drain(c, true);
-      c.pid = -1;
       const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
       const std::string why = describe_status(status);
+      const bool by_fault = c.planned_restart || c.fault_kill;
+      record_exit(c, status, by_fault, false);
       std::fprintf(stdout, "[launch] %s %s\n", c.spec.name.c_str(), why.c_str());
       if (c.planned_restart) {
         c.planned_restart = false;
+        out_.exits.back().restarted = true;
         start(c);
         continue;
       }
+      if (c.fault_kill) {  // stays down, as the fault says
+        c.fault_kill = false;
+        continue;
+      }
       if (clean && c.spec.ends_run) {
+        for (auto& k : children_)
+          if (k.pid > 0 || &k == &c) out_.alive_at_end.push_back(k.spec.name);
+        sample_memory();
         stop_all();
-        out.restarts.clear();
-        for (auto& k : children_) out.restarts[k.spec.name] = k.restarts;
-        return out;
+        return finish();
       }
       const bool again = c.spec.restart == Restart::kAlways || (c.spec.restart == Restart::kOnFailure && !clean);
       if (again && c.restarts < c.spec.max_restarts) {
         ++c.restarts;
+        out_.exits.back().restarted = true;
         std::fprintf(stdout, "[launch] restarting %s (%d of %d)\n", c.spec.name.c_str(), c.restarts,
                      c.spec.max_restarts);
         start(c);
         continue;
       }
       if (clean && c.spec.restart == Restart::kNever && !c.spec.ends_run) continue;  // done, others go on
-      out.exit_code = 1;
-      out.failed_process = c.spec.name;
-      out.reason = why;
+      out_.exit_code = 1;
+      out_.failed_process = c.spec.name;
+      out_.reason = why;
+      for (auto& k : children_)
+        if (k.pid > 0) out_.alive_at_end.push_back(k.spec.name);
       stop_all();
-      for (auto& k : children_) out.restarts[k.spec.name] = k.restarts;
-      return out;
+      return finish();
     }
-    if (max_wall_s > 0 && now_s() - t0 > max_wall_s) {
-      out.exit_code = 1;
-      out.failed_process = "launch";
-      out.reason = "wall-clock limit of " + std::to_string(max_wall_s) + " s reached";
+    if (max_wall_s > 0 && elapsed() > max_wall_s) {
+      out_.exit_code = 1;
+      out_.failed_process = "launch";
+      out_.reason = "wall-clock limit of " + std::to_string(max_wall_s) + " s reached";
       break;
     }
   }
   if (g_interrupted) {
-    out.exit_code = 130;
-    out.reason = "interrupted";
+    out_.exit_code = 130;
+    out_.reason = "interrupted";
   }
+  for (auto& k : children_)
+    if (k.pid > 0) out_.alive_at_end.push_back(k.spec.name);
+  sample_memory();
   stop_all();
-  for (auto& k : children_) out.restarts[k.spec.name] = k.restarts;
-  return out;
+  return finish();
+}
+
+long read_vmrss_kb(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::strtol(line.c_str() + 6, nullptr, 10);
+  return -1;
 }
 
 }  // namespace juggler::launch

@@ -21,7 +21,7 @@ struct Row {
 
 int main(int argc, char** argv) {
   CLI::App app{"Run the juggling scenarios and print catches, drops, errors and timing (issue 7's table)."};
-  bool json = false, short_runs = false;
+  bool json = false, short_runs = false, faults = false, soak = false;
   double seconds = 0;
   std::vector<std::string> only;
   std::string out_root = "runs/bench";
@@ -30,18 +30,27 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "simulated seconds per scenario (overrides --short)");
   app.add_option("--only", only, "scenario names to run");
   app.add_option("--out", out_root, "folder for the runs");
+  app.add_flag("--faults", faults, "also the fault scenarios (configs/scenarios/fault_*.yaml): survived or not, why");
+  app.add_flag("--soak", soak, "also soak_one_ball (30 min simulated unless --seconds): memory growth per process");
   CLI11_PARSE(app, argc, argv);
   const std::vector<Row> rows = {
       {"one_ball_0p2", 500},  {"one_ball_0p5", 500},     {"one_ball_max", 500},     {"seed_one_ball_0p75", 100},
       {"seed_one_ball_2m", 100}, {"two_balls", 300},     {"three_balls", 200},      {"four_balls", 100},
       {"perception_one_ball", 200}, {"perception_three_balls", 100}, {"realtime_one_ball", 100}};
+  std::vector<Row> all_rows = rows;
+  if (faults)
+    for (const char* f : {"fault_release_perturbed", "fault_ball_noise", "fault_packet_drops", "fault_planner_kill",
+                          "fault_perception_restart", "fault_controller_kill", "fault_malformed"})
+      all_rows.push_back({f, 0});
+  if (soak) all_rows.push_back({"soak_one_ball", 0});
   if (short_runs && seconds <= 0) seconds = 20;
   nlohmann::json all = nlohmann::json::array();
-  for (const auto& r : rows) {
+  for (const auto& r : all_rows) {
     if (!only.empty() && std::find(only.begin(), only.end(), r.scenario) == only.end()) continue;
     const std::string out = out_root + "/" + r.scenario;
     std::string cmd = "'" + juggler::launch::self_dir() + "/juggler-run' " + r.scenario + " --no-plot --out '" + out + "'";
-    if (seconds > 0) cmd += " --seconds " + std::to_string(seconds);
+    // Fault scenarios keep their own duration (their faults are timed within it); --seconds shortens the soak.
+    if (seconds > 0 && r.scenario.rfind("fault_", 0) != 0) cmd += " --seconds " + std::to_string(seconds);
     cmd += " > '" + out + ".log' 2>&1";
     if (std::system(("mkdir -p '" + out_root + "'").c_str()) != 0) return 2;
     if (!json) std::fprintf(stderr, "bench juggling: %s ...\n", r.scenario.c_str());
@@ -64,6 +73,7 @@ int main(int argc, char** argv) {
   std::printf("%-24s %-6s %-13s %5s %7s %6s %8s %9s %9s %7s %8s %s\n", "scenario", "balls", "profile", "sim_s",
               "catches", "drops", "max_row", "catch_mm", "viol", "ctl_p99", "solve99", "ok");
   for (const auto& j : all) {
+    if (j.contains("faults") && !j["faults"]["list"].empty()) continue;  // the fault table below
     if (j.contains("error")) {
       std::printf("%-24s %s\n", j["scenario"].get<std::string>().c_str(), j["error"].get<std::string>().c_str());
       continue;
@@ -77,6 +87,29 @@ int main(int argc, char** argv) {
                 j["catch_position_error_rms_mm"].get<double>(), viol,
                 j["controller"]["period_us_p99"].get<double>(), j["planner"]["solve_ms_p99"].get<double>(),
                 j["ok"].get<bool>() ? "yes" : "no");
+  }
+  bool header = false;
+  for (const auto& j : all) {
+    if (j.contains("error") || j["faults"]["list"].empty()) continue;
+    if (!header) std::printf("\n%-26s %-18s %-9s %s\n", "fault scenario", "kind", "survived", "why");
+    header = true;
+    for (const auto& f : j["faults"]["list"])
+      std::printf("%-26s %-18s %-9s %s\n", j["scenario"].get<std::string>().c_str(),
+                  f["kind"].get<std::string>().c_str(), f["survived"].get<bool>() ? "yes" : "NO",
+                  f["reason"].get<std::string>().c_str());
+  }
+  header = false;
+  for (const auto& j : all) {
+    if (j.contains("error") || !j.contains("memory") || j["memory"]["max_growth_mb"].is_null()) continue;
+    if (!header)
+      std::printf("\n%-16s %-12s %9s %9s %9s %11s %13s %10s\n", "memory", "process", "start_MB", "max_MB", "end_MB",
+                  "growth_MB", "after_warm_MB", "MB_per_h");
+    header = true;
+    for (const auto& [name, m] : j["memory"]["processes"].items())
+      std::printf("%-16s %-12s %9.2f %9.2f %9.2f %+11.2f %+13.2f %+10.2f\n", j["scenario"].get<std::string>().c_str(),
+                  name.c_str(), m["start_mb"].get<double>(), m["max_mb"].get<double>(), m["end_mb"].get<double>(),
+                  m["growth_mb"].get<double>(), m["growth_after_warmup_mb"].get<double>(),
+                  m["trend_mb_per_h"].get<double>());
   }
   return 0;
 }

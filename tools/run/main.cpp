@@ -6,15 +6,19 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 
+#include "faults.hpp"
 #include "scenario.hpp"
+#include "sim_clock.hpp"
 #include "summary.hpp"
 #include "supervisor.hpp"
 
 namespace {
 
+constexpr double kMemoryPeriodS = 1.0;  // [s] wall time between RSS samples of the children
 
 std::string timestamp() {
   char buf[32];
@@ -27,7 +31,7 @@ std::string timestamp() {
 
 int main(int argc, char** argv) {
   CLI::App app{"Run a juggling scenario: launch the processes, record the bus, print and write a summary."};
-  std::string scenario_name, out_dir;
+  std::string scenario_name, out_dir, lcm_url;
   bool lockstep = false, realtime = false, plot = true;
   double seconds = 0, max_wall_s = 0;
   int min_catches = -1;
@@ -39,7 +43,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-wall-s", max_wall_s, "fail when the run takes longer than this (0: 10x duration + 60 s)");
   app.add_option("--min-catches", min_catches, "ok needs at least this many consecutive catches (default: scenario target)");
   app.add_flag("!--no-plot", plot, "do not make the PNG figures");
+  app.add_option("--lcm-url", lcm_url, "LCM URL of every process of the run (default: $LCM_DEFAULT_URL, else LCM's)");
   CLI11_PARSE(app, argc, argv);
+  if (!lcm_url.empty()) setenv("LCM_DEFAULT_URL", lcm_url.c_str(), 1);  // ${lcm_url}, and what children inherit
   if (lockstep && realtime) {
     std::fprintf(stderr, "run: --lockstep and --realtime exclude each other\n");
     return 2;
@@ -68,24 +74,35 @@ int main(int argc, char** argv) {
     auto procs = scen.processes;
     juggler::launch::ProcessSpec rec;
     rec.name = "record";
-    rec.argv = {"lcm-logger", "-q", "-f", log};
+    rec.argv = {"lcm-logger", "-q", "-f", "--lcm-url=" + scen.lcm_url, log};
     procs.insert(procs.begin(), rec);
     if (max_wall_s <= 0) max_wall_s = 10 * scen.duration_s + 60;
     std::printf("run: %s (%s, %s profile, %d ball%s, %s, %.1f s simulated) -> %s\n", scen.name.c_str(),
                 scen.robot.c_str(), scen.profile.c_str(), scen.balls, scen.balls > 1 ? "s" : "", scen.mode.c_str(),
                 scen.duration_s, out_dir.c_str());
+    std::printf("run: LCM %s\n", scen.lcm_url.c_str());
     const auto t0 = std::chrono::steady_clock::now();
-    juggler::launch::Supervisor sup(procs, scen.faults, juggler::launch::self_dir());
-    const auto outcome = sup.run(max_wall_s);
+    juggler::launch::Outcome outcome;
+    {
+      juggler::launch::SimClock sim_clock(scen.lcm_url);
+      juggler::launch::Supervisor sup(procs, scen.faults, juggler::launch::self_dir(),
+                                      [&sim_clock] { return sim_clock.seconds(); });
+      outcome = sup.run(max_wall_s, kMemoryPeriodS);
+    }
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     const auto robot = juggler::load_robot(scen.robot, scen.profile);
-    const auto sum = juggler::run::summarize_log(log, robot);
+    const auto sum = juggler::run::summarize_log(log, robot, juggler::run::fault_marks(outcome));
     auto j = juggler::run::to_json(sum);
     if (min_catches < 0) min_catches = 1;
     long violations = 0;
     for (const auto& [k, v] : sum.limit_violations) violations += v;
-    const bool ok = outcome.exit_code == 0 && violations == 0 && sum.max_consecutive_catches >= min_catches;
+    bool survived = true, memory_ok = true;
+    j["faults"] = juggler::run::faults_json(scen, outcome, sum, &survived);
+    j["memory"] = juggler::run::memory_json(scen, outcome, kMemoryPeriodS, &memory_ok);
+    const bool drops_ok = scen.max_drops < 0 || sum.drops <= scen.max_drops;
+    const bool ok = outcome.exit_code == 0 && violations == 0 && sum.max_consecutive_catches >= min_catches &&
+                    survived && memory_ok && drops_ok;
     j["scenario"] = scen.name;
     j["robot"] = scen.robot;
     j["profile"] = scen.profile;
@@ -94,11 +111,9 @@ int main(int argc, char** argv) {
     j["ball_source"] = scen.ball_source;
     j["seed"] = scen.seed;
     j["wall_s"] = wall_s;
-    j["faults"] = {{"injected", outcome.faults_injected}, {"restarts", outcome.restarts},
-                   {"process_failure", outcome.failed_process.empty() ? nlohmann::json(nullptr)
-                                                                      : nlohmann::json(outcome.failed_process + ": " +
-                                                                                       outcome.reason)}};
+    j["lcm_url"] = scen.lcm_url;
     j["min_catches"] = min_catches;
+    j["max_drops"] = scen.max_drops >= 0 ? nlohmann::json(scen.max_drops) : nlohmann::json(nullptr);
     j["ok"] = ok;
     std::ofstream(out_dir + "/summary.json") << j.dump(2) << "\n";
     if (plot && access((juggler::launch::self_dir() + "/juggler-plot").c_str(), X_OK) == 0) {
@@ -119,6 +134,18 @@ int main(int argc, char** argv) {
     if (sum.perception_samples)
       std::printf("perception position error rms %.2f mm over %ld samples\n", sum.perception_position_rms_mm,
                   sum.perception_samples);
+    for (const auto& f : j["faults"]["list"])
+      std::printf("fault %s: %s: %s\n", f["kind"].get<std::string>().c_str(),
+                  f["survived"].get<bool>() ? "survived" : "NOT survived", f["reason"].get<std::string>().c_str());
+    for (const auto& [name, m] : j["memory"]["processes"].items())
+      std::printf("memory %-12s start %7.1f  max %7.1f  end %7.1f MB; growth %+.2f MB, after warm-up %+.2f MB "
+                  "(%+.1f MB/h)\n",
+                  name.c_str(), m["start_mb"].get<double>(), m["max_mb"].get<double>(), m["end_mb"].get<double>(),
+                  m["growth_mb"].get<double>(), m["growth_after_warmup_mb"].get<double>(),
+                  m["trend_mb_per_h"].get<double>());
+    if (!drops_ok) std::printf("drops: %d, the scenario allows %d\n", sum.drops, scen.max_drops);
+    if (!memory_ok)
+      std::printf("memory: a process grew more than %.1f MB after the warm-up\n", scen.memory_max_growth_mb);
     if (!outcome.failed_process.empty())
       std::printf("process failure: %s %s\n", outcome.failed_process.c_str(), outcome.reason.c_str());
     std::printf("summary: %s/summary.json\n", out_dir.c_str());

@@ -8,57 +8,164 @@
 #include <juggler/ball_state_t.hpp>
 #include <juggler/ball_truth_t.hpp>
 #include <juggler/controller_status_t.hpp>
+#include <juggler/fri_state_t.hpp>
 #include <juggler/iiwa_status_t.hpp>
+#include <juggler/perception_status_t.hpp>
+#include <juggler/plan_t.hpp>
 #include <juggler/planner_status_t.hpp>
 #include <juggler/sim_event_t.hpp>
 #include <juggler/sim_status_t.hpp>
 
+#include "checked_subscriptions.hpp"  // daemon/bus: decode_checked
+#include "lcm_check.hpp"              // tools/lcmtypes: counts and string lengths against the schema
+#include "sim_clock.hpp"              // tools/launch: decode_status_checked, StatusClock
+
 namespace juggler::run {
 namespace {
 
+double rms(double sum_sq, long n) { return n ? std::sqrt(sum_sq / n) : 0.0; }
+
+// Decodes a log event that may be injected garbage through bus::decode_checked: fingerprint, every count and
+// string length walked against the msgs/*.lcm schema (LCM 1.3.1's generated decoders trust them), the whole
+// buffer one message.
 template <class T>
 bool decode(const lcm::LogEvent* e, T& msg) {
-  return msg.decode(e->data, 0, e->datalen) == e->datalen;
+  lcm::ReceiveBuffer rb{};
+  rb.data = e->data;
+  rb.data_size = static_cast<uint32_t>(e->datalen);
+  rb.recv_utime = e->timestamp;
+  return bus::decode_checked(&rb, msg).empty();
 }
 
-double rms(double sum_sq, long n) { return n ? std::sqrt(sum_sq / n) : 0.0; }
+// Counts and string lengths of a message that is not decoded here (camera frames) fit its bytes.
+bool lengths_fit(const lcm::LogEvent* e) {
+  const auto* lengths = lcmtypes::project_length_checker();
+  return lengths && lengths->check(e->data, static_cast<size_t>(e->datalen)).empty();
+}
+
+// The simulated clock of the log (the newest plausible IIWA_STATUS) and the plausibility of other utimes.
+class Clock {
+ public:
+  int64_t now = -1;
+  bool advance(int64_t utime) {
+    if (!status_.advance(utime)) return false;
+    now = status_.now();
+    return true;
+  }
+  // A message of the channel with this utime: within 1 s of the clock, not older than the channel's last.
+  bool plausible(const std::string& channel, int64_t utime) {
+    if (utime < 0 || (now < 0 ? utime > 2'000'000 : std::llabs(utime - now) > 1'000'000)) return false;
+    auto& last = last_[channel];
+    if (utime < last) return false;
+    last = utime;
+    return true;
+  }
+
+ private:
+  launch::StatusClock status_;
+  std::map<std::string, int64_t> last_;
+};
 
 }  // namespace
 
-Summary summarize_log(const std::string& path, const RobotDescription& robot) {
+Summary summarize_log(const std::string& path, const RobotDescription& robot, const std::vector<int64_t>& marks) {
   Summary s;
   lcm::LogFile log(path, "r");
   if (!log.good()) {
     s.log_error = "cannot open log " + path;
     return s;
   }
-  int64_t first_utime = -1, last_utime = -1;
+  Clock clock;
+  Counters& c = s.end;
+  // Marks in time order (the caller's order may differ); each takes the counters as of the events before it.
+  std::vector<std::size_t> order(marks.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return marks[a] < marks[b]; });
+  s.at_marks.resize(marks.size());
+  std::size_t next_mark = 0;
+  int64_t first_utime = -1;
   int consecutive = 0;
   double catch_err_sq = 0, release_err_sq = 0;
   long catch_err_n = 0, release_err_n = 0;
   juggler::planner_status_t planner{};
-  bool have_planner = false;
-  std::deque<juggler::ball_truth_t> truth;  // recent ground truth, to compare with BALL_STATE
-  double perc_sq = 0;
+  bool have_planner = false, commanding = false;
+  JointVector q_braked = JointVector::Zero();
+  bool have_q_braked = false;
+  juggler::perception::StateScorer perception(juggler::perception::configured_cameras());
   const auto vel = robot.profile.velocity_rad_s, tau = robot.profile.torque_nm;
   const auto lo = robot.lower(), hi = robot.upper();
   for (const lcm::LogEvent* e; (e = log.readNextEvent()) != nullptr;) {
     ++s.events_read;
+    for (; next_mark < order.size() && e->timestamp >= marks[order[next_mark]]; ++next_mark)
+      s.at_marks[order[next_mark]] = c;
     const std::string ch = e->channel;
     if (ch == "IIWA_STATUS") {
       juggler::iiwa_status_t m;
-      if (!decode(e, m) || m.num_joints != kNumJoints) continue;
+      if (!launch::decode_status_checked(e->data, static_cast<uint32_t>(e->datalen), m)) {
+        ++s.malformed;
+        continue;
+      }
+      if (!clock.advance(m.utime)) {
+        ++s.implausible;
+        continue;
+      }
       if (first_utime < 0) first_utime = m.utime;
-      last_utime = m.utime;
+      c.utime = m.utime;
       for (int j = 0; j < kNumJoints; ++j) {
         if (std::abs(m.joint_velocity_estimated[j]) > vel(j)) ++s.limit_violations["velocity"];
         if (std::abs(m.joint_torque_commanded[j]) > tau(j) * (1 + 1e-9)) ++s.limit_violations["torque"];
         if (m.joint_position_measured[j] < lo(j) || m.joint_position_measured[j] > hi(j))
           ++s.limit_violations["position"];
       }
-    } else if (ch == "SIM_EVENT") {
+      if (s.brakes_utime >= 0 && m.utime >= s.brakes_utime + 200'000) {
+        JointVector q;
+        for (int j = 0; j < kNumJoints; ++j) q(j) = m.joint_position_measured[j];
+        if (!have_q_braked) {
+          q_braked = q;
+          have_q_braked = true;
+          s.braked_speed_max_rad_s = s.braked_drift_max_rad = 0;
+        }
+        for (int j = 0; j < kNumJoints; ++j)
+          s.braked_speed_max_rad_s = std::max(s.braked_speed_max_rad_s, std::abs(m.joint_velocity_estimated[j]));
+        s.braked_drift_max_rad = std::max(s.braked_drift_max_rad, (q - q_braked).cwiseAbs().maxCoeff());
+      }
+      continue;
+    }
+    if (ch == "BALL_TRUTH") {
+      juggler::ball_truth_t m;
+      if (!decode(e, m)) {
+        ++s.malformed;
+      } else if (!clock.plausible(ch, m.utime)) {
+        ++s.implausible;
+      } else {
+        perception.add_truth(m);
+      }
+      continue;
+    }
+    if (ch.rfind("CAMERA_", 0) == 0) {  // only the capture time (for the perception latency)
+      int64_t utime = 0;
+      if (!lengths_fit(e)) {  // the header's frame name may claim INT_MIN bytes
+        ++s.malformed;
+      } else if (juggler::perception::image_array_utime(e->data, e->datalen, utime) && clock.plausible(ch, utime)) {
+        perception.add_frame(utime, e->timestamp);
+      }
+      continue;
+    }
+    // The other channels: decoded with every length checked, refused when off the clock.
+    auto take = [&](auto& m) {
+      if (!decode(e, m)) {
+        ++s.malformed;
+        return false;
+      }
+      if (!clock.plausible(ch, m.utime)) {
+        ++s.implausible;
+        return false;
+      }
+      return true;
+    };
+    if (ch == "SIM_EVENT") {
       juggler::sim_event_t m;
-      if (!decode(e, m)) continue;
+      if (!take(m)) continue;
       switch (m.type) {
         case juggler::sim_event_t::TYPE_CATCH:
           ++s.catches;
@@ -94,9 +201,14 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot) {
         case juggler::sim_event_t::TYPE_BRAKES: ++s.brakes_events; break;
         default: break;
       }
+      c.catches = s.catches;
+      c.drops = s.drops;
+      c.releases = s.releases;
+      c.launches = s.launches;
+      c.brakes_events = static_cast<int>(s.brakes_events);
     } else if (ch == "CONTROLLER_STATUS") {
       juggler::controller_status_t m;
-      if (!decode(e, m)) continue;
+      if (!take(m)) continue;
       s.period_us_p50 = m.period_us_p50;
       s.period_us_p99 = std::max(s.period_us_p99, m.period_us_p99);
       s.period_us_max = std::max(s.period_us_max, m.period_us_max);
@@ -104,60 +216,122 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot) {
       s.controller_faults = m.faults;
       s.plans_rejected = m.plans_rejected;
       s.controller_messages_rejected = m.messages_rejected;
+      ++c.controller_statuses;
+      c.controller_utime = m.utime;
+      c.lifecycle = m.lifecycle;
+      c.messages_rejected = m.messages_rejected;
+      c.plans_rejected = m.plans_rejected;
+      c.plans_accepted = m.plans_accepted;
+      c.controller_faults = m.faults;
+      c.missed_cycles = m.missed_cycles;
+      c.activations = m.activations;
     } else if (ch == "PLANNER_STATUS") {
-      if (!decode(e, planner)) continue;
+      juggler::planner_status_t m;
+      if (!take(m)) continue;
+      planner = m;
       have_planner = true;
       s.solve_ms_p50 = planner.solve_ms_p50;
       s.solve_ms_p99 = planner.solve_ms_p99;
       s.planner_failures = planner.failures;
       s.plans = planner.plans;
-    } else if (ch == "BALL_TRUTH") {
-      juggler::ball_truth_t m;
-      if (!decode(e, m)) continue;
-      truth.push_back(std::move(m));
-      if (truth.size() > 400) truth.pop_front();
+      ++c.planner_statuses;
+      c.planner_utime = m.utime;
+      c.ball_states_rejected = m.ball_states_rejected;
+      c.planner_plans = m.plans;
+      c.planner_failures = m.failures;
+    } else if (ch == "PLAN") {
+      juggler::plan_t m;
+      if (take(m)) ++c.plan_messages;
+    } else if (ch == "PERCEPTION_STATUS") {
+      juggler::perception_status_t m;
+      if (!take(m)) continue;
+      ++c.perception_statuses;
+      c.perception_utime = m.utime;
+      c.frames_rejected = m.frames_rejected;
+    } else if (ch == "IIWA_FRI_STATE") {
+      juggler::fri_state_t m;
+      if (!take(m)) continue;
+      c.fri_utime = m.utime;
+      c.brakes_engaged = m.brakes_engaged;
+      c.session_state = m.session_state;
+      c.fri_fault = m.fault;
+      c.fri_fault_detail = m.fault_detail;
+      commanding = commanding || m.session_state == juggler::fri_state_t::SESSION_COMMANDING_ACTIVE;
+      if (commanding && m.brakes_engaged && s.brakes_utime < 0) s.brakes_utime = m.utime;
     } else if (ch == "BALL_STATE") {
       juggler::ball_state_t m;
-      if (!decode(e, m) || m.source != "perception") continue;
-      // Ground truth at the measurement time.
-      const juggler::ball_truth_t* t = nullptr;
-      for (auto it = truth.rbegin(); it != truth.rend(); ++it)
-        if (it->utime <= m.utime) {
-          t = &*it;
-          break;
-        }
-      if (!t || m.utime - t->utime > 2000) continue;
-      for (int i = 0; i < m.num_balls; ++i) {
-        if (m.held[i]) continue;
-        double best = INFINITY;
-        for (int b = 0; b < t->num_balls; ++b) {
-          if (t->phase[b] != juggler::ball_truth_t::PHASE_FLIGHT) continue;
-          double d2 = 0;
-          for (int k = 0; k < 3; ++k) d2 += std::pow(m.position[i][k] - t->position[b][k], 2);
-          best = std::min(best, d2);
-        }
-        if (std::isfinite(best) && best < 0.1 * 0.1) {
-          perc_sq += best * 1e6;
-          ++s.perception_samples;
-        }
-      }
+      if (!take(m) || m.source != "perception") continue;
+      ++c.ball_states;
+      perception.add_state(m, e->timestamp);  // scored against BALL_TRUTH of the same utime
     } else if (ch == "SIM_STATUS") {
       juggler::sim_status_t m;
-      if (!decode(e, m)) continue;
+      if (!take(m)) continue;
       long r = 0;
-      for (int i = 0; i < m.num_rejected; ++i) r += m.rejected_count[i];
+      c.sim_rejected_by_channel.clear();
+      for (int i = 0; i < m.num_rejected; ++i) {
+        r += m.rejected_count[i];
+        c.sim_rejected_by_channel[m.rejected_channel[i]] = m.rejected_count[i];
+      }
       s.sim_rejected = r;
+      c.sim_status_utime = m.utime;
+      c.sim_rejected = r;
+      c.statuses_dropped = m.statuses_dropped;
+      c.commands_dropped = m.commands_dropped;
+      c.releases_perturbed = m.releases_perturbed;
+      c.lockstep_timeouts = m.lockstep_timeouts;
     }
   }
+  for (; next_mark < order.size(); ++next_mark) s.at_marks[order[next_mark]] = c;  // marks after the last event
   // A truncated log ends before the file does.
   FILE* f = log.getFilePtr();
   if (f && !feof(f) && ferror(f)) s.log_error = "read error after " + std::to_string(s.events_read) + " events";
-  if (first_utime >= 0) s.duration_s = (last_utime - first_utime) * 1e-6;
+  if (first_utime >= 0) s.duration_s = (clock.now - first_utime) * 1e-6;
   s.catch_position_error_rms_mm = rms(catch_err_sq, catch_err_n);
   s.release_velocity_error_rms_pct = rms(release_err_sq, release_err_n);
-  if (s.perception_samples) s.perception_position_rms_mm = rms(perc_sq, s.perception_samples);
+  s.perception = perception.finish();
+  s.perception_samples = s.perception.flight_matched;
+  if (s.perception_samples) s.perception_position_rms_mm = s.perception.flight_rms_mm();
   for (const char* k : {"velocity", "torque", "position"}) s.limit_violations.emplace(k, 0);
   return s;
+}
+
+nlohmann::json to_json(const Counters& c) {
+  return {{"sim_time_s", c.utime * 1e-6},
+          {"catches", c.catches},
+          {"drops", c.drops},
+          {"releases", c.releases},
+          {"launches", c.launches},
+          {"sim", {{"rejected_messages", c.sim_rejected},
+                   {"rejected_by_channel", c.sim_rejected_by_channel},
+                   {"statuses_dropped", c.statuses_dropped},
+                   {"commands_dropped", c.commands_dropped},
+                   {"releases_perturbed", c.releases_perturbed},
+                   {"lockstep_timeouts", c.lockstep_timeouts},
+                   {"status_time_s", c.sim_status_utime * 1e-6}}},
+          {"controller", {{"statuses", c.controller_statuses},
+                          {"lifecycle", c.lifecycle},
+                          {"messages_rejected", c.messages_rejected},
+                          {"plans_rejected", c.plans_rejected},
+                          {"plans_accepted", c.plans_accepted},
+                          {"faults", c.controller_faults},
+                          {"missed_cycles", c.missed_cycles},
+                          {"activations", c.activations},
+                          {"status_time_s", c.controller_utime * 1e-6}}},
+          {"planner", {{"statuses", c.planner_statuses},
+                       {"plan_messages", c.plan_messages},
+                       {"ball_states_rejected", c.ball_states_rejected},
+                       {"plans", c.planner_plans},
+                       {"failures", c.planner_failures},
+                       {"status_time_s", c.planner_utime * 1e-6}}},
+          {"perception", {{"statuses", c.perception_statuses},
+                          {"ball_states", c.ball_states},
+                          {"frames_rejected", c.frames_rejected},
+                          {"status_time_s", c.perception_utime * 1e-6}}},
+          {"fri", {{"brakes_engaged", c.brakes_engaged},
+                   {"session_state", c.session_state},
+                   {"fault", c.fri_fault},
+                   {"fault_detail", c.fri_fault_detail},
+                   {"state_time_s", c.fri_utime * 1e-6}}}};
 }
 
 nlohmann::json to_json(const Summary& s) {
@@ -179,10 +353,12 @@ nlohmann::json to_json(const Summary& s) {
                      {"messages_rejected", s.controller_messages_rejected}};
   j["planner"] = {{"solve_ms_p50", s.solve_ms_p50}, {"solve_ms_p99", s.solve_ms_p99},
                   {"failures", s.planner_failures}, {"plans", s.plans}};
-  j["perception"] = {{"position_rms_mm", s.perception_samples ? nlohmann::json(s.perception_position_rms_mm)
-                                                              : nlohmann::json(nullptr)},
-                     {"samples", s.perception_samples}};
+  j["perception"] = juggler::perception::to_json(s.perception);
+  j["perception"]["position_rms_mm"] = s.perception_samples ? nlohmann::json(s.perception_position_rms_mm)
+                                                            : nlohmann::json(nullptr);  // of the balls in flight
+  j["perception"]["samples"] = s.perception_samples;
   j["sim"] = {{"rejected_messages", s.sim_rejected}, {"brakes_events", s.brakes_events}};
+  j["log"] = {{"events", s.events_read}, {"malformed", s.malformed}, {"implausible", s.implausible}};
   if (!s.log_error.empty()) j["log_error"] = s.log_error;
   return j;
 }

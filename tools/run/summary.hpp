@@ -2,12 +2,45 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <cstdint>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "robot_description.hpp"
+#include "score.hpp"  // daemon/perception: BALL_STATE scored against BALL_TRUTH
 
 namespace juggler::run {
+
+//! The bus's counters as of one instant of a run (the newest plausible message of each status channel).
+struct Counters {
+  int64_t utime = -1;          //!< [us] simulated clock (newest IIWA_STATUS) at that instant
+  int catches = 0, drops = 0, releases = 0, launches = 0, brakes_events = 0;
+  // simulator (SIM_STATUS)
+  int64_t sim_status_utime = -1;
+  long sim_rejected = 0;       //!< over every channel
+  std::map<std::string, long> sim_rejected_by_channel;
+  long statuses_dropped = 0, commands_dropped = 0, releases_perturbed = 0, lockstep_timeouts = 0;
+  // controller (CONTROLLER_STATUS)
+  long controller_statuses = 0;
+  int64_t controller_utime = -1;
+  int lifecycle = -1;
+  long messages_rejected = 0, plans_rejected = 0, plans_accepted = 0, controller_faults = 0, missed_cycles = 0,
+       activations = 0;
+  // planner (PLANNER_STATUS, PLAN)
+  long planner_statuses = 0, plan_messages = 0;
+  int64_t planner_utime = -1;
+  long ball_states_rejected = 0, planner_plans = 0, planner_failures = 0;
+  // perception (PERCEPTION_STATUS, BALL_STATE)
+  long perception_statuses = 0, ball_states = 0;
+  int64_t perception_utime = -1;
+  long frames_rejected = 0;
+  // FRI (IIWA_FRI_STATE)
+  int64_t fri_utime = -1;
+  bool brakes_engaged = false;
+  int session_state = -1, fri_fault = 0;
+  std::string fri_fault_detail;
+};
 
 //! Juggling metrics of a run.
 struct Summary {
@@ -31,17 +64,37 @@ struct Summary {
   // perception
   double perception_position_rms_mm = -1;    //!< [mm] BALL_STATE vs BALL_TRUTH; -1 when no perception
   long perception_samples = 0;
+  juggler::perception::StateScore perception;  //!< every BALL_STATE against BALL_TRUTH at its utime
   // simulator
   long sim_rejected = 0;
   long brakes_events = 0;
   std::string log_error;                     //!< where a truncated/corrupt log broke, empty when whole
   long events_read = 0;
+  long implausible = 0;                      //!< well-formed messages refused: utime off the simulated clock
+  long malformed = 0;                        //!< messages that did not decode as their channel's type
+  // faults
+  Counters end;                              //!< at the end of the log
+  std::vector<Counters> at_marks;            //!< at each mark (summarize_log's marks_epoch_us)
+  //! The arm after the brakes engaged (after the FRI session had been COMMANDING_ACTIVE), from 0.2 s later
+  //! to the end of the log: -1 when they never did.
+  int64_t brakes_utime = -1;                 //!< [us] first IIWA_FRI_STATE with brakes_engaged
+  double braked_speed_max_rad_s = -1;        //!< [rad/s] largest |joint velocity estimated|
+  double braked_drift_max_rad = -1;          //!< [rad] largest |q - q(brakes + 0.2 s)|
 };
 
-//! Reads a log and computes the summary; limits from `robot` (its selected profile).
-Summary summarize_log(const std::string& log_path, const RobotDescription& robot);
+//! Reads a log and computes the summary; limits from `robot` (its selected profile). `marks_epoch_us` are
+//! wall-clock instants (the clock of lcm-logger's event timestamps): Summary::at_marks[i] holds the
+//! counters as of the last event logged before marks_epoch_us[i].
+//! The log may carry injected garbage: every message is decoded with its size, count and string lengths
+//! checked, and one whose utime is off the simulated clock (more than 1 s from the newest IIWA_STATUS, or
+//! older than its channel's previous message) is not counted.
+Summary summarize_log(const std::string& log_path, const RobotDescription& robot,
+                      const std::vector<int64_t>& marks_epoch_us = {});
 
 //! The summary as the JSON object of summary.json (the caller adds scenario, faults, ok).
 nlohmann::json to_json(const Summary& s);
+
+//! The counters as JSON (summary.json's faults: before / after).
+nlohmann::json to_json(const Counters& c);
 
 }  // namespace juggler::run
