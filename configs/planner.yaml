@@ -14,6 +14,7 @@ process:
   launch_apex_m: 0.1          # [m] apex of that ball above the catch point (0: the pattern apex); low: a slow
                                # first catch, which the hand reaches from rest
   launch_offset_m: [0, 0.25, -0.35]   # [m] launch point relative to the catch point (below: a longer flight)
+  relaunch_delay_s: 0.5        # after a drop (when launching): stop, wait, back to the catch posture, launch again
 
 # windows: finite finger speed (the WSG's): the ball stays between the pads while the fingers close, and
 #   leaves them when they open with the hand falling behind it (`tolerance:` below; docs/planner.md "Method")

@@ -124,6 +124,9 @@ class Node {
     if (m->type == sim_event_t::TYPE_DROP) {
       spdlog::warn("ball {} dropped: {}", m->ball_id, m->detail);
       if (phase_ == Phase::Juggling && m->ball_id == expected_ball_) stop_here("ball dropped");
+      // a dropped ball is launched again once the arm has stopped (the launcher's runs go on)
+      if (pc_.launch_first_ball && (phase_ == Phase::Stopped || phase_ == Phase::Waiting))
+        relaunch_at_s_ = now() + pc_.relaunch_delay_s;
     } else if (m->type == sim_event_t::TYPE_RESET) {
       spdlog::info("simulator reset: starting over");
       phase_ = Phase::WaitStatus;
@@ -298,6 +301,13 @@ class Node {
         break;
       }
       case Phase::Stopped:
+        if (relaunch_at_s_ > 0 && now() > relaunch_at_s_ && now() > current_.t_end()) {
+          spdlog::info("relaunching after a drop ({} so far)", ++relaunches_);
+          balls_.clear();
+          attempted_ball_ = expected_ball_ = last_released_ = -1;
+          relaunch_at_s_ = -1;
+          phase_ = Phase::WaitStatus;  // back to the catch configuration, then launch
+        }
         break;
     }
   }
@@ -325,6 +335,8 @@ class Node {
   int64_t ctrl_rejected_ = -1;
   JointVector ctrl_q_ = JointVector::Zero();
   Phase phase_ = Phase::WaitStatus;
+  double relaunch_at_s_ = -1;
+  int relaunches_ = 0;
   Plan current_;
   std::map<int, BallFlight> balls_;
   int64_t plans_ = 0, failures_ = 0, rejected_ = 0, segment_id_ = 1;

@@ -45,7 +45,8 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
     auto n = root["process"];
     n.check_keys({"robot", "profile", "ball_source", "lcm_url", "splice_lead_s", "release_settle_s", "max_future_s",
                   "max_age_s", "max_ball_speed_mps", "workspace_radius_m", "status_period_s", "launch_first_ball",
-                  "launch_apex_m", "launch_offset_m"});
+                  "launch_apex_m", "launch_offset_m", "relaunch_delay_s"});
+    p->relaunch_delay_s = positive(n, "relaunch_delay_s", p->relaunch_delay_s);
     p->robot = n.get("robot", p->robot);
     p->profile = n.get("profile", p->profile);
     p->ball_source = n.get("ball_source", p->ball_source);

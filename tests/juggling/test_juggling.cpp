@@ -29,6 +29,8 @@ TEST(Juggling, OneBallLockstepCatchesInARow) {
   EXPECT_EQ(j.at("mode"), "lockstep");
   EXPECT_GE(j.at("max_consecutive_catches").get<int>(), kMinCatchesInARow) << j.dump(2);
   EXPECT_GE(j.at("catches").get<int>(), kMinCatchesInARow);
+  // a dropped ball is launched again once the arm has stopped (all but a drop at the very end)
+  EXPECT_GE(j.at("launches").get<int>(), j.at("drops").get<int>()) << j.dump(2);
   long violations = 0;
   for (const auto& [kind, n] : j.at("limit_violations").items()) violations += n.get<long>();
   EXPECT_EQ(violations, 0) << j.at("limit_violations").dump();

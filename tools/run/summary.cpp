@@ -87,6 +87,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
   int consecutive = 0;
   double catch_err_sq = 0, release_err_sq = 0;
   long catch_err_n = 0, release_err_n = 0;
+  int64_t scored_catch_utime = -1;
   juggler::planner_status_t planner{};
   bool have_planner = false, commanding = false;
   JointVector q_braked = JointVector::Zero();
@@ -139,6 +140,18 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
         ++s.implausible;
       } else {
         perception.add_truth(m);
+        // catch position error: the planner's predicted catch point against the ball at that instant
+        if (have_planner && planner.next_catch_utime > 0 && planner.next_catch_utime != scored_catch_utime &&
+            m.utime >= planner.next_catch_utime) {
+          scored_catch_utime = planner.next_catch_utime;
+          for (int b = 0; b < m.num_balls; ++b) {
+            if (m.id[b] != planner.next_catch_ball) continue;
+            double d2 = 0;
+            for (int k = 0; k < 3; ++k) d2 += std::pow(m.position[b][k] - planner.next_catch_position[k], 2);
+            catch_err_sq += d2 * 1e6;
+            ++catch_err_n;
+          }
+        }
       }
       continue;
     }
@@ -170,12 +183,6 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
         case juggler::sim_event_t::TYPE_CATCH:
           ++s.catches;
           s.max_consecutive_catches = std::max(s.max_consecutive_catches, ++consecutive);
-          if (have_planner && planner.next_catch_ball == m.ball_id) {
-            double d2 = 0;
-            for (int k = 0; k < 3; ++k) d2 += std::pow(m.position[k] - planner.next_catch_position[k], 2);
-            catch_err_sq += d2 * 1e6;
-            ++catch_err_n;
-          }
           break;
         case juggler::sim_event_t::TYPE_RELEASE:
           ++s.releases;

@@ -51,7 +51,7 @@ struct Summary {
   int arm_collisions = 0;
   int launches = 0;
   int max_consecutive_catches = 0;
-  double catch_position_error_rms_mm = 0;    //!< [mm] catch point vs the planner's prediction
+  double catch_position_error_rms_mm = 0;    //!< [mm] planner's predicted catch point vs the true ball at that instant
   double release_velocity_error_rms_pct = 0; //!< [%] release velocity vs the planned one
   std::map<std::string, long> limit_violations;  //!< by kind: velocity, torque, position
   double duration_s = 0;                     //!< [s] simulated time covered by the log
