@@ -14,6 +14,9 @@ process:
   launch_apex_m: 0.1          # [m] apex of that ball above the catch point (0: the pattern apex); low: a slow
                                # first catch, which the hand reaches from rest
   launch_offset_m: [0, 0.25, -0.35]   # [m] launch point relative to the catch point (below: a longer flight)
+  refine_tolerance_m: 0.005    # re-plan a catch when newer ball states move its point this much (perception)
+  refine_min_lead_s: 0.12      # ... while the catch is at least this far ahead
+  refine_period_s: 0.03        # ... at most this often
   relaunch_delay_s: 0.5        # after a drop (when launching): stop, wait, back to the catch posture, launch again
 
 # windows: finite finger speed (the WSG's): the ball stays between the pads while the fingers close, and

@@ -287,6 +287,18 @@ class Node {
         break;
       }
       case Phase::Juggling: {
+        // before the catch: refine the plan when newer ball states move the predicted catch point (perception
+        // estimates improve during the flight; ground truth never moves it)
+        if (next_catch_s_ > now() + pc_.refine_min_lead_s && balls_.count(expected_ball_) &&
+            now() > last_refine_s_ + pc_.refine_period_s) {
+          const auto& f = balls_.at(expected_ball_);
+          const double dt = time_to_descend_to(f, n.p_catch.z());
+          if (dt >= 0 && (f.position(f.t0_s + dt) - next_catch_p_).norm() > pc_.refine_tolerance_m) {
+            last_refine_s_ = now();
+            plan_catch(expected_ball_, f.t0_s + dt, "refined catch of");
+            break;
+          }
+        }
         // after the release (fingers open + settle) re-plan from the measured state of the next ball
         if (now() < release_end_s_ || replanned_for_ == release_s_) break;
         int id = -1;
@@ -335,7 +347,7 @@ class Node {
   int64_t ctrl_rejected_ = -1;
   JointVector ctrl_q_ = JointVector::Zero();
   Phase phase_ = Phase::WaitStatus;
-  double relaunch_at_s_ = -1;
+  double relaunch_at_s_ = -1, last_refine_s_ = -1;
   int relaunches_ = 0;
   Plan current_;
   std::map<int, BallFlight> balls_;

@@ -45,7 +45,11 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
     auto n = root["process"];
     n.check_keys({"robot", "profile", "ball_source", "lcm_url", "splice_lead_s", "release_settle_s", "max_future_s",
                   "max_age_s", "max_ball_speed_mps", "workspace_radius_m", "status_period_s", "launch_first_ball",
-                  "launch_apex_m", "launch_offset_m", "relaunch_delay_s"});
+                  "launch_apex_m", "launch_offset_m", "relaunch_delay_s", "refine_tolerance_m",
+                  "refine_min_lead_s", "refine_period_s"});
+    p->refine_tolerance_m = positive(n, "refine_tolerance_m", p->refine_tolerance_m);
+    p->refine_min_lead_s = positive(n, "refine_min_lead_s", p->refine_min_lead_s);
+    p->refine_period_s = positive(n, "refine_period_s", p->refine_period_s);
     p->relaunch_delay_s = positive(n, "relaunch_delay_s", p->relaunch_delay_s);
     p->robot = n.get("robot", p->robot);
     p->profile = n.get("profile", p->profile);

@@ -23,6 +23,9 @@ struct ProcessConfig {
   double status_period_s = 0.1;         //!< PLANNER_STATUS period
   bool launch_first_ball = false;       //!< send SIM_CONTROL LAUNCH_TO_GRIPPER once waiting at the catch pose
   Eigen::Vector3d launch_offset_m{0.0, 0.25, -0.3};  //!< [m] launch point relative to the catch point
+  double refine_tolerance_m = 0.005; //!< [m] re-plan a catch when newer ball states move its point this much
+  double refine_min_lead_s = 0.12;   //!< [s] ... and the catch is at least this far ahead
+  double refine_period_s = 0.03;     //!< [s] ... at most this often
   double relaunch_delay_s = 0.5;     //!< [s] after a drop (with launching on): stop, wait this long, launch again
   double launch_apex_m = 0;             //!< [m] apex of that launch above the catch point (0: the pattern apex)
 };
