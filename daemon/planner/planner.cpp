@@ -3,9 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
-#include <sstream>
-#include <cstdio>
 
 namespace juggler::planner {
 

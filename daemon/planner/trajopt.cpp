@@ -96,11 +96,9 @@ SegmentResult solve_segment(double T, const Boundary& s, const Boundary& e, cons
   if (s.has_q) add(0, 0, s.q);
   if (s.has_qd) add(0, 1, s.qd);
   if (s.has_qdd && p >= 3) add(0, 2, s.qdd);
-  if (s.has_qddd && p >= 4) add(0, 3, s.qddd);
   if (e.has_q) add(T, 0, e.q);
   if (e.has_qd) add(T, 1, e.qd);
   if (e.has_qdd && p >= 3) add(T, 2, e.qdd);
-  if (e.has_qddd && p >= 4) add(T, 3, e.qddd);
   const int m = static_cast<int>(rows.size());
   if (m >= n) {
     r.why = "too few control points for the boundary conditions";

@@ -16,8 +16,7 @@ namespace juggler::planner {
 struct Boundary {
   JointVector q = JointVector::Zero(), qd = JointVector::Zero(), qdd = JointVector::Zero();
   bool has_q = true, has_qd = true, has_qdd = true;
-  JointVector qddd = JointVector::Zero();  //!< [rad/s^3] jerk, used when has_qddd (degree >= 4)
-  bool has_qddd = false;
+  JointVector qddd = JointVector::Zero();  //!< [rad/s^3] jerk at a contact instant (its window piece); never a constraint
 };
 
 //! Joint limits used by the optimiser (already shrunk by the planner's margins).
