@@ -4,8 +4,8 @@
 # apart with the 3 deg lateral offset the joint 2 speed limit allows; 50 mm needed).
 # Ball states from GROUND TRUTH: the perception loop (perception_one_ball) has not yet been shown to catch
 # in closed loop; the ground-truth loop is the one measured (see docs/planner.md "Closed loop").
-# Measured (`juggler-run demo --seconds 180`): 167 catches, max 53 in a row, 5 drops (each followed a failed
-# re-plan, "to catch: acceleration limit of joint 6"; the planner relaunches the ball), 0 limit violations.
+# Measured (`juggler-run demo --seconds 600`): 572 catches, max 81 in a row, 29 drops (each followed a failed
+# re-plan, mostly "to catch: acceleration limit of joint 6"; the planner relaunches the ball), 0 limit violations.
 include: base.yaml
 name: demo
 robot: iiwa7

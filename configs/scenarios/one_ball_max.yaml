@@ -2,8 +2,8 @@
 # catch model: 0.15 m (`juggler-feasibility --robot iiwa7 --profile manufacturer --apex-step 0.025`: beat
 # 0.85 s with dwell 0.5 s; binding joint 2 acceleration; above it the ball no longer stays between the pads
 # while the fingers close, see docs/planner.md).
-# Measured (`juggler-run demo --seconds 180`): 167 catches, max 53 in a row, 5 drops (each followed a failed
-# re-plan, "to catch: acceleration limit of joint 6"; the planner relaunches the ball), 0 limit violations.
+# Measured (`juggler-run demo --seconds 600`): 572 catches, max 81 in a row, 29 drops (each followed a failed
+# re-plan, mostly "to catch: acceleration limit of joint 6"; the planner relaunches the ball), 0 limit violations.
 include: base.yaml
 name: one_ball_max
 robot: iiwa7
