@@ -11,7 +11,7 @@ profile: manufacturer
 mode: lockstep
 ball_source: truth
 balls: 1
-height_m: 0.2
+height_m: 0.15
 duration_s: 20
 seed: 1
 noise: 0

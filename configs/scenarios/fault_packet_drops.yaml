@@ -1,5 +1,5 @@
 # Fault (issue 7): 1 % of IIWA_STATUS packets not sent and 1 % of IIWA_COMMAND packets ignored by the
-# simulator (juggler-sim --drop-fraction 0.01, seeded); one ball at 0.2 m as one_ball_0p2.
+# simulator (juggler-sim --drop-fraction 0.01, seeded); one ball at 0.15 m (the manufacturer envelope) as one_ball_max.
 # Survived when the run ends normally with no crash, no limit violation, no brakes and no controller fault,
 # the clock and the planner go on and packets were dropped both ways.
 include: base.yaml
@@ -9,7 +9,7 @@ profile: manufacturer
 mode: lockstep
 ball_source: truth
 balls: 1
-height_m: 0.2
+height_m: 0.15
 duration_s: 20
 seed: 1
 noise: 0

@@ -1,5 +1,5 @@
 # Fault (issue 7): juggler-perception stopped (SIGTERM) at 6 s of simulated time and started again at once;
-# perception in the loop, one ball at 0.2 m as perception_one_ball.
+# perception in the loop, one ball at 0.15 m as perception_one_ball.
 # Survived when the run ends normally with no crash and no limit violation, perception runs again at the end
 # and publishes PERCEPTION_STATUS, the clock and the planner go on, and the controller kept the arm.
 include: base.yaml
@@ -9,7 +9,7 @@ profile: manufacturer
 mode: lockstep
 ball_source: perception
 balls: 1
-height_m: 0.2
+height_m: 0.15
 duration_s: 20
 seed: 1
 noise: 1

@@ -1,5 +1,5 @@
 # Fault (issue 7): juggler-planner killed with SIGKILL at 6 s of simulated time and started again at once
-# by the supervisor (a planned restart); one ball at 0.2 m as one_ball_0p2.
+# by the supervisor (a planned restart); one ball at 0.15 m (the manufacturer envelope) as one_ball_max.
 # Survived when the run ends normally with no crash and no limit violation, the planner exited by the
 # signal, runs again at the end and publishes PLANNER_STATUS, the clock goes on, and the controller kept the
 # arm (no brakes, no controller fault).
@@ -10,7 +10,7 @@ profile: manufacturer
 mode: lockstep
 ball_source: truth
 balls: 1
-height_m: 0.2
+height_m: 0.15
 duration_s: 20
 seed: 1
 noise: 0

@@ -1,5 +1,5 @@
 # Fault (issue 7): the ball's velocity at every RELEASE perturbed, relative and isotropic, sigma 2 %
-# (juggler-sim --release-sigma 0.02, docs/sim.md "Faults"); one ball at 0.2 m as one_ball_0p2.
+# (juggler-sim --release-sigma 0.02, docs/sim.md "Faults"); one ball at 0.15 m (the manufacturer envelope) as one_ball_max.
 # Survived when the run ends normally with no crash and no limit violation, the clock and the planner go on
 # and at least one release was perturbed (summary.json faults.list[0]).
 include: base.yaml
@@ -9,7 +9,7 @@ profile: manufacturer
 mode: lockstep
 ball_source: truth
 balls: 1
-height_m: 0.2
+height_m: 0.15
 duration_s: 20
 seed: 1
 noise: 0

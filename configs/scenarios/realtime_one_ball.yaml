@@ -1,4 +1,4 @@
-# One ball at 0.2 m, real time at 1 kHz (the simulator paced to the wall clock), iiwa 7, manufacturer
+# One ball at 0.15 m (the manufacturer envelope), real time at 1 kHz (the simulator paced to the wall clock), iiwa 7, manufacturer
 # profile, ground truth.
 # Measured (13:4x, build-juggling, `juggler-run realtime_one_ball --seconds N`): 10 s: 4 in a row, 0 violations.
 include: base.yaml
@@ -8,7 +8,7 @@ profile: manufacturer
 mode: realtime
 ball_source: truth
 balls: 1
-height_m: 0.2
+height_m: 0.15
 duration_s: 20
 seed: 1
 noise: 0

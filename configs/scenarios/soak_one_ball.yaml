@@ -1,4 +1,4 @@
-# Soak (issue 7): one ball at 0.2 m, lockstep, 30 minutes of simulated time, as one_ball_0p2. juggler-run
+# Soak (issue 7): one ball at 0.15 m, lockstep, 30 minutes of simulated time, as one_ball_max. juggler-run
 # samples every process's resident memory (VmRSS) every second of wall time; ok needs every process to grow
 # at most 1 MB from the end of its 30 s warm-up (or a quarter of its life, if shorter) to its end (summary.json
 # memory) and no drop.
@@ -10,7 +10,7 @@ profile: manufacturer
 mode: lockstep
 ball_source: truth
 balls: 1
-height_m: 0.2
+height_m: 0.15
 duration_s: 1800
 seed: 1
 noise: 0
