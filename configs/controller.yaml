@@ -50,4 +50,4 @@ realtime:
   lock_memory: true                 # mlockall
 
 lcm:
-  url: ""                           # empty: LCM's default (udpm://239.255.76.67:7667?ttl=0)
+  url: ""                           # empty: $LCM_DEFAULT_URL, else LCM's default (udpm://239.255.76.67:7667?ttl=0)

@@ -37,7 +37,7 @@ struct ControllerConfig {
   int rt_priority = 80;                     //!< SCHED_FIFO priority
   int rt_cpu = -1;                          //!< CPU affinity, -1 none
   bool rt_lock_memory = true;               //!< mlockall
-  std::string lcm_url;                      //!< empty: LCM default
+  std::string lcm_url;                      //!< empty: $LCM_DEFAULT_URL, else LCM's default
 };
 
 //! Reads a controller config; throws ConfigError naming the file and key of anything wrong.

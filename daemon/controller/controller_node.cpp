@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <stdexcept>
 
@@ -50,7 +51,9 @@ LoopTiming LoopStats::take() {
 }
 
 std::string with_receive_buffer(const std::string& url) {
-  std::string u = url.empty() ? std::string("udpm://239.255.76.67:7667?ttl=0") : url;
+  // empty: the group every other process uses, $LCM_DEFAULT_URL, else LCM's default
+  const char* env = std::getenv("LCM_DEFAULT_URL");
+  std::string u = !url.empty() ? url : (env && *env) ? std::string(env) : std::string("udpm://239.255.76.67:7667?ttl=0");
   if (u.rfind("udpm://", 0) != 0 || u.find("recv_buf_size") != std::string::npos) return u;
   return u + (u.find('?') == std::string::npos ? "?" : "&") + "recv_buf_size=2097152";
 }

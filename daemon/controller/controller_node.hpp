@@ -75,7 +75,7 @@ class ControllerNode {
   std::thread intake_;
 };
 
-//! The LCM URL with a 2 MiB receive buffer for udpm (the default URL when empty).
+//! The LCM URL with a 2 MiB receive buffer for udpm (empty: $LCM_DEFAULT_URL, else LCM's default).
 std::string with_receive_buffer(const std::string& url);
 
 //! Monotonic wall clock [us] (CLOCK_MONOTONIC).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <set>
 
 namespace juggler::planner {
@@ -71,6 +72,45 @@ EnvelopeEntry search_pattern(Planner& pl, int balls, const EnvelopeOptions& o) {
     e.binding = limit_label(n.cycle_check.binding, n.cycle_check.binding_joint);
   }
   return e;
+}
+
+AccelCapacity vertical_accel_capacity(Arm& arm, const JointLimits& L, double max_tilt_rad, int samples, unsigned seed) {
+  AccelCapacity c;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double min_axis_z = std::cos(max_tilt_rad);
+  for (int k = 0; k < samples; ++k) {
+    JointVector q;
+    for (int j = 0; j < kNumJoints; ++j) q(j) = L.q_lower(j) + u(rng) * (L.q_upper(j) - L.q_lower(j));
+    if (arm.position(q).z() < 0.3) continue;
+    ++c.samples;
+    const double a = arm.jacobian_v(q).row(2).cwiseAbs().dot(L.qdd_max);
+    c.any_mps2 = std::max(c.any_mps2, a);
+    if (arm.axis(q).z() >= min_axis_z && a > c.gripper_up_mps2) {
+      c.gripper_up_mps2 = a;
+      c.q_best = q;
+    }
+  }
+  // then climb from the best catching posture (shrinking random steps) toward the local maximum
+  std::normal_distribution<double> nd(0, 1);
+  double step = 0.2;
+  for (int k = 0; k < 4000 && c.samples > 0; ++k, step *= 0.999) {
+    JointVector q = c.q_best;
+    for (int j = 0; j < kNumJoints; ++j) q(j) = std::clamp(q(j) + step * nd(rng), L.q_lower(j), L.q_upper(j));
+    if (arm.position(q).z() < 0.3 || arm.axis(q).z() < min_axis_z) continue;
+    const double a = arm.jacobian_v(q).row(2).cwiseAbs().dot(L.qdd_max);
+    if (a > c.gripper_up_mps2) {
+      c.gripper_up_mps2 = a;
+      c.q_best = q;
+    }
+  }
+  c.any_mps2 = std::max(c.any_mps2, c.gripper_up_mps2);
+  return c;
+}
+
+double empty_phase_accel_mps2(int balls, double T, double D) {
+  const double E = (T + D) / balls - D;
+  return E > 0 ? kGravity * T / E : INFINITY;
 }
 
 }  // namespace juggler::planner

@@ -35,6 +35,24 @@ EnvelopeEntry search_pattern(Planner& planner, int balls, const EnvelopeOptions&
 bool feasible_apex(Planner& planner, int balls, double apex_m, const EnvelopeOptions& options, double* dwell_s,
                    std::string* why = nullptr);
 
+//! Upper bound of the hand's vertical acceleration over sampled configurations: sum_i |J_z,i| qdd_max,i, every
+//! joint at its acceleration limit in the helpful direction (no velocity terms, no torque limit: it can only
+//! be less in motion).
+struct AccelCapacity {
+  double gripper_up_mps2 = 0;   //!< [m/s^2] best with the gripper axis within max_tilt of up (a catching hand)
+  double any_mps2 = 0;          //!< [m/s^2] best over all samples
+  JointVector q_best = JointVector::Zero();  //!< [rad] where gripper_up_mps2 was found
+  int samples = 0;
+};
+//! Samples `samples` configurations within the ranges (seeded); grasp point at least 0.3 m above the floor.
+AccelCapacity vertical_accel_capacity(Arm& arm, const JointLimits& limits, double max_tilt_rad, int samples,
+                                      unsigned seed = 1);
+
+//! [m/s^2] least peak vertical hand acceleration of an N-ball one-hand pattern's empty phase (throw and catch at
+//! one height, flight T, dwell D): the hand turns the throw speed v = g T / 2 into -v within the empty time
+//! (T + D) / N - D, so a >= 2 v / that = g T N / (T - (N - 1) D) >= N g.
+double empty_phase_accel_mps2(int balls, double flight_s, double dwell_s);
+
 //! "velocity joint 4" etc.
 std::string limit_label(LimitKind k, int joint);
 

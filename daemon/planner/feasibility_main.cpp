@@ -1,6 +1,7 @@
 // juggler-feasibility: prints the juggling envelope of a robot and limit profile (table, or --json).
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -50,6 +51,11 @@ int main(int argc, char** argv) {
     const double vmax = pl.arm().max_speed_along(cfg.q_throw, Eigen::Vector3d::UnitZ(), &bj);
     out["throw_pose_max_up_speed_mps"] = vmax;
     out["throw_pose_speed_binding"] = "velocity joint " + std::to_string(bj + 1);
+    // why patterns of several balls are out of reach: what the joints' accelerations give the hand at best
+    const double tilt = 30 * M_PI / 180;
+    const auto cap = vertical_accel_capacity(pl.arm(), pl.limits(), tilt, 50000);
+    out["hand_vertical_accel_capacity_mps2"] = {{"gripper_within_30deg_of_up", cap.gripper_up_mps2},
+                                                {"any_posture", cap.any_mps2}, {"samples", cap.samples}};
     const auto t0 = std::chrono::steady_clock::now();
     nlohmann::json entries = nlohmann::json::array();
     std::vector<EnvelopeEntry> es;
@@ -58,7 +64,8 @@ int main(int argc, char** argv) {
       es.push_back(e);
       nlohmann::json j{{"balls", b}, {"exists", e.exists}, {"apex_m", e.apex_m}, {"beat_s", e.beat_s},
                        {"dwell_s", e.dwell_s}, {"flight_s", e.flight_s}, {"throw_speed_mps", e.throw_speed_mps},
-                       {"binding", e.binding}, {"blocked_by", e.blocked_by}};
+                       {"binding", e.binding}, {"blocked_by", e.blocked_by},
+                       {"empty_phase_accel_at_least_mps2", b * kGravity}};
       if (b == 1) {
         nlohmann::json seed;
         for (auto& [h, ok] : e.heights)
@@ -84,6 +91,17 @@ int main(int argc, char** argv) {
     std::printf("seed one-ball heights:");
     for (auto& [h, ok] : es[0].heights)
       if (h == 0.2 || h == 0.75 || h == 2.0) std::printf("  %.2f m %s", h, ok ? "feasible" : "INFEASIBLE");
+    std::printf("\nhand vertical acceleration capacity (sum_i |J_z,i| qdd_max,i over %d sampled postures): %.1f m/s^2 "
+                "with the gripper within 30 deg of up, %.1f m/s^2 in any posture\n",
+                cap.samples, cap.gripper_up_mps2, cap.any_mps2);
+    std::printf("an N-ball one-hand pattern turns the throw speed around in its empty phase: at least N g =");
+    for (int b = 1; b <= max_balls; ++b) std::printf(" %.1f", b * kGravity);
+    std::printf(" m/s^2 (N = 1..%d)", max_balls);
+    for (int b = 2; b <= max_balls; ++b)
+      if (b * kGravity > cap.gripper_up_mps2) {
+        std::printf("; %d+ balls exceed a catching hand's capacity", b);
+        break;
+      }
     std::printf("\n(search %.1f s)\n", out["search_s"].get<double>());
   } catch (const std::exception& ex) {
     std::fprintf(stderr, "juggler-feasibility: %s\n", ex.what());

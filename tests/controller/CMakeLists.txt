@@ -19,6 +19,7 @@ if(TARGET juggler-sim)
     add_test(NAME controller_integration_${t} COMMAND test_controller_integration --gtest_filter=Integration.${t})
     set_tests_properties(controller_integration_${t} PROPERTIES LABELS integration TIMEOUT 90)
   endforeach()
+  add_test(NAME controller_lcm_url COMMAND test_controller_integration --gtest_filter=Url.*)
 endif()
 
 # Smoke runs of the two measurements (tiny sizes; the figures come from the full runs).

@@ -343,3 +343,17 @@ TEST(Integration, KillNineEngagesTheBrakesWithinTheCommandTimeout) {
   EXPECT_GE(engaged->command_age_ms, 50.0);
   EXPECT_LE(after_ms, 50.0 + 10.0);
 }
+
+// The controller joins the group every other process uses: --lcm-url / the config's url, else
+// $LCM_DEFAULT_URL, else LCM's default; udpm gets the 2 MiB receive buffer.
+TEST(Url, FollowsLcmDefaultUrlWhenNoneIsGiven) {
+  const char* old = std::getenv("LCM_DEFAULT_URL");
+  const std::string saved = old ? old : "";
+  setenv("LCM_DEFAULT_URL", "udpm://239.255.76.99:7699?ttl=0", 1);
+  EXPECT_EQ(with_receive_buffer(""), "udpm://239.255.76.99:7699?ttl=0&recv_buf_size=2097152");
+  EXPECT_EQ(with_receive_buffer("udpm://239.255.76.98:7698"), "udpm://239.255.76.98:7698?recv_buf_size=2097152");
+  EXPECT_EQ(with_receive_buffer("memq://"), "memq://");
+  unsetenv("LCM_DEFAULT_URL");
+  EXPECT_EQ(with_receive_buffer(""), "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152");
+  if (old) setenv("LCM_DEFAULT_URL", saved.c_str(), 1);
+}

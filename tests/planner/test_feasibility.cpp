@@ -35,3 +35,41 @@ TEST(Feasibility, ManufacturerEnvelopeIsBelowTheSeeds) {
   EXPECT_FALSE(feasible_apex(pl, 1, 2.0, EnvelopeOptions{}, &D, &why));
   EXPECT_FALSE(why.empty());
 }
+
+// The hand meets the ball's velocity at the throw and at the catch, so over the empty phase its mean vertical
+// acceleration is the closed form's (g for one ball).
+TEST(Feasibility, EmptyPhaseAccelerationMatchesTheNominalTail) {
+  PlannerConfig cfg;
+  load_planner_config(default_planner_config(), &cfg, nullptr, "manufacturer");
+  Planner pl(load_robot("iiwa7", "manufacturer"), cfg);
+  ASSERT_EQ(pl.set_pattern(cfg.pattern), "");
+  const auto& n = pl.nominal();
+  const double E = n.empty_s;
+  const auto a = pl.arm().jacobian_v(n.tail.sample(0, 1).q) * n.tail.sample(0, 1).qd;
+  const auto b = pl.arm().jacobian_v(n.tail.sample(E, 1).q) * n.tail.sample(E, 1).qd;
+  const double mean_az = (a.z() - b.z()) / E;
+  EXPECT_NEAR(mean_az, empty_phase_accel_mps2(1, n.flight_s, n.spec.dwell_s), 0.02 * kGravity);
+  EXPECT_NEAR(empty_phase_accel_mps2(1, 0.35, 0.5), kGravity, 1e-12);
+  for (int balls = 2; balls <= 4; ++balls)
+    for (double D : {0.05, 0.2}) EXPECT_GE(empty_phase_accel_mps2(balls, 0.8, D), balls * kGravity);
+}
+
+// Every joint at its acceleration limit in the helpful direction gives a catching hand (gripper within 30 deg of
+// up) less than 2 g vertically under the manufacturer profile: no two-ball one-hand pattern; the seed's
+// 50 rad/s^2 give several g.
+TEST(Feasibility, ManufacturerAccelerationsCannotTurnTwoBallsAround) {
+  for (const char* profile : {"manufacturer", "seed"}) {
+    PlannerConfig cfg;
+    load_planner_config(default_planner_config(), &cfg, nullptr, profile);
+    Planner pl(load_robot("iiwa7", profile), cfg);
+    const auto cap = vertical_accel_capacity(pl.arm(), pl.limits(), 30 * M_PI / 180, 20000);
+    EXPECT_GT(cap.samples, 5000);
+    EXPECT_LE(cap.gripper_up_mps2, cap.any_mps2);
+    if (std::string(profile) == "manufacturer") {
+      EXPECT_GT(cap.gripper_up_mps2, kGravity);      // one ball: possible
+      EXPECT_LT(cap.gripper_up_mps2, 2 * kGravity) << profile;
+    } else {
+      EXPECT_GT(cap.gripper_up_mps2, 4 * kGravity) << profile;
+    }
+  }
+}
