@@ -94,5 +94,10 @@ margins:
 # fingers. For clear_s before a catch window and after a release the ball must not touch the palm or fingers.
 tolerance: {catch_box_mm: [4, 8, 10], box_share: 0.8, release_decel_mps2: 2, release_box_mps2: [2, 2, 3], clear_s: 0.1}
 
+# Aim correction: a thrown ball measured in flight that reaches the catch height off the nominal point shows
+# the release's systematic error (the fingers' push, tracking lag); gain x offset / flight is added to the
+# hand's release velocity correction (at most max_mps), so that the next balls leave with the nominal velocity
+aim: {gain: 0.5, max_mps: 0.15}
+
 catch: {window_s: 0.03, candidates: 5, accept_ratio: 1.0}   # catch time +- window_s, tried in turn; the first using <= accept_ratio
 # of every limit is taken (1.0: the first feasible; 0.9 seeks margin at ~3x the solve time)

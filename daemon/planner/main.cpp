@@ -305,7 +305,9 @@ class Node {
         double tc = 0;
         if (next_ball(&id, &tc)) {
           replanned_for_ = release_s_;
+          const int thrown = released_ball_;
           plan_catch(id, tc, "re-plan after release for");
+          if (id == thrown) learn_aim(balls_.at(id).position(tc) - n.p_catch);
         } else if (now() > current_.t_end()) {
           phase_ = Phase::Stopped;
           last_message_ = "no ball to catch: holding";
@@ -322,6 +324,19 @@ class Node {
         }
         break;
     }
+  }
+
+  // The release's systematic error, seen at the catch height, corrects the aim of the next throws
+  // (Planner::learn_release); applied from the throw after the one just planned.
+  void learn_aim(const Eigen::Vector3d& offset_m) {
+    if (cfg_.aim_gain <= 0) return;
+    const Eigen::Vector3d before = pl_.nominal().aim;
+    const std::string why = pl_.learn_release(offset_m);
+    const Eigen::Vector3d a = pl_.nominal().aim;
+    if (!why.empty())
+      spdlog::warn("aim correction kept at {:.1f} {:.1f} {:.1f} mm/s: {}", 1e3 * a.x(), 1e3 * a.y(), 1e3 * a.z(), why);
+    else if ((a - before).norm() > 0)
+      spdlog::info("aim correction {:.1f} {:.1f} {:.1f} mm/s", 1e3 * a.x(), 1e3 * a.y(), 1e3 * a.z());
   }
 
   void launch() {

@@ -177,10 +177,13 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
     return fail("balls pass " + std::to_string(n.min_separation_m * 1e3) + " mm apart in the air", LimitKind::Tracking);
 
   const BallFlight catch_ball{n.p_catch, n.ballistic.v_catch, 0.0};
+  // the hand releases at the throw velocity less the aim correction (the ball then leaves with the nominal one)
+  n.aim = aim_;
   const BallFlight release_ball{n.p_throw, n.ballistic.v_throw, D};
+  const BallFlight release_hand{n.p_throw, n.ballistic.v_throw - aim_, D};
   const Event ec = make_event(catch_ball, 0, cfg_.q_catch, cfg_.q_catch, true);
   if (!ec.why.empty()) return fail(ec.why, ec.kind, ec.joint);
-  const Event er = make_event(release_ball, D, cfg_.q_throw, cfg_.q_throw, false);
+  const Event er = make_event(release_hand, D, cfg_.q_throw, cfg_.q_throw, false);
   if (!er.why.empty()) return fail(er.why, er.kind, er.joint);
   const double hc = 0.5 * wc, hr = 0.5 * wr;  // half windows
   auto dwell = solve_segment(D - hc - hr, ec.after, er.before, limits_, cfg_.traj);
@@ -234,6 +237,26 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
   }
   n.ok = true;
   n.why.clear();
+  return "";
+}
+
+std::string Planner::learn_release(const Eigen::Vector3d& offset_m) {
+  if (!nominal_.ok) return "no nominal pattern";
+  if (!offset_m.allFinite()) return "non-finite catch offset";
+  Eigen::Vector3d step = cfg_.aim_gain * offset_m / nominal_.flight_s;
+  step.z() = 0;  // a vertical error moves the catch time, not the point: the catch candidates absorb it
+  const Eigen::Vector3d next = aim_ + step;
+  if (next.norm() > cfg_.aim_max_mps) return "aim correction would exceed " + std::to_string(cfg_.aim_max_mps) + " m/s";
+  if (step.norm() < 1e-4) return "";  // nothing to learn
+  const Nominal before = nominal_;
+  const Eigen::Vector3d aim_before = aim_;
+  aim_ = next;
+  const std::string why = set_pattern(before.spec);
+  if (!why.empty()) {
+    nominal_ = before;
+    aim_ = aim_before;
+    return "aim correction infeasible: " + why;
+  }
   return "";
 }
 

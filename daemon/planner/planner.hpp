@@ -76,6 +76,8 @@ struct PlannerConfig {
   double accel_share = 0.9;          //!< contact accelerations stay at the ball's (g) unless a joint needs more than this share
   double floor_clearance_m = -1;     //!< [m] every link and the gripper body keep this above the floor (< 0: off)
   double clear_s = 0.1;              //!< [s] ball clear of palm and fingers before a catch / after a release window
+  double aim_gain = 0.5;             //!< share of a measured horizontal catch offset taken into the aim correction
+  double aim_max_mps = 0.15;         //!< [m/s] largest aim correction (a bigger error is no bias to learn)
   double min_free_s = 0.04;          //!< [s] shortest free segment
   double torque_check_dt_s = 0.004;  //!< [s] inverse-dynamics check period inside the re-plan
   std::vector<double> stop_durations_s{0.4, 0.7, 1.0, 1.5, 2.5};  //!< tried in order for the final stop
@@ -86,7 +88,8 @@ struct Nominal {
   PatternSpec spec;
   Eigen::Vector3d p_throw, p_catch;   //!< [m] grasp points at the throw / catch configurations
   Eigen::Vector3d axis_throw, axis_catch;
-  ThrowSolution ballistic;            //!< velocities and flight time throw -> catch
+  ThrowSolution ballistic;            //!< velocities and flight time throw -> catch (the ball's)
+  Eigen::Vector3d aim = Eigen::Vector3d::Zero();  //!< [m/s] the hand releases at ballistic.v_throw - aim
   double beat_s = 0, flight_s = 0, empty_s = 0;  //!< beat, throw->catch flight, throw->next catch
   double w_catch_s = 0;               //!< [s] closing window (Windows model; 0 for Instant)
   double w_release_s = 0;             //!< [s] after the throw instant until the ball is free (0: at once)
@@ -140,6 +143,13 @@ class Planner {
   std::string set_pattern(const PatternSpec& spec);
   const Nominal& nominal() const { return nominal_; }
 
+  //! Aim correction (learning the release's systematic error): a thrown ball, measured in flight, reaches the
+  //! catch height `offset_m` from the nominal catch point; the horizontal part, divided by the flight time and
+  //! scaled by aim_gain, is added to the nominal's `aim` (the hand then releases that much slower, so the next
+  //! balls leave with the nominal velocity) and the nominal is recomputed. Returns "" or, keeping the
+  //! nominal as it was, the reason (the corrected pattern infeasible, or the offset too large to be a bias).
+  std::string learn_release(const Eigen::Vector3d& offset_m);
+
   //! Re-plans from a splice state to catch a ball and throw it on schedule (see ReplanRequest).
   ReplanResult replan(const ReplanRequest& request);
 
@@ -178,6 +188,7 @@ class Planner {
   LimitChecker checker_;
   JointLimits limits_;
   Nominal nominal_;
+  Eigen::Vector3d aim_ = Eigen::Vector3d::Zero();  //!< [m/s] applied by set_pattern
 };
 
 //! Boundary from a spline evaluated at local time t (q, qd, qdd all set).

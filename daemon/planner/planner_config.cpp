@@ -40,7 +40,7 @@ std::string default_planner_config() { return config_dir() + "/planner.yaml"; }
 
 void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfig* p, const std::string& profile_in) {
   auto root = ConfigNode::load_file(path);
-  root.check_keys({"process", "contact", "configurations", "ball", "pattern", "gripper", "optimiser", "ik", "margins", "catch", "tolerance"});
+  root.check_keys({"process", "contact", "configurations", "ball", "pattern", "gripper", "optimiser", "ik", "margins", "catch", "tolerance", "aim"});
   if (root.has("process") && p) {
     auto n = root["process"];
     n.check_keys({"robot", "profile", "ball_source", "lcm_url", "splice_lead_s", "release_settle_s", "max_future_s",
@@ -173,6 +173,13 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
     c->accept_ratio = n.get("accept_ratio", c->accept_ratio);
     c->catch_window_s = n.get("window_s", c->catch_window_s);
     c->catch_candidates = n.get("candidates", c->catch_candidates);
+  }
+  if (root.has("aim")) {
+    auto n = root["aim"];
+    n.check_keys({"gain", "max_mps"});
+    c->aim_gain = n.get("gain", c->aim_gain);
+    if (!(c->aim_gain >= 0 && c->aim_gain <= 1)) n["gain"].fail("must be in [0, 1] (0: no aim correction)");
+    c->aim_max_mps = positive(n, "max_mps", c->aim_max_mps);
   }
   if (root.has("tolerance")) {
     auto n = root["tolerance"];

@@ -202,6 +202,32 @@ TEST(PlannerCore, ManufacturerLimitsGiveAReasonNotABadPlan) {
   EXPECT_NE(pl.nominal().binding, LimitKind::None);
 }
 
+// A steady horizontal catch offset (a release bias) is learnt into the aim: the hand then releases slower by
+// gain x offset / flight, the corrected cycle still within every limit; an offset too large to be a bias, or
+// non-finite, leaves the nominal as it was.
+TEST(PlannerCore, AimCorrectionLearnsAReleaseBias) {
+  Fixture f("manufacturer", ContactModel::Windows);
+  Planner pl(f.robot, f.cfg);
+  ASSERT_EQ(pl.set_pattern(f.cfg.pattern), "");
+  const Eigen::Vector3d v_throw = pl.nominal().ballistic.v_throw;
+  const Eigen::Vector3d off(0.008, 0.007, 0.004);  // the steady offset seen in closed loop [m]
+  ASSERT_EQ(pl.learn_release(off), "");
+  const Nominal& n = pl.nominal();
+  ASSERT_TRUE(n.ok) << n.why;
+  const Eigen::Vector3d expect(f.cfg.aim_gain * off.x() / n.flight_s, f.cfg.aim_gain * off.y() / n.flight_s, 0);
+  EXPECT_LT((n.aim - expect).norm(), 1e-12);
+  EXPECT_LT((n.ballistic.v_throw - v_throw).norm(), 1e-12);  // the ball's flight is the nominal one
+  const auto& rb = n.release_boundary;
+  const Eigen::Vector3d hand = pl.arm().jacobian_v(rb.q) * rb.qd;
+  EXPECT_LT((hand - (v_throw - n.aim)).norm(), 1e-6);
+  EXPECT_TRUE(n.cycle_check.ok()) << n.cycle_check.first_violation;
+  const Eigen::Vector3d kept = n.aim;
+  EXPECT_NE(pl.learn_release(Eigen::Vector3d(1.0, 0, 0)), "");  // 1 m off: no bias
+  EXPECT_NE(pl.learn_release(Eigen::Vector3d(NAN, 0, 0)), "");
+  EXPECT_TRUE(pl.nominal().ok);
+  EXPECT_LT((pl.nominal().aim - kept).norm(), 1e-12);
+}
+
 TEST(PlannerCore, MoveToRestIsWithinLimits) {
   Fixture f("manufacturer", ContactModel::Windows);
   Planner pl(f.robot, f.cfg);

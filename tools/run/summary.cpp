@@ -18,6 +18,7 @@
 
 #include "checked_subscriptions.hpp"  // daemon/bus: decode_checked
 #include "lcm_check.hpp"              // tools/lcmtypes: counts and string lengths against the schema
+#include "robot_kdl.hpp"              // daemon/common: kGravity
 #include "sim_clock.hpp"              // tools/launch: decode_status_checked, StatusClock
 
 namespace juggler::run {
@@ -186,10 +187,14 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
           break;
         case juggler::sim_event_t::TYPE_RELEASE:
           ++s.releases;
-          if (have_planner && planner.next_release_ball == m.ball_id) {
+          if (have_planner && planner.next_release_ball == m.ball_id && planner.next_release_utime > 0) {
+            // the planned throw velocity is the ball's at the throw instant; the simulator reports the release
+            // once the ball has been off a finger for a while (sim events.release_ms): compare at that utime
+            const double dt_s = 1e-6 * static_cast<double>(m.utime - planner.next_release_utime);
             double d2 = 0, n2 = 0;
             for (int k = 0; k < 3; ++k) {
-              d2 += std::pow(m.velocity[k] - planner.next_release_velocity[k], 2);
+              const double planned = planner.next_release_velocity[k] - (k == 2 ? kGravity * dt_s : 0.0);
+              d2 += std::pow(m.velocity[k] - planned, 2);
               n2 += std::pow(planner.next_release_velocity[k], 2);
             }
             if (n2 > 1e-6) {
