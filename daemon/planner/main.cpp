@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <deque>
 #include <juggler/controller_status_t.hpp>
 #include <juggler/fri_state_t.hpp>
@@ -17,9 +18,9 @@
 #include <juggler/schunk_wsg_status_t.hpp>
 #include <juggler/sim_event_t.hpp>
 #include <lcm/lcm-cpp.hpp>
+#include <map>
 
 #include "checked_subscriptions.hpp"
-#include <map>
 
 #include "planner_config.hpp"
 #include "translate.hpp"
@@ -28,6 +29,7 @@ using namespace juggler;
 using namespace juggler::planner;
 
 namespace {
+constexpr double kInHandM = 0.04;  //!< [m] a ball this near the grasp point is in the hand
 
 enum class Phase { WaitStatus, MovingToCatch, Waiting, Juggling, Stopped };
 const char* phase_name(Phase p) {
@@ -116,14 +118,31 @@ class Node {
       last_message_ = std::string("controller rejected a plan: ") + m->last_rejection;
       spdlog::warn("{}", last_message_);
       if (phase_ == Phase::MovingToCatch) phase_ = Phase::WaitStatus;
+      on_rejected(m->last_rejection);
     }
     ctrl_rejected_ = m->plans_rejected;
+  }
+
+  // The controller still runs the newest plan it accepted: splice from that one again (the rejected plan and
+  // every later one spliced from it are forgotten) and, while juggling, re-plan the catch at once. A plan
+  // mostly fails its splice check when it arrives after its start (a starved planner on a loaded machine).
+  void on_rejected(const std::string& reason) {
+    long long id = -1;
+    if (std::sscanf(reason.c_str(), "plan %lld:", &id) != 1 || !sent_.count(id)) return;
+    sent_.erase(sent_.find(id), sent_.end());
+    if (sent_.empty()) return;
+    current_ = sent_.rbegin()->second;
+    spdlog::warn("splicing from plan {} again", sent_.rbegin()->first);
+    if (phase_ == Phase::Juggling) resplice_ = true;
   }
 
   void on_event(const lcm::ReceiveBuffer*, const std::string&, const sim_event_t* m) {
     if (m->type == sim_event_t::TYPE_DROP) {
       spdlog::warn("ball {} dropped: {}", m->ball_id, m->detail);
-      if (phase_ == Phase::Juggling && m->ball_id == expected_ball_) stop_here("ball dropped");
+      // the simulator's ball id; perception numbers its tracks itself (a new id per track), so with
+      // perception any drop while juggling is taken as the expected ball's
+      const bool ours = m->ball_id == expected_ball_ || pc_.ball_source == "perception";
+      if (phase_ == Phase::Juggling && ours) stop_here("ball dropped");
       // a dropped ball is launched again once the arm has stopped (the launcher's runs go on)
       if (pc_.launch_first_ball && (phase_ == Phase::Stopped || phase_ == Phase::Waiting))
         relaunch_at_s_ = now() + pc_.relaunch_delay_s;
@@ -189,6 +208,8 @@ class Node {
     auto m = to_lcm(p, ++plans_, &segment_id_, arm_.utime, cfg_.ball_mass_kg);
     lcm_.publish("PLAN", &m);
     current_ = p;
+    sent_[plans_] = p;
+    while (sent_.size() > 8) sent_.erase(sent_.begin());
     spdlog::info("PLAN {}: {} ({} segments, {:.3f}..{:.3f} s)", plans_, what, p.pieces.size(), p.t_begin(), p.t_end());
   }
 
@@ -287,6 +308,15 @@ class Node {
         break;
       }
       case Phase::Juggling: {
+        if (resplice_ && balls_.count(expected_ball_)) {
+          resplice_ = false;
+          const auto& f = balls_.at(expected_ball_);
+          const double dt = time_to_descend_to(f, n.p_catch.z());
+          if (dt >= 0 && f.t0_s + dt > now() + 0.02) {
+            plan_catch(expected_ball_, f.t0_s + dt, "re-plan after a rejected plan for");
+            break;
+          }
+        }
         // before the catch: refine the plan when newer ball states move the predicted catch point (perception
         // estimates improve during the flight; ground truth never moves it)
         if (next_catch_s_ > now() + pc_.refine_min_lead_s && balls_.count(expected_ball_) &&
@@ -309,6 +339,12 @@ class Node {
           plan_catch(id, tc, "re-plan after release for");
           if (id == thrown) learn_aim(balls_.at(id).position(tc) - n.p_catch);
         } else if (now() > current_.t_end()) {
+          // the plan has ended at rest: a ball still at the grasp point never left (a release that failed):
+          // throw it again from here, else hold
+          if (ball_in_hand(released_ball_)) {
+            rethrow(released_ball_);
+            break;
+          }
           phase_ = Phase::Stopped;
           last_message_ = "no ball to catch: holding";
         }
@@ -324,6 +360,32 @@ class Node {
         }
         break;
     }
+  }
+
+  bool ball_in_hand(int id) {
+    if (!balls_.count(id)) return false;
+    const auto& f = balls_.at(id);
+    const JointVector q = current_.sample(now(), 0).q;
+    return (f.position(now()) - pl_.arm().position(q)).norm() < kInHandM;
+  }
+
+  void rethrow(int id) {
+    const auto r = pl_.throw_from(splice_time(), current_.sample(splice_time(), 2), id,
+                                  cfg_.pattern.balls == 1 ? id : -1);
+    if (!r.ok) {
+      ++failures_;
+      last_message_ = "ball " + std::to_string(id) + " still in the hand; cannot throw it: " + r.why;
+      spdlog::warn("{}", last_message_);
+      phase_ = Phase::Stopped;
+      return;
+    }
+    last_message_ = "ball " + std::to_string(id) + " did not leave the hand: throwing it again";
+    spdlog::warn("{}", last_message_);
+    publish(r.plan, "throw from the hand, ball " + std::to_string(id));
+    release_s_ = r.t_catch_s;
+    released_ball_ = id;
+    release_end_s_ = release_s_ + pc_.release_settle_s;
+    next_catch_s_ = 0;  // no catch before that throw (nothing to refine)
   }
 
   // The release's systematic error, seen at the catch height, corrects the aim of the next throws
@@ -365,6 +427,8 @@ class Node {
   double relaunch_at_s_ = -1, last_refine_s_ = -1;
   int relaunches_ = 0;
   Plan current_;
+  std::map<long long, Plan> sent_;  //!< the newest published plans by id (a rejected one is spliced around)
+  bool resplice_ = false;
   std::map<int, BallFlight> balls_;
   int64_t plans_ = 0, failures_ = 0, rejected_ = 0, segment_id_ = 1;
   std::deque<double> solve_ms_;

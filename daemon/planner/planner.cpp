@@ -260,6 +260,79 @@ std::string Planner::learn_release(const Eigen::Vector3d& offset_m) {
   return "";
 }
 
+void Planner::add_release_events(Plan* p, double tr, int ball_id, int next_ball_id) const {
+  const Nominal& n = nominal_;
+  const auto& g = cfg_.gripper;
+  p->events.push_back({round_us(tr - n.lead_release_s), false, g.release_width_mm, g.force_n, ball_id});
+  // back to the catch opening once the ball is out of the fingers (or as late as the next catch allows)
+  const double t_next_close = tr + n.empty_s - n.lead_catch_s;
+  const double t_pre = std::min(tr + cfg_.clear_s, t_next_close - g.preshape_s());
+  if (t_pre > tr) p->events.push_back({round_us(t_pre), false, g.open_width_mm, g.force_n, next_ball_id});
+  p->events.push_back({round_us(t_next_close), true, g.grip_width_mm, g.force_n, next_ball_id});
+}
+
+void Planner::append_tail(Plan* p, double tr, int ball_id, int next_ball_id) const {
+  for (auto piece : nominal_.tail.pieces) {
+    piece.t0_s += tr;
+    p->pieces.push_back(piece);
+  }
+  for (auto w : nominal_.tail.windows) {
+    w.t0_s += tr;
+    w.t1_s += tr;
+    w.ball.t0_s += tr;
+    w.ball_id = w.is_catch ? next_ball_id : ball_id;
+    p->windows.push_back(w);
+  }
+}
+
+bool Planner::lacks_nominal(ReplanResult* r, double start_ms) const {
+  if (nominal_.ok) return false;
+  r->why = "no feasible pattern: " + nominal_.why;
+  r->solve_ms = now_ms() - start_ms;
+  return true;
+}
+
+ReplanResult Planner::throw_from(double t0, const JointSample& s, int ball_id, int next_ball_id) {
+  ReplanResult r;
+  const double start = now_ms();
+  const Nominal& n = nominal_;
+  if (lacks_nominal(&r, start)) return r;
+  const Boundary b0{s.q, s.qd, s.qdd, true, true, true};
+  for (double T : {0.6, 0.8, 1.0, 1.5, 2.5}) {
+    const double tr = round_us(t0 + T);
+    auto seg = solve_segment(tr - t0, b0, n.release_boundary, limits_, cfg_.traj);
+    r.binding = seg.binding;
+    r.binding_joint = seg.binding_joint;
+    if (!seg.ok) {
+      r.why = "to the throw: " + seg.why;
+      continue;
+    }
+    Plan p;
+    p.pieces = {{t0, seg.spline, true, "to-throw"}};
+    int j = -1;
+    r.torque_margin = checker_.torque_margin(p, t0, tr, cfg_.torque_check_dt_s, &j);
+    if (r.torque_margin < 1 - cfg_.torque_scale) {
+      r.why = "torque limit of joint " + std::to_string(j + 1);
+      r.binding = LimitKind::Torque;
+      r.binding_joint = j;
+      continue;
+    }
+    append_tail(&p, tr, ball_id, next_ball_id);
+    // the fingers close on the ball in the hand first (it may lie loose on the palm)
+    p.events.push_back({round_us(t0), true, cfg_.gripper.grip_width_mm, cfg_.gripper.force_n, ball_id});
+    add_release_events(&p, tr, ball_id, next_ball_id);
+    r.ok = true;
+    r.why.clear();
+    r.binding = LimitKind::None;
+    r.worst_ratio = seg.worst_ratio;
+    r.t_catch_s = tr;  // no catch: the throw instant
+    r.plan = std::move(p);
+    break;
+  }
+  r.solve_ms = now_ms() - start;
+  return r;
+}
+
 ReplanResult Planner::stop(double t0, const JointSample& s, bool holding) {
   ReplanResult r;
   const double start = now_ms();
@@ -333,11 +406,7 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
   ReplanResult r;
   const double start = now_ms();
   const Nominal& n = nominal_;
-  if (!n.ok) {
-    r.why = "no feasible pattern: " + n.why;
-    r.solve_ms = now_ms() - start;
-    return r;
-  }
+  if (lacks_nominal(&r, start)) return r;
   if (!q.state.q.allFinite() || !q.state.qd.allFinite() || !q.state.qdd.allFinite() || !q.ball.p0.allFinite() ||
       !q.ball.v0.allFinite()) {
     r.why = "non-finite re-planning input";
@@ -450,26 +519,10 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
       r.binding_joint = j;
       continue;
     }
-    for (auto piece : n.tail.pieces) {
-      piece.t0_s += tr;
-      p.pieces.push_back(piece);
-    }
     if (windows) p.windows.push_back(window(c.t_c, q.ball, q.ball_id, true));
-    for (auto w : n.tail.windows) {
-      w.t0_s += tr;
-      w.t1_s += tr;
-      w.ball.t0_s += tr;
-      w.ball_id = w.is_catch ? q.next_ball_id : q.ball_id;
-      p.windows.push_back(w);
-    }
-    const auto& g = cfg_.gripper;
-    p.events.push_back({round_us(c.t_c - n.lead_catch_s), true, g.grip_width_mm, g.force_n, q.ball_id});
-    p.events.push_back({round_us(tr - n.lead_release_s), false, g.release_width_mm, g.force_n, q.ball_id});
-    // back to the catch opening once the ball is out of the fingers (or as late as the next catch allows)
-    const double t_next_close = tr + n.empty_s - n.lead_catch_s;
-    const double t_pre = std::min(tr + cfg_.clear_s, t_next_close - g.preshape_s());
-    if (t_pre > tr) p.events.push_back({round_us(t_pre), false, g.open_width_mm, g.force_n, q.next_ball_id});
-    p.events.push_back({round_us(tr + n.empty_s - n.lead_catch_s), true, g.grip_width_mm, g.force_n, q.next_ball_id});
+    append_tail(&p, tr, q.ball_id, q.next_ball_id);
+    p.events.push_back({round_us(c.t_c - n.lead_catch_s), true, cfg_.gripper.grip_width_mm, cfg_.gripper.force_n, q.ball_id});
+    add_release_events(&p, tr, q.ball_id, q.next_ball_id);
     r.ok = true;
     r.why.clear();
     r.plan = std::move(p);

@@ -156,6 +156,11 @@ class Planner {
   //! A rest-to-rest move from q_from to q_to starting at t0_s (duration grows until within limits).
   ReplanResult move_to(double t0_s, const JointVector& q_from, const JointVector& q_to, bool holding);
 
+  //! Throw the ball held in the hand: from `state` at t0_s (fingers closing on the ball at once) to the
+  //! nominal release, then the nominal tail (return, catch the next ball, stop); t_catch_s of the result is
+  //! the throw instant. For a hand that kept its ball (a release that failed) or starts with one.
+  ReplanResult throw_from(double t0_s, const JointSample& state, int ball_id, int next_ball_id);
+
   //! Stop: from `state` at t0_s to rest, as soon as the limits allow.
   ReplanResult stop(double t0_s, const JointSample& state, bool holding);
 
@@ -182,6 +187,12 @@ class Planner {
                    const JointVector* bias = nullptr);
   //! The finger window around a catch / release instant t (Windows model).
   TrackWindow window(double t, const BallFlight& ball, int ball_id, bool is_catch) const;
+  //! Gripper events of a throw at tr: open to release, back to the catch opening, close on the next ball.
+  void add_release_events(Plan* plan, double tr, int ball_id, int next_ball_id) const;
+  //! True (and r's reason and time set) when there is no feasible nominal pattern to plan with.
+  bool lacks_nominal(ReplanResult* r, double start_ms) const;
+  //! The nominal tail (release at tr, return, catch, stop) appended with its windows.
+  void append_tail(Plan* plan, double tr, int ball_id, int next_ball_id) const;
   RobotDescription robot_;
   PlannerConfig cfg_;
   Arm arm_;

@@ -228,6 +228,35 @@ TEST(PlannerCore, AimCorrectionLearnsAReleaseBias) {
   EXPECT_LT((pl.nominal().aim - kept).norm(), 1e-12);
 }
 
+// A ball still in the hand (a failed release) is thrown from rest: continuous at the start, the nominal
+// release state at the throw instant, the fingers closing first and opening one release window before it,
+// every limit held at 1 kHz.
+TEST(PlannerCore, ThrowFromTheHandReachesTheNominalRelease) {
+  Fixture f("manufacturer", ContactModel::Windows);
+  Planner pl(f.robot, f.cfg);
+  ASSERT_EQ(pl.set_pattern(f.cfg.pattern), "");
+  JointSample rest;
+  rest.q = f.cfg.q_catch;
+  const double t0 = 2.0;
+  const auto r = pl.throw_from(t0, rest, 0, 0);
+  ASSERT_TRUE(r.ok) << r.why;
+  const double tr = r.t_catch_s;
+  EXPECT_GT(tr, t0);
+  EXPECT_LT((r.plan.sample(t0, 2).q - rest.q).norm(), 1e-9);
+  EXPECT_LT(r.plan.sample(t0, 2).qd.norm(), 1e-9);
+  const auto at = r.plan.sample(tr, 1);
+  EXPECT_LT((at.q - pl.nominal().release_boundary.q).norm(), 1e-6);
+  EXPECT_LT((at.qd - pl.nominal().release_boundary.qd).norm(), 1e-6);
+  ASSERT_GE(r.plan.events.size(), 3u);
+  EXPECT_TRUE(r.plan.events[0].close);
+  EXPECT_NEAR(r.plan.events[0].t_s, t0, 1e-6);
+  EXPECT_FALSE(r.plan.events[1].close);
+  EXPECT_NEAR(r.plan.events[1].t_s, tr - pl.nominal().lead_release_s, 1e-6);
+  const auto rep = pl.checker().check(r.plan);
+  EXPECT_TRUE(rep.ok()) << rep.first_violation;
+  EXPECT_TRUE(r.plan.holding_at(0.5 * (t0 + tr)));
+}
+
 TEST(PlannerCore, MoveToRestIsWithinLimits) {
   Fixture f("manufacturer", ContactModel::Windows);
   Planner pl(f.robot, f.cfg);
