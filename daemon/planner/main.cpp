@@ -308,6 +308,15 @@ class Node {
         break;
       }
       case Phase::Juggling: {
+        // the plan in force has ended at rest (every plan does: after a failed re-plan it still caught the
+        // ball nominally; a release may have failed): a ball at the grasp point is thrown again from here
+        if (now() > current_.t_end()) {
+          const int held = ball_in_hand();
+          if (held >= 0) {
+            rethrow(held);
+            break;
+          }
+        }
         if (resplice_ && balls_.count(expected_ball_)) {
           resplice_ = false;
           const auto& f = balls_.at(expected_ball_);
@@ -323,7 +332,9 @@ class Node {
             now() > last_refine_s_ + pc_.refine_period_s) {
           const auto& f = balls_.at(expected_ball_);
           const double dt = time_to_descend_to(f, n.p_catch.z());
-          if (dt >= 0 && (f.position(f.t0_s + dt) - next_catch_p_).norm() > pc_.refine_tolerance_m) {
+          // where the newest state puts the ball at the planned catch instant (the catch time itself may have
+          // been moved off the descent time for margin: compare at that instant, not at the descent)
+          if (dt >= 0 && (f.position(next_catch_s_) - next_catch_p_).norm() > pc_.refine_tolerance_m) {
             last_refine_s_ = now();
             plan_catch(expected_ball_, f.t0_s + dt, "refined catch of");
             break;
@@ -339,18 +350,19 @@ class Node {
           plan_catch(id, tc, "re-plan after release for");
           if (id == thrown) learn_aim(balls_.at(id).position(tc) - n.p_catch);
         } else if (now() > current_.t_end()) {
-          // the plan has ended at rest: a ball still at the grasp point never left (a release that failed):
-          // throw it again from here, else hold
-          if (ball_in_hand(released_ball_)) {
-            rethrow(released_ball_);
-            break;
-          }
           phase_ = Phase::Stopped;
           last_message_ = "no ball to catch: holding";
         }
         break;
       }
       case Phase::Stopped:
+        if (now() > current_.t_end() && now() > rethrow_after_s_) {  // holding a ball at rest: juggle it again
+          const int held = ball_in_hand();
+          if (held >= 0) {
+            rethrow(held);
+            break;
+          }
+        }
         if (relaunch_at_s_ > 0 && now() > relaunch_at_s_ && now() > current_.t_end()) {
           spdlog::info("relaunching after a drop ({} so far)", ++relaunches_);
           balls_.clear();
@@ -362,11 +374,12 @@ class Node {
     }
   }
 
-  bool ball_in_hand(int id) {
-    if (!balls_.count(id)) return false;
-    const auto& f = balls_.at(id);
-    const JointVector q = current_.sample(now(), 0).q;
-    return (f.position(now()) - pl_.arm().position(q)).norm() < kInHandM;
+  // The ball at the grasp point (within kInHandM), or -1.
+  int ball_in_hand() {
+    const Eigen::Vector3d grasp = pl_.arm().position(current_.sample(now(), 0).q);
+    for (const auto& [id, f] : balls_)
+      if ((f.position(now()) - grasp).norm() < kInHandM) return id;
+    return -1;
   }
 
   void rethrow(int id) {
@@ -377,15 +390,18 @@ class Node {
       last_message_ = "ball " + std::to_string(id) + " still in the hand; cannot throw it: " + r.why;
       spdlog::warn("{}", last_message_);
       phase_ = Phase::Stopped;
+      rethrow_after_s_ = now() + 1.0;
       return;
     }
-    last_message_ = "ball " + std::to_string(id) + " did not leave the hand: throwing it again";
+    last_message_ = "ball " + std::to_string(id) + " in the hand at rest: throwing it again";
     spdlog::warn("{}", last_message_);
     publish(r.plan, "throw from the hand, ball " + std::to_string(id));
     release_s_ = r.t_catch_s;
     released_ball_ = id;
     release_end_s_ = release_s_ + pc_.release_settle_s;
     next_catch_s_ = 0;  // no catch before that throw (nothing to refine)
+    expected_ball_ = id;
+    phase_ = Phase::Juggling;
   }
 
   // The release's systematic error, seen at the catch height, corrects the aim of the next throws
@@ -429,6 +445,7 @@ class Node {
   Plan current_;
   std::map<long long, Plan> sent_;  //!< the newest published plans by id (a rejected one is spliced around)
   bool resplice_ = false;
+  double rethrow_after_s_ = 0;  //!< [s] a throw from the hand that failed is tried again after this
   std::map<int, BallFlight> balls_;
   int64_t plans_ = 0, failures_ = 0, rejected_ = 0, segment_id_ = 1;
   std::deque<double> solve_ms_;
