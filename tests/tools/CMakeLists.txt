@@ -35,6 +35,13 @@ target_include_directories(juggler-test-fakerun SYSTEM PRIVATE ${CMAKE_CURRENT_B
 target_compile_options(juggler-test-fakerun PRIVATE -Wno-maybe-uninitialized)
 target_link_libraries(juggler-test-fakerun PRIVATE juggler_msgs)
 
+# juggler-run's summary metrics on a synthetic log.
+if(TARGET juggler_run_summary)
+  add_executable(test_run_summary test_run_summary.cpp)
+  target_link_libraries(test_run_summary PRIVATE juggler_run_summary GTest::gtest_main)
+  add_test(NAME tools.run_summary COMMAND test_run_summary)
+endif()
+
 # Integration tests: real processes (juggler-record/-replay/-report/-plot/-spy, lcm-logger, lcm-logplayer,
 # Java lcm-spy under xvfb) over real udpm LCM on a private port per test.
 foreach(t spy record_replay report_plot lcm_spy_java)

@@ -23,6 +23,7 @@
 
 namespace juggler::run {
 namespace {
+constexpr double kCatchSampleS = 0.002;  //!< [s] a ground-truth sample this soon after a catch instant scores it
 
 double rms(double sum_sq, long n) { return n ? std::sqrt(sum_sq / n) : 0.0; }
 
@@ -145,10 +146,14 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
         if (have_planner && planner.next_catch_utime > 0 && planner.next_catch_utime != scored_catch_utime &&
             m.utime >= planner.next_catch_utime) {
           scored_catch_utime = planner.next_catch_utime;
-          for (int b = 0; b < m.num_balls; ++b) {
+          // the first ground-truth sample at or after the catch instant, taken back to it along the ball's
+          // velocity; a catch point the planner announced only after its instant (a late re-plan) is not scored
+          const double dt_s = 1e-6 * static_cast<double>(m.utime - planner.next_catch_utime);
+          for (int b = 0; b < m.num_balls && dt_s <= kCatchSampleS; ++b) {
             if (m.id[b] != planner.next_catch_ball) continue;
             double d2 = 0;
-            for (int k = 0; k < 3; ++k) d2 += std::pow(m.position[b][k] - planner.next_catch_position[k], 2);
+            for (int k = 0; k < 3; ++k)
+              d2 += std::pow(m.position[b][k] - dt_s * m.velocity[b][k] - planner.next_catch_position[k], 2);
             catch_err_sq += d2 * 1e6;
             ++catch_err_n;
           }

@@ -1,0 +1,99 @@
+// juggler-run's summary from a synthetic log: the catch point scored against the ball at the catch instant
+// (ground truth taken back to it; a point announced only after its instant not scored), the release velocity
+// against the plan at the release event's instant.
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+#include <unistd.h>
+
+#include <juggler/ball_truth_t.hpp>
+#include <juggler/planner_status_t.hpp>
+#include <juggler/sim_event_t.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "robot_description.hpp"
+#include "summary.hpp"
+
+namespace {
+
+class Log {
+ public:
+  explicit Log(const std::string& path) : file_(path, "w") {}
+  template <class M>
+  void put(const std::string& channel, int64_t utime, const M& m) {
+    std::string buf(m.getEncodedSize(), '\0');
+    m.encode(buf.data(), 0, static_cast<int>(buf.size()));
+    lcm::LogEvent e;
+    e.eventnum = n_++;
+    e.timestamp = 1'700'000'000'000'000 + utime;
+    e.channel = channel;
+    e.datalen = static_cast<int32_t>(buf.size());
+    e.data = buf.data();
+    file_.writeEvent(&e);
+  }
+
+ private:
+  lcm::LogFile file_;
+  int64_t n_ = 0;
+};
+
+juggler::planner_status_t status(int64_t utime, int64_t catch_utime, const double p[3]) {
+  juggler::planner_status_t s{};
+  s.utime = utime;
+  s.num_balls = 1;
+  s.next_catch_utime = catch_utime;
+  s.next_catch_ball = 0;
+  for (int k = 0; k < 3; ++k) s.next_catch_position[k] = p[k];
+  s.next_release_utime = 800'000;
+  s.next_release_ball = 0;
+  s.next_release_velocity[2] = 2.0;
+  return s;
+}
+
+juggler::ball_truth_t truth(int64_t utime, const double p[3], double vz) {
+  juggler::ball_truth_t b{};
+  b.utime = utime;
+  b.num_balls = 1;
+  b.id = {0};
+  b.position = {{p[0], p[1], p[2]}};
+  b.velocity = {{0, 0, vz}};
+  b.radius = {0.02};
+  b.phase = {juggler::ball_truth_t::PHASE_FLIGHT};
+  return b;
+}
+
+}  // namespace
+
+TEST(RunSummary, CatchPointAtItsInstantAndReleaseAtTheEvent) {
+  const std::string path = "/tmp/juggler_test_run_summary_" + std::to_string(getpid()) + ".lcmlog";
+  {
+    Log log(path);
+    const double pc[3] = {0.8, 0.0, 0.5};
+    log.put("PLANNER_STATUS", 100'000, status(100'000, 500'000, pc));
+    // first truth sample 0.6 ms after the catch instant, falling at 2 m/s, 3 mm beside the point
+    const double at[3] = {0.8, 0.003, 0.5 - 2.0 * 0.0006};
+    log.put("BALL_TRUTH", 499'000, truth(499'000, pc, -2.0));
+    log.put("BALL_TRUTH", 500'600, truth(500'600, at, -2.0));
+    // a catch point announced after its instant (a late re-plan): not scored, however far off
+    const double late[3] = {0.9, 0.2, 0.5};
+    log.put("PLANNER_STATUS", 700'000, status(700'000, 600'000, late));
+    log.put("BALL_TRUTH", 700'500, truth(700'500, pc, -2.0));
+    // the simulator reports the release 2 ms after the planned throw: the ball has lost 2 ms of g since
+    juggler::sim_event_t ev{};
+    ev.utime = 802'000;
+    ev.type = juggler::sim_event_t::TYPE_RELEASE;
+    ev.ball_id = 0;
+    ev.other_id = -1;
+    ev.velocity[2] = 2.0 - 9.81 * 0.002 + 0.02;  // 1 % above the plan
+    ev.detail = "left the fingers";
+    log.put("SIM_EVENT", 802'000, ev);
+  }
+  const auto robot = juggler::load_robot("iiwa7", "manufacturer");
+  const auto s = juggler::run::summarize_log(path, robot);
+  unlink(path.c_str());
+  EXPECT_TRUE(s.log_error.empty()) << s.log_error;
+  EXPECT_NEAR(s.catch_position_error_rms_mm, 3.0, 1e-6);
+  EXPECT_EQ(s.releases, 1);
+  EXPECT_NEAR(s.release_velocity_error_rms_pct, 1.0, 1e-6);
+}
