@@ -108,6 +108,39 @@ AccelCapacity vertical_accel_capacity(Arm& arm, const JointLimits& L, double max
   return c;
 }
 
+std::vector<PostureResult> scan_postures(const RobotDescription& robot, PlannerConfig cfg, int balls,
+                                         const std::vector<double>& q2s, const std::vector<double>& q4s,
+                                         const std::vector<double>& tilts, double offset_deg,
+                                         const EnvelopeOptions& o) {
+  const double d2r = M_PI / 180;
+  std::vector<PostureResult> out;
+  for (double q2 : q2s)
+    for (double q4 : q4s)
+      for (double tilt : tilts) {
+        PostureResult r;
+        r.q2_deg = q2;
+        r.q4_deg = q4;
+        r.tilt_deg = tilt;
+        const double q6 = tilt - q2 + q4;  // joint 2 and 6 pitch the same way, joint 4 the other (axis -y)
+        r.q_throw << 0, q2, 0, q4, 0, q6, 0;
+        r.q_throw *= d2r;
+        r.q_catch = r.q_throw;
+        r.q_catch(0) = offset_deg * d2r;
+        if (!(q6 * d2r > robot.lower()(5) + cfg.range_margin_rad && q6 * d2r < robot.upper()(5) - cfg.range_margin_rad))
+          continue;
+        cfg.q_throw = r.q_throw;
+        cfg.q_catch = r.q_catch;
+        Planner pl(robot, cfg);
+        if (pl.arm().position(r.q_catch).z() < 0.3) continue;  // a hand that low leaves no room below it
+        r.envelope = search_pattern(pl, balls, o);
+        out.push_back(r);
+      }
+  std::stable_sort(out.begin(), out.end(), [](const PostureResult& a, const PostureResult& b) {
+    return a.envelope.apex_m > b.envelope.apex_m;
+  });
+  return out;
+}
+
 double empty_phase_accel_mps2(int balls, double T, double D) {
   const double E = (T + D) / balls - D;
   return E > 0 ? kGravity * T / E : INFINITY;

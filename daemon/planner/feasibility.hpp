@@ -53,6 +53,21 @@ AccelCapacity vertical_accel_capacity(Arm& arm, const JointLimits& limits, doubl
 //! (T + D) / N - D, so a >= 2 v / that = g T N / (T - (N - 1) D) >= N g.
 double empty_phase_accel_mps2(int balls, double flight_s, double dwell_s);
 
+//! One posture of a scan: throw = [0, q2, 0, q4, 0, q6, 0] with the gripper tilted `tilt` forward of up
+//! (q6 = tilt - q2 + q4), catch = the same turned `offset` about joint 1; the one-ball envelope there.
+struct PostureResult {
+  double q2_deg = 0, q4_deg = 0, tilt_deg = 0;
+  JointVector q_throw = JointVector::Zero(), q_catch = JointVector::Zero();
+  EnvelopeEntry envelope;
+};
+
+//! Scans the planar posture grid (joint 2, joint 4, gripper tilt) with `config` (its floor clearance
+//! margin applies) for `balls`; best (highest apex) first.
+std::vector<PostureResult> scan_postures(const RobotDescription& robot, PlannerConfig config, int balls,
+                                         const std::vector<double>& q2_deg, const std::vector<double>& q4_deg,
+                                         const std::vector<double>& tilt_deg, double offset_deg,
+                                         const EnvelopeOptions& options);
+
 //! "velocity joint 4" etc.
 std::string limit_label(LimitKind k, int joint);
 

@@ -27,12 +27,19 @@ int main(int argc, char** argv) {
   app.add_option("--dwell-step", eo.dwell_step_s, "[s] dwell grid step");
   app.add_flag("--search-configs", search, "replace the configured throw/catch postures by the helper's search");
   app.add_option("--contact", contact, "windows (finite finger speed, default) | instant (the seed's model)");
+  bool scan = false;
+  double floor_m = NAN;
+  app.add_option("--floor-clearance", floor_m, "[m] keep every link this far above the floor (overrides margins.floor_clearance_m; < 0: off)");
+  app.add_flag("--scan-postures", scan,
+               "scan throw/catch postures (joint 2 30..90 deg, joint 4 -100..0, gripper tilt -20..20) for one ball, "
+               "with the configured floor clearance margin, and print the best");
   app.add_flag("--json", json, "one JSON object on stdout");
   CLI11_PARSE(app, argc, argv);
   try {
     PlannerConfig cfg;
     load_planner_config(config, &cfg, nullptr, profile);
     apply_contact_flag(&cfg, contact);
+    if (std::isfinite(floor_m)) cfg.floor_clearance_m = floor_m;
     cfg.traj.nlopt_max_time_s = 0.5;  // offline: limited by evaluations, not by the real-time budget
     const auto desc = load_robot(robot, profile);
     if (search) {
@@ -40,6 +47,23 @@ int main(int argc, char** argv) {
       const Eigen::Vector3d up(0, 0, 1);
       cfg.q_throw = arm.search_configuration(cfg.q_throw, up, up);
       cfg.q_catch = arm.search_configuration(cfg.q_catch, up, up, 400, 2);
+    }
+    if (scan) {
+      EnvelopeOptions so = eo;
+      so.extra_heights_m.clear();
+      so.apex_max_m = 1.0;
+      const double offset = (cfg.q_catch(0) - cfg.q_throw(0)) * 180 / M_PI;
+      const auto rs = scan_postures(desc, cfg, 1, {30, 45, 60, 75, 90}, {-100, -80, -60, -40, -20, 0},
+                                    {-20, 0, 20}, offset, so);
+      std::printf("posture scan (%zu postures, floor clearance %s, %.0f deg lateral offset), best first:\n", rs.size(),
+                  cfg.floor_clearance_m < 0 ? "not enforced" : (std::to_string(cfg.floor_clearance_m) + " m").c_str(),
+                  offset);
+      std::printf("%-6s %-6s %-6s %-7s %-8s %-8s %s\n", "q2", "q4", "tilt", "apex_m", "dwell_s", "beat_s", "binding / blocked by");
+      for (const auto& r : rs)
+        std::printf("%-6.0f %-6.0f %-6.0f %-7.2f %-8.3f %-8.3f %s\n", r.q2_deg, r.q4_deg, r.tilt_deg, r.envelope.apex_m,
+                    r.envelope.dwell_s, r.envelope.beat_s,
+                    (r.envelope.exists ? r.envelope.binding : r.envelope.blocked_by).c_str());
+      return 0;
     }
     Planner pl(desc, cfg);
     nlohmann::json out;
