@@ -21,6 +21,9 @@ joints:
      mass: 1.2, com: [0, 0, 0.02], inertia: [0.0010, 0.0010, 0.0010, 0, 0, 0], radius: 0.045}
 flange: [0, 0, 0.045]
 base_mass: 5.0
+# The base stands on a pedestal: the world frame is the base, the floor lies height_m below it. On the floor
+# itself the catching hand's dwell takes the forearm into the floor (docs/planner.md "Floor").
+mount: {height_m: 0.4, pedestal_radius_m: 0.15}
 
 profiles:
   manufacturer:

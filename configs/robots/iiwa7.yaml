@@ -30,6 +30,9 @@ joints:
      mass: 0.4, com: [0, 0, 0.02], inertia: [0.0010, 0.0010, 0.0010, 0, 0, 0], radius: 0.045}
 flange: [0, 0, 0.045]      # flange in joint 7's frame
 base_mass: 3.863           # link 0 (fixed to the world; no effect on the dynamics)
+# The base stands on a pedestal: the world frame is the base, the floor lies height_m below it. On the floor
+# itself the catching hand's dwell takes the forearm into the floor (docs/planner.md "Floor").
+mount: {height_m: 0.4, pedestal_radius_m: 0.15}
 
 # Limit profiles. `manufacturer`: KUKA's data sheet (speed, torque); acceleration: Drake's measured iiwa 14
 # figures (none published for the iiwa 7; the same drives). `seed`: the permissive limits the models of the

@@ -80,7 +80,7 @@ std::string robot_file(const std::string& name_or_path) {
 RobotDescription load_robot(const std::string& name_or_path, const std::string& profile) {
   const std::string file = robot_file(name_or_path);
   auto root = ConfigNode::load_file(file);
-  root.check_keys({"name", "model", "payload_kg", "joints", "flange", "base_mass", "profiles", "gripper"});
+  root.check_keys({"name", "model", "payload_kg", "joints", "flange", "base_mass", "mount", "profiles", "gripper"});
   RobotDescription r;
   r.source = file;
   r.name = root["name"].as_string();
@@ -109,6 +109,14 @@ RobotDescription load_robot(const std::string& name_or_path, const std::string& 
   }
   r.flange = root["flange"].as_vec3();
   r.base_mass_kg = root["base_mass"].as_double();
+  if (root.has("mount")) {
+    auto m = root["mount"];
+    m.check_keys({"height_m", "pedestal_radius_m"});
+    r.mount_height_m = m.get("height_m", r.mount_height_m);
+    if (!(r.mount_height_m >= 0 && r.mount_height_m <= 2)) m["height_m"].fail("must be in [0, 2] m");
+    r.pedestal_radius_m = m.get("pedestal_radius_m", r.pedestal_radius_m);
+    if (!(r.pedestal_radius_m > 0 && r.pedestal_radius_m <= 1)) m["pedestal_radius_m"].fail("must be in (0, 1] m");
+  }
 
   auto profiles = root["profiles"];
   if (!profiles.has(profile)) {

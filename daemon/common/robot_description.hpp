@@ -58,6 +58,8 @@ struct RobotDescription {
   std::array<JointDescription, kNumJoints> joints;
   Eigen::Vector3d flange;  //!< [m] flange in joint 7's frame
   double base_mass_kg = 0;
+  double mount_height_m = 0;  //!< [m] the base stands on a pedestal this high: the floor is at z = -mount_height_m
+  double pedestal_radius_m = 0.15;  //!< [m] radius of that pedestal (a cylinder under the base)
   LimitProfile profile;    //!< the selected profile
   GripperDescription gripper;
 

@@ -39,7 +39,7 @@ double LimitChecker::floor_clearance(const JointVector& q) {
                                  (c & 4 ? 2 : 0) * g.body_half_size.z());
     low = std::min(low, (flange * corner).z());
   }
-  return low;
+  return low + robot_.mount_height_m;  // the floor lies mount_height_m below the base
 }
 
 double LimitChecker::min_floor_clearance(const Plan& plan, double t0, double t1, double dt, double* at) {

@@ -196,7 +196,8 @@ void Engine::update_balls() {
 }
 
 void Engine::check_arm_floor() {
-  // The arm does not collide with the floor in the physics (contact filter); report it as an event.
+  // The arm does not collide with the floor (mount_height_m below the base) in the physics (contact filter);
+  // report it as an event.
   bool below = false;
   std::string which;
   for (int g : ix_.arm_geoms) {
@@ -204,7 +205,7 @@ void Engine::check_arm_floor() {
     const mjtNum* R = d_->geom_xmat + 9 * g;
     const double r = m_->geom_size[3 * g], half = m_->geom_size[3 * g + 1];
     const double zmin = std::min(p[2] + half * R[8], p[2] - half * R[8]) - r;
-    if (zmin < 0) {
+    if (zmin < -cfg_.robot.mount_height_m) {
       below = true;
       which = mj_id2name(m_.get(), mjOBJ_GEOM, g);
       break;

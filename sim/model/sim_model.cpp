@@ -122,7 +122,12 @@ std::string make_mjcf(const RobotDescription& robot, const ModelOptions& o) {
   x << "  </default>\n";
   x << "  <worldbody>\n";
   x << "    <light pos=\"0 0 3\" dir=\"0 0 -1\" directional=\"true\"/>\n";
-  if (o.floor) x << "    <geom name=\"floor\" type=\"plane\" size=\"5 5 0.1\" rgba=\"0.5 0.55 0.5 1\"/>\n";
+  // the floor lies mount_height_m below the base, which stands on a pedestal (balls bounce off both)
+  const double floor_z = -robot.mount_height_m;
+  if (o.floor) x << "    <geom name=\"floor\" type=\"plane\" pos=\"0 0 " << num(floor_z) << "\" size=\"5 5 0.1\" rgba=\"0.5 0.55 0.5 1\"/>\n";
+  if (robot.mount_height_m > 0)
+    x << "    <geom name=\"pedestal\" class=\"robot\" type=\"cylinder\" fromto=\"0 0 " << num(floor_z) << " 0 0 0\" size=\""
+      << num(robot.pedestal_radius_m) << "\" rgba=\"0.35 0.35 0.38 1\"/>\n";
   for (const auto& c : o.cameras)
     x << "    <camera name=\"" << c.name << "\" pos=\"" << v3(c.pos) << "\" xyaxes=\"" << camera_axes(c)
       << "\" fovy=\"" << num(c.fovy_deg) << "\"/>\n";
@@ -147,7 +152,7 @@ std::string make_mjcf(const RobotDescription& robot, const ModelOptions& o) {
   const double r = o.balls.radius_m, mb = o.balls.mass_kg, Ib = 0.4 * mb * r * r;
   for (int i = 0; i < o.balls.count; ++i) {
     // Parked on the floor, out of the way, until launched.
-    x << "    <body name=\"ball_" << i << "\" pos=\"-1.0 " << num(-0.5 + 0.1 * i) << ' ' << num(r) << "\">\n";
+    x << "    <body name=\"ball_" << i << "\" pos=\"-1.0 " << num(-0.5 + 0.1 * i) << ' ' << num(floor_z + r) << "\">\n";
     x << "      <freejoint name=\"ball_" << i << "_free\"/>\n";
     x << "      <inertial pos=\"0 0 0\" mass=\"" << num(mb) << "\" diaginertia=\"" << num(Ib) << ' ' << num(Ib) << ' '
       << num(Ib) << "\"/>\n";

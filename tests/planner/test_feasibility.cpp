@@ -45,8 +45,8 @@ TEST(Feasibility, EmptyPhaseAccelerationMatchesTheNominalTail) {
   ASSERT_EQ(pl.set_pattern(cfg.pattern), "");
   const auto& n = pl.nominal();
   const double E = n.empty_s;
-  const auto a = pl.arm().jacobian_v(n.tail.sample(0, 1).q) * n.tail.sample(0, 1).qd;
-  const auto b = pl.arm().jacobian_v(n.tail.sample(E, 1).q) * n.tail.sample(E, 1).qd;
+  const Eigen::Vector3d a = pl.arm().jacobian_v(n.tail.sample(0, 1).q) * n.tail.sample(0, 1).qd;
+  const Eigen::Vector3d b = pl.arm().jacobian_v(n.tail.sample(E, 1).q) * n.tail.sample(E, 1).qd;
   const double mean_az = (a.z() - b.z()) / E;
   EXPECT_NEAR(mean_az, empty_phase_accel_mps2(1, n.flight_s, n.spec.dwell_s), 0.02 * kGravity);
   EXPECT_NEAR(empty_phase_accel_mps2(1, 0.35, 0.5), kGravity, 1e-12);

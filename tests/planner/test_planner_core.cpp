@@ -286,15 +286,22 @@ TEST(PlannerConfigFile, BadValuesNameTheKey) {
 
 TEST(LimitCheckerFloor, LinksAndGripperKeptAboveTheFloor) {
   Fixture f("manufacturer", ContactModel::Windows);
-  LimitChecker ck(f.robot, f.cfg.ball_mass_kg, f.cfg.ball_radius_m);
+  RobotDescription on_floor = f.robot;  // the base on the floor itself
+  on_floor.mount_height_m = 0;
+  LimitChecker ck(on_floor, f.cfg.ball_mass_kg, f.cfg.ball_radius_m);
   // upright: the lowest point is the base link's capsule around the first joint (0.1575 m up, radius 0.065)
   EXPECT_NEAR(ck.floor_clearance(JointVector::Zero()), 0.1575 - f.robot.joints[0].radius_m, 1e-9);
+  // on its pedestal the floor lies mount_height_m lower
+  LimitChecker mounted(f.robot, f.cfg.ball_mass_kg, f.cfg.ball_radius_m);
+  ASSERT_GT(f.robot.mount_height_m, 0.0);
+  EXPECT_NEAR(mounted.floor_clearance(JointVector::Zero()), 0.1575 - f.robot.joints[0].radius_m + f.robot.mount_height_m,
+              1e-9);
   // folded down toward the floor: below it, and a plan through that pose is refused
   JointVector down = JointVector::Zero();
   down(1) = 110 * M_PI / 180;
   down(3) = -100 * M_PI / 180;
   EXPECT_LT(ck.floor_clearance(down), 0.0);
-  Planner pl(f.robot, f.cfg);
+  Planner pl(on_floor, f.cfg);
   const auto r = pl.move_to(0.0, JointVector::Zero(), down, false);
   ASSERT_TRUE(r.ok) << r.why;  // within every joint limit ...
   CheckOptions co;
@@ -304,11 +311,13 @@ TEST(LimitCheckerFloor, LinksAndGripperKeptAboveTheFloor) {
   EXPECT_LT(rep.min_floor_clearance_m, 0.0);
   EXPECT_NE(rep.first_violation.find("floor"), std::string::npos) << rep.first_violation;
   EXPECT_TRUE(ck.check(r.plan).ok());  // not checked unless asked for
-  // enforced by the planner: a pattern that dips into the floor is refused with the reason
-  f.cfg.floor_clearance_m = 0.02;
-  Planner strict(f.robot, f.cfg);
+  // enforced by the planner: on the floor the 0.15 m pattern's dwell dips into it and is refused with the
+  // reason; on the pedestal it clears the floor by more than the margin
+  f.cfg.floor_clearance_m = 0.05;
+  Planner strict(on_floor, f.cfg);
   const auto why = strict.set_pattern({1, 0.15, 0.5});
   EXPECT_NE(why.find("floor"), std::string::npos) << why;
-  ASSERT_EQ(pl.set_pattern({1, 0.15, 0.5}), "") << pl.nominal().why;  // the default does not enforce it ...
-  EXPECT_LT(pl.nominal().cycle_check.min_floor_clearance_m, 0.02);    // ... but measures it
+  Planner on_pedestal(f.robot, f.cfg);
+  ASSERT_EQ(on_pedestal.set_pattern({1, 0.15, 0.5}), "") << on_pedestal.nominal().why;
+  EXPECT_GE(on_pedestal.nominal().cycle_check.min_floor_clearance_m, 0.05);
 }
