@@ -37,7 +37,9 @@ perception:
   seed: 1
   fit: {inlier_threshold_m: 0.008, ransac_iterations: 40, gauss_newton_iterations: 8, min_points: 4}
   tracker:
-    accel_noise_mps2: 3.0
+    accel_noise_mps2: 0.3     # [m/s^2] white-acceleration process noise in free flight: drag of a squash ball at
+                              # 2-5 m/s is 0.06-0.4 m/s^2, the simulator has none; 3.0 (before) kept ~4 frames of
+                              # memory, velocity errors 40-70 mm/s and a predicted catch point 7-15 mm off 0.2 s ahead
     min_meas_sigma_m: 0.0007
     gate_chi2: 25
     gate_distance_m: 0.2
@@ -46,7 +48,11 @@ perception:
     confirm_hits: 3
     max_coast_s: 0.3
     init_velocity_sigma_mps: 4.0
+    release_velocity_sigma_mps: 0.5  # a ball the gripper lets go: its velocity is the hand's only roughly (measured:
+                                     # 0.24 m/s off, 51 ms before the pads let go); the first flight detections set it
+    release_position_sigma_m: 0.005  # ... and its position too: the held offset comes from detections the fingers half
+                                     # hide (measured 4 mm off); tighter, the first detections become a velocity error
     held_radius_m: 0.04
     quality_window: 30
     publish_max_coast_s: 0.1  # tracks unseen for longer are kept (for re-association) but not published
-    floor_z_m: 0.0            # predictions stop on the floor
+    floor_z_m: -0.4           # predictions stop on the floor (the robot base stands 0.4 m above it: mount.height_m)

@@ -14,6 +14,17 @@ process:
   launch_apex_m: 0.1          # [m] apex of that ball above the catch point (0: the pattern apex); low: a slow
                                # first catch, which the hand reaches from rest
   launch_offset_m: [0, 0.25, -0.35]   # [m] launch point relative to the catch point (below: a longer flight)
+  settle_sigma_m: 0.005        # plan a catch from a ball state (first catch, after a release) once its covariance
+                               # puts the predicted catch point within this (1-sigma, worst axis; truth: at once) ...
+  settle_lead_s: 0.28          # ... or once the catch is this close (plan with what there is)
+  settle_first_lead_s: 0.5     # the same for the first catch of a launched ball: from rest the arm needs the whole
+                               # flight (0.32-0.37 s: often infeasible, joint 6 acceleration): plan at once, refine
+  release_prior_sigma: [0.003, 0.03, 0.015, 0.1]  # [m, m/s across (x, y), m, m/s along z] spread of a thrown
+                               # ball's flight about the planned one at its nominal catch (measured, aim corrected:
+                               # 1-5 mm across, 5-17 mm along z, the release timing): a measured flight (perception)
+                               # is combined with it; [0, 0]: measured flights alone
+  launch_prior_sigma: [0.005, 0.05]   # [m, m/s] the same for the launched ball, at the launcher (the flight asked
+                               # for; a launcher repeats to about this, the simulator exactly); [0, 0]: off
   refine_tolerance_m: 0.005    # re-plan a catch when newer ball states move its point this much (perception)
   refine_min_lead_s: 0.12      # ... while the catch is at least this far ahead
   refine_period_s: 0.03        # ... at most this often
@@ -59,12 +70,15 @@ gripper:
 
 optimiser:
   degree: 5
-  knot_spacing_s: 0.04
+  knot_spacing_s: 0.02         # [s] finer: a tighter hull. Bench re-plans solved: 0.04 67 %, 0.02 91 %, 0.015 94 %
+                               # (0.015: the seed profile's 2 m pattern breaks the torque margin)
   w_length: 1.0                # the seed's sum of squared control-point differences
   w_accel_s2: 0.01             # plus this weight on the acceleration control points
-  use_nlopt: true              # repair hull violations of the KKT solution with NLopt SLSQP
-  nlopt_max_evals: 300
-  nlopt_max_time_s: 0.002      # per joint: a real-time budget (the result is checked anyway)
+  repair: true                 # re-solve joints whose KKT solution breaks a hull limit
+  solver: qp                   # qp (dual active-set QP, exact) | slsqp (NLopt, budget below)
+  qp_max_iterations: 500       # per joint
+  nlopt_max_evals: 300         # slsqp, per joint
+  nlopt_max_time_s: 0.002      # slsqp, per joint: a real-time budget (the result is checked anyway)
   torque_check_dt_s: 0.004
   min_free_s: 0.04
   stop_durations_s: [0.4, 0.7, 1.0, 1.5, 2.5]
@@ -83,7 +97,7 @@ margins:
   # NOT enforced yet: with 0.02 the manufacturer envelope shrinks to 0.05 m, whose pattern does not yet catch
   # the launched first ball, while the 0.15 m pattern brings the forearm ~2 cm into the floor at the bottom of
   # the dwell (the simulator reports ARM_COLLISION); a posture search is the fix (docs/planner.md)
-  floor_clearance_m: -1
+  floor_clearance_m: 0.05
 
 # windows model. Catch: over the closing window the ball stays within catch_box_mm of the grasp point (grasp
 # frame: x the fingers' closing axis, y across the pads, z the gripper axis): 5 mm clearance each side at the

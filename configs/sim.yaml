@@ -51,6 +51,7 @@ events:                       # optional
   catch_ms: 20
   release_ms: 10
   catch_speed_mps: 0.2
+  contact_hold_ms: 5           # a finger touched this recently still counts (the squeezing fingers' contacts flicker)
 
 faults:                       # optional, all 0 (off) by default (docs/sim.md "Faults")
   drop_status_fraction: 0     # share of IIWA_STATUS not sent (seeded by `seed` and the status utime)

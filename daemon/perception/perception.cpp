@@ -63,7 +63,8 @@ PerceptionConfig load_perception_config(const ConfigNode& root) {
     const ConfigNode t = p["tracker"];
     t.check_keys({"accel_noise_mps2", "min_meas_sigma_m", "gate_chi2", "gate_distance_m", "confirm_hits",
                   "max_coast_s", "init_velocity_sigma_mps", "held_radius_m", "quality_window", "gravity_mps2",
-                  "publish_max_coast_s", "floor_z_m", "reacquire_dv_mps", "reacquire_max_gap_s"});
+                  "publish_max_coast_s", "floor_z_m", "reacquire_dv_mps", "reacquire_max_gap_s",
+                  "release_velocity_sigma_mps", "release_position_sigma_m"});
     auto& q = c.tracker;
     q.accel_noise_mps2 = t.get("accel_noise_mps2", q.accel_noise_mps2);
     q.min_meas_sigma_m = t.get("min_meas_sigma_m", q.min_meas_sigma_m);
@@ -72,6 +73,10 @@ PerceptionConfig load_perception_config(const ConfigNode& root) {
     q.confirm_hits = t.get("confirm_hits", q.confirm_hits);
     q.max_coast_s = t.get("max_coast_s", q.max_coast_s);
     q.init_velocity_sigma_mps = t.get("init_velocity_sigma_mps", q.init_velocity_sigma_mps);
+    q.release_velocity_sigma_mps = t.get("release_velocity_sigma_mps", q.release_velocity_sigma_mps);
+    if (!(q.release_velocity_sigma_mps > 0)) t["release_velocity_sigma_mps"].fail("must be > 0");
+    q.release_position_sigma_m = t.get("release_position_sigma_m", q.release_position_sigma_m);
+    if (!(q.release_position_sigma_m > 0)) t["release_position_sigma_m"].fail("must be > 0");
     q.held_radius_m = t.get("held_radius_m", q.held_radius_m);
     q.quality_window = t.get("quality_window", q.quality_window);
     q.gravity_mps2 = t.get("gravity_mps2", q.gravity_mps2);

@@ -60,7 +60,7 @@ void BallTracker::correct(Track& t, const BallDetection& d) const {
 
 void BallTracker::hold(std::int64_t utime, const GripperState& grip, bool create) {
   if (!grip.valid || !grip.holding) {
-    for (auto& t : tracks_) t.held = false;  // released: the flight starts from the last grasp state
+    release_all();
     return;
   }
   auto held = std::find_if(tracks_.begin(), tracks_.end(), [](const Track& t) { return t.held; });
@@ -103,13 +103,27 @@ void BallTracker::hold(std::int64_t utime, const GripperState& grip, bool create
                   tracks_.end());
 }
 
+void BallTracker::release_all() {
+  for (auto& t : tracks_) {
+    if (!t.held) continue;
+    // Released: the flight starts from the last grasp state, the position roughly known (where the ball was
+    // seen in the hand), the velocity only roughly (the hand's, when the grip was seen to open), uncorrelated.
+    t.held = false;
+    t.P.topLeftCorner<3, 3>() =
+        prm_.release_position_sigma_m * prm_.release_position_sigma_m * Eigen::Matrix3d::Identity();
+    t.P.topRightCorner<3, 3>().setZero();
+    t.P.bottomLeftCorner<3, 3>().setZero();
+    t.P.bottomRightCorner<3, 3>() =
+        prm_.release_velocity_sigma_mps * prm_.release_velocity_sigma_mps * Eigen::Matrix3d::Identity();
+  }
+}
+
 int BallTracker::num_confirmed() const {
   return static_cast<int>(std::count_if(tracks_.begin(), tracks_.end(), [](const Track& t) { return t.confirmed; }));
 }
 
 void BallTracker::update(std::int64_t utime, const std::vector<BallDetection>& dets, const GripperState& grip) {
-  if (!grip.valid || !grip.holding)
-    for (auto& t : tracks_) t.held = false;  // released: the flight starts from the last grasp state
+  if (!grip.valid || !grip.holding) release_all();
   for (auto& t : tracks_) {
     predict(t, utime);
     t.history <<= 1;

@@ -18,7 +18,7 @@ struct Track;
 //! Tracker parameters.
 struct TrackerParams {
   double gravity_mps2 = 9.81;        //!< [m/s^2] along world -z
-  double accel_noise_mps2 = 3.0;     //!< [m/s^2] white-acceleration process noise (drag, spin, model error)
+  double accel_noise_mps2 = 0.3;     //!< [m/s^2] white-acceleration process noise (drag, spin, model error)
   double min_meas_sigma_m = 0.0007;  //!< [m] floor of the measurement sigma per axis
   double gate_chi2 = 25.0;           //!< Mahalanobis gate (3 dof) for association
   double gate_distance_m = 0.2;      //!< [m] and a Euclidean gate
@@ -28,6 +28,14 @@ struct TrackerParams {
   int confirm_hits = 3;              //!< detections before a track is published
   double max_coast_s = 0.3;          //!< [s] without detections before a free track is dropped
   double init_velocity_sigma_mps = 4.0;  //!< [m/s] of a new track
+  //! [m/s] velocity sigma of a ball when the gripper lets it go: the hand's velocity when the grip is seen
+  //! to open is not the ball's when the pads let go (the hand is still throwing), so the flight's first
+  //! detections, not the hand, must set the velocity
+  double release_velocity_sigma_mps = 0.5;
+  //! [m] and its position sigma: the held ball sits where its detections put it in the hand, and those are
+  //! biased while the fingers hide part of it (seen: 4 mm); a tight prior turns the first flight detections'
+  //! disagreement into a velocity error the filter then believes
+  double release_position_sigma_m = 0.005;
   double held_radius_m = 0.04;       //!< [m] a track this close to a closed gripper's grasp point is held
   int quality_window = 30;           //!< frame sets over which quality is counted
   double publish_max_coast_s = 0.1;  //!< [s] tracks coasting longer are kept but not published
@@ -82,6 +90,7 @@ class BallTracker {
   void correct(Track& t, const BallDetection& d) const;
   void start(Track& t, std::int64_t utime, const BallDetection& d) const;
   void hold(std::int64_t utime, const GripperState& grip, bool create);
+  void release_all();  //!< the gripper is open: held tracks fly on from their last grasp state
   TrackerParams prm_;
   std::vector<Track> tracks_;
   int next_id_ = 0;

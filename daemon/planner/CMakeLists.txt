@@ -1,6 +1,6 @@
-# juggler-planner: ballistics, trajectory optimisation (NLopt), scheduling. The core library knows no LCM.
+# juggler-planner: ballistics, trajectory optimisation (dense QP, NLopt), scheduling. The core library knows no LCM.
 add_library(juggler_planner_core STATIC
-  ballistics.cpp arm.cpp trajopt.cpp plan.cpp planner.cpp planner_config.cpp feasibility.cpp)
+  ballistics.cpp ball_gate.cpp arm.cpp qp.cpp trajopt.cpp plan.cpp planner.cpp planner_config.cpp feasibility.cpp)
 target_include_directories(juggler_planner_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_planner_core PUBLIC juggler_common NLopt::nlopt_cxx Eigen3::Eigen)
 

@@ -20,6 +20,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <map>
 
+#include "ball_gate.hpp"
 #include "checked_subscriptions.hpp"
 
 #include "planner_config.hpp"
@@ -30,6 +31,7 @@ using namespace juggler::planner;
 
 namespace {
 constexpr double kInHandM = 0.04;  //!< [m] a ball this near the grasp point is in the hand
+constexpr double kHeldRecentS = 0.2;  //!< [s] a held ball reported this recently is still there
 
 enum class Phase { WaitStatus, MovingToCatch, Waiting, Juggling, Stopped };
 const char* phase_name(Phase p) {
@@ -144,12 +146,15 @@ class Node {
       const bool ours = m->ball_id == expected_ball_ || pc_.ball_source == "perception";
       if (phase_ == Phase::Juggling && ours) stop_here("ball dropped");
       // a dropped ball is launched again once the arm has stopped (the launcher's runs go on)
-      if (pc_.launch_first_ball && (phase_ == Phase::Stopped || phase_ == Phase::Waiting))
+      if (pc_.launch_first_ball && (phase_ == Phase::Stopped || phase_ == Phase::Waiting)) {
         relaunch_at_s_ = now() + pc_.relaunch_delay_s;
+        phase_ = Phase::Stopped;  // (waiting: the first catch failed; Stopped relaunches)
+      }
     } else if (m->type == sim_event_t::TYPE_RESET) {
       spdlog::info("simulator reset: starting over");
       phase_ = Phase::WaitStatus;
       balls_.clear();
+      held_.clear();
     } else if (m->type == sim_event_t::TYPE_RELEASE) {
       spdlog::debug("release of ball {} at {}", m->ball_id, m->utime);
     }
@@ -191,8 +196,11 @@ class Node {
     for (const auto& b : obs) {
       if (!b.in_flight) {
         balls_.erase(b.id);
+        ball_cov_.erase(b.id);
+        if (b.held && perception()) held_[b.id] = BallFlight{b.p, Eigen::Vector3d::Zero(), to_seconds(b.utime)};
         continue;
       }
+      held_.erase(b.id);
       const auto why = check_ball_state(b.p, b.v, to_seconds(b.utime), now(), pc_.max_future_s, pc_.max_age_s,
                                         pc_.max_ball_speed_mps, Eigen::Vector3d::Zero(), pc_.workspace_radius_m);
       if (!why.empty() && arm_.utime > 0) {
@@ -200,8 +208,86 @@ class Node {
         last_message_ = "ball " + std::to_string(b.id) + " rejected: " + why;
         continue;
       }
-      balls_[b.id] = BallFlight{b.p, b.v, to_seconds(b.utime)};
+      const BallFlight measured{b.p, b.v, to_seconds(b.utime)};
+      measured_[b.id] = measured;
+      balls_[b.id] = measured;
+      ball_cov_[b.id] = b.P;
+      // after our own throw (or launch): combined with the flight we threw it on (a release repeats to a few mm
+      // at the catch; a track that has just left the fingers is 20-70 mm off there)
+      const Prior* pr = prior_for(b.id, measured.t0_s);
+      fused_d2_[b.id] = -1;
+      if (pr && !b.P.isZero(0)) {
+        const auto fz = fuse_with_prior(measured, b.P, pr->flight, pr->P, kPriorChi2);
+        balls_[b.id] = fz.flight;
+        ball_cov_[b.id] = fz.P;
+        fused_d2_[b.id] = fz.used_prior ? fz.mahalanobis2 : -2;
+        if (!fz.used_prior && pr->flight.t0_s != prior_rejected_for_) {
+          prior_rejected_for_ = pr->flight.t0_s;
+          const Eigen::Vector3d dp = measured.p0 - pr->flight.position(measured.t0_s);
+          const Eigen::Vector3d dv = measured.v0 - pr->flight.velocity(measured.t0_s);
+          spdlog::warn("ball {}: measured flight {:.0f} sigmas off the thrown one ({:.0f} {:.0f} {:.0f} mm, {:.0f} {:.0f} "
+                       "{:.0f} mm/s, {:.3f} s after the throw): taken alone",
+                       b.id, std::sqrt(fz.mahalanobis2), 1e3 * dp.x(), 1e3 * dp.y(), 1e3 * dp.z(), 1e3 * dv.x(),
+                       1e3 * dv.y(), 1e3 * dv.z(), measured.t0_s - pr->t_from_s);
+        }
+      }
     }
+  }
+
+  // The flight we threw (or launched) a ball on: a state of ball `id` at t_s belongs to it after the throw
+  // and before its catch. `flight` is stated where its spread P is known: a throw at its nominal catch (the
+  // hand's aim correction makes the ball arrive there; it sits in the hand a few mm off the grasp point and
+  // the aim makes up for it), a launch at the launcher.
+  struct Prior {
+    BallFlight flight;
+    Matrix6d P = Matrix6d::Zero();
+    double t_from_s = 0, t_until_s = 0;  //!< [s] the throw / launch; a little after the catch
+    int id = -1;                         //!< -1: any (a launched ball has no track yet)
+  };
+  const Prior* prior_for(int id, double t_s) const {
+    const Prior* best = nullptr;
+    for (const auto& p : priors_)
+      if ((p.id == id || p.id < 0) && p.t_from_s <= t_s && t_s < p.t_until_s && (!best || p.t_from_s > best->t_from_s))
+        best = &p;
+    return best;
+  }
+  // (position, velocity) sigmas across (x, y) and along z
+  static Matrix6d spread(const Eigen::Vector4d& sigma) {
+    Matrix6d P = Matrix6d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      P(k, k) = std::pow(sigma(k < 2 ? 0 : 2), 2);
+      P(k + 3, k + 3) = std::pow(sigma(k < 2 ? 1 : 3), 2);
+    }
+    return P;
+  }
+  // A planned throw of ball `id` at t_release_s: its nominal flight. A re-planned throw replaces the one it moves.
+  void add_prior(int id, double t_release_s) {
+    if (!perception() || pc_.release_prior_sigma.minCoeff() <= 0) return;
+    const auto& n = pl_.nominal();
+    priors_.erase(std::remove_if(priors_.begin(), priors_.end(),
+                                 [&](const Prior& p) { return std::abs(p.t_from_s - t_release_s) < 0.1; }),
+                  priors_.end());
+    const double tc = t_release_s + n.flight_s;
+    priors_.push_back({BallFlight{n.p_catch, n.ballistic.v_catch, tc}, spread(pc_.release_prior_sigma), t_release_s,
+                       tc + 0.05, id});
+    while (priors_.size() > 4) priors_.erase(priors_.begin());
+  }
+
+  bool perception() const { return pc_.ball_source == "perception"; }
+
+  // The state's covariance carried to the catch: 1-sigma [m] of the predicted catch point (0: ground truth).
+  double catch_sigma(int id, double t_catch) const {
+    const auto it = ball_cov_.find(id);
+    return it == ball_cov_.end() ? 0.0 : predicted_position_sigma(it->second, t_catch - balls_.at(id).t0_s);
+  }
+
+  // A catch is planned from a ball state once its predicted catch point is good to settle_sigma_m, or once
+  // the catch is within settle_lead_s (perception: the first states of a flight are ~0.1 m off; ground truth:
+  // at once).
+  bool settled(int id, double t_catch, double lead_s) const {
+    const auto it = ball_cov_.find(id);
+    if (it == ball_cov_.end()) return true;
+    return settled_for_catch(it->second, balls_.at(id).t0_s, t_catch, now(), pc_.settle_sigma_m, lead_s);
   }
 
   void publish(const Plan& p, const std::string& what) {
@@ -252,8 +338,12 @@ class Node {
     const auto r = pl_.replan(rq);
     // how far the measured flight takes the ball from the nominal catch (the release error, seen at the catch)
     const Eigen::Vector3d off = rq.ball.position(t_catch) - n.p_catch;
-    spdlog::info("ball {}: catch {:.1f} {:.1f} {:.1f} mm from the nominal point; solve {:.2f} ms{}", id, 1e3 * off.x(),
-                 1e3 * off.y(), 1e3 * off.z(), r.solve_ms, r.ok ? "" : " FAILED");
+    const double d2 = fused_d2_.count(id) ? fused_d2_.at(id) : -1;
+    const std::string with = d2 >= 0 ? fmt::format(", with the thrown flight (d2 {:.1f})", d2)
+                             : d2 == -2 ? ", the thrown flight too far" : "";
+    spdlog::info("ball {}: catch {:.1f} {:.1f} {:.1f} mm from the nominal point (sigma {:.1f} mm{}, {:.3f} s ahead); solve {:.2f} ms{}",
+                 id, 1e3 * off.x(), 1e3 * off.y(), 1e3 * off.z(), 1e3 * catch_sigma(id, t_catch), with, t_catch - now(),
+                 r.solve_ms, r.ok ? "" : " FAILED");
     solve_ms_.push_back(r.solve_ms);
     if (solve_ms_.size() > 1000) solve_ms_.pop_front();
     if (!r.ok) {
@@ -261,6 +351,7 @@ class Node {
       last_message_ = std::string(what) + " failed: " + r.why + " (keeping the plan in force: it ends at rest)";
       spdlog::warn("{}", last_message_);
       attempted_ball_ = id;
+      attempted_s_ = now();
       return;
     }
     const auto rep = pl_.checker().check(r.plan, CheckOptions{0.004});
@@ -272,6 +363,7 @@ class Node {
     release_s_ = rq.t_release_s;
     released_ball_ = id;
     release_end_s_ = rq.t_release_s + n.w_release_s + pc_.release_settle_s;
+    add_prior(id, rq.t_release_s);
     attempted_ball_ = -1;
     phase_ = Phase::Juggling;
   }
@@ -304,7 +396,11 @@ class Node {
       case Phase::Waiting: {
         int id = -1;
         double tc = 0;
-        if (n.ok && next_ball(&id, &tc) && id != attempted_ball_) plan_catch(id, tc, "first catch of");
+        // a failed first plan is tried again with newer states (the first ones of a launched ball are ~0.1 m off)
+        if (!n.ok || !next_ball(&id, &tc)) break;
+        const bool retry = id != attempted_ball_ || now() > attempted_s_ + pc_.refine_period_s;
+        if (retry && settled(id, tc, pc_.settle_first_lead_s) && tc > now() + pc_.refine_min_lead_s)
+          plan_catch(id, tc, "first catch of");
         break;
       }
       case Phase::Juggling: {
@@ -326,6 +422,20 @@ class Node {
             break;
           }
         }
+        // perception: the release error is learnt from the measured flight (not the estimate combined with the
+        // thrown one) once it is good, just before the catch
+        if (aim_pending_ >= 0 && aim_pending_ == expected_ball_ && now() > next_catch_s_ - kAimLearnLeadS &&
+            measured_.count(aim_pending_)) {
+          const auto& f = measured_.at(aim_pending_);
+          const double dt = time_to_descend_to(f, n.p_catch.z());
+          // a release that went wrong (the ball touched a finger, a bad track) is no systematic error to learn
+          const Eigen::Vector3d off = dt >= 0 ? Eigen::Vector3d(f.position(f.t0_s + dt) - n.p_catch) : Eigen::Vector3d::Zero();
+          if (dt >= 0 && off.norm() <= kAimLearnMaxM) learn_aim(off);
+          else if (dt >= 0)
+            spdlog::warn("ball {}: measured flight {:.0f} mm off the nominal catch: not learnt as a release error",
+                         aim_pending_, 1e3 * off.norm());
+          aim_pending_ = -1;
+        }
         // before the catch: refine the plan when newer ball states move the predicted catch point (perception
         // estimates improve during the flight; ground truth never moves it)
         if (next_catch_s_ > now() + pc_.refine_min_lead_s && balls_.count(expected_ball_) &&
@@ -345,10 +455,16 @@ class Node {
         int id = -1;
         double tc = 0;
         if (next_ball(&id, &tc)) {
+          // perception: the thrown ball's newest state may still be from before the throw (the grip is seen to
+          // open before the pads let go, and the ball is hidden as they do): wait for one from its flight, and
+          // for the track to settle
+          if (id == released_ball_ && balls_.at(id).t0_s < release_s_) break;
+          if (!settled(id, tc, pc_.settle_lead_s)) break;
           replanned_for_ = release_s_;
           const int thrown = released_ball_;
           plan_catch(id, tc, "re-plan after release for");
-          if (id == thrown) learn_aim(balls_.at(id).position(tc) - n.p_catch);
+          if (id == thrown && !prior_for(id, balls_.at(id).t0_s)) learn_aim(balls_.at(id).position(tc) - n.p_catch);
+          else if (id == thrown) aim_pending_ = id;  // from the measured flight, just before its catch
         } else if (now() > current_.t_end()) {
           phase_ = Phase::Stopped;
           last_message_ = "no ball to catch: holding";
@@ -366,7 +482,9 @@ class Node {
         if (relaunch_at_s_ > 0 && now() > relaunch_at_s_ && now() > current_.t_end()) {
           spdlog::info("relaunching after a drop ({} so far)", ++relaunches_);
           balls_.clear();
-          attempted_ball_ = expected_ball_ = last_released_ = -1;
+          held_.clear();
+          priors_.clear();
+          attempted_ball_ = expected_ball_ = last_released_ = aim_pending_ = -1;
           relaunch_at_s_ = -1;
           phase_ = Phase::WaitStatus;  // back to the catch configuration, then launch
         }
@@ -379,6 +497,9 @@ class Node {
     const Eigen::Vector3d grasp = pl_.arm().position(current_.sample(now(), 0).q);
     for (const auto& [id, f] : balls_)
       if ((f.position(now()) - grasp).norm() < kInHandM) return id;
+    // a ball the state says is held (perception flags it, and takes it out of the flights), seen recently
+    for (const auto& [id, f] : held_)
+      if (now() - f.t0_s < kHeldRecentS && (f.p0 - grasp).norm() < kInHandM) return id;
     return -1;
   }
 
@@ -426,6 +547,10 @@ class Node {
     const auto th = throw_for_apex(from, n.p_catch, apex - pc_.launch_offset_m.z());
     auto m = launch_message(arm_.utime, from, th.v_throw);
     lcm_.publish("SIM_CONTROL", &m);
+    // the flight asked for, as a launcher repeats it (process.launch_prior_sigma): any new track may be it
+    if (perception() && pc_.launch_prior_sigma.minCoeff() > 0)
+      priors_.push_back({BallFlight{from, th.v_throw, now()}, spread(pc_.launch_prior_sigma), now(),
+                         now() + th.flight_time_s + 0.05, -1});
     spdlog::info("asked the simulator to launch a ball to the catch point (apex {:.2f} m)", apex);
   }
 
@@ -447,10 +572,21 @@ class Node {
   bool resplice_ = false;
   double rethrow_after_s_ = 0;  //!< [s] a throw from the hand that failed is tried again after this
   std::map<int, BallFlight> balls_;
+  std::map<int, Matrix6d> ball_cov_;  //!< covariance of each ball's newest state (BALL_STATE; none: truth)
+  std::map<int, BallFlight> held_;      //!< balls in the gripper: where and when last reported
+  std::map<int, BallFlight> measured_;  //!< each ball's newest measured state alone (balls_: combined with the prior)
+  std::vector<Prior> priors_;           //!< planned throws: the flights they put the balls on
+  std::map<int, double> fused_d2_;      //!< newest fusion with a thrown flight: d2 (-1: none, -2: too far)
+  double prior_rejected_for_ = -1;
+  int aim_pending_ = -1;                //!< ball whose measured flight corrects the aim just before its catch
+  static constexpr double kPriorChi2 = 22.5;     //!< 6 dof, 99.9 %: beyond, a worse release: the prior is widened
+  static constexpr double kAimLearnLeadS = 0.12; //!< [s] before the catch: measured to 2-3 mm, fingers not yet near
+  static constexpr double kAimLearnMaxM = 0.012; //!< [m] farther off the nominal catch: a failed release
   int64_t plans_ = 0, failures_ = 0, rejected_ = 0, segment_id_ = 1;
   std::deque<double> solve_ms_;
   std::string last_message_, pattern_;
   int expected_ball_ = -1, released_ball_ = -1, last_released_ = -1, attempted_ball_ = -1;
+  double attempted_s_ = -1;
   double next_catch_s_ = 0, release_s_ = -1, release_end_s_ = INFINITY, replanned_for_ = -2;
   Eigen::Vector3d next_catch_p_ = Eigen::Vector3d::Zero();
   std::array<double, 3> margins_{1, 1, 1};

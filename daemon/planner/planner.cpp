@@ -521,7 +521,12 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
     }
     if (windows) p.windows.push_back(window(c.t_c, q.ball, q.ball_id, true));
     append_tail(&p, tr, q.ball_id, q.next_ball_id);
-    p.events.push_back({round_us(c.t_c - n.lead_catch_s), true, cfg_.gripper.grip_width_mm, cfg_.gripper.force_n, q.ball_id});
+    // the fingers back at the catch opening before they close (the plan in force opened them to let the last
+    // ball go, and its own pre-shape event after the splice is replaced by this plan)
+    const auto& g = cfg_.gripper;
+    const double t_close = c.t_c - n.lead_catch_s;
+    p.events.push_back({round_us(std::max(ts, t_close - g.preshape_s() - 0.02)), false, g.open_width_mm, g.force_n, q.ball_id});
+    p.events.push_back({round_us(t_close), true, g.grip_width_mm, g.force_n, q.ball_id});
     add_release_events(&p, tr, q.ball_id, q.next_ball_id);
     r.ok = true;
     r.why.clear();

@@ -46,7 +46,20 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
     n.check_keys({"robot", "profile", "ball_source", "lcm_url", "splice_lead_s", "release_settle_s", "max_future_s",
                   "max_age_s", "max_ball_speed_mps", "workspace_radius_m", "status_period_s", "launch_first_ball",
                   "launch_apex_m", "launch_offset_m", "relaunch_delay_s", "refine_tolerance_m",
-                  "refine_min_lead_s", "refine_period_s"});
+                  "refine_min_lead_s", "refine_period_s", "settle_sigma_m", "settle_lead_s", "settle_first_lead_s", "release_prior_sigma",
+                  "launch_prior_sigma"});
+    for (const char* key : {"release_prior_sigma", "launch_prior_sigma"}) {
+      if (!n.has(key)) continue;
+      const auto o = n[key];
+      Eigen::Vector4d& v = std::string(key) == "release_prior_sigma" ? p->release_prior_sigma : p->launch_prior_sigma;
+      if (o.size() != 2 && o.size() != 4)
+        o.fail("expected [position m, velocity m/s] or [m, m/s across (x, y), m, m/s along z] (0: off)");
+      for (int k = 0; k < 4; ++k) v(k) = o.at(o.size() == 2 ? k % 2 : k).as_double();
+      if (!(v.minCoeff() >= 0)) o.fail("must be >= 0 (0: off)");
+    }
+    p->settle_sigma_m = positive(n, "settle_sigma_m", p->settle_sigma_m);
+    p->settle_first_lead_s = positive(n, "settle_first_lead_s", p->settle_first_lead_s);
+    p->settle_lead_s = positive(n, "settle_lead_s", p->settle_lead_s);
     p->refine_tolerance_m = positive(n, "refine_tolerance_m", p->refine_tolerance_m);
     p->refine_min_lead_s = positive(n, "refine_min_lead_s", p->refine_min_lead_s);
     p->refine_period_s = positive(n, "refine_period_s", p->refine_period_s);
@@ -132,7 +145,8 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
   }
   if (root.has("optimiser")) {
     auto n = root["optimiser"];
-    n.check_keys({"degree", "knot_spacing_s", "w_length", "w_accel_s2", "use_nlopt", "nlopt_max_evals", "nlopt_max_time_s",
+    n.check_keys({"degree", "knot_spacing_s", "w_length", "w_accel_s2", "repair", "solver", "qp_max_iterations",
+                  "nlopt_max_evals", "nlopt_max_time_s",
                   "torque_check_dt_s", "min_free_s", "stop_durations_s"});
     auto& t = c->traj;
     t.degree = n.get("degree", t.degree);
@@ -140,7 +154,18 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
     t.knot_spacing_s = positive(n, "knot_spacing_s", t.knot_spacing_s);
     t.w_length = n.get("w_length", t.w_length);
     t.w_accel_s2 = n.get("w_accel_s2", t.w_accel_s2);
-    t.use_nlopt = n.get("use_nlopt", t.use_nlopt);
+    t.repair = n.get("repair", t.repair);
+    if (n.has("solver")) {
+      const auto sv = n["solver"].as_string();
+      if (sv == "qp")
+        t.solver = HullSolver::Qp;
+      else if (sv == "slsqp")
+        t.solver = HullSolver::Slsqp;
+      else
+        n["solver"].fail("must be 'qp' (dual active-set QP) or 'slsqp' (NLopt), got '" + sv + "'");
+    }
+    t.qp_max_iterations = n.get("qp_max_iterations", t.qp_max_iterations);
+    if (t.qp_max_iterations < 1) n["qp_max_iterations"].fail("must be >= 1");
     t.nlopt_max_evals = n.get("nlopt_max_evals", t.nlopt_max_evals);
     t.nlopt_max_time_s = positive(n, "nlopt_max_time_s", t.nlopt_max_time_s);
     c->torque_check_dt_s = positive(n, "torque_check_dt_s", c->torque_check_dt_s);

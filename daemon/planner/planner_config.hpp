@@ -23,6 +23,17 @@ struct ProcessConfig {
   double status_period_s = 0.1;         //!< PLANNER_STATUS period
   bool launch_first_ball = false;       //!< send SIM_CONTROL LAUNCH_TO_GRIPPER once waiting at the catch pose
   Eigen::Vector3d launch_offset_m{0.0, 0.25, -0.3};  //!< [m] launch point relative to the catch point
+  //! [m] a catch is planned from a measured ball state (first catch, re-plan after a release) once the state's
+  //! covariance puts its predicted catch point within this (1-sigma, worst axis; ground truth: always) ...
+  double settle_sigma_m = 0.003;
+  double settle_lead_s = 0.22;       //!< [s] ... or once the catch is this close (plan with what there is)
+  double settle_first_lead_s = 0.5;  //!< [s] the same for the first catch (from rest: the arm needs the flight)
+  //! [m, m/s, m, m/s] spread of a thrown ball's flight about the planned one at its nominal catch: position and
+  //! velocity across (x, y), then along z: a measured flight (perception) is combined with the planned one
+  //! under it; 0: measured flights alone
+  Eigen::Vector4d release_prior_sigma{0.003, 0.03, 0.015, 0.1};
+  //! the same for a launched ball, at the launcher (the flight the planner asked for); 0: off
+  Eigen::Vector4d launch_prior_sigma{0.005, 0.05, 0.005, 0.05};
   double refine_tolerance_m = 0.005; //!< [m] re-plan a catch when newer ball states move its point this much
   double refine_min_lead_s = 0.12;   //!< [s] ... and the catch is at least this far ahead
   double refine_period_s = 0.03;     //!< [s] ... at most this often

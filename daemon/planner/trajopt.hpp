@@ -2,7 +2,9 @@
 // boundary q, qd, qdd; limits on q, qd, qdd through the control points of the spline and of its derivative
 // splines (convex hull: linear constraints that hold for the whole segment); minimum path length.
 // The problem separates per joint (same basis, same constraint matrix), so one KKT factorisation serves all
-// seven joints; only joints whose KKT solution breaks a hull limit go to NLopt (SLSQP on the null space).
+// seven joints; only joints whose KKT solution breaks a hull limit are re-solved on the null space of the
+// equalities, as a strictly convex QP (dual active set, qp.hpp; or NLopt SLSQP), with the null-space basis,
+// the reduced Hessian and its factor set up once per segment.
 #pragma once
 
 #include <string>
@@ -26,6 +28,14 @@ struct JointLimits {
   JointVector qdd_max;           //!< [rad/s^2]
 };
 
+//! Solver for the joints whose KKT solution breaks a hull limit.
+enum class HullSolver {
+  Qp,     //!< dense dual active-set QP (Goldfarb-Idnani, qp.hpp): exact optimum or a proof of infeasibility
+  Slsqp,  //!< NLopt SLSQP within nlopt_max_evals / nlopt_max_time_s
+};
+//! Printable name ("qp", "slsqp").
+const char* hull_solver_name(HullSolver s);
+
 //! Options of the segment optimiser.
 struct TrajOptOptions {
   int degree = 5;                 //!< B-spline degree (5: continuous acceleration and jerk across knots)
@@ -33,9 +43,11 @@ struct TrajOptOptions {
   int min_intervals = 2;          //!< at least this many knot intervals
   double w_length = 1.0;          //!< weight of sum ||P_{i+1} - P_i||^2 (the seed's path length)
   double w_accel_s2 = 0.01;       //!< [s^2] weight of the acceleration control points (times interval^2)
-  bool use_nlopt = true;          //!< repair hull violations with NLopt (else report infeasible)
-  int nlopt_max_evals = 300;      //!< per joint
-  double nlopt_max_time_s = 0.002;  //!< [s] per joint (a real-time budget; the result is checked anyway)
+  bool repair = true;             //!< re-solve joints whose KKT solution breaks a hull limit (else: infeasible)
+  HullSolver solver = HullSolver::Qp;  //!< how (repair)
+  int qp_max_iterations = 500;    //!< per joint (Qp): constraint additions + drops
+  int nlopt_max_evals = 300;      //!< per joint (Slsqp)
+  double nlopt_max_time_s = 0.002;  //!< [s] per joint (Slsqp: a real-time budget; the result is checked)
   double hull_shrink = 0.999;     //!< optimise against this share of each limit (slack for tolerances)
 };
 
@@ -48,7 +60,7 @@ const char* limit_name(LimitKind k);
 struct SegmentResult {
   BSpline spline;                 //!< t in [0, duration]
   bool ok = false;                //!< all hull limits hold
-  bool used_nlopt = false;        //!< the KKT solution alone broke a limit
+  bool used_nlopt = false;        //!< the KKT solution alone broke a limit: a repair ran (whichever `solver`)
   LimitKind binding = LimitKind::None;  //!< the limit nearest (ok) or most broken (not ok)
   int binding_joint = -1;
   double worst_ratio = 0;         //!< max over joints and kinds of |value| / limit (hull), > 1 broken

@@ -41,13 +41,24 @@ std::vector<BallObservation> balls_of(const Msg& m, Flying flying) {
 }  // namespace
 
 std::vector<BallObservation> from_lcm(const ball_truth_t& m) {
-  return balls_of(m, [&](int i) {
+  auto out = balls_of(m, [&](int i) {
     return i < static_cast<int>(m.phase.size()) && m.phase[i] == ball_truth_t::PHASE_FLIGHT;
   });
+  for (std::size_t i = 0; i < out.size() && i < m.phase.size(); ++i) out[i].held = m.phase[i] == ball_truth_t::PHASE_HELD;
+  return out;
 }
 
 std::vector<BallObservation> from_lcm(const ball_state_t& m) {
-  return balls_of(m, [&](int i) { return i >= static_cast<int>(m.held.size()) || !m.held[i]; });
+  auto out = balls_of(m, [&](int i) { return i >= static_cast<int>(m.held.size()) || !m.held[i]; });
+  for (auto& b : out) b.held = !b.in_flight;
+  for (std::size_t i = 0; i < out.size() && i < m.covariance.size(); ++i) {
+    if (m.covariance[i].size() < 36) continue;
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) out[i].P(r, c) = m.covariance[i][6 * r + c];
+    // a covariance that is not finite says nothing: take it as unknown (never settled), not as exact
+    if (!out[i].P.allFinite()) out[i].P.setConstant(NAN);
+  }
+  return out;
 }
 
 plan_t to_lcm(const Plan& plan, int64_t plan_id, int64_t* next_segment_id, int64_t now_utime, double held_mass_kg) {

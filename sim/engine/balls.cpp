@@ -163,7 +163,12 @@ void Engine::update_balls() {
     }
     if (t.touch_arm && !t.prev_touch_arm) emit(EventType::kArmCollision, i, -1, b.pos, b.vel, "ball hit the arm");
     t.prev_touch_arm = t.touch_arm;
-    const bool both = t.touch_left && t.touch_right;
+    // Contacts with a squeezing finger flicker period to period (the WSG's force loop): a finger touched within
+    // events.contact_hold_ms still holds the ball.
+    t.since_left = t.touch_left ? 0 : t.since_left + 1;
+    t.since_right = t.touch_right ? 0 : t.since_right + 1;
+    const double hold_ms = cfg_.events.contact_hold_ms;
+    const bool both = t.since_left * period_ms <= hold_ms && t.since_right * period_ms <= hold_ms;
     const bool resting = both && (b.vel - gv).norm() < cfg_.events.catch_speed_mps;
     if (b.phase == BallPhase::kFlight) {
       t.rest_periods = resting ? t.rest_periods + 1 : 0;

@@ -113,7 +113,10 @@ SimConfig load_sim_config(const ConfigNode& root) {
 
   if (root.has("events")) {
     auto e = root["events"];
-    e.check_keys({"catch_ms", "release_ms", "catch_speed_mps"});
+    e.check_keys({"catch_ms", "release_ms", "catch_speed_mps", "contact_hold_ms"});
+    c.events.contact_hold_ms = e.get("contact_hold_ms", c.events.contact_hold_ms);
+    if (!(c.events.contact_hold_ms >= 0 && c.events.contact_hold_ms < c.events.release_ms))
+      e["contact_hold_ms"].fail("must be in [0, release_ms) ms");
     c.events.catch_ms = e.get("catch_ms", c.events.catch_ms);
     c.events.release_ms = e.get("release_ms", c.events.release_ms);
     c.events.catch_speed_mps = e.get("catch_speed_mps", c.events.catch_speed_mps);

@@ -101,6 +101,49 @@ TEST(Tracker, HeldBallIsKnownWithoutDetectionsAndFliesOnRelease) {
   EXPECT_NEAR(tr.tracks()[0].x[5], 3 - 9.81 * 10 / 60.0, 0.05);
 }
 
+// The grip is seen to open while the hand still throws: the ball leaves the pads 0.25 m/s faster than the
+// hand moved at the last held frame (measured in the loop: 0.24 m/s), and 4 mm from where the track held it
+// (the held offset comes from detections the fingers half hide). The flight's first detections, not the
+// hand, must set the track's velocity (the planner predicts the catch from it 0.2-0.3 s ahead).
+TEST(Tracker, ReleasedBallTakesItsVelocityFromTheFlight) {
+  auto velocity_error_after = [](double release_pos_sigma, double release_vel_sigma, int frames) {
+    TrackerParams prm;
+    prm.release_position_sigma_m = release_pos_sigma;
+    prm.release_velocity_sigma_mps = release_vel_sigma;
+    BallTracker tr(prm);
+    const Eigen::Vector3d g0(0.8, 0.05, 0.6), vh(0, 0, 1.5);
+    GripperState grip = holding_at(g0);
+    grip.velocity_mps = vh;
+    for (int k = 0; k <= 10; ++k) {  // carried up at 1.5 m/s, hidden by the fingers
+      grip.grasp_point_m = g0 + vh * (k * 16667e-6);
+      tr.update(k * 16667, {}, grip);
+    }
+    grip.holding = false;
+    const std::int64_t t0 = 10 * 16667;
+    const Eigen::Vector3d p0 = grip.grasp_point_m + Eigen::Vector3d(0.004, 0, 0), v0(0.02, 0.03, 1.75);
+    std::mt19937 rng(5);
+    std::normal_distribution<double> g(0, 0.001);
+    for (int k = 1; k <= frames; ++k) {
+      const double t = k / 60.0;
+      tr.update(t0 + static_cast<std::int64_t>(t * 1e6),
+                {det(ballistic(p0, v0, t) + Eigen::Vector3d(g(rng), g(rng), g(rng)))}, grip);
+    }
+    EXPECT_EQ(tr.tracks().size(), 1u);
+    EXPECT_FALSE(tr.tracks()[0].held);
+    const Eigen::Vector3d v = v0 + Eigen::Vector3d(0, 0, -9.81) * (frames / 60.0);
+    return (tr.tracks()[0].x.tail<3>() - v).norm();
+  };
+  const TrackerParams d;
+  // 4 frames (67 ms; the planner re-plans 61 ms after the throw): with the release spreads the velocity is
+  // within the noise of the 1 mm detections; trusting the held state (1 mm, 0.1 m/s) or its position alone
+  // (1 mm, 0.5 m/s) leaves 2.5x that (seeded noise: deterministic)
+  EXPECT_LT(velocity_error_after(d.release_position_sigma_m, d.release_velocity_sigma_mps, 4), 0.035);
+  EXPECT_GT(velocity_error_after(0.001, 0.1, 4), 0.045);
+  EXPECT_GT(velocity_error_after(0.001, d.release_velocity_sigma_mps, 4), 0.045);
+  // and it keeps converging (10 frames)
+  EXPECT_LT(velocity_error_after(d.release_position_sigma_m, d.release_velocity_sigma_mps, 10), 0.025);
+}
+
 TEST(Tracker, HeldBallSitsWhereItIsSeenInTheHandAndTurnsWithIt) {
   BallTracker tr;
   GripperState grip = holding_at({0.5, 0, 0.9});

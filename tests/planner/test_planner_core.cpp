@@ -107,15 +107,20 @@ TEST(PlannerCore, WindowsModelGripperEventsAtTheFingerTimes) {
   const auto r = perturbed_replan(pl, 0.002, 0.001, 3, &truth);
   ASSERT_TRUE(r.ok) << r.why;
   EXPECT_TRUE(pl.checker().check(r.plan).ok()) << pl.checker().check(r.plan).first_violation;
-  ASSERT_GE(r.plan.events.size(), 4u);
-  EXPECT_TRUE(r.plan.events[0].close);
-  EXPECT_NEAR(r.plan.events[0].t_s, r.t_catch_s - 0.5 * n.w_catch_s, 1e-6);  // fingers reach the ball at t + w/2
-  EXPECT_FALSE(r.plan.events[1].close);
-  EXPECT_DOUBLE_EQ(r.plan.events[1].width_mm, f.cfg.gripper.release_width_mm);
-  EXPECT_FALSE(r.plan.events[2].close);  // back to the catch opening before the next catch
-  EXPECT_DOUBLE_EQ(r.plan.events[2].width_mm, f.cfg.gripper.open_width_mm);
-  EXPECT_TRUE(r.plan.events[3].close);
-  EXPECT_LT(r.plan.events[2].t_s + f.cfg.gripper.preshape_s(), r.plan.events[3].t_s + 1e-6);
+  ASSERT_GE(r.plan.events.size(), 5u);
+  // the fingers, opened wide by the release before the splice, are back at the catch opening in time
+  EXPECT_FALSE(r.plan.events[0].close);
+  EXPECT_DOUBLE_EQ(r.plan.events[0].width_mm, f.cfg.gripper.open_width_mm);
+  EXPECT_GE(r.plan.events[0].t_s, r.plan.t_begin() - 1e-9);
+  EXPECT_LT(r.plan.events[0].t_s + f.cfg.gripper.preshape_s(), r.plan.events[1].t_s + 1e-6);
+  EXPECT_TRUE(r.plan.events[1].close);
+  EXPECT_NEAR(r.plan.events[1].t_s, r.t_catch_s - 0.5 * n.w_catch_s, 1e-6);  // fingers reach the ball at t + w/2
+  EXPECT_FALSE(r.plan.events[2].close);
+  EXPECT_DOUBLE_EQ(r.plan.events[2].width_mm, f.cfg.gripper.release_width_mm);
+  EXPECT_FALSE(r.plan.events[3].close);  // back to the catch opening before the next catch
+  EXPECT_DOUBLE_EQ(r.plan.events[3].width_mm, f.cfg.gripper.open_width_mm);
+  EXPECT_TRUE(r.plan.events[4].close);
+  EXPECT_LT(r.plan.events[3].t_s + f.cfg.gripper.preshape_s(), r.plan.events[4].t_s + 1e-6);
 }
 
 TEST(PlannerCore, PerturbedReleaseRecovered) {
@@ -144,10 +149,11 @@ TEST(PlannerCore, PerturbedReleaseRecovered) {
     EXPECT_LT((pl.arm().jacobian_v(c.q) * c.qd - truth.velocity(r.t_catch_s)).norm(), 1e-3);
     const auto rep = pl.checker().check(r.plan);
     EXPECT_TRUE(rep.ok()) << rep.first_violation;
-    ASSERT_GE(r.plan.events.size(), 3u);
-    EXPECT_TRUE(r.plan.events[0].close);
-    EXPECT_NEAR(r.plan.events[0].t_s, r.t_catch_s, 1e-12);
-    EXPECT_FALSE(r.plan.events[1].close);
+    ASSERT_GE(r.plan.events.size(), 4u);
+    EXPECT_FALSE(r.plan.events[0].close);  // back to the catch opening first
+    EXPECT_TRUE(r.plan.events[1].close);
+    EXPECT_NEAR(r.plan.events[1].t_s, r.t_catch_s, 1e-12);
+    EXPECT_FALSE(r.plan.events[2].close);
   }
   EXPECT_GE(solved, 16);
   // a small perturbation is always recovered

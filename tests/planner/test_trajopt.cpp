@@ -71,10 +71,10 @@ TEST(TrajOpt, NloptRepairsHullViolationsAndLimitsHoldAtDenseSamples) {
   TrajOptOptions o;  // the seed's cost alone (path length): it turns around as sharply as it can
   o.w_accel_s2 = 0;
   o.knot_spacing_s = 0.02;
-  o.use_nlopt = false;
+  o.repair = false;
   const auto unconstrained = solve_segment(1.2, a, b, L, o);
   EXPECT_FALSE(unconstrained.ok);  // the KKT optimum alone breaks a hull limit
-  o.use_nlopt = true;
+  o.repair = true;
   o.nlopt_max_time_s = 1.0;
   const auto r = solve_segment(1.2, a, b, L, o);
   ASSERT_TRUE(r.ok) << r.why;
