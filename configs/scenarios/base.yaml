@@ -27,7 +27,8 @@ processes:
           --cameras, --camera-noise, "${noise}", --lcm-url, "${lcm_url}"]
     ends_run: true
   - name: controller
-    cmd: [juggler-controller, --robot, "${robot}", --profile, "${profile}", --rt, ignore, --lcm-url, "${lcm_url}"]
+    cmd: [juggler-controller, --robot, "${robot}", --profile, "${profile}", "--${mode}", --rt, ignore,
+          --lcm-url, "${lcm_url}"]
     restart: on-failure
   - name: planner              # height_m is the apex above the throw point; --launch throws the first ball
     cmd: [juggler-planner, --robot, "${robot}", --profile, "${profile}", --balls, "${balls}",

@@ -58,7 +58,7 @@ void Controller::deactivate(Mode why) {
 
 bool Controller::watchdog(std::int64_t now_wall_us, std::int64_t last_status_wall_us) {
   const bool active = status_.lifecycle == Lifecycle::kActive || status_.lifecycle == Lifecycle::kFault;
-  if (!active) return false;
+  if (!active || config_.lockstep) return false;
   if (!status_is_stale(now_wall_us, last_status_wall_us, static_cast<std::int64_t>(config_.status_timeout_ms * 1000)))
     return false;
   deactivate(Mode::kStaleStatus);

@@ -26,6 +26,9 @@ struct ControllerConfig {
   double range_margin_rad = 0.035;          //!< [rad] margin inside the hard joint ranges
   double limit_tolerance = 0.0;             //!< fraction over the profile's speed / acceleration accepted
   double status_timeout_ms = 50;            //!< [ms] stale status
+  //! The simulator runs in lockstep: a status comes only when every participant has answered, so a long wall
+  //! gap is a slow participant, not a lost robot (nothing moves meanwhile): no stale-status watchdog
+  bool lockstep = false;
   double plan_stale_s = 10;                 //!< [s] no PLAN while tracking -> smooth stop (0: off)
   double plan_max_past_s = 0.1;             //!< [s]
   double plan_max_future_s = 10;            //!< [s]

@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
   app.add_option("--robot", robot, "robot: iiwa7 | iiwa14 | path to a robot .yaml (overrides the config)");
   app.add_option("--profile", profile, "limit profile: manufacturer | seed (overrides the config)");
   app.add_option("--lcm-url", lcm_url, "LCM URL (overrides the config)");
+  bool lockstep = false, realtime = false;
+  app.add_flag("--lockstep", lockstep, "the simulator runs in lockstep: no wall-clock stale-status watchdog");
+  app.add_flag("--realtime", realtime, "statuses at the robot's rate (the default): the stale-status watchdog is on");
   app.add_option("--rt", rt, "real-time settings: enforce (fail if not obtained) | ignore")
       ->check(CLI::IsMember({"enforce", "ignore"}));
   CLI11_PARSE(app, argc, argv);
@@ -29,6 +32,8 @@ int main(int argc, char** argv) {
     if (!robot.empty()) config.robot = robot;
     if (!profile.empty()) config.profile = profile;
     if (!lcm_url.empty()) config.lcm_url = lcm_url;
+    if (lockstep && realtime) throw std::invalid_argument("--lockstep and --realtime exclude each other");
+    config.lockstep = lockstep;
     const auto description = juggler::load_robot(config.robot, config.profile);
     juggler::ControllerNode node(config, description);
     node.start_intake();  // before the loop thread's set-up: the intake runs SCHED_FIFO priority - 20 if permitted

@@ -156,11 +156,15 @@ int main(int argc, char** argv) {
       std::printf("%-34s %.3f\n", "solve ms max", pmax);
       std::printf("%-34s %.3f / %.3f\n", "solved plans only: median / p99", percentile(solved_times, 0.5),
                   percentile(solved_times, 0.99));
-      std::printf("%-34s %.1f %%\n", "plans that needed NLopt", 100.0 * nlopt / std::max(1, solved));
+      std::printf("%-34s %.1f %% (%s)\n", "plans whose hull limits needed repair", 100.0 * nlopt / std::max(1, solved),
+                  cfg.traj.solver == HullSolver::Slsqp ? "NLopt SLSQP" : "QP");
       std::printf("%-34s %d (in %d plans) %s\n", "1 kHz limit violations", violations, plans_with_violations,
                   first_violation.c_str());
       std::printf("%-34s %.2e m\n", "max grasp-ball tracking error", max_track);
-      std::printf("%-34s %.3f m (not enforced: margins.floor_clearance_m)\n", "min floor clearance of the arm", min_floor);
+      if (cfg.floor_clearance_m < 0)
+        std::printf("%-34s %.3f m (not enforced: margins.floor_clearance_m)\n", "min floor clearance of the arm", min_floor);
+      else
+        std::printf("%-34s %.3f m (enforced: >= %.3f m)\n", "min floor clearance of the arm", min_floor, cfg.floor_clearance_m);
       std::printf("%-34s %.2e\n", "max jump at the splice", max_splice);
       std::printf("%-34s %.2e m\n", "max catch-point error", max_catch_err);
       std::printf("%-34s v %.3f  a %.3f  tau %.3f\n", "min margins (1 - |x|/limit)", min_margin_v, min_margin_a, min_margin_t);

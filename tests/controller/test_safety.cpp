@@ -88,6 +88,17 @@ TEST(Lifecycle, InactiveUntilFirstStatusThenLatchesMeasuredPose) {
   EXPECT_LT(cmd.tau_nm(1), -1.0);
 }
 
+// In lockstep a status comes only once every participant has answered: a slow one is no lost robot.
+TEST(Lifecycle, LockstepHasNoWallClockStaleStatus) {
+  auto cfg = config();
+  cfg.lockstep = true;
+  Controller c(cfg, robot7());
+  Command cmd;
+  ASSERT_TRUE(c.update(state(1000, home()), cmd));
+  EXPECT_FALSE(c.watchdog(5'000'000, 0));  // 5 s of wall time without a status
+  EXPECT_EQ(c.status().lifecycle, Lifecycle::kActive);
+}
+
 TEST(Lifecycle, StaleStatusStopsCommandingAndRelatchesOnReturn) {
   Controller c(config(), robot7());
   Command cmd;
