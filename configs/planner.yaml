@@ -93,10 +93,8 @@ margins:
   torque_scale: 0.97
   range_margin_deg: 5
   separation_margin_m: 0.01    # balls in flight keep 2 radii + this apart
-  # every link capsule and the gripper body keep this above the floor; < 0: not enforced (measured only).
-  # NOT enforced yet: with 0.02 the manufacturer envelope shrinks to 0.05 m, whose pattern does not yet catch
-  # the launched first ball, while the 0.15 m pattern brings the forearm ~2 cm into the floor at the bottom of
-  # the dwell (the simulator reports ARM_COLLISION); a posture search is the fix (docs/planner.md)
+  # every link capsule and the gripper body keep this above the floor (the robot description's mount.height_m
+  # below the base: the arm stands on a pedestal); < 0: not enforced (measured only). docs/planner.md "Floor"
   floor_clearance_m: 0.05
 
 # windows model. Catch: over the closing window the ball stays within catch_box_mm of the grasp point (grasp
