@@ -3,17 +3,19 @@
 # catch model) finds one ball up to 0.15 m and no 2, 3 or 4 ball pattern: a catching hand's vertical
 # acceleration capacity (every joint at its limit) is 15.6 m/s^2, and an N-ball one-hand pattern must turn the
 # throw speed around in its empty phase at N g or more (19.6 m/s^2 for two; docs/planner.md).
-# Ball states from GROUND TRUTH: with perception in the loop (perception_one_ball) the arm juggles but only
-# 3-5 in a row so far (the estimate 0.25 s before the catch is good to 3-5 mm against a +-4 mm catch box).
-# Measured (session 3, `juggler-run demo --seconds 600`): 560 catches in a row, 0 drops, 0 limit violations.
+# PERCEPTION IN THE LOOP: three simulated depth cameras (default noise) -> juggler-perception -> BALL_STATE.
+# Measured (session 3): `juggler-run perception_one_ball --seconds 60` (this pattern): 52 catches, max 42 in a
+# row, 1 drop (relaunched), 0 limit violations; 60 s simulated take about 3.5 min on 2 loaded cores (rendering).
+# With ground truth (one_ball_max / soak_one_ball): `juggler-run one_ball_max --seconds 600` style runs gave
+# 560 catches in a row, 0 drops.
 include: base.yaml
 name: demo
 robot: iiwa7
 profile: manufacturer
 mode: lockstep
-ball_source: truth
+ball_source: perception
 balls: 1
 height_m: 0.15
 duration_s: 60
 seed: 1
-noise: 0
+noise: 1

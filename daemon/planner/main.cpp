@@ -197,7 +197,7 @@ class Node {
       if (!b.in_flight) {
         balls_.erase(b.id);
         ball_cov_.erase(b.id);
-        if (b.held && perception()) held_[b.id] = BallFlight{b.p, Eigen::Vector3d::Zero(), to_seconds(b.utime)};
+        if (b.held) held_[b.id] = BallFlight{b.p, Eigen::Vector3d::Zero(), to_seconds(b.utime)};
         continue;
       }
       held_.erase(b.id);
@@ -497,7 +497,7 @@ class Node {
     const Eigen::Vector3d grasp = pl_.arm().position(current_.sample(now(), 0).q);
     for (const auto& [id, f] : balls_)
       if ((f.position(now()) - grasp).norm() < kInHandM) return id;
-    // a ball the state says is held (perception flags it, and takes it out of the flights), seen recently
+    // a ball the state says is held (ground truth's phase, or perception's flag: out of the flights), seen recently
     for (const auto& [id, f] : held_)
       if (now() - f.t0_s < kHeldRecentS && (f.p0 - grasp).norm() < kInHandM) return id;
     return -1;
