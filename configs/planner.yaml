@@ -53,6 +53,14 @@ configurations:
   windows:
     throw_deg: [0, 80, 0, -30, 0, -90, 0]
     catch_deg: [3, 80, 0, -30, 0, -90, 0]
+    # 2+ balls: the upper arm 15 deg above horizontal, the elbow bent 50 deg, the gripper tilted 20 deg off
+    # vertical (q6 = tilt - q2 + q4), the catch 9 deg aside (the flights pass 84 mm apart). In the posture above
+    # the hand's horizontal acceleration (the velocity product of the fast vertical catch, ~10 m/s^2 along x)
+    # falls on joint 6 alone; here joints 2 and 4 share it. Found by a posture scan for two balls under the
+    # seed profile (docs/planner.md "Two balls").
+    several_balls:
+      throw_deg: [0, 75, 0, -50, 0, -105, 0]
+      catch_deg: [9, 75, 0, -50, 0, -105, 0]
 
 ball: {radius_m: 0.02, mass_kg: 0.024}
 
@@ -104,7 +112,11 @@ margins:
 # one release window before the throw instant, when the pads let go; the hand then decelerates
 # release_decel_mps2 more than g along the gripper axis (+- release_box_mps2) so that the ball rises out of the
 # fingers. For clear_s before a catch window and after a release the ball must not touch the palm or fingers.
-tolerance: {catch_box_mm: [4, 8, 10], box_share: 0.8, release_decel_mps2: 2, release_box_mps2: [2, 2, 3], clear_s: 0.1}
+# release_free_ms: over a window this long centred on the throw instant the hand moves with the ball (its
+# acceleration g, within the catch box) while the grip lets go, and the pads free it at the window's end
+# (0: the old instantaneous release). Without it the ball, squeezed while the hand still accelerated, left
+# 4-12 % slower than the hand (session 3's "release velocity error"); with 30 ms: 0.6 % (docs/planner.md).
+tolerance: {catch_box_mm: [4, 8, 10], box_share: 0.8, release_decel_mps2: 2, release_box_mps2: [2, 2, 3], clear_s: 0.1, release_free_ms: 30}
 
 # Aim correction: a thrown ball measured in flight that reaches the catch height off the nominal point shows
 # the release's systematic error (the fingers' push, tracking lag); gain x offset / flight is added to the

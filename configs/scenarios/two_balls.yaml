@@ -3,7 +3,11 @@
 # offset the two flights pass 40 mm apart (< 2 radii + 10 mm margin = 50 mm), and with 12 deg the throw
 # velocity exceeds joint 2's speed limit. Under the seed profile: 2.35 m, beat 1.09 s, dwell 0.80 s,
 # binding joint 2 torque (here a lower apex, which the planner fits with its own dwell).
-# Measured (13:4x, build-juggling, `juggler-run two_balls --seconds N`): 15 s: 0 catches; the planner launches only ONE ball (no multi-ball start yet) and its first catch fails on joint 2 torque.
+# Session 4: the windows (finite finger speed) model has two balls under the seed profile from 0.40 to 0.55 m in
+# their own posture (planner.yaml configurations.windows.several_balls); the planner launches the first ball and
+# feeds the second onto the pattern's flight. Measured (`juggler-run two_balls --seconds 60`, apex 0.5 m, with the
+# ballistic release window): 36 catches, max 8 in a row, 25 drops (each after a re-plan with no room: joint 6
+# acceleration; docs/planner.md "Two balls in the simulator").
 include: base.yaml
 name: two_balls
 robot: iiwa7
@@ -11,7 +15,7 @@ profile: seed
 mode: lockstep
 ball_source: truth
 balls: 2
-height_m: 0.75
+height_m: 0.5                 # two balls exist from 0.40 to 0.50 m (seed profile, windows)
 duration_s: 20
 seed: 1
 noise: 0

@@ -22,6 +22,7 @@ struct Candidate {
   Points points;  // inliers, world frame
   int camera;
   double depth_var_sum = 0;  // [m^2] sum over the points of their depth noise variance
+  std::vector<double> var;   // [m^2] each point's depth noise variance
 };
 
 bool excluded(const Eigen::Vector3d& p, const std::vector<ExclusionBox>& boxes) {
@@ -57,13 +58,14 @@ void frame_candidates(const CameraFrame& f, const CameraModel& cam, const Detect
          ++round) {
       const SphereFit fit = fit_sphere_ransac(pts, cam.origin(), prm.fit, rng);
       if (!fit.ok) break;
-      Candidate c{fit.center, {}, f.camera};
+      Candidate c{fit.center, {}, f.camera, 0.0, {}};
       std::vector<char> used(pts.size(), 0);
       const Eigen::Isometry3d camera_from_world = cam.world_from_camera.inverse();
       for (int i : fit.inliers) {
         c.points.push_back(pts[i]);
         const double z = (camera_from_world * pts[i]).z(), s = prm.depth_sigma_coeff_per_m * z * z;
         c.depth_var_sum += s * s;
+        c.var.push_back(s * s);
         used[i] = 1;
       }
       out.push_back(std::move(c));
@@ -93,6 +95,7 @@ std::vector<BallDetection> detect_balls(const std::vector<CameraFrame>& frames, 
     int weight = 0;
     double depth_var_sum = 0;
     Points points;
+    std::vector<double> var;  // [m^2] depth noise variance of each point
     unsigned camera_bits = 0;
     Eigen::Vector3d mean() const { return sum / weight; }
   };
@@ -108,20 +111,25 @@ std::vector<BallDetection> detect_balls(const std::vector<CameraFrame>& frames, 
     g->depth_var_sum += c.depth_var_sum;
     g->camera_bits |= 1u << (c.camera & 31);
     g->points.insert(g->points.end(), c.points.begin(), c.points.end());
+    g->var.insert(g->var.end(), c.var.begin(), c.var.end());
   }
   std::vector<BallDetection> out;
   for (const auto& g : groups) {
-    SphereFit fit = refine_sphere(g.points, {}, g.mean(), prm.fit);
+    // With depth noise, each point weighs by its inverse variance (sigma grows as z^2: a camera 1.9 m away has 3.8
+    // times the variance per pixel of one at 1.4 m, where a ball near the hand is seen from), and the covariance
+    // is (J^T W J)^-1 or, if the residuals are larger than the noise, scaled up to them (refine_sphere).
+    const bool weighted = prm.depth_sigma_coeff_per_m > 0;
+    SphereFit fit = refine_sphere(g.points, {}, g.mean(), prm.fit, weighted ? &g.var : nullptr);
     if (!fit.ok) continue;
     BallDetection d;
     d.center = fit.center;
     d.covariance = fit.covariance;
-    // The covariance is sigma^2 (J^T J)^-1 with sigma from the residuals; the depth noise's sigma if larger.
+    // Unweighted: the covariance is sigma^2 (J^T J)^-1 with sigma from the residuals (or the floor).
     const int n = fit.num_inliers;
     const double s2_fit = std::max(prm.fit.min_sigma_m * prm.fit.min_sigma_m,
                                    fit.rms_m * fit.rms_m * n / std::max(1, n - 3));
     const double s2_noise = g.points.empty() ? 0 : g.depth_var_sum / static_cast<double>(g.points.size());
-    if (s2_noise > s2_fit) d.covariance *= s2_noise / s2_fit;
+    if (!weighted && s2_noise > s2_fit) d.covariance *= s2_noise / s2_fit;
     d.num_points = fit.num_inliers;
     d.num_cameras = __builtin_popcount(g.camera_bits);
     d.rms_m = fit.rms_m;

@@ -37,12 +37,15 @@ std::vector<int> select_inliers(const Points& pts, const Eigen::Vector3d& c, dou
 }  // namespace
 
 SphereFit refine_sphere(const Points& pts, const std::vector<int>& indices, const Eigen::Vector3d& init,
-                        const SphereFitParams& prm) {
+                        const SphereFitParams& prm, const std::vector<double>* variances) {
   SphereFit fit;
   std::vector<int> idx = indices;
   if (idx.empty())
     for (int i = 0; i < static_cast<int>(pts.size()); ++i) idx.push_back(i);
   if (static_cast<int>(idx.size()) < prm.min_points) return fit;
+  const bool weighted = variances && variances->size() == pts.size();
+  const double var_min = prm.min_sigma_m * prm.min_sigma_m;
+  auto weight = [&](int i) { return weighted ? 1.0 / std::max(var_min, (*variances)[i]) : 1.0; };
   const double r = prm.radius_m;
   Eigen::Vector3d c = init;
   Eigen::Matrix3d jtj;
@@ -55,17 +58,18 @@ SphereFit refine_sphere(const Points& pts, const std::vector<int>& indices, cons
       const Eigen::Vector3d d = pts[i] - c;
       const double dist = d.norm();
       if (dist < 1e-9) continue;
-      const double res = dist - r;
+      const double res = dist - r, w = weight(i);
       const Eigen::Vector3d j = -d / dist;  // d res / d c
-      jtj += j * j.transpose();
-      jtr += j * res;
-      cost += res * res;
+      jtj += w * j * j.transpose();
+      jtr += w * j * res;
+      cost += w * res * res;
     }
-    const Eigen::Vector3d step = (jtj + lambda * Eigen::Matrix3d::Identity()).ldlt().solve(-jtr);
+    const double scale = weighted ? jtj.trace() / 3 : 1.0;  // weighted: damping relative to the curvature
+    const Eigen::Vector3d step = (jtj + lambda * scale * Eigen::Matrix3d::Identity()).ldlt().solve(-jtr);
     double new_cost = 0;
     for (int i : idx) {
       const double res = (pts[i] - (c + step)).norm() - r;
-      new_cost += res * res;
+      new_cost += weight(i) * res * res;
     }
     if (new_cost <= cost) {
       c += step;
@@ -75,21 +79,30 @@ SphereFit refine_sphere(const Points& pts, const std::vector<int>& indices, cons
       lambda *= 10;
     }
   }
-  double ss = 0;
+  double ss = 0, ssw = 0;
   jtj.setZero();
+  Eigen::Matrix3d jtwj = Eigen::Matrix3d::Zero();
   for (int i : idx) {
     const Eigen::Vector3d d = pts[i] - c;
-    const double dist = std::max(d.norm(), 1e-9);
+    const double dist = std::max(d.norm(), 1e-9), w = weight(i);
     ss += (dist - r) * (dist - r);
+    ssw += w * (dist - r) * (dist - r);
     const Eigen::Vector3d j = -d / dist;
     jtj += j * j.transpose();
+    jtwj += w * j * j.transpose();
   }
   const int n = static_cast<int>(idx.size());
   fit.ok = true;
   fit.center = c;
   fit.rms_m = std::sqrt(ss / n);
+  const Eigen::Matrix3d reg = 1e-9 * Eigen::Matrix3d::Identity();
   const double sigma = std::max(prm.min_sigma_m, std::sqrt(ss / std::max(1, n - 3)));
-  fit.covariance = sigma * sigma * (jtj + 1e-9 * Eigen::Matrix3d::Identity()).inverse();
+  fit.covariance = sigma * sigma * (jtj + reg).inverse();
+  if (weighted) {
+    const Eigen::Matrix3d cw = std::max(1.0, ssw / std::max(1, n - 3)) * (jtwj + reg / var_min).inverse();
+    const Eigen::Matrix3d floor = var_min * (jtj + reg).inverse();
+    fit.covariance = cw.trace() >= floor.trace() ? cw : floor;
+  }
   fit.num_inliers = n;
   fit.inliers = std::move(idx);
   return fit;

@@ -31,8 +31,11 @@ struct SphereFitParams {
 };
 
 //! Gauss-Newton (Levenberg-damped) on sum (|p_i - c| - r)^2 over `indices` (all if empty), from `init`.
+//! With `variances` (one per point of `pts`, [m^2]: each point's noise) the sum is weighted by their inverses
+//! (floored at min_sigma_m^2) and the covariance is (J^T W J)^-1, times the weighted residuals' reduced chi^2
+//! when that is above 1, and at least min_sigma_m^2 (J^T J)^-1.
 SphereFit refine_sphere(const Points& pts, const std::vector<int>& indices, const Eigen::Vector3d& init,
-                        const SphereFitParams& params);
+                        const SphereFitParams& params, const std::vector<double>* variances = nullptr);
 
 //! RANSAC over minimal 3-point samples (the centre on the side away from `viewpoint`), then Gauss-Newton on the
 //! inliers and a final inlier re-selection. `viewpoint` [m] is the camera the points were seen from.

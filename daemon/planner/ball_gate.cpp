@@ -60,4 +60,28 @@ FusedBall fuse_with_prior(const BallFlight& measured, const Matrix6d& P_meas, co
   return out;
 }
 
+Eigen::Vector3d seat_in_hand(const Eigen::Vector3d& ball, const Eigen::Vector3d& grasp, const Eigen::Vector3d& closing_axis) {
+  const Eigen::Vector3d d = ball - grasp;
+  return d - closing_axis * closing_axis.dot(d);
+}
+
+void SeatTracker::observe(int id, double t_s, const Eigen::Vector3d& seat_m) {
+  if (!seat_m.allFinite()) return;
+  newest_[id] = Seen{t_s, seat_m};
+}
+
+bool SeatTracker::release(int id, double t_release_s, Eigen::Vector3d* deviation_m) {
+  deviation_m->setZero();
+  const auto it = newest_.find(id);
+  if (it == newest_.end() || it->second.t_s < t_release_s - window_s_ || it->second.t_s > t_release_s + 0.02)
+    return false;
+  const Eigen::Vector3d seat = it->second.seat;
+  newest_.erase(it);
+  if (releases_ == 0) mean_ = seat;
+  *deviation_m = seat - mean_;
+  mean_ += gain_ * (seat - mean_);
+  ++releases_;
+  return true;
+}
+
 }  // namespace juggler::planner

@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
     const double tr = 0.0;
     const double t_throw = tr + n.empty_s - n.flight_s;  // release of the ball caught next
     const double t_catch_nom = tr + n.empty_s;
-    const double t_meas = std::max(tr, t_throw) + n.w_release_s + 0.01;
+    const double t_meas = std::max(tr, t_throw) + 0.5 * n.w_release_s + 0.01;
     const double t_splice = t_meas + 0.01;
     std::mt19937 rng(seed);
     std::normal_distribution<double> nd(0, 1);

@@ -130,6 +130,7 @@ std::vector<PostureResult> scan_postures(const RobotDescription& robot, PlannerC
           continue;
         cfg.q_throw = r.q_throw;
         cfg.q_catch = r.q_catch;
+        cfg.q_throw_several = cfg.q_catch_several = JointVector::Zero();  // the scanned posture for every ball count
         Planner pl(robot, cfg);
         if (pl.arm().position(r.q_catch).z() < 0.3) continue;  // a hand that low leaves no room below it
         r.envelope = search_pattern(pl, balls, o);

@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
       const Eigen::Vector3d up(0, 0, 1);
       cfg.q_throw = arm.search_configuration(cfg.q_throw, up, up);
       cfg.q_catch = arm.search_configuration(cfg.q_catch, up, up, 400, 2);
+      cfg.q_throw_several = cfg.q_catch_several = JointVector::Zero();
     }
     if (scan) {
       EnvelopeOptions so = eo;

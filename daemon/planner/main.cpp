@@ -19,6 +19,7 @@
 #include <juggler/sim_event_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 #include <map>
+#include <set>
 
 #include "ball_gate.hpp"
 #include "checked_subscriptions.hpp"
@@ -51,7 +52,7 @@ class Node {
       : lcm_(lcm), pl_(robot, cfg), cfg_(cfg), pc_(pc), ack_(ack) {
     auto err = pl_.set_pattern(cfg.pattern);
     if (!err.empty()) {  // the configured dwell does not fit this apex: take the first dwell that does
-      for (double d = 0.2; d <= 1.5 + 1e-9 && !err.empty(); d += 0.05) {
+      for (double d = 0.1; d <= 1.5 + 1e-9 && !err.empty(); d += 0.025) {
         PatternSpec sp = cfg.pattern;
         sp.dwell_s = d;
         if (pl_.set_pattern(sp).empty()) {
@@ -144,6 +145,8 @@ class Node {
       // the simulator's ball id; perception numbers its tracks itself (a new id per track), so with
       // perception any drop while juggling is taken as the expected ball's
       const bool ours = m->ball_id == expected_ball_ || pc_.ball_source == "perception";
+      in_play_ = std::max(0, in_play_ - 1);
+      launch_at_s_ = -1;
       if (phase_ == Phase::Juggling && ours) stop_here("ball dropped");
       // a dropped ball is launched again once the arm has stopped (the launcher's runs go on)
       if (pc_.launch_first_ball && (phase_ == Phase::Stopped || phase_ == Phase::Waiting)) {
@@ -155,6 +158,9 @@ class Node {
       phase_ = Phase::WaitStatus;
       balls_.clear();
       held_.clear();
+      in_play_ = 0;
+      launch_at_s_ = -1;
+      thrown_.clear();
     } else if (m->type == sim_event_t::TYPE_RELEASE) {
       spdlog::debug("release of ball {} at {}", m->ball_id, m->utime);
     }
@@ -198,6 +204,11 @@ class Node {
         balls_.erase(b.id);
         ball_cov_.erase(b.id);
         if (b.held) held_[b.id] = BallFlight{b.p, Eigen::Vector3d::Zero(), to_seconds(b.utime)};
+        // where it sits in the hand: its next flight starts that far off the planned one (SeatTracker)
+        if (b.held && perception()) {
+          const JointVector q = current_.sample(to_seconds(b.utime), 0).q;
+          seats_.observe(b.id, to_seconds(b.utime), seat_in_hand(b.p, pl_.arm().position(q), pl_.arm().rotation(q).col(0)));
+        }
         continue;
       }
       held_.erase(b.id);
@@ -214,6 +225,7 @@ class Node {
       ball_cov_[b.id] = b.P;
       // after our own throw (or launch): combined with the flight we threw it on (a release repeats to a few mm
       // at the catch; a track that has just left the fingers is 20-70 mm off there)
+      place_by_seat(b.id, measured.t0_s);
       const Prior* pr = prior_for(b.id, measured.t0_s);
       fused_d2_[b.id] = -1;
       if (pr && !b.P.isZero(0)) {
@@ -243,7 +255,20 @@ class Node {
     Matrix6d P = Matrix6d::Zero();
     double t_from_s = 0, t_until_s = 0;  //!< [s] the throw / launch; a little after the catch
     int id = -1;                         //!< -1: any (a launched ball has no track yet)
+    Eigen::Vector3d seat = Eigen::Vector3d::Zero();  //!< [m] a throw: moved by the ball's seat in the hand (SeatTracker)
+    bool seated = false;                             //!< that was done (at the first state after the throw)
   };
+  // A throw's flight starts where the ball sat in the hand: moved by that seat less the usual one (SeatTracker).
+  void place_by_seat(int id, double t_s) {
+    for (auto& p : priors_) {
+      if (p.id != id || p.seated || t_s < p.t_from_s || t_s >= p.t_until_s) continue;
+      p.seated = true;
+      if (!seats_.release(id, p.t_from_s, &p.seat)) continue;
+      p.flight.p0 += p.seat;
+      spdlog::info("ball {}: seat in the hand {:.1f} {:.1f} {:.1f} mm off the usual: its thrown flight moved by as much", id,
+                   1e3 * p.seat.x(), 1e3 * p.seat.y(), 1e3 * p.seat.z());
+    }
+  }
   const Prior* prior_for(int id, double t_s) const {
     const Prior* best = nullptr;
     for (const auto& p : priors_)
@@ -362,18 +387,39 @@ class Node {
     next_catch_p_ = r.p_catch;
     release_s_ = rq.t_release_s;
     released_ball_ = id;
-    release_end_s_ = rq.t_release_s + n.w_release_s + pc_.release_settle_s;
+    thrown_.insert(id);
+    release_end_s_ = rq.t_release_s + 0.5 * n.w_release_s + pc_.release_settle_s;
     add_prior(id, rq.t_release_s);
     attempted_ball_ = -1;
     phase_ = Phase::Juggling;
+    schedule_launch(r.t_catch_s);
+  }
+
+  // Several balls: the pattern is started one ball at a time. The next ball is fed onto the pattern's own flight
+  // at its apex (a feeder at the apex height), so that it comes down to the catch point one beat after the catch
+  // just planned, with the nominal catch velocity: it is then the next ball to catch after that ball's throw, as
+  // in the running pattern, and its flight keeps the pattern's separation from the others.
+  void schedule_launch(double t_catch_s) {
+    if (!pc_.launch_first_ball || in_play_ >= cfg_.pattern.balls || launch_at_s_ > 0) return;
+    const auto& n = pl_.nominal();
+    const double t = t_catch_s + n.beat_s - (n.flight_s - n.ballistic.v_throw.z() / kGravity);
+    if (t > now() + pc_.splice_lead_s) {
+      launch_at_s_ = t;
+      spdlog::info("ball {} of {} to be launched at {:.3f} s (caught one beat after the catch at {:.3f} s)", in_play_ + 1,
+                   cfg_.pattern.balls, t, t_catch_s);
+    }
   }
 
   void step() {
     const auto& n = pl_.nominal();
+    if (launch_at_s_ > 0 && now() >= launch_at_s_) {
+      launch_at_s_ = -1;
+      if (phase_ == Phase::Juggling) feed_onto_pattern();
+    }
     switch (phase_) {
       case Phase::WaitStatus: {
         if (!fri_active_ || !have_ctrl_ || !ctrl_active_ || !ctrl_holding_) break;  // the controller must hold the arm first
-        const auto r = pl_.move_to(splice_time(), ctrl_q_, cfg_.q_catch, false);
+        const auto r = pl_.move_to(splice_time(), ctrl_q_, pl_.config().q_catch, false);
         if (!r.ok) {
           last_message_ = "cannot move to the catch configuration: " + r.why;
           spdlog::error("{}", last_message_);
@@ -429,7 +475,11 @@ class Node {
           const auto& f = measured_.at(aim_pending_);
           const double dt = time_to_descend_to(f, n.p_catch.z());
           // a release that went wrong (the ball touched a finger, a bad track) is no systematic error to learn
-          const Eigen::Vector3d off = dt >= 0 ? Eigen::Vector3d(f.position(f.t0_s + dt) - n.p_catch) : Eigen::Vector3d::Zero();
+          // less where the ball sat in the hand (not the release's error: SeatTracker)
+          const Prior* pr = prior_for(aim_pending_, f.t0_s);
+          const Eigen::Vector3d seat = pr ? Eigen::Vector3d(pr->seat.x(), pr->seat.y(), 0) : Eigen::Vector3d::Zero();
+          const Eigen::Vector3d off =
+              dt >= 0 ? Eigen::Vector3d(f.position(f.t0_s + dt) - n.p_catch - seat) : Eigen::Vector3d::Zero();
           if (dt >= 0 && off.norm() <= kAimLearnMaxM) learn_aim(off);
           else if (dt >= 0)
             spdlog::warn("ball {}: measured flight {:.0f} mm off the nominal catch: not learnt as a release error",
@@ -461,10 +511,13 @@ class Node {
           if (id == released_ball_ && balls_.at(id).t0_s < release_s_) break;
           if (!settled(id, tc, pc_.settle_lead_s)) break;
           replanned_for_ = release_s_;
-          const int thrown = released_ball_;
+          // the ball was thrown by this hand (the one just thrown, or with several balls one thrown a beat or
+          // more ago; not a launched or fed one): its offset at the catch is the release's error
+          const bool ours = id == released_ball_ || thrown_.count(id);
           plan_catch(id, tc, "re-plan after release for");
-          if (id == thrown && !prior_for(id, balls_.at(id).t0_s)) learn_aim(balls_.at(id).position(tc) - n.p_catch);
-          else if (id == thrown) aim_pending_ = id;  // from the measured flight, just before its catch
+          const Eigen::Vector3d off = balls_.at(id).position(tc) - n.p_catch;
+          if (ours && !prior_for(id, balls_.at(id).t0_s) && off.norm() <= kAimLearnMaxM) learn_aim(off);
+          else if (ours) aim_pending_ = id;  // from the measured flight, just before its catch
         } else if (now() > current_.t_end()) {
           phase_ = Phase::Stopped;
           last_message_ = "no ball to catch: holding";
@@ -485,7 +538,9 @@ class Node {
           held_.clear();
           priors_.clear();
           attempted_ball_ = expected_ball_ = last_released_ = aim_pending_ = -1;
-          relaunch_at_s_ = -1;
+          relaunch_at_s_ = launch_at_s_ = -1;
+          in_play_ = 0;
+          thrown_.clear();
           phase_ = Phase::WaitStatus;  // back to the catch configuration, then launch
         }
         break;
@@ -538,13 +593,33 @@ class Node {
       spdlog::info("aim correction {:.1f} {:.1f} {:.1f} mm/s", 1e3 * a.x(), 1e3 * a.y(), 1e3 * a.z());
   }
 
-  void launch() {
+  // A launched ball: from beside and below the catch point (process.launch_offset_m), falling onto the hand
+  // from launch_apex_m above it (0: the pattern's apex).
+  double launch_apex() const { return pc_.launch_apex_m > 0 ? pc_.launch_apex_m : cfg_.pattern.apex_m; }
+  ThrowSolution launch_flight() const {
     const auto& n = pl_.nominal();
-    // from beside and below the catch point (process.launch_offset_m), falling onto the hand from
-    // launch_apex_m above it (0: the pattern's apex)
-    const Eigen::Vector3d from = n.p_catch + pc_.launch_offset_m;
-    const double apex = pc_.launch_apex_m > 0 ? pc_.launch_apex_m : cfg_.pattern.apex_m;
-    const auto th = throw_for_apex(from, n.p_catch, apex - pc_.launch_offset_m.z());
+    return throw_for_apex(n.p_catch + pc_.launch_offset_m, n.p_catch, launch_apex() - pc_.launch_offset_m.z());
+  }
+
+  // The next ball of a several-ball pattern: at the apex of the nominal flight, moving as a thrown ball does there.
+  void feed_onto_pattern() {
+    const auto& n = pl_.nominal();
+    const double t_apex = n.ballistic.v_throw.z() / kGravity;
+    const BallFlight f{n.p_throw, n.ballistic.v_throw, 0.0};
+    auto m = launch_message(arm_.utime, f.position(t_apex), f.velocity(t_apex));
+    lcm_.publish("SIM_CONTROL", &m);
+    ++in_play_;
+    if (perception() && pc_.launch_prior_sigma.minCoeff() > 0)
+      priors_.push_back({BallFlight{f.position(t_apex), f.velocity(t_apex), now()}, spread(pc_.launch_prior_sigma), now(),
+                         now() + n.flight_s - t_apex + 0.05, -1});
+    spdlog::info("fed ball {} of {} onto the pattern's flight at its apex", in_play_, cfg_.pattern.balls);
+  }
+
+  void launch() {
+    const Eigen::Vector3d from = pl_.nominal().p_catch + pc_.launch_offset_m;
+    const double apex = launch_apex();
+    const auto th = launch_flight();
+    ++in_play_;
     auto m = launch_message(arm_.utime, from, th.v_throw);
     lcm_.publish("SIM_CONTROL", &m);
     // the flight asked for, as a launcher repeats it (process.launch_prior_sigma): any new track may be it
@@ -567,6 +642,9 @@ class Node {
   Phase phase_ = Phase::WaitStatus;
   double relaunch_at_s_ = -1, last_refine_s_ = -1;
   int relaunches_ = 0;
+  int in_play_ = 0;          //!< balls launched and not dropped since the (re)start
+  std::set<int> thrown_;     //!< balls this hand has thrown since the (re)start
+  double launch_at_s_ = -1;  //!< [s] launch the next ball of a several-ball pattern then (-1: none due)
   Plan current_;
   std::map<long long, Plan> sent_;  //!< the newest published plans by id (a rejected one is spliced around)
   bool resplice_ = false;
@@ -576,6 +654,7 @@ class Node {
   std::map<int, BallFlight> held_;      //!< balls in the gripper: where and when last reported
   std::map<int, BallFlight> measured_;  //!< each ball's newest measured state alone (balls_: combined with the prior)
   std::vector<Prior> priors_;           //!< planned throws: the flights they put the balls on
+  SeatTracker seats_;                   //!< where caught balls sit in the hand (perception)
   std::map<int, double> fused_d2_;      //!< newest fusion with a thrown flight: d2 (-1: none, -2: too far)
   double prior_rejected_for_ = -1;
   int aim_pending_ = -1;                //!< ball whose measured flight corrects the aim just before its catch

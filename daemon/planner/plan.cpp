@@ -81,7 +81,7 @@ double LimitChecker::window_ratio(const Plan& plan, const TrackWindow& w, double
     if (inside)
       r = w.box_m.isZero() ? e.norm() / tol : e.cwiseAbs().cwiseQuotient(w.box_m).maxCoeff();
     else
-      r = 1 + penetration(e, w.opening_m) / ball_radius_m_;
+      r = 1 + penetration(e, w.opening_at(t)) / ball_radius_m_;
     if (r > worst) {
       worst = r;
       if (t_worst) *t_worst = t;

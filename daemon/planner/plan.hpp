@@ -43,7 +43,14 @@ struct TrackWindow {
   bool is_catch = false;  //!< catch (fingers closing) or release (fingers opening)
   Eigen::Vector3d box_m = Eigen::Vector3d::Zero();  //!< [m] half extents (zero: within the checker's tracking tolerance)
   double clear_s = 0;       //!< [s] ball clear of the gripper this long before (catch) / after (release)
-  double opening_m = 0.05;  //!< [m] finger opening during that clearance interval
+  double opening_m = 0.05;  //!< [m] finger opening during that clearance interval (at its start, for a release)
+  //! [m/s] a release's fingers still opening after the pads let go: opening_m + rate (t - t1_s), up to
+  //! opening_max_m (0: a constant opening)
+  double opening_rate_mps = 0;
+  double opening_max_m = 0.09;
+  double opening_at(double t_s) const {
+    return opening_rate_mps > 0 ? std::min(opening_max_m, opening_m + opening_rate_mps * (t_s - t1_s)) : opening_m;
+  }
 };
 
 //! A complete plan from pieces.front().t0_s to the end of the last piece.

@@ -51,6 +51,8 @@ Boundary boundary_at(const BSpline& s, double t) {
 
 Planner::Planner(const RobotDescription& robot, const PlannerConfig& cfg)
     : robot_(robot), cfg_(cfg), arm_(robot, cfg.ik), checker_(robot, cfg.ball_mass_kg, cfg.ball_radius_m) {
+  q_single_[0] = cfg.q_throw;
+  q_single_[1] = cfg.q_catch;
   limits_.q_lower = robot.lower().array() + cfg.range_margin_rad;
   limits_.q_upper = robot.upper().array() - cfg.range_margin_rad;
   limits_.qd_max = robot.profile.velocity_rad_s * cfg.velocity_scale;
@@ -67,8 +69,8 @@ Planner::Event Planner::make_event(const BallFlight& ball, double t0, const Join
   ev.state.qd = arm_.joint_velocity(q0, ball.velocity(t0), qc, &bias);
   ev.state.qdd.setZero();
   const bool windows = cfg_.contact == ContactModel::Windows;
-  const double w = windows && is_catch ? nominal_.w_catch_s : 0.0;
-  if (windows && !is_catch) {
+  const double w = windows ? (is_catch ? nominal_.w_catch_s : nominal_.w_release_s) : 0.0;
+  if (windows && !is_catch && w <= 0) {
     // the ball leaves the pads now: from here on the hand must fall behind it (decelerate harder than g along
     // the gripper axis), not drift sideways into a finger
     const Eigen::Vector3d a = Eigen::Vector3d(0, 0, -kGravity) - cfg_.release_decel_mps2 * arm_.axis(q0);
@@ -93,7 +95,7 @@ Planner::Event Planner::make_event(const BallFlight& ball, double t0, const Join
     ev.has_piece = true;
     ev.piece.t0_s = t0 - 0.5 * w;
     ev.piece.spline = fit_samples(ts, qs, cfg_.traj.degree, cfg_.traj.degree + 1);
-    ev.piece.label = "catch";
+    ev.piece.label = is_catch ? "catch" : "release";
     ev.before = boundary_at(ev.piece.spline, 0);
     ev.after = boundary_at(ev.piece.spline, w);
   } else {
@@ -116,7 +118,7 @@ Planner::Event Planner::make_event(const BallFlight& ball, double t0, const Join
 }
 
 TrackWindow Planner::window(double t, const BallFlight& ball, int ball_id, bool is_catch) const {
-  const double w = is_catch ? nominal_.w_catch_s : 0.0;  // a release: the instant the pads let go
+  const double w = is_catch ? nominal_.w_catch_s : nominal_.w_release_s;  // release: 0 = the instant the pads let go
   TrackWindow tw;
   tw.t0_s = t - 0.5 * w;
   tw.t1_s = t + 0.5 * w;
@@ -125,7 +127,15 @@ TrackWindow Planner::window(double t, const BallFlight& ball, int ball_id, bool 
   tw.is_catch = is_catch;
   tw.box_m = cfg_.catch_box_m;
   tw.clear_s = cfg_.clear_s;
-  tw.opening_m = 1e-3 * (is_catch ? cfg_.gripper.open_width_mm : cfg_.gripper.release_width_mm);
+  const auto& g = cfg_.gripper;
+  tw.opening_m = 1e-3 * (is_catch ? g.open_width_mm : nominal_.release_width_mm);
+  if (!is_catch) {
+    // the pads let go at the release gap and the fingers go on opening at the speed they have reached there
+    tw.opening_max_m = tw.opening_m;
+    tw.opening_m = 1e-3 * (g.ball_diameter_mm + g.release_gap_mm);
+    const double travel_mm = g.ball_diameter_mm + g.release_gap_mm - g.grip_width_mm;
+    tw.opening_rate_mps = 1e-3 * std::min(g.speed_mm_s, std::sqrt(2 * g.accel_mm_s2 * std::max(0.0, travel_mm)));
+  }
   return tw;
 }
 
@@ -141,6 +151,9 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
     return why;
   };
   if (spec.balls < 1) return fail("pattern needs at least one ball");
+  const bool several = spec.balls > 1 && !(cfg_.q_throw_several.isZero() && cfg_.q_catch_several.isZero());
+  cfg_.q_throw = several ? cfg_.q_throw_several : q_single_[0];
+  cfg_.q_catch = several ? cfg_.q_catch_several : q_single_[1];
   n.p_throw = arm_.position(cfg_.q_throw);
   n.p_catch = arm_.position(cfg_.q_catch);
   n.axis_throw = arm_.axis(cfg_.q_throw);
@@ -153,13 +166,17 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
   n.empty_s = round_us(n.beat_s - spec.dwell_s);
   const bool instant = cfg_.contact == ContactModel::Instant;
   n.w_catch_s = instant ? 0.0 : round_us(cfg_.gripper.close_window_s());
-  n.w_release_s = 0;  // the ball leaves at the throw instant (both models)
+  n.w_release_s = instant ? 0.0 : round_us(cfg_.release_free_s);
   // Windows: the catch instant is the middle of the closing window. Both: the fingers open one release window
-  // before the throw instant, when the pads let go of the ball.
+  // before the pads let go of the ball: at the throw instant, or (release_free_s) at the end of the window
+  // centred on it, over which the hand has moved with the ball.
   n.lead_catch_s = 0.5 * n.w_catch_s;
-  n.lead_release_s = round_us(cfg_.gripper.release_window_s());
+  n.lead_release_s = round_us(cfg_.gripper.release_window_s() - 0.5 * n.w_release_s);
+  if (n.lead_release_s < 0) return fail("release_free_s longer than twice the fingers' release window");
   n.spec.dwell_s = round_us(spec.dwell_s);
   const double D = n.spec.dwell_s, E = n.empty_s, wc = n.w_catch_s, wr = n.w_release_s;
+  const auto& g = cfg_.gripper;
+  n.release_width_mm = cfg_.clear_s + g.preshape_s() <= E - n.lead_catch_s ? g.release_width_mm : g.open_width_mm;
   if (D - 0.5 * (wc + wr) < cfg_.min_free_s) return fail("dwell " + std::to_string(D) + " s leaves no time to carry the ball");
   if (E - 0.5 * (wc + wr) < cfg_.min_free_s)
     return fail("empty-hand time " + std::to_string(E) + " s too short (beat " + std::to_string(n.beat_s) + " s)");
@@ -263,11 +280,12 @@ std::string Planner::learn_release(const Eigen::Vector3d& offset_m) {
 void Planner::add_release_events(Plan* p, double tr, int ball_id, int next_ball_id) const {
   const Nominal& n = nominal_;
   const auto& g = cfg_.gripper;
-  p->events.push_back({round_us(tr - n.lead_release_s), false, g.release_width_mm, g.force_n, ball_id});
+  p->events.push_back({round_us(tr - n.lead_release_s), false, n.release_width_mm, g.force_n, ball_id});
   // back to the catch opening once the ball is out of the fingers (or as late as the next catch allows)
   const double t_next_close = tr + n.empty_s - n.lead_catch_s;
   const double t_pre = std::min(tr + cfg_.clear_s, t_next_close - g.preshape_s());
-  if (t_pre > tr) p->events.push_back({round_us(t_pre), false, g.open_width_mm, g.force_n, next_ball_id});
+  if (t_pre > tr && n.release_width_mm != g.open_width_mm)
+    p->events.push_back({round_us(t_pre), false, g.open_width_mm, g.force_n, next_ball_id});
   p->events.push_back({round_us(t_next_close), true, g.grip_width_mm, g.force_n, next_ball_id});
 }
 
@@ -299,8 +317,8 @@ ReplanResult Planner::throw_from(double t0, const JointSample& s, int ball_id, i
   if (lacks_nominal(&r, start)) return r;
   const Boundary b0{s.q, s.qd, s.qdd, true, true, true};
   for (double T : {0.6, 0.8, 1.0, 1.5, 2.5}) {
-    const double tr = round_us(t0 + T);
-    auto seg = solve_segment(tr - t0, b0, n.release_boundary, limits_, cfg_.traj);
+    const double tr = round_us(t0 + T), hr = 0.5 * n.w_release_s;
+    auto seg = solve_segment(tr - hr - t0, b0, n.release_boundary, limits_, cfg_.traj);
     r.binding = seg.binding;
     r.binding_joint = seg.binding_joint;
     if (!seg.ok) {
@@ -310,7 +328,7 @@ ReplanResult Planner::throw_from(double t0, const JointSample& s, int ball_id, i
     Plan p;
     p.pieces = {{t0, seg.spline, true, "to-throw"}};
     int j = -1;
-    r.torque_margin = checker_.torque_margin(p, t0, tr, cfg_.torque_check_dt_s, &j);
+    r.torque_margin = checker_.torque_margin(p, t0, tr - hr, cfg_.torque_check_dt_s, &j);
     if (r.torque_margin < 1 - cfg_.torque_scale) {
       r.why = "torque limit of joint " + std::to_string(j + 1);
       r.binding = LimitKind::Torque;

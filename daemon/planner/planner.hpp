@@ -52,6 +52,10 @@ struct PlannerConfig {
   JointVector q_throw = JointVector::Zero();  //!< [rad] comfortable throw configuration (of the contact model)
   JointVector q_catch = JointVector::Zero();  //!< [rad] comfortable catch configuration
   JointVector postures[2][2] = {};            //!< [model][throw, catch] as configured (Windows = 0, Instant = 1)
+  //! [rad] throw and catch configurations for patterns of two or more balls (zero: q_throw / q_catch); a
+  //! posture that turns the throw around fastest is not the one that throws one ball highest
+  JointVector q_throw_several = JointVector::Zero(), q_catch_several = JointVector::Zero();
+  JointVector several_postures[2][2] = {};    //!< [model][throw, catch] as configured (zero: none)
   double ball_radius_m = 0.02, ball_mass_kg = 0.024;
   PatternSpec pattern;
   GripperTiming gripper;
@@ -71,6 +75,10 @@ struct PlannerConfig {
   //! [m/s^2] at a release (Windows) the hand decelerates this much more than g along the gripper axis, within
   //! +- release_box_mps2 (grasp frame), so the ball rises out of the open fingers
   double release_decel_mps2 = 3;
+  //! [s] (Windows) the hand moves with the ball, at the ball's acceleration (g, within the catch box), over a
+  //! window this long centred on the throw instant, while the grip lets go; the pads free the ball at its end.
+  //! 0: the ball leaves at the instant, the hand decelerating release_decel_mps2 more than g from there.
+  double release_free_s = 0;
   Eigen::Vector3d release_box_mps2{2, 2, 3};
   double box_share = 0.8;            //!< share of the catch box for the acceleration at the instant (rest: jerk)
   double accel_share = 0.9;          //!< contact accelerations stay at the ball's (g) unless a joint needs more than this share
@@ -92,8 +100,11 @@ struct Nominal {
   Eigen::Vector3d aim = Eigen::Vector3d::Zero();  //!< [m/s] the hand releases at ballistic.v_throw - aim
   double beat_s = 0, flight_s = 0, empty_s = 0;  //!< beat, throw->catch flight, throw->next catch
   double w_catch_s = 0;               //!< [s] closing window (Windows model; 0 for Instant)
-  double w_release_s = 0;             //!< [s] after the throw instant until the ball is free (0: at once)
+  double w_release_s = 0;             //!< [s] window centred on the throw instant over which the hand moves with the ball (release_free_s; 0: none)
   double lead_catch_s = 0, lead_release_s = 0;  //!< [s] gripper command this long before the catch / throw instant
+  //! [mm] opening a release goes to: gripper.release_width_mm, or the catch opening when the empty time is too
+  //! short to let the ball clear the fingers and then close them to the catch opening again (several balls)
+  double release_width_mm = 0;
   double min_separation_m = 0;        //!< closest approach of two balls of the pattern
   Plan cycle;                         //!< one beat: catch at t = 0 ... next catch at beat_s
   Plan tail;                          //!< release at t = 0, return, catch, stop at rest (holding)
@@ -165,6 +176,7 @@ class Planner {
   ReplanResult stop(double t0_s, const JointSample& state, bool holding);
 
   const JointLimits& limits() const { return limits_; }
+  //! The configuration; q_throw / q_catch are those of the pattern set last.
   const PlannerConfig& config() const { return cfg_; }
   Arm& arm() { return arm_; }
   LimitChecker& checker() { return checker_; }
@@ -199,6 +211,7 @@ class Planner {
   LimitChecker checker_;
   JointLimits limits_;
   Nominal nominal_;
+  JointVector q_single_[2];  //!< [throw, catch] for one ball, as constructed (set_pattern picks per ball count)
   Eigen::Vector3d aim_ = Eigen::Vector3d::Zero();  //!< [m/s] applied by set_pattern
 };
 

@@ -33,6 +33,8 @@ void set_contact_model(PlannerConfig* c, ContactModel m) {
     c->q_throw = c->postures[k][0];
     c->q_catch = c->postures[k][1];
   }
+  c->q_throw_several = c->several_postures[k][0];
+  c->q_catch_several = c->several_postures[k][1];
   if (m == ContactModel::Instant) c->ik.tilt_weight = 0;  // the seed's method: translational Jacobian only
 }
 
@@ -106,9 +108,18 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
   for (int m = 0; m < 2; ++m) {
     auto e = cf[models[m]];
     if (e.has(profile)) e = e[profile];
-    e.check_keys({"throw_deg", "catch_deg", "manufacturer", "seed"});
+    e.check_keys({"throw_deg", "catch_deg", "several_balls", "manufacturer", "seed"});
     c->postures[m][0] = joints_deg(e["throw_deg"]);
     c->postures[m][1] = joints_deg(e["catch_deg"]);
+    c->several_postures[m][0] = c->several_postures[m][1] = JointVector::Zero();
+    if (e.has("several_balls")) {  // patterns of 2+ balls
+      auto s = e["several_balls"];
+      s.check_keys({"throw_deg", "catch_deg"});
+      c->several_postures[m][0] = joints_deg(s["throw_deg"]);
+      c->several_postures[m][1] = joints_deg(s["catch_deg"]);
+      if (c->several_postures[m][0].isZero() && c->several_postures[m][1].isZero())
+        s.fail("an all-zero posture means 'none': leave several_balls out instead");
+    }
   }
   if (root.has("ball")) {
     auto n = root["ball"];
@@ -208,7 +219,8 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
   }
   if (root.has("tolerance")) {
     auto n = root["tolerance"];
-    n.check_keys({"catch_box_mm", "box_share", "accel_share", "release_decel_mps2", "release_box_mps2", "clear_s"});
+    n.check_keys({"catch_box_mm", "box_share", "accel_share", "release_decel_mps2", "release_box_mps2", "clear_s",
+                  "release_free_ms"});
     c->accel_share = n.get("accel_share", c->accel_share);
     if (!(c->accel_share > 0 && c->accel_share <= 1)) n["accel_share"].fail("must be in (0, 1]");
     c->box_share = n.get("box_share", c->box_share);
@@ -223,6 +235,8 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
     if (n.has("release_box_mps2")) c->release_box_mps2 = three_positive("release_box_mps2");
     c->release_decel_mps2 = n.get("release_decel_mps2", c->release_decel_mps2);
     if (!(c->release_decel_mps2 >= 0)) n["release_decel_mps2"].fail("must be >= 0");
+    c->release_free_s = 1e-3 * n.get("release_free_ms", 1e3 * c->release_free_s);
+    if (!(c->release_free_s >= 0 && c->release_free_s < 0.2)) n["release_free_ms"].fail("must be in [0, 200) ms");
     c->clear_s = n.get("clear_s", c->clear_s);
     if (!(c->clear_s >= 0)) n["clear_s"].fail("must be >= 0");
   }

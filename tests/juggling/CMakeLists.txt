@@ -6,6 +6,14 @@ if(TARGET juggler-run AND TARGET juggler-sim AND TARGET juggler-controller AND T
   target_compile_definitions(test_juggling PRIVATE JUGGLER_RUN_BIN="$<TARGET_FILE:juggler-run>"
                                                    JUGGLER_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/runs")
   add_dependencies(test_juggling juggler-run juggler-sim juggler-controller juggler-planner)
-  add_test(NAME juggling_one_ball COMMAND test_juggling)
+  add_test(NAME juggling_one_ball COMMAND test_juggling --gtest_filter=Juggling.OneBallLockstepCatchesInARow)
   set_tests_properties(juggling_one_ball PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK juggling_lockstep)
+  # Perception in the loop (issue 5): 50 s simulated, >= 30 catches in a row; its own udpm group (pid-derived port)
+  if(TARGET juggler-perception)
+    add_dependencies(test_juggling juggler-perception)
+    add_test(NAME juggling_perception_one_ball
+             COMMAND test_juggling --gtest_filter=Juggling.PerceptionOneBallLockstepThirtyCatchesInARow)
+    set_tests_properties(juggling_perception_one_ball PROPERTIES LABELS integration TIMEOUT 400
+                         RESOURCE_LOCK juggling_lockstep)
+  endif()
 endif()

@@ -1,40 +1,88 @@
 // One ball juggled in closed loop: juggler-run on configs/scenarios/one_ball_max.yaml (iiwa 7, manufacturer
 // profile, lockstep, ground-truth ball states) for a short simulated time; summary.json must show the
-// catches in a row, zero limit violations and no process failure.
+// catches in a row, zero limit violations and no process failure. The same with perception in the loop
+// (configs/scenarios/perception_one_ball.yaml: depth cameras -> juggler-perception -> BALL_STATE, default noise):
+// issue 5's target of 30 catches in a row.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
 namespace {
-constexpr int kMinCatchesInARow = 3;  // reached in every run (3 to 27 seen) (docs/planner.md "Closed loop")
-constexpr double kSimulatedS = 10;
-}  // namespace
+// issue 4's target: one ball caught at least 50 times in a row (beat 1.0 s, the first catch at ~1.7 s); session 3-4
+// runs: 560, 1709, 113 in a row without a drop (docs/planner.md "Closed loop")
+constexpr int kMinCatchesInARow = 50;
+constexpr double kSimulatedS = 56;
 
-TEST(Juggling, OneBallLockstepCatchesInARow) {
-  const std::string out = std::string(JUGGLER_TEST_OUT) + "/one_ball_max";
-  // LCM's default group (juggler-controller does not read LCM_DEFAULT_URL): ctest RESOURCE_LOCK juggling_lockstep
-  const std::string cmd = std::string("rm -rf '") + out + "' && '" + JUGGLER_RUN_BIN + "' one_ball_max --lockstep --seconds " +
-                          std::to_string(kSimulatedS) + " --no-plot --min-catches " + std::to_string(kMinCatchesInARow) +
-                          " --out '" + out + "' > '" + out + ".log' 2>&1";
-  ASSERT_EQ(std::system(("mkdir -p '" + std::string(JUGGLER_TEST_OUT) + "'").c_str()), 0);
-  const int rc = std::system(cmd.c_str());
-  std::ifstream in(out + "/summary.json");
-  ASSERT_TRUE(in.good()) << "no summary.json; see " << out << ".log";
+// juggler-run SCENARIO for `seconds` (lockstep) into JUGGLER_TEST_OUT/SCENARIO; its summary.json (empty when none)
+// and the exit status. `extra` goes on the command line as it is.
+nlohmann::json run_scenario(const std::string& scenario, double seconds, int min_catches, const std::string& extra,
+                            int* rc, std::string* out) {
+  *out = std::string(JUGGLER_TEST_OUT) + "/" + scenario;
+  const std::string cmd = std::string("rm -rf '") + *out + "' && '" + JUGGLER_RUN_BIN + "' " + scenario +
+                          " --lockstep --seconds " + std::to_string(seconds) + " --no-plot --min-catches " +
+                          std::to_string(min_catches) + " " + extra + " --out '" + *out + "' > '" + *out + ".log' 2>&1";
+  EXPECT_EQ(std::system(("mkdir -p '" + std::string(JUGGLER_TEST_OUT) + "'").c_str()), 0);
+  *rc = std::system(cmd.c_str());
+  std::ifstream in(*out + "/summary.json");
   nlohmann::json j;
-  in >> j;
-  EXPECT_EQ(j.at("scenario"), "one_ball_max");
-  EXPECT_EQ(j.at("mode"), "lockstep");
-  EXPECT_GE(j.at("max_consecutive_catches").get<int>(), kMinCatchesInARow) << j.dump(2);
-  EXPECT_GE(j.at("catches").get<int>(), kMinCatchesInARow);
-  // a dropped ball is launched again once the arm has stopped (all but a drop at the very end)
-  EXPECT_GE(j.at("launches").get<int>(), j.at("drops").get<int>()) << j.dump(2);
+  if (in.good()) in >> j;
+  return j;
+}
+
+// zero limit violations, no process failure, the run's own verdict ok and exit status 0
+void expect_clean_run(const nlohmann::json& j, int rc, const std::string& out) {
   long violations = 0;
   for (const auto& [kind, n] : j.at("limit_violations").items()) violations += n.get<long>();
   EXPECT_EQ(violations, 0) << j.at("limit_violations").dump();
   EXPECT_TRUE(j.at("faults").at("process_failure").is_null()) << j.at("faults").dump();
   EXPECT_TRUE(j.at("ok").get<bool>()) << j.dump(2);
   EXPECT_EQ(rc, 0) << "see " << out << ".log";
+}
+}  // namespace
+
+TEST(Juggling, OneBallLockstepCatchesInARow) {
+  // LCM's default group (juggler-controller does not read LCM_DEFAULT_URL): ctest RESOURCE_LOCK juggling_lockstep
+  int rc = 0;
+  std::string out;
+  const auto j = run_scenario("one_ball_max", kSimulatedS, kMinCatchesInARow, "", &rc, &out);
+  ASSERT_FALSE(j.is_null()) << "no summary.json; see " << out << ".log";
+  EXPECT_EQ(j.at("scenario"), "one_ball_max");
+  EXPECT_EQ(j.at("mode"), "lockstep");
+  EXPECT_GE(j.at("max_consecutive_catches").get<int>(), kMinCatchesInARow) << j.dump(2);
+  EXPECT_GE(j.at("catches").get<int>(), kMinCatchesInARow);
+  // a dropped ball is launched again once the arm has stopped (all but a drop at the very end)
+  EXPECT_GE(j.at("launches").get<int>(), j.at("drops").get<int>()) << j.dump(2);
+  expect_clean_run(j, rc, out);
+}
+
+// Perception in the loop, lockstep, on its own udpm group (a port from the pid; the 4 MB receive buffer keeps the
+// recorder from dropping camera frames). The first catch comes at about 3.4 s, then one every 0.84 s, but the
+// simulator flags only about two thirds of them as CATCH (the ball must rest 20 ms between the squeezing fingers;
+// seen: 44-45 CATCH events for 68 catches in 60 s without a drop) and summary.json counts those: 36 s gave
+// 25-27 in a row without a drop, 50 s gives 35-36. About 2-2.5 min of wall time on the 2-core machine.
+TEST(Juggling, PerceptionOneBallLockstepThirtyCatchesInARow) {
+  constexpr int kTarget = 30;  // issue 5
+  constexpr double kSeconds = 50;
+  const std::string url = "udpm://239.255.76.68:" + std::to_string(30000 + getpid() % 20000) +
+                          "?ttl=0&recv_buf_size=4194304";
+  int rc = 0;
+  std::string out;
+  const auto j = run_scenario("perception_one_ball", kSeconds, kTarget, "--lcm-url '" + url + "'", &rc, &out);
+  ASSERT_FALSE(j.is_null()) << "no summary.json; see " << out << ".log";
+  EXPECT_EQ(j.at("scenario"), "perception_one_ball");
+  EXPECT_EQ(j.at("mode"), "lockstep");
+  EXPECT_EQ(j.at("ball_source"), "perception");
+  EXPECT_GE(j.at("max_consecutive_catches").get<int>(), kTarget) << j.dump(2);
+  // perception did publish (one BALL_STATE per frame set, 60 per simulated s) and tracked the ball in flight
+  const auto& p = j.at("perception");
+  EXPECT_GE(p.at("ball_states_per_s").get<double>(), 55.0) << p.dump(2);
+  EXPECT_GT(p.at("flight").at("matched").get<int>(), 0) << p.dump(2);
+  expect_clean_run(j, rc, out);
+  // the recorded bus is 2 GB (camera frames): kept only when the test fails
+  if (!::testing::Test::HasFailure()) std::remove((out + "/run.lcmlog").c_str());
 }

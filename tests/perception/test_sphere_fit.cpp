@@ -89,3 +89,37 @@ TEST(SphereFit, CovarianceReflectsNoiseAndTooFewPointsFail) {
   EXPECT_GT(b.covariance.trace(), 4 * a.covariance.trace());
   EXPECT_FALSE(fit_sphere_ransac(Points(clean.begin(), clean.begin() + 3), eye, prm, rng).ok);
 }
+
+// Two cameras' caps of one ball, one near with little noise and one far with four times its sigma: weighted by
+// the points' variances the fit is nearer the centre than the plain one (over 200 seeded trials), and its
+// covariance matches the spread of the weighted centres (within a factor 2 on the trace).
+TEST(SphereFit, WeightedByPointNoiseBeatsThePlainFitAndStatesItsSpread) {
+  std::mt19937 rng(11);
+  const Eigen::Vector3d c(0.85, 0.03, 0.55), near_eye(2.0, 0.0, 1.3), far_eye(-0.4, 1.39, 1.1);
+  const double s_near = 0.001, s_far = 0.004;
+  SphereFitParams prm;
+  double e2_plain = 0, e2_weighted = 0, trace_cov = 0;
+  const int trials = 200;
+  for (int k = 0; k < trials; ++k) {
+    Points pts = cap(c, 0.02, near_eye, 1.0, 30, s_near, rng);
+    const Points far = cap(c, 0.02, far_eye, 1.0, 30, s_far, rng);
+    pts.insert(pts.end(), far.begin(), far.end());
+    std::vector<double> var(30, s_near * s_near);
+    var.resize(60, s_far * s_far);
+    const SphereFit plain = refine_sphere(pts, {}, c + Eigen::Vector3d(0.003, 0, 0), prm);
+    const SphereFit weighted = refine_sphere(pts, {}, c + Eigen::Vector3d(0.003, 0, 0), prm, &var);
+    ASSERT_TRUE(plain.ok && weighted.ok);
+    e2_plain += (plain.center - c).squaredNorm();
+    e2_weighted += (weighted.center - c).squaredNorm();
+    trace_cov += weighted.covariance.trace();
+  }
+  EXPECT_LT(e2_weighted, 0.6 * e2_plain) << "rms plain " << std::sqrt(e2_plain / trials) << " weighted "
+                                         << std::sqrt(e2_weighted / trials);
+  const double ratio = (trace_cov / trials) / (e2_weighted / trials);
+  EXPECT_GT(ratio, 0.5);
+  EXPECT_LT(ratio, 2.0);
+  // wrong-sized variances are ignored (the plain fit)
+  const Points pts = cap(c, 0.02, near_eye, 1.0, 30, s_near, rng);
+  const std::vector<double> short_var(5, 1e-6);
+  EXPECT_EQ(refine_sphere(pts, {}, c, prm, &short_var).center, refine_sphere(pts, {}, c, prm).center);
+}

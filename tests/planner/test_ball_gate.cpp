@@ -139,3 +139,40 @@ TEST(BallGate, ReleaseWorseThanUsualHandsOverToTheMeasurement) {
   EXPECT_FALSE(far.used_prior);
   EXPECT_NEAR(x_far, 0.2, 1e-9);
 }
+
+// A held ball's seat: along the closing axis the fingers centre it (what perception sees off there is dropped),
+// along the pads and the gripper axis it is kept.
+TEST(BallGate, SeatInHandDropsTheClosingAxis) {
+  const Eigen::Vector3d grasp(0.85, 0.0, 0.49);
+  const Eigen::Vector3d closing = Eigen::Vector3d(1, 1, 0).normalized();
+  const Eigen::Vector3d along_pads = Eigen::Vector3d(-1, 1, 0).normalized();
+  const Eigen::Vector3d ball = grasp + 0.003 * closing + 0.007 * along_pads + Eigen::Vector3d(0, 0, -0.002);
+  const Eigen::Vector3d seat = seat_in_hand(ball, grasp, closing);
+  EXPECT_NEAR(seat.dot(closing), 0.0, 1e-12);
+  EXPECT_NEAR(seat.dot(along_pads), 0.007, 1e-12);
+  EXPECT_NEAR(seat.z(), -0.002, 1e-12);
+}
+
+// The seat at a release, less the mean of the earlier releases': zero at the first release; a ball seen only long
+// before the release (or after it) gives nothing; the mean follows the seats.
+TEST(BallGate, SeatTrackerGivesTheReleaseSeatLessTheUsualOne) {
+  SeatTracker st(0.5, 0.1);
+  Eigen::Vector3d dev;
+  EXPECT_FALSE(st.release(3, 1.0, &dev));  // never seen held
+  EXPECT_TRUE(dev.isZero());
+  st.observe(3, 0.90, Eigen::Vector3d(0, 0.001, 0));
+  st.observe(3, 0.98, Eigen::Vector3d(0, 0.004, 0));  // the newest before the release counts
+  ASSERT_TRUE(st.release(3, 1.0, &dev));
+  EXPECT_TRUE(dev.isZero());  // the first release: no mean yet (the aim correction has it)
+  EXPECT_NEAR(st.mean().y(), 0.004, 1e-12);
+  st.observe(3, 1.79, Eigen::Vector3d(0, 0.010, 0));
+  ASSERT_TRUE(st.release(3, 1.8, &dev));
+  EXPECT_NEAR(dev.y(), 0.006, 1e-12);        // 10 mm against the usual 4 mm
+  EXPECT_NEAR(st.mean().y(), 0.007, 1e-12);  // the mean takes half of it in
+  EXPECT_FALSE(st.release(3, 1.8, &dev));    // that seat was used: the next release needs a new one
+  st.observe(3, 2.0, Eigen::Vector3d(0, 0.02, 0));
+  EXPECT_FALSE(st.release(3, 2.5, &dev));  // seen 0.5 s before the release: not this release's seat
+  st.observe(3, 3.1, Eigen::Vector3d(0, 0.02, 0));
+  EXPECT_FALSE(st.release(3, 3.0, &dev));  // seen after it (caught again)
+  EXPECT_NEAR(st.mean().y(), 0.007, 1e-12);
+}

@@ -67,7 +67,11 @@ TEST(PlannerCore, WindowsModelKeepsTheBallBetweenThePadsWhileTheFingersMove) {
   const auto& n = pl.nominal();
   EXPECT_GT(n.w_catch_s, 0.05);  // 10 mm of finger travel at <= 420 mm/s, 5000 mm/s^2
   EXPECT_NEAR(n.lead_catch_s, 0.5 * n.w_catch_s, 1e-12);
-  EXPECT_GT(n.lead_release_s, 0.04);  // the fingers open before the throw instant
+  // the hand moves with the ball over a window centred on the throw instant (release_free_ms) and the pads let
+  // it go at the window's end: the fingers start opening one release window (finger time to the gap) before
+  EXPECT_GT(n.w_release_s, 0.01);
+  EXPECT_NEAR(n.lead_release_s, f.cfg.gripper.release_window_s() - 0.5 * n.w_release_s, 1e-6);
+  EXPECT_GT(n.lead_release_s, 0.0);
   ASSERT_EQ(n.cycle.windows.size(), 2u);
   EXPECT_TRUE(n.cycle_check.ok()) << n.cycle_check.first_violation;
   EXPECT_LE(n.cycle_check.max_window_ratio, 1.0);
@@ -87,10 +91,19 @@ TEST(PlannerCore, WindowsModelKeepsTheBallBetweenThePadsWhileTheFingersMove) {
   EXPECT_LT((pl.arm().jacobian_v(c.q) * c.qd - n.ballistic.v_catch).norm(), 1e-6);
   const Eigen::Vector3d a = pl.arm().jacobian_v(c.q) * c.qdd + pl.arm().velocity_product(c.q, c.qd);
   EXPECT_LT(a.z(), 0.0);
-  // at the throw instant the hand decelerates at least about as hard as g: the ball rises out of the fingers
+  // over the release window the ball (moving with the hand, ballistically) stays in the same box, and at the
+  // throw instant the hand falls with it (its acceleration within the box's share of g)
+  const auto& wr = n.cycle.windows[1];
+  ASSERT_FALSE(wr.is_catch);
+  EXPECT_NEAR(wr.t1_s - wr.t0_s, n.w_release_s, 1e-9);
+  for (double t = wr.t0_s; t <= wr.t1_s; t += 1e-3) {
+    const auto s = n.cycle.sample(t, 0);
+    const Eigen::Vector3d e = pl.arm().rotation(s.q).transpose() * (wr.ball.position(t) - pl.arm().position(s.q));
+    for (int i = 0; i < 3; ++i) EXPECT_LE(std::abs(e(i)), f.cfg.catch_box_m(i) + 1e-9) << "t " << t << " axis " << i;
+  }
   const auto r = n.cycle.sample(0.5, 2);
   const Eigen::Vector3d ar = pl.arm().jacobian_v(r.q) * r.qdd + pl.arm().velocity_product(r.q, r.qd);
-  EXPECT_LT(ar.dot(pl.arm().axis(r.q)), -kGravity + 1e-6 + f.cfg.release_box_mps2.z());
+  EXPECT_LT((ar - Eigen::Vector3d(0, 0, -kGravity)).norm(), 8.0 / (n.w_release_s * n.w_release_s) * f.cfg.catch_box_m.norm());
   // a ball that comes in sideways (3 cm off) is refused, not caught with the fingers in its way
   Plan bad = n.cycle;
   bad.windows[0].ball.p0.x() += 0.03;
@@ -223,7 +236,7 @@ TEST(PlannerCore, AimCorrectionLearnsAReleaseBias) {
   const Eigen::Vector3d expect(f.cfg.aim_gain * off.x() / n.flight_s, f.cfg.aim_gain * off.y() / n.flight_s, 0);
   EXPECT_LT((n.aim - expect).norm(), 1e-12);
   EXPECT_LT((n.ballistic.v_throw - v_throw).norm(), 1e-12);  // the ball's flight is the nominal one
-  const auto& rb = n.release_boundary;
+  const auto rb = n.cycle.sample(n.spec.dwell_s, 1);  // the throw instant
   const Eigen::Vector3d hand = pl.arm().jacobian_v(rb.q) * rb.qd;
   EXPECT_LT((hand - (v_throw - n.aim)).norm(), 1e-6);
   EXPECT_TRUE(n.cycle_check.ok()) << n.cycle_check.first_violation;
@@ -250,7 +263,7 @@ TEST(PlannerCore, ThrowFromTheHandReachesTheNominalRelease) {
   EXPECT_GT(tr, t0);
   EXPECT_LT((r.plan.sample(t0, 2).q - rest.q).norm(), 1e-9);
   EXPECT_LT(r.plan.sample(t0, 2).qd.norm(), 1e-9);
-  const auto at = r.plan.sample(tr, 1);
+  const auto at = r.plan.sample(tr - 0.5 * pl.nominal().w_release_s, 1);  // the release window's start
   EXPECT_LT((at.q - pl.nominal().release_boundary.q).norm(), 1e-6);
   EXPECT_LT((at.qd - pl.nominal().release_boundary.qd).norm(), 1e-6);
   ASSERT_GE(r.plan.events.size(), 3u);
@@ -326,4 +339,29 @@ TEST(LimitCheckerFloor, LinksAndGripperKeptAboveTheFloor) {
   Planner on_pedestal(f.robot, f.cfg);
   ASSERT_EQ(on_pedestal.set_pattern({1, 0.15, 0.5}), "") << on_pedestal.nominal().why;
   EXPECT_GE(on_pedestal.nominal().cycle_check.min_floor_clearance_m, 0.05);
+}
+
+// Patterns of several balls use their own posture (configurations.windows.several_balls): one ball keeps the
+// one-ball posture, and under the seed profile the two-ball pattern of the posture scan exists, within all
+// limits at 1 kHz, with the flights apart.
+TEST(PlannerCore, SeveralBallsUseTheirOwnPosture) {
+  Fixture f("seed", ContactModel::Windows);
+  ASSERT_FALSE(f.cfg.q_throw_several.isZero()) << "planner.yaml has no several_balls posture";
+  Planner pl(f.robot, f.cfg);
+  ASSERT_EQ(pl.set_pattern({1, 0.2, 0.5}), "");
+  EXPECT_LT((pl.config().q_throw - f.cfg.q_throw).norm(), 1e-12);
+  EXPECT_EQ(pl.nominal().release_width_mm, f.cfg.gripper.release_width_mm);  // one ball: time to open wide
+  const std::string why = pl.set_pattern({2, 0.5, 0.25});
+  ASSERT_EQ(why, "");
+  EXPECT_LT((pl.config().q_throw - f.cfg.q_throw_several).norm(), 1e-12);
+  EXPECT_LT((pl.config().q_catch - f.cfg.q_catch_several).norm(), 1e-12);
+  const Nominal& n = pl.nominal();
+  EXPECT_GE(n.min_separation_m, 2 * f.cfg.ball_radius_m + f.cfg.separation_margin_m);
+  EXPECT_TRUE(n.cycle_check.ok()) << n.cycle_check.first_violation;
+  EXPECT_GE(n.cycle_check.margin_torque, 0.0);
+  // 0.2 s empty: no time to open wide, let the ball rise out and close to the catch opening again
+  EXPECT_EQ(n.release_width_mm, f.cfg.gripper.open_width_mm);
+  // and back to one ball: the one-ball posture again
+  ASSERT_EQ(pl.set_pattern({1, 0.2, 0.5}), "");
+  EXPECT_LT((pl.config().q_catch - f.cfg.q_catch).norm(), 1e-12);
 }
