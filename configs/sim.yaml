@@ -50,7 +50,7 @@ launcher:                     # SIM_CONTROL LAUNCH_TO_GRIPPER throws from here t
 events:                       # optional
   catch_ms: 20
   release_ms: 10
-  catch_speed_mps: 0.2
+  catch_speed_mps: 0.2         # [m/s] the ball moves against the grasp point at most this fast on average over catch_ms
   contact_hold_ms: 5           # a finger touched this recently still counts (the squeezing fingers' contacts flicker)
 
 faults:                       # optional, all 0 (off) by default (docs/sim.md "Faults")

@@ -149,7 +149,7 @@ void Engine::scan_contacts() {
 void Engine::update_balls() {
   const int nb = cfg_.model.balls.count;
   const double period_ms = cfg_.clock.period_us * 1e-3;
-  const Eigen::Vector3d gp = grasp_point(), gv = grasp_velocity();
+  const Eigen::Vector3d gp = grasp_point();
   for (int i = 0; i < nb; ++i) {
     auto& b = balls_[i];
     auto& t = track_[i];
@@ -169,10 +169,23 @@ void Engine::update_balls() {
     t.since_right = t.touch_right ? 0 : t.since_right + 1;
     const double hold_ms = cfg_.events.contact_hold_ms;
     const bool both = t.since_left * period_ms <= hold_ms && t.since_right * period_ms <= hold_ms;
-    const bool resting = both && (b.vel - gv).norm() < cfg_.events.catch_speed_mps;
     if (b.phase == BallPhase::kFlight) {
-      t.rest_periods = resting ? t.rest_periods + 1 : 0;
-      if (t.rest_periods * period_ms >= cfg_.events.catch_ms) {
+      // resting: between both fingers for catch_ms, moving against the grasp point at most catch_speed_mps on
+      // average over that time (a squeezed ball vibrates in the soft contacts at up to 0.3 m/s, a few um: its
+      // instantaneous speed would miss a third of the catches; a ball sliding through the fingers still fails)
+      const Eigen::Vector3d rel = b.pos - gp;
+      if (!both) {
+        t.rest_periods = 0;
+      } else if (t.rest_periods++ == 0) {
+        t.rest_from = rel;
+      }
+      const double window_s = 1e-3 * t.rest_periods * period_ms;
+      if (t.rest_periods > 0 && window_s >= 1e-3 * cfg_.events.catch_ms &&
+          (rel - t.rest_from).norm() > cfg_.events.catch_speed_mps * window_s) {
+        t.rest_periods = 1;  // moved too much: a new window from here
+        t.rest_from = rel;
+      }
+      if (t.rest_periods * period_ms >= cfg_.events.catch_ms && t.rest_periods > 1) {
         b.phase = BallPhase::kHeld;
         t.off_periods = 0;
         emit(EventType::kCatch, i, -1, b.pos, b.vel,

@@ -113,6 +113,7 @@ class Engine {
     bool touch_left = false, touch_right = false, touch_floor = false, touch_arm = false;
     bool prev_touch_arm = false;
     int rest_periods = 0, off_periods = 0;
+    Eigen::Vector3d rest_from = Eigen::Vector3d::Zero();  //!< [m] ball - grasp point when both fingers took it
     int since_left = 1 << 20, since_right = 1 << 20;  // periods since the ball last touched each finger
   };
   std::vector<BallTrack> track_;

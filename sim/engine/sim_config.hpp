@@ -55,7 +55,7 @@ struct LauncherConfig {
 struct EventConfig {
   double catch_ms = 20;               //!< [ms] resting between both fingers before CATCH
   double release_ms = 10;             //!< [ms] off a finger before RELEASE
-  double catch_speed_mps = 0.2;       //!< [m/s] max speed relative to the grasp point while resting
+  double catch_speed_mps = 0.2;       //!< [m/s] max mean speed relative to the grasp point over catch_ms
   double contact_hold_ms = 5;         //!< [ms] a finger touched this recently still counts as touching
 };
 

@@ -61,13 +61,13 @@ TEST(Juggling, OneBallLockstepCatchesInARow) {
 }
 
 // Perception in the loop, lockstep, on its own udpm group (a port from the pid; the 4 MB receive buffer keeps the
-// recorder from dropping camera frames). The first catch comes at about 3.4 s, then one every 0.84 s, but the
-// simulator flags only about two thirds of them as CATCH (the ball must rest 20 ms between the squeezing fingers;
-// seen: 44-45 CATCH events for 68 catches in 60 s without a drop) and summary.json counts those: 36 s gave
-// 25-27 in a row without a drop, 50 s gives 35-36. About 2-2.5 min of wall time on the 2-core machine.
+// recorder from dropping camera frames). The first catch comes at about 3.4 s, then one every 0.84 s: 40 s hold
+// about 43 catches (the simulator's CATCH events, which summary.json counts, now flag every catch: a squeezed
+// ball's mean speed against the grasp point, not its vibrating instantaneous one; before, 44-45 of 68).
+// About 1.5-2 min of wall time on the 2-core machine.
 TEST(Juggling, PerceptionOneBallLockstepThirtyCatchesInARow) {
   constexpr int kTarget = 30;  // issue 5
-  constexpr double kSeconds = 50;
+  constexpr double kSeconds = 40;
   const std::string url = "udpm://239.255.76.68:" + std::to_string(30000 + getpid() % 20000) +
                           "?ttl=0&recv_buf_size=4194304";
   int rc = 0;
