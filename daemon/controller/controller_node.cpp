@@ -127,12 +127,13 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
     return;  // garbage is not a status: it neither feeds the watchdog nor counts as a cycle
   }
   // Missed cycles: periods without a status, from the wall-clock gap (a late status) or from the robot
-  // clock's gap (a lost status; in lockstep the wall gap can be short), whichever is larger.
+  // clock's gap (a lost status; in lockstep the wall gap can be short), whichever is larger. In lockstep a long
+  // wall gap is the simulation's pace (nothing moved meanwhile), not a missed cycle: the robot clock alone counts.
   std::int64_t missed = 0;
   if (last_status_wall_us_) {
     const double gap = static_cast<double>(t0 - last_status_wall_us_);
     stats_.add_period(gap);
-    missed = static_cast<std::int64_t>(gap / config_.period_us + 0.5) - 1;
+    if (!config_.lockstep) missed = static_cast<std::int64_t>(gap / config_.period_us + 0.5) - 1;
   }
   if (last_status_utime_ >= 0 && state_.utime > last_status_utime_)
     missed = std::max<std::int64_t>(
