@@ -139,6 +139,12 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
     missed = std::max<std::int64_t>(
         missed, static_cast<std::int64_t>((state_.utime - last_status_utime_) / config_.period_us + 0.5) - 1);
   for (std::int64_t i = 0; i < missed && i < 1000000; ++i) controller_.count_missed_cycle();
+  // A status after a gap the timer did not see (this process starved, its timer with it): stale all the same.
+  // The robot braked meanwhile (FRI command timeout) while the plan ran on; tracking it now would jerk the arm
+  // toward where the plan has got to. Deactivated here, this status re-activates the controller holding the
+  // measured pose. (Never in lockstep: watchdog() is off there.)
+  if (last_status_wall_us_ && controller_.watchdog(t0, last_status_wall_us_))
+    controller_.reject_message("IIWA_STATUS: stale (a status gap longer than timeouts.status_ms); holding where the arm is");
   last_status_wall_us_ = t0;
   if (!controller_.update(state_, command_)) return;
   last_status_utime_ = state_.utime;
