@@ -33,6 +33,7 @@ using namespace juggler::planner;
 namespace {
 constexpr double kInHandM = 0.04;  //!< [m] a ball this near the grasp point is in the hand
 constexpr double kHeldRecentS = 0.2;  //!< [s] a held ball reported this recently is still there
+constexpr double kRelatchedRad = 1e-3;  //!< [rad] a controller holding this far from our plan's end holds its own pose
 
 enum class Phase { WaitStatus, MovingToCatch, Waiting, Juggling, Stopped };
 const char* phase_name(Phase p) {
@@ -121,6 +122,14 @@ class Node {
       last_message_ = std::string("controller rejected a plan: ") + m->last_rejection;
       spdlog::warn("{}", last_message_);
       if (phase_ == Phase::MovingToCatch) phase_ = Phase::WaitStatus;
+      // the controller holds a pose of its own (it re-latched: a stale status, a restart) and no plan of ours
+      // starts there: begin again from its pose (back to the catch configuration; a falling ball is relaunched)
+      else if (ctrl_holding_ && phase_ != Phase::WaitStatus && !current_.pieces.empty() &&
+               (ctrl_q_ - current_.sample(current_.t_end(), 0).q).norm() > kRelatchedRad) {
+        spdlog::warn("the controller holds its own pose: starting over from there");
+        phase_ = Phase::WaitStatus;
+        launch_at_s_ = -1;
+      }
       on_rejected(m->last_rejection);
     }
     ctrl_rejected_ = m->plans_rejected;
