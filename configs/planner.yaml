@@ -108,14 +108,15 @@ margins:
 # windows model. Catch: over the closing window the ball stays within catch_box_mm of the grasp point (grasp
 # frame: x the fingers' closing axis, y across the pads, z the gripper axis): 5 mm clearance each side at the
 # 50 mm opening, the 22 mm pads, 12 mm above the palm. The hand's acceleration at the middle of the window may use
-# box_share of that (a relative acceleration a held for w/2 moves the ball a w^2 / 8). Release: the fingers open
-# one release window before the throw instant, when the pads let go; the hand then decelerates
-# release_decel_mps2 more than g along the gripper axis (+- release_box_mps2) so that the ball rises out of the
-# fingers. For clear_s before a catch window and after a release the ball must not touch the palm or fingers.
-# release_free_ms: over a window this long centred on the throw instant the hand moves with the ball (its
-# acceleration g, within the catch box) while the grip lets go, and the pads free it at the window's end
-# (0: the old instantaneous release). Without it the ball, squeezed while the hand still accelerated, left
-# 4-12 % slower than the hand (session 3's "release velocity error"); with 30 ms: 0.6 % (docs/planner.md).
+# box_share of that (a relative acceleration a held for w/2 moves the ball a w^2 / 8). Release
+# (release_free_ms > 0, the default): over a window this long centred on the throw instant the hand moves with
+# the ball (its acceleration g, within the catch box) while the grip lets go; the fingers start opening one
+# release window (their time to the release gap) before the window's end, where the pads free the ball.
+# Without it the ball, squeezed while the hand still accelerated, left 4-12 % slower than the hand (session 3's
+# "release velocity error"); with 30 ms: 0.6 % (docs/planner.md). release_free_ms: 0 is the old instantaneous
+# release: the pads let go at the throw instant and the hand decelerates release_decel_mps2 more than g along
+# the gripper axis (+- release_box_mps2; both used only then). For clear_s before a catch window and after a
+# release the ball must not touch the palm or fingers (after a release, fingers opening at their speed).
 tolerance: {catch_box_mm: [4, 8, 10], box_share: 0.8, release_decel_mps2: 2, release_box_mps2: [2, 2, 3], clear_s: 0.1, release_free_ms: 30}
 
 # Aim correction: a thrown ball measured in flight that reaches the catch height off the nominal point shows
