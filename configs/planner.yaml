@@ -71,7 +71,8 @@ gripper:
   release_width_mm: 90         # letting a ball go: 25 mm each side while it rises out of the fingers
   grip_width_mm: 34            # closing target (the fingers stop on the ball at 40 mm and squeeze)
   release_gap_mm: 6            # the released ball is free once the fingers have opened this much
-  force_n: 40
+  force_n: 10                  # [N] a light grip: squeezed at 40 N the ball kicked sideways when let go (landing sd
+                               # 5.5 -> 4.1 mm); the dwell's sideways load is ~0.3 N (docs/planner.md "Two balls, session 5")
   speed_mm_s: 420              # WSG 50 finger speed limit
   accel_mm_s2: 5000
   latency_s: 0.002
@@ -80,6 +81,8 @@ optimiser:
   degree: 5
   knot_spacing_s: 0.02         # [s] finer: a tighter hull. Bench re-plans solved: 0.04 67 %, 0.02 91 %, 0.015 94 %
                                # (0.015: the seed profile's 2 m pattern breaks the torque margin)
+  min_intervals: 12            # at least this many knot intervals per segment: a short re-plan segment (the 0.13 s to a
+                               # two-ball catch) with knots every 0.02 s has too loose a hull (docs/planner.md "Two balls")
   w_length: 1.0                # the seed's sum of squared control-point differences
   w_accel_s2: 0.01             # plus this weight on the acceleration control points
   repair: true                 # re-solve joints whose KKT solution breaks a hull limit
@@ -121,8 +124,11 @@ tolerance: {catch_box_mm: [4, 8, 10], box_share: 0.8, release_decel_mps2: 2, rel
 
 # Aim correction: a thrown ball measured in flight that reaches the catch height off the nominal point shows
 # the release's systematic error (the fingers' push, tracking lag); gain x offset / flight is added to the
-# hand's release velocity correction (at most max_mps), so that the next balls leave with the nominal velocity
-aim: {gain: 0.5, max_mps: 0.15}
+# hand's release velocity correction (at most max_mps), so that the next balls leave with the nominal velocity.
+# centre_max_mm: the throws aim at the middle of the catch offsets the re-plans absorb (at most this far from the
+# catch point per axis; 0: at the catch point). Two balls: -6.2 mm along x (the return leaves joint 6 room only
+# toward -x); one ball: where the re-plans absorb as much either way, at the catch point.
+aim: {gain: 0.5, max_mps: 0.15, centre_max_mm: 15}
 
 catch: {window_s: 0.03, candidates: 5, accept_ratio: 1.0}   # catch time +- window_s, tried in turn; the first using <= accept_ratio
 # of every limit is taken (1.0: the first feasible; 0.9 seeks margin at ~3x the solve time)

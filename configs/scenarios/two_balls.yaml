@@ -8,6 +8,9 @@
 # feeds the second onto the pattern's flight. Measured (`juggler-run two_balls --seconds 60`, apex 0.5 m, with the
 # ballistic release window): 36 catches, max 8 in a row, 25 drops (each after a re-plan with no room: joint 6
 # acceleration; docs/planner.md "Two balls in the simulator").
+# Session 5: the throws aim at the middle of what the re-plans absorb, a re-plan keeps clear of the ball just
+# thrown, a 10 N grip, finer knots on short segments; the dwell chosen for room (0.225 s, beat 0.432 s):
+# `juggler-run two_balls --seconds 120`: 274 catches in a row, 0 drops (docs/planner.md "Two balls, session 5").
 include: base.yaml
 name: two_balls
 robot: iiwa7

@@ -56,6 +56,14 @@ int main(int argc, char** argv) {
     if (dwell > 0) spec.dwell_s = dwell;
     std::string err = pl.set_pattern(spec);
     std::string note;
+    if (!err.empty() && dwell <= 0) {  // as the planner process: the feasible dwell with the most room
+      const auto ch = choose_dwell(pl, spec, 0.02);
+      if (ch.ok) {
+        spec = ch.spec;
+        err.clear();
+        note = "configured dwell infeasible; dwell " + std::to_string(spec.dwell_s).substr(0, 5) + " s chosen for room";
+      }
+    }
     if (!err.empty() && apex <= 0) {
       // the configured pattern is beyond this robot/profile: take 80 % of the envelope's apex
       EnvelopeOptions eo;
@@ -70,6 +78,10 @@ int main(int argc, char** argv) {
       note = "configured pattern infeasible here; using 80 % of the envelope";
     }
     if (!err.empty()) throw std::runtime_error("pattern infeasible: " + err);
+    // as the planner process: the throws aim at the middle of what the re-plans absorb
+    if (pl.centre_aim(cfg.aim_centre_max_m, 0.02).empty() && pl.aim_offset().norm() > 0)
+      note += (note.empty() ? "" : "; ") + std::string("aim point ") + std::to_string(1e3 * pl.aim_offset().x()).substr(0, 5) +
+              " " + std::to_string(1e3 * pl.aim_offset().y()).substr(0, 5) + " mm from the catch point";
     const Nominal& n = pl.nominal();
     // the plan in force: the nominal tail from a release at t = 0
     const Plan current = n.tail;
@@ -101,6 +113,11 @@ int main(int argc, char** argv) {
       rq.ball = measured;
       rq.t_catch_nominal_s = t_catch_nom;
       rq.t_release_s = t_catch_nom + spec.dwell_s;
+      // as the planner process: the ball just thrown kept clear of (one ball: this one, leaving from the grasp
+      // point with its perturbed velocity; several: the next one, on the nominal flight)
+      rq.has_released = true;
+      rq.released = t_throw == tr ? BallFlight{n.p_throw, ball.v0, tr} : BallFlight{n.p_throw, n.ballistic.v_throw, tr};
+      rq.t_released_s = tr;
       const auto r = pl.replan(rq);
       times.push_back(r.solve_ms);
       if (!r.ok) {

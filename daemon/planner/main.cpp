@@ -52,17 +52,23 @@ class Node {
   Node(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc, bool ack)
       : lcm_(lcm), pl_(robot, cfg), cfg_(cfg), pc_(pc), ack_(ack) {
     auto err = pl_.set_pattern(cfg.pattern);
-    if (!err.empty()) {  // the configured dwell does not fit this apex: take the first dwell that does
-      for (double d = 0.1; d <= 1.5 + 1e-9 && !err.empty(); d += 0.025) {
-        PatternSpec sp = cfg.pattern;
-        sp.dwell_s = d;
-        if (pl_.set_pattern(sp).empty()) {
-          spdlog::info("dwell {:.2f} s is infeasible ({}); using dwell {:.2f} s", cfg.pattern.dwell_s, err, d);
-          cfg_.pattern = sp;
-          err.clear();
-        }
+    if (!err.empty()) {  // the configured dwell does not fit this apex: take the feasible dwell with most room
+      const auto ch = choose_dwell(pl_, cfg.pattern, pc_.release_settle_s + pc_.splice_lead_s);
+      if (ch.ok) {
+        spdlog::info("dwell {:.2f} s is infeasible ({}); using dwell {:.3f} s (of {} feasible, its re-plans absorb "
+                     "{:.0f} % of catch offsets within 20 mm)", cfg.pattern.dwell_s, err, ch.spec.dwell_s, ch.feasible,
+                     100 * ch.coverage);
+        cfg_.pattern = ch.spec;
+        err.clear();
       }
-      if (!err.empty()) err = pl_.set_pattern(cfg.pattern);
+    }
+    if (err.empty()) {  // aim at the middle of the catch offsets the re-plans absorb
+      const auto why = pl_.centre_aim(cfg.aim_centre_max_m, pc_.release_settle_s + pc_.splice_lead_s);
+      const Eigen::Vector2d a = pl_.aim_offset();
+      if (!why.empty()) spdlog::warn("aim point kept at the catch point: {}", why);
+      else if (a.norm() > 0)
+        spdlog::info("aim point {:.1f} {:.1f} mm from the catch point: the middle of the offsets the re-plans absorb",
+                     1e3 * a.x(), 1e3 * a.y());
     }
     if (!err.empty()) {
       spdlog::warn("pattern {} ball(s), apex {:.2f} m, dwell {:.2f} s is infeasible: {}", cfg.pattern.balls,
@@ -302,7 +308,7 @@ class Node {
                                  [&](const Prior& p) { return std::abs(p.t_from_s - t_release_s) < 0.1; }),
                   priors_.end());
     const double tc = t_release_s + n.flight_s;
-    priors_.push_back({BallFlight{n.p_catch, n.ballistic.v_catch, tc}, spread(pc_.release_prior_sigma), t_release_s,
+    priors_.push_back({BallFlight{n.aim_point, n.ballistic.v_catch, tc}, spread(pc_.release_prior_sigma), t_release_s,
                        tc + 0.05, id});
     while (priors_.size() > 4) priors_.erase(priors_.begin());
   }
@@ -369,13 +375,21 @@ class Node {
     rq.t_catch_nominal_s = t_catch;
     rq.t_release_s = std::round((t_catch + n.spec.dwell_s) * 1e6) * 1e-6;
     rq.next_ball_id = cfg_.pattern.balls == 1 ? id : -1;
+    // the ball thrown last, measured since its release, may still be near the fingers
+    if (released_ball_ >= 0 && balls_.count(released_ball_) &&
+        balls_.at(released_ball_).t0_s >= release_s_ && now() < release_s_ + n.w_release_s + pl_.config().clear_s) {
+      rq.has_released = true;
+      rq.released = balls_.at(released_ball_);
+      rq.released_id = released_ball_;
+      rq.t_released_s = release_s_;
+    }
     const auto r = pl_.replan(rq);
     // how far the measured flight takes the ball from the nominal catch (the release error, seen at the catch)
-    const Eigen::Vector3d off = rq.ball.position(t_catch) - n.p_catch;
+    const Eigen::Vector3d off = rq.ball.position(t_catch) - n.aim_point;
     const double d2 = fused_d2_.count(id) ? fused_d2_.at(id) : -1;
     const std::string with = d2 >= 0 ? fmt::format(", with the thrown flight (d2 {:.1f})", d2)
                              : d2 == -2 ? ", the thrown flight too far" : "";
-    spdlog::info("ball {}: catch {:.1f} {:.1f} {:.1f} mm from the nominal point (sigma {:.1f} mm{}, {:.3f} s ahead); solve {:.2f} ms{}",
+    spdlog::info("ball {}: catch {:.1f} {:.1f} {:.1f} mm from the aim point (sigma {:.1f} mm{}, {:.3f} s ahead); solve {:.2f} ms{}",
                  id, 1e3 * off.x(), 1e3 * off.y(), 1e3 * off.z(), 1e3 * catch_sigma(id, t_catch), with, t_catch - now(),
                  r.solve_ms, r.ok ? "" : " FAILED");
     solve_ms_.push_back(r.solve_ms);
@@ -488,7 +502,7 @@ class Node {
           const Prior* pr = prior_for(aim_pending_, f.t0_s);
           const Eigen::Vector3d seat = pr ? Eigen::Vector3d(pr->seat.x(), pr->seat.y(), 0) : Eigen::Vector3d::Zero();
           const Eigen::Vector3d off =
-              dt >= 0 ? Eigen::Vector3d(f.position(f.t0_s + dt) - n.p_catch - seat) : Eigen::Vector3d::Zero();
+              dt >= 0 ? Eigen::Vector3d(f.position(f.t0_s + dt) - n.aim_point - seat) : Eigen::Vector3d::Zero();
           if (dt >= 0 && off.norm() <= kAimLearnMaxM) learn_aim(off);
           else if (dt >= 0)
             spdlog::warn("ball {}: measured flight {:.0f} mm off the nominal catch: not learnt as a release error",
@@ -524,7 +538,7 @@ class Node {
           // more ago; not a launched or fed one): its offset at the catch is the release's error
           const bool ours = id == released_ball_ || thrown_.count(id);
           plan_catch(id, tc, "re-plan after release for");
-          const Eigen::Vector3d off = balls_.at(id).position(tc) - n.p_catch;
+          const Eigen::Vector3d off = balls_.at(id).position(tc) - n.aim_point;
           if (ours && !prior_for(id, balls_.at(id).t0_s) && off.norm() <= kAimLearnMaxM) learn_aim(off);
           else if (ours) aim_pending_ = id;  // from the measured flight, just before its catch
         } else if (now() > current_.t_end()) {

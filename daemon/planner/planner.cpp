@@ -32,8 +32,8 @@ double GripperTiming::close_window_s() const {
   return latency_s + finger_time(open_width_mm - ball_diameter_mm, speed_mm_s, accel_mm_s2);
 }
 
-double GripperTiming::preshape_s() const {
-  return latency_s + finger_time(release_width_mm - open_width_mm, speed_mm_s, accel_mm_s2);
+double GripperTiming::preshape_s(double from_width_mm) const {
+  return latency_s + finger_time(from_width_mm - open_width_mm, speed_mm_s, accel_mm_s2);
 }
 
 double GripperTiming::release_window_s() const {
@@ -160,7 +160,8 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
   n.axis_catch = arm_.axis(cfg_.q_catch);
   if (!(spec.apex_m > std::max(0.0, n.p_catch.z() - n.p_throw.z()) + 1e-3))
     return fail("apex must be above the catch point");
-  n.ballistic = throw_for_apex(n.p_throw, n.p_catch, spec.apex_m);
+  n.aim_point = n.p_catch + Eigen::Vector3d(aim_offset_.x(), aim_offset_.y(), 0);
+  n.ballistic = throw_for_apex(n.p_throw, n.aim_point, spec.apex_m);
   n.flight_s = n.ballistic.flight_time_s;
   n.beat_s = (n.flight_s + spec.dwell_s) / spec.balls;
   n.empty_s = round_us(n.beat_s - spec.dwell_s);
@@ -176,7 +177,10 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
   n.spec.dwell_s = round_us(spec.dwell_s);
   const double D = n.spec.dwell_s, E = n.empty_s, wc = n.w_catch_s, wr = n.w_release_s;
   const auto& g = cfg_.gripper;
-  n.release_width_mm = cfg_.clear_s + g.preshape_s() <= E - n.lead_catch_s ? g.release_width_mm : g.open_width_mm;
+  // the widest release opening from which the fingers are back at the catch opening in time (1 mm steps)
+  n.release_width_mm = g.release_width_mm;
+  while (n.release_width_mm > g.open_width_mm && cfg_.clear_s + g.preshape_s(n.release_width_mm) > E - n.lead_catch_s)
+    n.release_width_mm = std::max(g.open_width_mm, n.release_width_mm - 1);
   if (D - 0.5 * (wc + wr) < cfg_.min_free_s) return fail("dwell " + std::to_string(D) + " s leaves no time to carry the ball");
   if (E - 0.5 * (wc + wr) < cfg_.min_free_s)
     return fail("empty-hand time " + std::to_string(E) + " s too short (beat " + std::to_string(n.beat_s) + " s)");
@@ -257,6 +261,21 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
   return "";
 }
 
+std::string Planner::reaim(const Eigen::Vector3d& aim, const Eigen::Vector2d& offset) {
+  const Nominal before = nominal_;
+  const Eigen::Vector3d aim_before = aim_;
+  const Eigen::Vector2d offset_before = aim_offset_;
+  aim_ = aim;
+  aim_offset_ = offset;
+  const std::string why = set_pattern(before.spec);
+  if (!why.empty()) {
+    nominal_ = before;
+    aim_ = aim_before;
+    aim_offset_ = offset_before;
+  }
+  return why;
+}
+
 std::string Planner::learn_release(const Eigen::Vector3d& offset_m) {
   if (!nominal_.ok) return "no nominal pattern";
   if (!offset_m.allFinite()) return "non-finite catch offset";
@@ -265,16 +284,8 @@ std::string Planner::learn_release(const Eigen::Vector3d& offset_m) {
   const Eigen::Vector3d next = aim_ + step;
   if (next.norm() > cfg_.aim_max_mps) return "aim correction would exceed " + std::to_string(cfg_.aim_max_mps) + " m/s";
   if (step.norm() < 1e-4) return "";  // nothing to learn
-  const Nominal before = nominal_;
-  const Eigen::Vector3d aim_before = aim_;
-  aim_ = next;
-  const std::string why = set_pattern(before.spec);
-  if (!why.empty()) {
-    nominal_ = before;
-    aim_ = aim_before;
-    return "aim correction infeasible: " + why;
-  }
-  return "";
+  const std::string why = reaim(next, aim_offset_);
+  return why.empty() ? "" : "aim correction infeasible: " + why;
 }
 
 void Planner::add_release_events(Plan* p, double tr, int ball_id, int next_ball_id) const {
@@ -283,7 +294,7 @@ void Planner::add_release_events(Plan* p, double tr, int ball_id, int next_ball_
   p->events.push_back({round_us(tr - n.lead_release_s), false, n.release_width_mm, g.force_n, ball_id});
   // back to the catch opening once the ball is out of the fingers (or as late as the next catch allows)
   const double t_next_close = tr + n.empty_s - n.lead_catch_s;
-  const double t_pre = std::min(tr + cfg_.clear_s, t_next_close - g.preshape_s());
+  const double t_pre = std::min(tr + cfg_.clear_s, t_next_close - g.preshape_s(n.release_width_mm));
   if (t_pre > tr && n.release_width_mm != g.open_width_mm)
     p->events.push_back({round_us(t_pre), false, g.open_width_mm, g.force_n, next_ball_id});
   p->events.push_back({round_us(t_next_close), true, g.grip_width_mm, g.force_n, next_ball_id});
@@ -420,6 +431,31 @@ ReplanResult Planner::move_to(double t0, const JointVector& q_from, const JointV
   return r;
 }
 
+double Planner::replan_coverage(const std::vector<Eigen::Vector2d>& offsets, double splice_after_s) {
+  const Nominal& n = nominal_;
+  if (!n.ok || offsets.empty()) return 0;
+  // the nominal tail has the throw at t = 0 and the next catch at empty_s; that ball left flight_s before
+  const double ts = round_us(0.5 * n.w_release_s + splice_after_s), t_known = ts - 0.01;
+  int solved = 0;
+  for (const auto& d : offsets) {
+    const Eigen::Vector3d dv(d.x() / n.flight_s, d.y() / n.flight_s, 0);
+    const BallFlight ball{n.p_throw, n.ballistic.v_throw + dv, n.empty_s - n.flight_s};
+    ReplanRequest rq;
+    rq.t_splice_s = ts;
+    rq.state = n.tail.sample(ts, 2);
+    rq.ball = BallFlight{ball.position(t_known), ball.velocity(t_known), t_known};
+    rq.t_catch_nominal_s = n.empty_s;
+    rq.t_release_s = round_us(n.empty_s + n.spec.dwell_s);
+    if (cfg_.contact == ContactModel::Windows) {  // the ball just thrown, on its nominal flight
+      rq.has_released = true;
+      rq.released = BallFlight{n.p_throw, n.ballistic.v_throw, 0.0};
+      rq.t_released_s = 0;
+    }
+    solved += replan(rq).ok ? 1 : 0;
+  }
+  return static_cast<double>(solved) / offsets.size();
+}
+
 ReplanResult Planner::replan(const ReplanRequest& q) {
   ReplanResult r;
   const double start = now_ms();
@@ -510,6 +546,17 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
         r.binding = LimitKind::Tracking;
         continue;
       }
+      // and the ball just thrown clear of the gripper (only the part of its window after the splice counts)
+      if (q.has_released) {
+        const double rr =
+            checker_.window_ratio(p, window(q.t_released_s, q.released, q.released_id, false), 1e-3, 1e-3);
+        if (rr > 1) {
+          r.why = "the hand would hit the ball just thrown (ratio " + std::to_string(rr) + ")";
+          r.binding = LimitKind::Tracking;
+          continue;
+        }
+        c.window_ratio = std::max(c.window_ratio, rr);
+      }
     }
     c.ratio = std::max({ev.ratio, s1.worst_ratio, s2.worst_ratio, c.window_ratio});
     c.nlopt = s1.used_nlopt || s2.used_nlopt;
@@ -543,7 +590,7 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
     // ball go, and its own pre-shape event after the splice is replaced by this plan)
     const auto& g = cfg_.gripper;
     const double t_close = c.t_c - n.lead_catch_s;
-    p.events.push_back({round_us(std::max(ts, t_close - g.preshape_s() - 0.02)), false, g.open_width_mm, g.force_n, q.ball_id});
+    p.events.push_back({round_us(std::max(ts, t_close - g.preshape_s(n.release_width_mm) - 0.02)), false, g.open_width_mm, g.force_n, q.ball_id});
     p.events.push_back({round_us(t_close), true, g.grip_width_mm, g.force_n, q.ball_id});
     add_release_events(&p, tr, q.ball_id, q.next_ball_id);
     r.ok = true;
@@ -560,6 +607,51 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
   }
   r.solve_ms = now_ms() - start;
   return r;
+}
+
+std::string Planner::centre_aim(double max_m, double splice_after_s) {
+  if (!nominal_.ok) return "no nominal pattern";
+  if (max_m <= 0) return "";
+  const double step = 0.0025;
+  const int steps = static_cast<int>(std::ceil(2 * max_m / step));
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+  for (int axis = 0; axis < 2; ++axis) {
+    double reach[2] = {0, 0};  // farthest absorbed offset toward - and +
+    for (int side = 0; side < 2; ++side)
+      for (int k = 1; k <= steps; ++k) {
+        Eigen::Vector2d d = Eigen::Vector2d::Zero();
+        d(axis) = (side ? 1 : -1) * k * step;
+        if (replan_coverage({d}, splice_after_s) < 1) break;
+        reach[side] = d(axis);
+      }
+    shift(axis) = std::clamp(0.5 * (reach[0] + reach[1]), -max_m, max_m);
+  }
+  if (shift.norm() < 1e-4) return "";
+  const std::string why = reaim(aim_, aim_offset_ + shift);
+  return why.empty() ? "" : "aim point infeasible: " + why;
+}
+
+DwellChoice choose_dwell(Planner& pl, const PatternSpec& spec, double splice_after_s, double d0, double d1, double step) {
+  DwellChoice best;
+  std::vector<Eigen::Vector2d> offsets;
+  for (double r : {0.01, 0.02})
+    for (int k = 0; k < 8; ++k) offsets.emplace_back(r * std::cos(k * M_PI / 4), r * std::sin(k * M_PI / 4));
+  best.why = pl.set_pattern(spec);
+  for (int i = 0; d0 + i * step <= d1 + 1e-9; ++i) {
+    PatternSpec sp = spec;
+    sp.dwell_s = d0 + i * step;
+    if (!pl.set_pattern(sp).empty()) continue;
+    ++best.feasible;
+    const double c = pl.replan_coverage(offsets, splice_after_s);
+    if (!best.ok || c > best.coverage) {
+      best.ok = true;
+      best.spec = sp;
+      best.coverage = c;
+    }
+  }
+  pl.set_pattern(best.ok ? best.spec : spec);
+  if (best.ok) best.why.clear();
+  return best;
 }
 
 }  // namespace juggler::planner

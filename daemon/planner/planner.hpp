@@ -26,7 +26,8 @@ struct GripperTiming {
   double accel_mm_s2 = 5000;      //!< [mm/s^2] finger acceleration limit
   double latency_s = 0.002;       //!< [s] from the command to finger motion
   double close_window_s() const;  //!< [s] command to contact (open -> ball diameter)
-  double preshape_s() const;      //!< [s] release width -> open width
+  double preshape_s() const { return preshape_s(release_width_mm); }  //!< [s] release width -> open width
+  double preshape_s(double from_width_mm) const;  //!< [s] from_width_mm -> open width
   double release_window_s() const;  //!< [s] command to ball free (gap reached)
 };
 
@@ -86,6 +87,7 @@ struct PlannerConfig {
   double clear_s = 0.1;              //!< [s] ball clear of palm and fingers before a catch / after a release window
   double aim_gain = 0.5;             //!< share of a measured horizontal catch offset taken into the aim correction
   double aim_max_mps = 0.15;         //!< [m/s] largest aim correction (a bigger error is no bias to learn)
+  double aim_centre_max_m = 0.015;   //!< [m] largest move of the aim point per axis (Planner::centre_aim; 0: off)
   double min_free_s = 0.04;          //!< [s] shortest free segment
   double torque_check_dt_s = 0.004;  //!< [s] inverse-dynamics check period inside the re-plan
   std::vector<double> stop_durations_s{0.4, 0.7, 1.0, 1.5, 2.5};  //!< tried in order for the final stop
@@ -96,7 +98,10 @@ struct Nominal {
   PatternSpec spec;
   Eigen::Vector3d p_throw, p_catch;   //!< [m] grasp points at the throw / catch configurations
   Eigen::Vector3d axis_throw, axis_catch;
-  ThrowSolution ballistic;            //!< velocities and flight time throw -> catch (the ball's)
+  //! [m] where the throws aim at the catch height: p_catch plus the aim offset (Planner::centre_aim); the nominal
+  //! cycle and tail still catch at p_catch, every real catch is re-planned onto the measured flight
+  Eigen::Vector3d aim_point = Eigen::Vector3d::Zero();
+  ThrowSolution ballistic;            //!< velocities and flight time throw -> aim_point (the ball's)
   Eigen::Vector3d aim = Eigen::Vector3d::Zero();  //!< [m/s] the hand releases at ballistic.v_throw - aim
   double beat_s = 0, flight_s = 0, empty_s = 0;  //!< beat, throw->catch flight, throw->next catch
   double w_catch_s = 0;               //!< [s] closing window (Windows model; 0 for Instant)
@@ -126,6 +131,12 @@ struct ReplanRequest {
   double t_catch_nominal_s = 0;       //!< [s] scheduled catch time (fingers start closing)
   double t_release_s = 0;             //!< [s] scheduled throw of that ball (fingers start opening)
   int next_ball_id = 0;               //!< ball expected at the catch after that throw
+  //! the ball thrown last, while it may still be near the fingers (Windows): the new plan keeps clear of it
+  //! (the plan in force was checked against its release; a re-plan spliced just after it moves the hand anew)
+  bool has_released = false;
+  BallFlight released;                //!< its measured flight
+  int released_id = -1;
+  double t_released_s = 0;            //!< its throw instant
 };
 
 //! A re-planning answer.
@@ -155,14 +166,28 @@ class Planner {
   const Nominal& nominal() const { return nominal_; }
 
   //! Aim correction (learning the release's systematic error): a thrown ball, measured in flight, reaches the
-  //! catch height `offset_m` from the nominal catch point; the horizontal part, divided by the flight time and
+  //! catch height `offset_m` from the aim point; the horizontal part, divided by the flight time and
   //! scaled by aim_gain, is added to the nominal's `aim` (the hand then releases that much slower, so the next
   //! balls leave with the nominal velocity) and the nominal is recomputed. Returns "" or, keeping the
   //! nominal as it was, the reason (the corrected pattern infeasible, or the offset too large to be a bias).
   std::string learn_release(const Eigen::Vector3d& offset_m);
 
+  //! Aims the throws at the middle of the catch offsets the re-plans absorb: from the current aim point, the
+  //! farthest offsets along world x and along y (2.5 mm steps up to 2 max_m) at which a re-plan spliced
+  //! splice_after_s after the throw still succeeds; the aim moves to their middle, by at most max_m per axis.
+  //! (A nominal using nearly all of a joint's acceleration in its return leaves room on one side only: the
+  //! two-ball pattern absorbs -30..+10 mm along x.) Returns "" or why the aim was kept.
+  std::string centre_aim(double max_m, double splice_after_s);
+  //! [m] horizontal offset of the aim point from the nominal catch point
+  Eigen::Vector2d aim_offset() const { return aim_offset_; }
+
   //! Re-plans from a splice state to catch a ball and throw it on schedule (see ReplanRequest).
   ReplanResult replan(const ReplanRequest& request);
+
+  //! Share in [0, 1] of re-plans the nominal pattern absorbs: for each horizontal offset (world x, y) at which
+  //! the next ball might reach the nominal catch point, a re-plan spliced `splice_after_s` after the throw
+  //! instant into the nominal tail (the plan in force after a release). 0 without a feasible nominal.
+  double replan_coverage(const std::vector<Eigen::Vector2d>& offsets_m, double splice_after_s);
 
   //! A rest-to-rest move from q_from to q_to starting at t0_s (duration grows until within limits).
   ReplanResult move_to(double t0_s, const JointVector& q_from, const JointVector& q_to, bool holding);
@@ -203,6 +228,9 @@ class Planner {
   void add_release_events(Plan* plan, double tr, int ball_id, int next_ball_id) const;
   //! True (and r's reason and time set) when there is no feasible nominal pattern to plan with.
   bool lacks_nominal(ReplanResult* r, double start_ms) const;
+  //! The nominal recomputed with this aim correction and aim offset; both and the nominal kept as they were
+  //! when it is infeasible (its reason returned).
+  std::string reaim(const Eigen::Vector3d& aim, const Eigen::Vector2d& offset);
   //! The nominal tail (release at tr, return, catch, stop) appended with its windows.
   void append_tail(Plan* plan, double tr, int ball_id, int next_ball_id) const;
   RobotDescription robot_;
@@ -213,7 +241,24 @@ class Planner {
   Nominal nominal_;
   JointVector q_single_[2];  //!< [throw, catch] for one ball, as constructed (set_pattern picks per ball count)
   Eigen::Vector3d aim_ = Eigen::Vector3d::Zero();  //!< [m/s] applied by set_pattern
+  Eigen::Vector2d aim_offset_ = Eigen::Vector2d::Zero();  //!< [m] applied by set_pattern (centre_aim)
 };
+
+//! A dwell chosen for a pattern whose configured dwell is infeasible (choose_dwell).
+struct DwellChoice {
+  bool ok = false;
+  PatternSpec spec;        //!< the pattern with the chosen dwell
+  double coverage = 0;     //!< its Planner::replan_coverage over the probe offsets
+  int feasible = 0;        //!< dwells tried that were feasible
+  std::string why;         //!< the configured dwell's reason when none is feasible
+};
+
+//! Of the dwells from d0_s to d1_s (step_s) with a feasible nominal, the one whose re-plans absorb the most
+//! catch offsets (replan_coverage over rings of 10 and 20 mm, 8 directions; the shortest dwell of equals): the
+//! first feasible dwell sits on the edge of some limit, where a ball landing a few mm off is a drop. Leaves the
+//! planner's pattern set to the choice (or to `spec` when none is feasible).
+DwellChoice choose_dwell(Planner& planner, const PatternSpec& spec, double splice_after_s, double d0_s = 0.1,
+                         double d1_s = 1.5, double step_s = 0.025);
 
 //! Boundary from a spline evaluated at local time t (q, qd, qdd all set).
 Boundary boundary_at(const BSpline& s, double t_local);

@@ -156,13 +156,15 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
   }
   if (root.has("optimiser")) {
     auto n = root["optimiser"];
-    n.check_keys({"degree", "knot_spacing_s", "w_length", "w_accel_s2", "repair", "solver", "qp_max_iterations",
+    n.check_keys({"degree", "knot_spacing_s", "min_intervals", "w_length", "w_accel_s2", "repair", "solver", "qp_max_iterations",
                   "nlopt_max_evals", "nlopt_max_time_s",
                   "torque_check_dt_s", "min_free_s", "stop_durations_s"});
     auto& t = c->traj;
     t.degree = n.get("degree", t.degree);
     if (t.degree < 3 || t.degree > 7) n["degree"].fail("must be 3..7");
     t.knot_spacing_s = positive(n, "knot_spacing_s", t.knot_spacing_s);
+    t.min_intervals = n.get("min_intervals", t.min_intervals);
+    if (t.min_intervals < 1 || t.min_intervals > 100) n["min_intervals"].fail("must be 1..100");
     t.w_length = n.get("w_length", t.w_length);
     t.w_accel_s2 = n.get("w_accel_s2", t.w_accel_s2);
     t.repair = n.get("repair", t.repair);
@@ -212,10 +214,12 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
   }
   if (root.has("aim")) {
     auto n = root["aim"];
-    n.check_keys({"gain", "max_mps"});
+    n.check_keys({"gain", "max_mps", "centre_max_mm"});
     c->aim_gain = n.get("gain", c->aim_gain);
     if (!(c->aim_gain >= 0 && c->aim_gain <= 1)) n["gain"].fail("must be in [0, 1] (0: no aim correction)");
     c->aim_max_mps = positive(n, "max_mps", c->aim_max_mps);
+    c->aim_centre_max_m = 1e-3 * n.get("centre_max_mm", 1e3 * c->aim_centre_max_m);
+    if (!(c->aim_centre_max_m >= 0 && c->aim_centre_max_m <= 0.05)) n["centre_max_mm"].fail("must be in [0, 50] mm (0: off)");
   }
   if (root.has("tolerance")) {
     auto n = root["tolerance"];

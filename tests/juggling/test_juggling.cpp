@@ -88,20 +88,19 @@ TEST(Juggling, PerceptionOneBallLockstepThirtyCatchesInARow) {
 }
 
 // Two balls under the seed profile (configs/scenarios/two_balls.yaml): the pattern started one ball at a time
-// (the second fed onto the pattern's flight), both balls caught and thrown again, within every limit. Issue 4's
-// 20 in a row takes longer runs (session 4: 120 s gave max 21 and 26 in a row; 60 s max 17; a drop every ~3
-// catches, each relaunched): this short version holds the pattern to running at all, at a figure every run
-// seen reaches (30 s: 30-40 catches, max 5-17 in a row).
+// (the second fed onto the pattern's flight), both balls caught and thrown again, within every limit; issue 4's
+// 20 in a row. Session 5 (aim point centred in what the re-plans absorb, the thrown ball kept clear, 10 N grip):
+// 60 s 136 in a row and 120 s 274 in a row, 0 drops; before, a drop every ~3 catches.
 TEST(Juggling, TwoBallsLockstepRun) {
   const std::string url = "udpm://239.255.76.69:" + std::to_string(30000 + getpid() % 20000) + "?ttl=0";
   int rc = 0;
   std::string out;
-  const auto j = run_scenario("two_balls", 30, 3, "--lcm-url '" + url + "'", &rc, &out);
+  const auto j = run_scenario("two_balls", 30, 20, "--lcm-url '" + url + "'", &rc, &out);
   ASSERT_FALSE(j.is_null()) << "no summary.json; see " << out << ".log";
   EXPECT_EQ(j.at("balls"), 2);
   EXPECT_EQ(j.at("profile"), "seed");
-  EXPECT_GE(j.at("catches").get<int>(), 15) << j.dump(2);
-  EXPECT_GE(j.at("max_consecutive_catches").get<int>(), 3) << j.dump(2);
+  EXPECT_GE(j.at("catches").get<int>(), 40) << j.dump(2);
+  EXPECT_GE(j.at("max_consecutive_catches").get<int>(), 20) << j.dump(2);
   // both balls launched again after each drop (all but the last pair, which may fall at the very end)
   EXPECT_GE(j.at("launches").get<int>() + 2, j.at("drops").get<int>()) << j.dump(2);
   expect_clean_run(j, rc, out);

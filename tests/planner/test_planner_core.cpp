@@ -359,9 +359,110 @@ TEST(PlannerCore, SeveralBallsUseTheirOwnPosture) {
   EXPECT_GE(n.min_separation_m, 2 * f.cfg.ball_radius_m + f.cfg.separation_margin_m);
   EXPECT_TRUE(n.cycle_check.ok()) << n.cycle_check.first_violation;
   EXPECT_GE(n.cycle_check.margin_torque, 0.0);
-  // 0.2 s empty: no time to open wide, let the ball rise out and close to the catch opening again
-  EXPECT_EQ(n.release_width_mm, f.cfg.gripper.open_width_mm);
+  // 0.2 s empty: no time to open wide; the widest opening from which the fingers are back at the catch opening
+  // before they close on the next ball
+  const auto& g = f.cfg.gripper;
+  EXPECT_GT(n.release_width_mm, g.open_width_mm);
+  EXPECT_LT(n.release_width_mm, g.release_width_mm);
+  EXPECT_LE(f.cfg.clear_s + g.preshape_s(n.release_width_mm), n.empty_s - n.lead_catch_s);
+  EXPECT_GT(f.cfg.clear_s + g.preshape_s(n.release_width_mm + 1), n.empty_s - n.lead_catch_s);
   // and back to one ball: the one-ball posture again
   ASSERT_EQ(pl.set_pattern({1, 0.2, 0.5}), "");
   EXPECT_LT((pl.config().q_catch - f.cfg.q_catch).norm(), 1e-12);
+}
+
+namespace {
+// A re-plan of the two-ball pattern (seed profile) after the nominal throw at t = 0, for the next ball reaching
+// the catch height `offset` (world x, y) from the aim point.
+ReplanRequest two_ball_replan(const Nominal& n, const Eigen::Vector2d& offset) {
+  const Eigen::Vector3d dv(offset.x() / n.flight_s, offset.y() / n.flight_s, 0);
+  const BallFlight ball{n.p_throw, n.ballistic.v_throw + dv, n.empty_s - n.flight_s};
+  ReplanRequest rq;
+  rq.t_splice_s = 0.5 * n.w_release_s + 0.02;
+  rq.state = n.tail.sample(rq.t_splice_s, 2);
+  const double tm = rq.t_splice_s - 0.01;
+  rq.ball = BallFlight{ball.position(tm), ball.velocity(tm), tm};
+  rq.ball_id = 1;
+  rq.t_catch_nominal_s = n.empty_s;
+  rq.t_release_s = n.empty_s + n.spec.dwell_s;
+  rq.next_ball_id = 0;
+  return rq;
+}
+
+std::vector<Eigen::Vector2d> ring(double r) {
+  std::vector<Eigen::Vector2d> v;
+  for (int k = 0; k < 8; ++k) v.emplace_back(r * std::cos(k * M_PI / 4), r * std::sin(k * M_PI / 4));
+  return v;
+}
+}  // namespace
+
+// A re-plan spliced just after a throw keeps the hand clear of the ball just thrown: a ball leaving sideways
+// toward a finger makes the same re-plan fail, and says so.
+TEST(PlannerCore, ReplanKeepsClearOfTheBallJustThrown) {
+  Fixture f("seed", ContactModel::Windows);
+  f.cfg.catch_candidates = 1;  // the nominal catch time only (its reason is the one reported)
+  Planner pl(f.robot, f.cfg);
+  ASSERT_EQ(pl.set_pattern({2, 0.5, 0.25}), "");
+  const Nominal& n = pl.nominal();
+  ReplanRequest rq = two_ball_replan(n, Eigen::Vector2d::Zero());
+  rq.has_released = true;
+  rq.released = BallFlight{n.p_throw, n.ballistic.v_throw, 0.0};
+  rq.released_id = 0;
+  const auto clear = pl.replan(rq);
+  ASSERT_TRUE(clear.ok) << clear.why;
+  // the same ball leaving 0.4 m/s along the fingers' closing axis: it reaches a finger within the clearance time
+  rq.released.v0 += 0.4 * pl.arm().rotation(pl.config().q_throw).col(0);
+  const auto hit = pl.replan(rq);
+  EXPECT_FALSE(hit.ok);
+  EXPECT_NE(hit.why.find("hit the ball just thrown"), std::string::npos) << "[" << hit.why << "]";
+}
+
+// The two-ball nominal uses nearly all of joint 6's acceleration in its return: a re-plan absorbs a catch far
+// off toward -x but only a few mm toward +x. Aiming the throws at the middle of what the re-plans absorb
+// (centre_aim) makes every catch on a 12 mm ring around the aim point feasible.
+TEST(PlannerCore, AimPointCentredInWhatTheReplansAbsorb) {
+  Fixture f("seed", ContactModel::Windows);
+  Planner pl(f.robot, f.cfg);
+  ASSERT_EQ(pl.set_pattern({2, 0.5, 0.25}), "");
+  const double splice = 0.02;
+  const double before = pl.replan_coverage(ring(0.012), splice);
+  EXPECT_LT(before, 1.0);
+  EXPECT_FALSE(pl.replan(two_ball_replan(pl.nominal(), {0.015, 0})).ok);
+  EXPECT_TRUE(pl.replan(two_ball_replan(pl.nominal(), {-0.015, 0})).ok);
+  ASSERT_EQ(pl.centre_aim(0.015, splice), "");
+  const Eigen::Vector2d a = pl.aim_offset();
+  EXPECT_LT(a.x(), -0.002);
+  EXPECT_GE(a.x(), -0.015);
+  const Nominal& n = pl.nominal();
+  EXPECT_NEAR((n.aim_point - n.p_catch - Eigen::Vector3d(a.x(), a.y(), 0)).norm(), 0, 1e-12);
+  // the nominal throw now lands on the aim point
+  const BallFlight thrown{n.p_throw, n.ballistic.v_throw, 0.0};
+  EXPECT_NEAR((thrown.position(n.flight_s) - n.aim_point).norm(), 0, 1e-6);
+  EXPECT_EQ(pl.replan_coverage(ring(0.012), splice), 1.0);
+  EXPECT_TRUE(n.cycle_check.ok()) << n.cycle_check.first_violation;
+}
+
+// A pattern whose configured dwell is infeasible gets the feasible dwell whose re-plans absorb the most
+// offsets, and the planner is left set to it.
+TEST(PlannerCore, ChosenDwellIsFeasibleAndAbsorbsTheMost) {
+  Fixture f("seed", ContactModel::Windows);
+  Planner pl(f.robot, f.cfg);
+  const PatternSpec spec{2, 0.5, 0.5};
+  EXPECT_NE(pl.set_pattern(spec), "");
+  const auto ch = choose_dwell(pl, spec, 0.02, 0.2, 0.3, 0.025);
+  ASSERT_TRUE(ch.ok) << ch.why;
+  EXPECT_GE(ch.feasible, 2);
+  EXPECT_TRUE(pl.nominal().ok);
+  EXPECT_NEAR(pl.nominal().spec.dwell_s, ch.spec.dwell_s, 1e-6);
+  for (double d = 0.2; d <= 0.3 + 1e-9; d += 0.025) {
+    Planner other(f.robot, f.cfg);
+    if (!other.set_pattern({2, 0.5, d}).empty()) continue;
+    std::vector<Eigen::Vector2d> offsets = ring(0.01), outer = ring(0.02);
+    offsets.insert(offsets.end(), outer.begin(), outer.end());
+    EXPECT_LE(other.replan_coverage(offsets, 0.02), ch.coverage + 1e-12) << "dwell " << d;
+  }
+  Planner none(f.robot, f.cfg);
+  const auto no = choose_dwell(none, {2, 0.5, 0.5}, 0.02, 0.6, 0.7, 0.05);
+  EXPECT_FALSE(no.ok);
+  EXPECT_FALSE(no.why.empty());
 }
