@@ -40,6 +40,8 @@ stop:
 faults:
   history_cycles: 500               # cycles written to the dump file on a fault
   dump_dir: /tmp                    # juggler-controller-fault-<utime>.csv
+  dump_interval_s: 10               # [s] robot time: at most one dump per interval (a fault repeated every cycle
+                                    # is one episode; a stalled controller once wrote 8729 files in 2 min)
 
 status:
   rate_hz: 50                       # CONTROLLER_STATUS rate (50..100)

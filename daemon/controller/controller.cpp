@@ -21,6 +21,7 @@ const char* to_string(Mode m) {
     case Mode::kTracking: return "tracking";
     case Mode::kStopping: return "stopping";
     case Mode::kStaleStatus: return "stale-status";
+    case Mode::kRobotStopped: return "robot-stopped";
   }
   return "?";
 }
@@ -61,6 +62,22 @@ bool Controller::watchdog(std::int64_t now_wall_us, std::int64_t last_status_wal
   if (!active || config_.lockstep) return false;
   if (!status_is_stale(now_wall_us, last_status_wall_us, static_cast<std::int64_t>(config_.status_timeout_ms * 1000)))
     return false;
+  deactivate(Mode::kStaleStatus);
+  return true;
+}
+
+void Controller::set_robot_commanding(bool commanding) {
+  const bool active = status_.lifecycle == Lifecycle::kActive || status_.lifecycle == Lifecycle::kFault;
+  // only a robot seen commanding that stops drops the plan (at start-up it has not commanded yet)
+  if (!commanding && fri_state_ == 1 && active) deactivate(Mode::kRobotStopped);
+  fri_state_ = commanding ? 1 : 0;
+  robot_commanding_ = commanding;
+}
+
+bool Controller::robot_clock_gap(std::int64_t now_utime, std::int64_t last_status_utime) {
+  const bool active = status_.lifecycle == Lifecycle::kActive || status_.lifecycle == Lifecycle::kFault;
+  if (!active || last_status_utime < 0 || now_utime <= last_status_utime) return false;
+  if (now_utime - last_status_utime <= static_cast<std::int64_t>(config_.status_timeout_ms * 1000)) return false;
   deactivate(Mode::kStaleStatus);
   return true;
 }
@@ -192,6 +209,10 @@ bool Controller::submit(PreparedPlan* plan) {
     std::snprintf(why, sizeof why, "plan %lld: controller is %s (no robot status yet)", id, to_string(status_.lifecycle));
     return reject(why);
   }
+  if (!robot_commanding_) {
+    std::snprintf(why, sizeof why, "plan %lld: the robot is not commanding (brakes or a fault on IIWA_FRI_STATE)", id);
+    return reject(why);
+  }
   const auto& first = plan->segments.front();
   const std::int64_t now = status_.utime, from = first.begin_utime;
   if (from < now - static_cast<std::int64_t>(config_.plan_max_past_s * 1e6)) {
@@ -235,36 +256,38 @@ bool Controller::submit(PreparedPlan* plan) {
   return true;
 }
 
-bool Controller::update(const RobotState& s, Command& out) {
-  if (status_.lifecycle == Lifecycle::kUnconfigured) return false;
+bool Controller::plausible(const RobotState& s, char* why, int len) const {
   if (const auto bad = find_non_finite(s.q)) {
-    char why[kReasonLength];
-    std::snprintf(why, sizeof why, "IIWA_STATUS: joint %d measured position is not finite", bad.joint + 1);
-    reject_message(why);
+    std::snprintf(why, len, "IIWA_STATUS: joint %d measured position is not finite", bad.joint + 1);
     return false;
   }
   if (const auto bad = find_non_finite(s.qd)) {
-    char why[kReasonLength];
-    std::snprintf(why, sizeof why, "IIWA_STATUS: joint %d estimated velocity is not finite", bad.joint + 1);
-    reject_message(why);
+    std::snprintf(why, len, "IIWA_STATUS: joint %d estimated velocity is not finite", bad.joint + 1);
     return false;
   }
   // Physically impossible readings (beyond the hard stops, or far beyond the speed limits) are corrupt data,
   // not a robot state: rejected like non-finite ones, so they can neither re-latch nor move the hold pose.
   JointVector q_check = s.q;
   if (const auto p = clamp_position_to_range(q_check, lower_, upper_, -kImplausibleRangeExcessRad)) {
-    char why[kReasonLength];
-    std::snprintf(why, sizeof why, "IIWA_STATUS: joint %d measured position %.3g rad beyond its hard stop", p.joint + 1,
+    std::snprintf(why, len, "IIWA_STATUS: joint %d measured position %.3g rad beyond its hard stop", p.joint + 1,
                   p.value);
-    reject_message(why);
     return false;
   }
   if (const auto v = check_speed(s.qd, robot_.profile.velocity_rad_s, kImplausibleSpeedFactor - 1)) {
-    char why[kReasonLength];
-    std::snprintf(why, sizeof why, "IIWA_STATUS: joint %d estimated velocity %.3g rad/s is implausible", v.joint + 1,
-                  v.value);
-    reject_message(why);
+    std::snprintf(why, len, "IIWA_STATUS: joint %d estimated velocity %.3g rad/s is implausible", v.joint + 1, v.value);
     return false;
+  }
+  return true;
+}
+
+bool Controller::update(const RobotState& s, Command& out) {
+  if (status_.lifecycle == Lifecycle::kUnconfigured) return false;
+  {
+    char why[kReasonLength];
+    if (!plausible(s, why, sizeof why)) {
+      reject_message(why);
+      return false;
+    }
   }
   if (status_.lifecycle == Lifecycle::kInactive || (have_status_ && s.utime < status_.utime)) activate(s);
   have_status_ = true;
@@ -335,8 +358,11 @@ bool Controller::update(const RobotState& s, Command& out) {
   r.qdd_des = des.qdd;
   r.tau = tau;
   recorder_.record(r);
-  if (freeze_pending_) {
-    recorder_.freeze(status_.last_fault);
+  if (freeze_pending_) {  // one dump per episode: the first fault, then again after dump_interval_s
+    const auto interval = static_cast<std::int64_t>(config_.fault_dump_interval_s * 1e6);
+    if ((last_freeze_utime_ < 0 || now - last_freeze_utime_ >= interval || now < last_freeze_utime_) &&
+        recorder_.freeze(status_.last_fault))
+      last_freeze_utime_ = now;
     freeze_pending_ = false;
   }
   return true;

@@ -28,12 +28,27 @@ class Controller {
 
   //! Real-time: answers one status. False when no command must be sent (invalid status).
   bool update(const RobotState& s, Command& out);
+  //! Real-time: whether `s` can be a robot state (finite, within the hard stops, not far beyond the speed
+  //! limits); `why` receives the reason when not. update() rejects what this refuses.
+  bool plausible(const RobotState& s, char* why, int len) const;
   //! Real-time: splices a prepared plan; true = accepted (owned now), false = rejected (caller keeps it).
   bool submit(PreparedPlan* plan);
   //! Real-time: a plan the controller no longer uses (caller deletes it off the loop); false when none.
   bool take_retired(PreparedPlan*& out) { return queue_.take_retired(out); }
   //! Real-time: stale status check; on a stale status the controller stops commanding and deactivates.
   bool watchdog(std::int64_t now_wall_us, std::int64_t last_status_wall_us);
+  //! Real-time: the same from the robot clock (lockstep, where the wall clock is the simulation's pace): a
+  //! status more than timeouts.status_ms of robot time after the last one means the robot went on without
+  //! this process (it stalled) and braked meanwhile; the controller deactivates, and this status re-latches it
+  //! at the measured pose instead of tracking the plan that ran on.
+  bool robot_clock_gap(std::int64_t now_utime, std::int64_t last_status_utime);
+  //! Real-time: the robot's session state (IIWA_FRI_STATE): commanding = COMMANDING_ACTIVE, brakes released, no
+  //! fault. On the change to not commanding the controller deactivates: the next status latches the measured
+  //! (braked) pose, so that when the robot takes commands again the arm is held where it is, not pulled toward a
+  //! plan that ran on meanwhile; plans are rejected until it commands again. Without IIWA_FRI_STATE (a driver
+  //! that does not publish it) the robot counts as commanding.
+  void set_robot_commanding(bool commanding);
+  bool robot_commanding() const { return robot_commanding_; }
   //! Real-time: counts a watchdog period that passed without a status (while active).
   void count_missed_cycle();
   //! Real-time: counts a malformed message and keeps its reason.
@@ -80,6 +95,9 @@ class Controller {
   bool have_status_ = false;
   bool holding_ = false;
   bool freeze_pending_ = false;
+  bool robot_commanding_ = true;
+  std::int8_t fri_state_ = -1;  //!< IIWA_FRI_STATE seen last: -1 none yet, 0 not commanding, 1 commanding
+  std::int64_t last_freeze_utime_ = -1;  //!< robot time of the last fault dump frozen (-1: none yet)
   std::array<GripperEvent, kMaxQueuedEvents> events_{};
   int num_events_ = 0;
   std::array<GripperCommand, kMaxQueuedEvents> due_{};

@@ -72,11 +72,13 @@ ControllerConfig load_controller_config(const ConfigNode& root) {
   }
   if (root.has("faults")) {
     const auto f = root["faults"];
-    f.check_keys({"history_cycles", "dump_dir"});
+    f.check_keys({"history_cycles", "dump_dir", "dump_interval_s"});
     c.fault_history_cycles = f.get("history_cycles", c.fault_history_cycles);
     if (c.fault_history_cycles < 1 || c.fault_history_cycles > 100000)
       f["history_cycles"].fail("expected 1..100000");
     c.fault_dump_dir = f.get("dump_dir", c.fault_dump_dir);
+    c.fault_dump_interval_s = f.get("dump_interval_s", c.fault_dump_interval_s);
+    if (!(c.fault_dump_interval_s >= 0 && c.fault_dump_interval_s <= 3600)) f["dump_interval_s"].fail("expected 0..3600 s");
   }
   if (root.has("status")) {
     const auto s = root["status"];

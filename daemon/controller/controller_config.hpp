@@ -36,6 +36,9 @@ struct ControllerConfig {
   double stop_min_duration_s = 0.2;         //!< [s]
   int fault_history_cycles = 500;           //!< cycles in a fault dump
   std::string fault_dump_dir = "/tmp";      //!< where fault dumps go
+  //! [s] of robot time: at most one dump per this interval (a fault repeated every cycle, e.g. a torque clamped
+  //! while the robot ignores commands, is one episode; the faults themselves are all counted in CONTROLLER_STATUS)
+  double fault_dump_interval_s = 10;
   double status_rate_hz = 50;               //!< CONTROLLER_STATUS rate
   int rt_priority = 80;                     //!< SCHED_FIFO priority
   int rt_cpu = -1;                          //!< CPU affinity, -1 none

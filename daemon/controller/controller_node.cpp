@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace juggler {
@@ -77,6 +78,8 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const RobotDescri
     v->assign(kNumJoints, 0.0);
   lcm_subscribe(lcm_.getUnderlyingLCM(), "IIWA_STATUS", &ControllerNode::on_status, this);
   lcm_subscribe(lcm_.getUnderlyingLCM(), "SCHUNK_WSG_STATUS", &ControllerNode::on_wsg, this);
+  lcm_subscribe(lcm_.getUnderlyingLCM(), "IIWA_FRI_STATE", &ControllerNode::on_fri, this);
+  fri_msg_.fault_detail.reserve(kMaxFaultDetail + 1);  // decoding a checked one into it then does not allocate
 }
 
 ControllerNode::~ControllerNode() {
@@ -99,8 +102,54 @@ void ControllerNode::start_intake() {
   });
 }
 
+namespace {
+constexpr std::int64_t kFriClockToleranceUs = 100'000;  //!< [us] IIWA_FRI_STATE utime vs the newest IIWA_STATUS
+constexpr std::int64_t kSupersedeUs = 10'000'000;       //!< [us] a waiting status is superseded by one this much newer at most
+}  // namespace
+
 void ControllerNode::on_status(const lcm_recv_buf_t* rbuf, const char*, void* self) {
-  static_cast<ControllerNode*>(self)->handle_status(rbuf);
+  auto* n = static_cast<ControllerNode*>(self);
+  char why[kReasonLength];
+  // Kept for the end of the wake-up only when it is a well-formed status that is newer than the one kept, by
+  // less than kSupersedeUs, and a plausible robot state; anything else (malformed, older, far off) is handled at
+  // once as it always was.
+  const int size = static_cast<int>(rbuf->data_size);
+  if (rbuf->data_size > n->status_in_.size() || !check_status_bytes(rbuf->data, size, why, sizeof why))
+    return n->handle_status(rbuf);
+  const std::int64_t t = status_utime(rbuf->data);
+  if (n->status_in_size_ >= 0) {
+    // only a status that is a robot state supersedes the one waiting (garbage would leave it unanswered)
+    const std::int64_t ahead = t - status_utime(n->status_in_.data());
+    if (ahead <= 0 || ahead > kSupersedeUs || n->status_msg_.decode(rbuf->data, 0, size) != size ||
+        !from_lcm(n->status_msg_, n->state_, why, sizeof why) || !n->controller_.plausible(n->state_, why, sizeof why))
+      return n->handle_status(rbuf);
+  }
+  std::memcpy(n->status_in_.data(), rbuf->data, rbuf->data_size);
+  n->status_in_size_ = size;
+}
+
+
+void ControllerNode::on_fri(const lcm_recv_buf_t* rbuf, const char*, void* self) {
+  auto* n = static_cast<ControllerNode*>(self);
+  auto& m = n->fri_msg_;
+  char why[kReasonLength];
+  if (!check_fri_state_bytes(rbuf->data, static_cast<int>(rbuf->data_size), why, sizeof why)) {
+    n->controller_.reject_message(why);
+  } else if (m.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) != static_cast<int>(rbuf->data_size)) {
+    n->controller_.reject_message("IIWA_FRI_STATE: cannot decode (wrong type, truncated or trailing bytes)");
+  } else if (m.session_state < fri_state_t::SESSION_IDLE || m.session_state > fri_state_t::SESSION_COMMANDING_ACTIVE ||
+             m.connection_quality < fri_state_t::QUALITY_POOR || m.connection_quality > fri_state_t::QUALITY_EXCELLENT ||
+             m.command_mode < fri_state_t::MODE_NO_COMMAND || m.command_mode > fri_state_t::MODE_TORQUE ||
+             m.fault < fri_state_t::FAULT_NONE || m.fault > fri_state_t::FAULT_COMMAND_TIMEOUT ||
+             !std::isfinite(m.command_age_ms)) {
+    n->controller_.reject_message("IIWA_FRI_STATE: a state, mode or fault out of range, or a non-finite command age");
+  } else if (n->last_status_utime_ >= 0 && std::abs(m.utime - n->last_status_utime_) > kFriClockToleranceUs) {
+    // the robot publishes it on its own clock, with the statuses: one far off that clock is not this robot's
+    n->controller_.reject_message("IIWA_FRI_STATE: utime far from the robot clock of IIWA_STATUS");
+  } else {
+    n->controller_.set_robot_commanding(m.session_state == fri_state_t::SESSION_COMMANDING_ACTIVE && !m.brakes_engaged &&
+                                        m.fault == fri_state_t::FAULT_NONE);
+  }
 }
 
 void ControllerNode::on_wsg(const lcm_recv_buf_t* rbuf, const char*, void* self) {
@@ -145,6 +194,8 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
   // measured pose. (Never in lockstep: watchdog() is off there.)
   if (last_status_wall_us_ && controller_.watchdog(t0, last_status_wall_us_))
     controller_.reject_message("IIWA_STATUS: stale (a status gap longer than timeouts.status_ms); holding where the arm is");
+  else if (config_.lockstep && controller_.robot_clock_gap(state_.utime, last_status_utime_))
+    controller_.reject_message("IIWA_STATUS: the robot clock jumped beyond timeouts.status_ms (this process stalled); holding where the arm is");
   last_status_wall_us_ = t0;
   if (!controller_.update(state_, command_)) return;
   last_status_utime_ = state_.utime;
@@ -198,7 +249,23 @@ int ControllerNode::run(const std::atomic<bool>& stop) {
   while (!stop.load(std::memory_order_relaxed)) {
     const int r = poll(fds, 2, 100);
     if (r < 0) continue;  // EINTR (signals)
-    if (fds[0].revents & POLLIN) lcm_handle(lcm_.getUnderlyingLCM());
+    if (fds[0].revents & POLLIN) {
+      // Every message already in the socket first, then only the newest IIWA_STATUS is answered: normally there
+      // is one; after a stall (this process stopped or starved) the older ones are history, their robot has moved
+      // on, and answering each in turn left the commands ~0.4 s behind the robot (a move then drove joint 2 into
+      // a speed fault). The skipped ones show as the robot clock's gap (missed cycles, a re-latch past the
+      // status timeout).
+      lcm_handle(lcm_.getUnderlyingLCM());
+      pollfd more{fds[0].fd, POLLIN, 0};
+      for (int k = 0; k < 100000 && poll(&more, 1, 0) > 0 && (more.revents & POLLIN); ++k) lcm_handle(lcm_.getUnderlyingLCM());
+      if (status_in_size_ >= 0) {
+        lcm_recv_buf_t rb{};
+        rb.data = status_in_.data();
+        rb.data_size = static_cast<uint32_t>(status_in_size_);
+        status_in_size_ = -1;
+        handle_status(&rb);
+      }
+    }
     if (fds[1].revents & POLLIN) {
       std::uint64_t expirations = 0;
       if (read(tfd, &expirations, sizeof expirations) < 0) expirations = 0;

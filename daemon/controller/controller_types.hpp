@@ -10,7 +10,7 @@ namespace juggler {
 //! Lifecycle of the controller (values as controller_status_t's LIFECYCLE_*).
 enum class Lifecycle : std::int8_t { kUnconfigured = 0, kInactive = 1, kActive = 2, kFault = 3 };
 //! What the commanded trajectory follows (values as controller_status_t's MODE_*).
-enum class Mode : std::int8_t { kHold = 0, kTracking = 1, kStopping = 2, kStaleStatus = 3 };
+enum class Mode : std::int8_t { kHold = 0, kTracking = 1, kStopping = 2, kStaleStatus = 3, kRobotStopped = 4 };
 
 //! One robot status, translated from IIWA_STATUS.
 struct RobotState {

@@ -40,6 +40,25 @@ bool check_status_bytes(const void* data, int size, char* why, int len) {
   return true;
 }
 
+bool check_fri_state_bytes(const void* data, int size, char* why, int len) {
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  constexpr int kHead = 8 + 8 + 5;  // hash, utime, session_state, connection_quality, command_mode, brakes, fault
+  if (size < 8 || be64(p) != fri_state_t::getHash()) {
+    std::snprintf(why, len, "IIWA_FRI_STATE: not a fri_state_t (fingerprint or length %d)", size);
+    return false;
+  }
+  // the generated decoder trusts the string length (a length of 0 or INT_MIN throws or reads past the buffer)
+  const std::int32_t n = size >= kHead + 4 ? be32(p + kHead) : -1;
+  if (n < 1 || n > kMaxFaultDetail + 1 || size != kHead + 4 + n + 8) {
+    std::snprintf(why, len, "IIWA_FRI_STATE: fault_detail length %d in %d bytes (truncated, trailing or too long)", n,
+                  size);
+    return false;
+  }
+  return true;
+}
+
+std::int64_t status_utime(const void* data) { return be64(static_cast<const std::uint8_t*>(data) + 8); }
+
 std::string check_plan_bytes(const void* data, int size) {
   const auto* p = static_cast<const std::uint8_t*>(data);
   int pos = 0;

@@ -33,6 +33,7 @@ using namespace juggler::planner;
 namespace {
 constexpr double kInHandM = 0.04;  //!< [m] a ball this near the grasp point is in the hand
 constexpr double kHeldRecentS = 0.2;  //!< [s] a held ball reported this recently is still there
+constexpr double kHeldBeforeThrowS = 0.5;  //!< [s] waiting at rest with a ball in the hand this long: throw it
 constexpr double kRelatchedRad = 1e-3;  //!< [rad] a controller holding this far from our plan's end holds its own pose
 
 enum class Phase { WaitStatus, MovingToCatch, Waiting, Juggling, Stopped };
@@ -139,6 +140,14 @@ class Node {
       on_rejected(m->last_rejection);
     }
     ctrl_rejected_ = m->plans_rejected;
+    // the controller latched the measured pose again (the robot braked or faulted, a status gap, a restart): the
+    // plan we sent is gone, the arm stands where it stopped; begin again from there once it takes commands
+    if (ctrl_activations_ >= 0 && m->activations != ctrl_activations_ && phase_ != Phase::WaitStatus) {
+      last_message_ = "the controller re-latched the arm (" + std::string(m->last_rejection) + "): starting over";
+      spdlog::warn("{}", last_message_);
+      start_over();
+    }
+    ctrl_activations_ = m->activations;
   }
 
   // The controller still runs the newest plan it accepted: splice from that one again (the rejected plan and
@@ -466,7 +475,17 @@ class Node {
         int id = -1;
         double tc = 0;
         // a failed first plan is tried again with newer states (the first ones of a launched ball are ~0.1 m off)
-        if (!n.ok || !next_ball(&id, &tc)) break;
+        if (!n.ok) break;
+        if (!next_ball(&id, &tc)) {
+          // nothing coming, and a ball lies in the hand (kept through a start-over: the launcher then has no
+          // free ball to launch): throw that one
+          const int held = now() > current_.t_end() + kHeldBeforeThrowS ? ball_in_hand() : -1;
+          if (held >= 0) {
+            in_play_ = std::max(in_play_, 1);
+            rethrow(held);
+          }
+          break;
+        }
         const bool retry = id != attempted_ball_ || now() > attempted_s_ + pc_.refine_period_s;
         if (retry && settled(id, tc, pc_.settle_first_lead_s) && tc > now() + pc_.refine_min_lead_s)
           plan_catch(id, tc, "first catch of");
@@ -557,17 +576,22 @@ class Node {
         }
         if (relaunch_at_s_ > 0 && now() > relaunch_at_s_ && now() > current_.t_end()) {
           spdlog::info("relaunching after a drop ({} so far)", ++relaunches_);
-          balls_.clear();
-          held_.clear();
-          priors_.clear();
-          attempted_ball_ = expected_ball_ = last_released_ = aim_pending_ = -1;
-          relaunch_at_s_ = launch_at_s_ = -1;
-          in_play_ = 0;
-          thrown_.clear();
-          phase_ = Phase::WaitStatus;  // back to the catch configuration, then launch
+          start_over();
         }
         break;
     }
+  }
+
+  // Forgets the balls and goes back to the catch configuration (then launches, with --launch).
+  void start_over() {
+    balls_.clear();
+    held_.clear();
+    priors_.clear();
+    attempted_ball_ = expected_ball_ = last_released_ = aim_pending_ = -1;
+    relaunch_at_s_ = launch_at_s_ = -1;
+    in_play_ = 0;
+    thrown_.clear();
+    phase_ = Phase::WaitStatus;
   }
 
   // The ball at the grasp point (within kInHandM), or -1.
@@ -660,6 +684,7 @@ class Node {
   ArmState arm_;
   double wsg_mm_ = 0;
   bool fri_active_ = false, have_ctrl_ = false, ctrl_active_ = false, ctrl_holding_ = false;
+  long long ctrl_activations_ = -1;  //!< CONTROLLER_STATUS activations seen last
   int64_t ctrl_rejected_ = -1;
   JointVector ctrl_q_ = JointVector::Zero();
   Phase phase_ = Phase::WaitStatus;

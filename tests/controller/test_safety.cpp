@@ -88,8 +88,22 @@ TEST(Lifecycle, InactiveUntilFirstStatusThenLatchesMeasuredPose) {
   EXPECT_LT(cmd.tau_nm(1), -1.0);
 }
 
-// In lockstep a status comes only once every participant has answered: a slow one is no lost robot.
-TEST(Lifecycle, LockstepHasNoWallClockStaleStatus) {
+namespace {
+// After a stale status: INACTIVE, mode STALE_STATUS, and the next status (at t, pose q) latches q.
+void expect_stale_then_latched(Controller& c, std::int64_t t, const JointVector& q) {
+  EXPECT_EQ(c.status().lifecycle, Lifecycle::kInactive);
+  EXPECT_EQ(c.status().mode, Mode::kStaleStatus);
+  Command cmd;
+  ASSERT_TRUE(c.update(state(t, q), cmd));
+  EXPECT_EQ(c.status().activations, 2);
+  EXPECT_LT((cmd.q_rad - q).norm(), 1e-15);
+}
+}  // namespace
+
+// In lockstep a status comes only once every participant has answered: a slow one is no lost robot, but a
+// jump of the robot clock is: the simulator went on without this process (it stalled past the lockstep
+// timeouts) and the robot braked; the controller re-latches where the arm is.
+TEST(Lifecycle, LockstepStaleOnlyFromTheRobotClock) {
   auto cfg = config();
   cfg.lockstep = true;
   Controller c(cfg, robot7());
@@ -97,6 +111,54 @@ TEST(Lifecycle, LockstepHasNoWallClockStaleStatus) {
   ASSERT_TRUE(c.update(state(1000, home()), cmd));
   EXPECT_FALSE(c.watchdog(5'000'000, 0));  // 5 s of wall time without a status
   EXPECT_EQ(c.status().lifecycle, Lifecycle::kActive);
+  EXPECT_FALSE(c.robot_clock_gap(2000, 1000));                          // the next period
+  EXPECT_FALSE(c.robot_clock_gap(1000 + cfg.status_timeout_ms * 1000, 1000));  // exactly the timeout
+  EXPECT_EQ(c.status().lifecycle, Lifecycle::kActive);
+  EXPECT_TRUE(c.robot_clock_gap(900'000, 1000));
+  JointVector braked = home();
+  braked(5) += 0.2;
+  expect_stale_then_latched(c, 900'000, braked);
+}
+
+// The robot braked (IIWA_FRI_STATE: brakes, a fault, or no longer COMMANDING_ACTIVE) while a plan ran: the
+// controller lets the plan go, latches the braked pose, and takes no plan until the robot commands again.
+TEST(Lifecycle, RobotStoppedDropsThePlanAndHoldsTheBrakedPose) {
+  const auto cfg = config();
+  Controller c(cfg, robot7());
+  Command cmd;
+  c.set_robot_commanding(false);  // at start-up the robot is not commanding yet: nothing to drop
+  ASSERT_TRUE(c.update(state(1000, home()), cmd));
+  EXPECT_EQ(c.status().activations, 1);
+  c.set_robot_commanding(true);
+  EXPECT_EQ(c.status().lifecycle, Lifecycle::kActive);
+  JointVector target = home();
+  target(0) += 0.5;
+  // accepted plans belong to the controller, retired ones to the caller (deleted at the end)
+  PreparedPlan* plan = prepare_plan(one_segment_plan(1, rest_to_rest(1, 2000, home(), target, 1.0)), cfg, robot7()).release();
+  ASSERT_TRUE(c.submit(plan));
+  for (std::int64_t t = 2000; t <= 300'000; t += 1000) ASSERT_TRUE(c.update(state(t, c.desired().q), cmd));
+  EXPECT_EQ(c.status().mode, Mode::kTracking);
+  const JointVector braked = c.desired().q;
+  c.set_robot_commanding(true);  // IIWA_FRI_STATE: commanding, as all along
+  EXPECT_EQ(c.status().mode, Mode::kTracking);
+  c.set_robot_commanding(false);
+  EXPECT_EQ(c.status().lifecycle, Lifecycle::kInactive);
+  EXPECT_EQ(c.status().mode, Mode::kRobotStopped);
+  // statuses go on (the brakes hold the arm) while the plan's time runs on: the command holds the braked pose
+  for (std::int64_t t = 301'000; t <= 800'000; t += 1000) ASSERT_TRUE(c.update(state(t, braked), cmd));
+  EXPECT_EQ(c.status().mode, Mode::kHold);
+  EXPECT_LT((cmd.q_rad - braked).norm(), 1e-15);
+  PreparedPlan* next = prepare_plan(one_segment_plan(2, rest_to_rest(2, 801'000, braked, home(), 1.0)), cfg, robot7()).release();
+  EXPECT_FALSE(c.submit(next));
+  EXPECT_NE(std::string(c.status().last_rejection).find("not commanding"), std::string::npos) << c.status().last_rejection;
+  c.set_robot_commanding(true);  // brakes released: plans are taken again, from the pose held
+  ASSERT_TRUE(c.update(state(801'000, braked), cmd));
+  const bool taken = c.submit(next);
+  EXPECT_TRUE(taken) << c.status().last_rejection;
+  if (!taken) delete next;
+  c.deactivate(Mode::kHold);
+  PreparedPlan* r;
+  while (c.take_retired(r)) delete r;
 }
 
 TEST(Lifecycle, StaleStatusStopsCommandingAndRelatchesOnReturn) {
@@ -105,14 +167,10 @@ TEST(Lifecycle, StaleStatusStopsCommandingAndRelatchesOnReturn) {
   ASSERT_TRUE(c.update(state(1000, home()), cmd));
   EXPECT_FALSE(c.watchdog(40'000, 0));  // 40 ms < 50 ms
   EXPECT_TRUE(c.watchdog(60'000, 0));
-  EXPECT_EQ(c.status().lifecycle, Lifecycle::kInactive);
-  EXPECT_EQ(c.status().mode, Mode::kStaleStatus);
   // Back again somewhere else: the new pose is latched, not the old one.
   JointVector moved = home();
   moved(0) += 0.3;
-  ASSERT_TRUE(c.update(state(500'000, moved), cmd));
-  EXPECT_EQ(c.status().activations, 2);
-  EXPECT_LT((cmd.q_rad - moved).norm(), 1e-15);
+  expect_stale_then_latched(c, 500'000, moved);
 }
 
 TEST(Lifecycle, ClockGoingBackwardsRelatches) {
@@ -156,6 +214,31 @@ TEST(Safety, TorqueBeyondProfileIsClampedAndRaisesFaultWithDump) {
   while (std::getline(f, line)) ++lines;
   EXPECT_EQ(lines, 3 + 2);  // two comment lines, header, two cycles
   std::remove(path.c_str());
+}
+
+// A fault repeated every cycle (the torque clamped while the robot ignores the commands) is one episode: one
+// dump, then the next only after faults.dump_interval_s of robot time; every fault is still counted.
+TEST(Safety, RepeatedFaultWritesOneDumpPerInterval) {
+  auto cfg = config();
+  cfg.kp = JointVector::Constant(1e5);
+  cfg.fault_dump_dir = ::testing::TempDir();
+  cfg.fault_dump_interval_s = 1.0;
+  Controller c(cfg, robot7());
+  Command cmd;
+  ASSERT_TRUE(c.update(state(1000, home()), cmd));
+  JointVector off = home();
+  off(0) += 0.1;  // the arm does not follow: the torque stays clamped every cycle
+  int dumps = 0;
+  for (std::int64_t t = 2000; t <= 2'501'000; t += 1000) {
+    ASSERT_TRUE(c.update(state(t, off), cmd));
+    const auto path = c.fault_recorder().write_pending(cfg.fault_dump_dir);  // as the node's writer does
+    if (!path.empty()) {
+      ++dumps;
+      std::remove(path.c_str());
+    }
+  }
+  EXPECT_EQ(c.status().faults, 2500);
+  EXPECT_EQ(dumps, 3);  // at 2 ms, 1.002 s and 2.002 s
 }
 
 TEST(Safety, PositionBeyondRangeIsClampedAndHeld) {

@@ -129,3 +129,4 @@ TEST(FaultScenarios, PlannerKilledMidRunIsRestartedAndTheRunGoesOn) {
   EXPECT_TRUE(j.at("faults").at("survived").get<bool>());
   EXPECT_EQ(rc, 0) << "see " << log;
 }
+

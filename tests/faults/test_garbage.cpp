@@ -130,6 +130,41 @@ TEST(Garbage, TheControllerRefusesEveryInjectedStatusAndPlan) {
   EXPECT_GT(ctl.status().messages_rejected, 0);
 }
 
+// The controller's real-time IIWA_FRI_STATE check: a real message passes; of the injected ones, whatever passes
+// decodes whole without throwing (a string length of 0 or INT_MIN made the generated decoder throw inside
+// lcm_handle, and the controller died with LCM's ring buffer assertion) into a message that keeps its capacity.
+TEST(Garbage, TheControllerChecksEveryInjectedFriState) {
+  fri_state_t real{};
+  real.utime = 1000;
+  real.session_state = fri_state_t::SESSION_COMMANDING_ACTIVE;
+  real.fault_detail = "joint 6 speed 3.22 rad/s > 3.14";
+  std::vector<uint8_t> rb(static_cast<std::size_t>(real.getEncodedSize()));
+  ASSERT_EQ(real.encode(rb.data(), 0, static_cast<int>(rb.size())), static_cast<int>(rb.size()));
+  char why[kReasonLength];
+  EXPECT_TRUE(check_fri_state_bytes(rb.data(), static_cast<int>(rb.size()), why, sizeof why)) << why;
+  rb.push_back(0);
+  EXPECT_FALSE(check_fri_state_bytes(rb.data(), static_cast<int>(rb.size()), why, sizeof why));
+  GarbageMaker g(13);
+  fri_state_t m{};
+  m.fault_detail.reserve(kMaxFaultDetail + 1);
+  const auto* capacity_before = m.fault_detail.data();
+  int passed = 0, rejected = 0;
+  for (int k = 0; k < kPerChannel; ++k) {
+    const Flaw f = g.any_flaw();
+    const auto b = g.make("IIWA_FRI_STATE", f);
+    if (!check_fri_state_bytes(b.data(), static_cast<int>(b.size()), why, sizeof why)) {
+      ++rejected;
+      continue;
+    }
+    ++passed;
+    EXPECT_NO_THROW(EXPECT_EQ(m.decode(b.data(), 0, static_cast<int>(b.size())), static_cast<int>(b.size())))
+        << inject::to_string(f);
+  }
+  EXPECT_GT(rejected, kPerChannel / 4);
+  EXPECT_GT(passed, 0);
+  EXPECT_EQ(m.fault_detail.data(), capacity_before) << "decoding reallocated the string";
+}
+
 template <class Msg>
 std::string checked(const std::vector<uint8_t>& b, Msg& m) {
   lcm::ReceiveBuffer rb{};

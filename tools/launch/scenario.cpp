@@ -92,6 +92,14 @@ FaultSpec parse_fault(const ConfigNode& n, Scenario& s) {
     f.signal = n.has("signal") ? signal_number(n["signal"]) : restart_kind ? SIGTERM : SIGKILL;
     f.restart = restart_kind || n.get("restart", true);
     when();
+  } else if (f.kind == "pause") {
+    // a stalled process (swapped out, a debugger, a starved core): SIGSTOP, then SIGCONT `seconds` of wall time later
+    n.check_keys({"kind", "process", "at_s", "at_sim_s", "seconds"});
+    f.action = FaultSpec::Action::kPause;
+    f.process = n["process"].as_string();
+    f.pause_s = n["seconds"].as_double();
+    if (!(f.pause_s > 0 && f.pause_s <= 60)) n["seconds"].fail("must be in (0, 60] s of wall time");
+    when();
   } else if (f.kind == "malformed") {
     n.check_keys({"kind", "at_s", "at_sim_s", "seconds", "rate", "seed", "channels"});
     f.action = FaultSpec::Action::kStart;
@@ -127,7 +135,7 @@ FaultSpec parse_fault(const ConfigNode& n, Scenario& s) {
     }
   } else {
     n["kind"].fail("unknown fault kind '" + f.kind +
-                   "' (kill, restart, malformed, release_perturbed, packet_drops, ball_noise)");
+                   "' (kill, restart, pause, malformed, release_perturbed, packet_drops, ball_noise)");
   }
   return f;
 }

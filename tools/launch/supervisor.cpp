@@ -157,7 +157,10 @@ void Supervisor::sample_memory() {
 
 void Supervisor::stop_all() {
   for (auto& c : children_)
-    if (c.pid > 0) kill(-c.pid, SIGINT);
+    if (c.pid > 0) {
+      kill(-c.pid, SIGCONT);  // a paused one could not act on SIGINT
+      kill(-c.pid, SIGINT);
+    }
   const double deadline = now_s() + 3.0;
   for (;;) {
     bool alive = false;
@@ -197,6 +200,7 @@ Outcome Supervisor::run(double max_wall_s, double memory_period_s) {
   for (std::size_t i = 0; i < faults_.size(); ++i) out_.faults[i].index = i;
   t0_ = now_s();
   std::vector<bool> fault_done(faults_.size(), false);
+  std::vector<double> resume_at(faults_.size(), -1.0);  //!< [s] wall: SIGCONT due (pause faults)
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     if (faults_[i].action != FaultSpec::Action::kNone) continue;
     // Acts through the processes' arguments from the start.
@@ -231,6 +235,18 @@ Outcome Supervisor::run(double max_wall_s, double memory_period_s) {
       sample_memory();
       next_sample = t + memory_period_s;
     }
+    for (std::size_t i = 0; i < faults_.size(); ++i) {  // paused processes due to go on
+      if (resume_at[i] < 0 || t < resume_at[i]) continue;
+      resume_at[i] = -1;
+      for (auto& c : children_)
+        if (c.spec.name == faults_[i].process && c.pid > 0 && c.pid == out_.faults[i].pid) {
+          kill(-c.pid, SIGCONT);
+          char buf[96];
+          std::snprintf(buf, sizeof buf, ", continued (SIGCONT) at t=%.2f s wall", t);
+          out_.faults[i].text += buf;
+          std::fprintf(stdout, "[launch] fault %s: %s continued\n", faults_[i].kind.c_str(), c.spec.name.c_str());
+        }
+    }
     for (std::size_t i = 0; i < faults_.size(); ++i) {
       if (fault_done[i]) continue;
       const auto& f = faults_[i];
@@ -252,6 +268,13 @@ Outcome Supervisor::run(double max_wall_s, double memory_period_s) {
           r.fired = kill(-c.pid, f.signal) == 0;
           r.text = when + std::string("signal ") + std::to_string(f.signal) + " to " + c.spec.name +
                    (f.restart ? ", restarted" : ", not restarted");
+        } else if (f.action == FaultSpec::Action::kPause && c.pid > 0) {
+          r.pid = c.pid;
+          r.fired = kill(-c.pid, SIGSTOP) == 0;
+          resume_at[i] = t + f.pause_s;
+          char buf[64];
+          std::snprintf(buf, sizeof buf, "stopped %s (SIGSTOP) for %.2f s", c.spec.name.c_str(), f.pause_s);
+          r.text = when + std::string(buf);
         } else if (f.action == FaultSpec::Action::kStart && c.pid <= 0) {
           start(c);
           r.pid = c.pid;

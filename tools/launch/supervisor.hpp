@@ -31,7 +31,7 @@ struct ProcessSpec {
 //! have Action::kNone: the supervisor only reports them; the others fire once at `at_s` of wall time after
 //! launch or, when `at_sim_s` >= 0, once the simulated clock reaches it.
 struct FaultSpec {
-  enum class Action { kNone, kSignal, kStart };
+  enum class Action { kNone, kSignal, kStart, kPause };
   std::string kind;           //!< e.g. "kill", "restart", "malformed", "packet_drops" (what summary.json reports)
   std::map<std::string, std::string> params;  //!< the scenario's parameters, as written (for the report)
   Action action = Action::kSignal;
@@ -40,6 +40,7 @@ struct FaultSpec {
   std::string process;        //!< kSignal: the victim; kStart: the deferred process to start
   int signal = 9;             //!< kSignal: e.g. SIGKILL
   bool restart = true;        //!< kSignal: start it again right away (a planned restart); false: it stays down
+  double pause_s = 0;         //!< kPause: [s] wall time between SIGSTOP and SIGCONT (a stalled process)
 };
 
 //! One fault as it happened.

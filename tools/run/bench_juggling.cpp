@@ -15,6 +15,9 @@ namespace {
 struct Row {
   std::string scenario;
   int target;  //!< consecutive catches wanted (full length)
+  //! [s] simulated time of the full-length run: the target at the pattern's beat plus the start (one ball 0.85 s,
+  //! two balls 0.43 s); 0: the scenario's own duration (patterns the envelope has not: they only report why)
+  double full_s = 0;
 };
 
 }  // namespace
@@ -26,7 +29,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> only;
   std::string out_root = "runs/bench";
   app.add_flag("--json", json, "print one JSON object");
-  app.add_flag("--short", short_runs, "20 s of simulated time per scenario (as CI)");
+  app.add_flag("--short", short_runs, "20 s of simulated time per scenario (as CI; default: long enough for each target)");
   app.add_option("--seconds", seconds, "simulated seconds per scenario (overrides --short)");
   app.add_option("--only", only, "scenario names to run");
   app.add_option("--out", out_root, "folder for the runs");
@@ -34,13 +37,14 @@ int main(int argc, char** argv) {
   app.add_flag("--soak", soak, "also soak_one_ball (30 min simulated unless --seconds): memory growth per process");
   CLI11_PARSE(app, argc, argv);
   const std::vector<Row> rows = {
-      {"one_ball_0p2", 500},  {"one_ball_0p5", 500},     {"one_ball_max", 500},     {"seed_one_ball_0p75", 100},
-      {"seed_one_ball_2m", 100}, {"two_balls", 300},     {"three_balls", 200},      {"four_balls", 100},
-      {"perception_one_ball", 200}, {"perception_three_balls", 100}, {"realtime_one_ball", 100}};
+      {"one_ball_0p2", 500, 460},        {"one_ball_0p5", 500},      {"one_ball_max", 500, 460},
+      {"seed_one_ball_0p75", 100},       {"seed_one_ball_2m", 100},  {"two_balls", 300, 150},
+      {"three_balls", 200},              {"four_balls", 100},        {"perception_one_ball", 200, 190},
+      {"perception_three_balls", 100},   {"realtime_one_ball", 100, 100}};
   std::vector<Row> all_rows = rows;
   if (faults)
     for (const char* f : {"fault_release_perturbed", "fault_ball_noise", "fault_packet_drops", "fault_planner_kill",
-                          "fault_perception_restart", "fault_controller_kill", "fault_malformed"})
+                          "fault_perception_restart", "fault_controller_kill", "fault_controller_stall", "fault_malformed"})
       all_rows.push_back({f, 0});
   if (soak) all_rows.push_back({"soak_one_ball", 0});
   if (short_runs && seconds <= 0) seconds = 20;
@@ -50,7 +54,8 @@ int main(int argc, char** argv) {
     const std::string out = out_root + "/" + r.scenario;
     std::string cmd = "'" + juggler::launch::self_dir() + "/juggler-run' " + r.scenario + " --no-plot --out '" + out + "'";
     // Fault scenarios keep their own duration (their faults are timed within it); --seconds shortens the soak.
-    if (seconds > 0 && r.scenario.rfind("fault_", 0) != 0) cmd += " --seconds " + std::to_string(seconds);
+    const double run_s = seconds > 0 ? seconds : r.full_s;
+    if (run_s > 0 && r.scenario.rfind("fault_", 0) != 0) cmd += " --seconds " + std::to_string(run_s);
     cmd += " > '" + out + ".log' 2>&1";
     if (std::system(("mkdir -p '" + out_root + "'").c_str()) != 0) return 2;
     if (!json) std::fprintf(stderr, "bench juggling: %s ...\n", r.scenario.c_str());

@@ -13,6 +13,7 @@ using nlohmann::json;
 constexpr int64_t kGoesOnUs = 1'000'000;   // [us] the run must go on (clock, planner) this long after a fault
 constexpr double kBrakedSpeedRadS = 1e-3;  // [rad/s] the brakes hold: no joint faster than this
 constexpr double kBrakedDriftRad = 1e-3;   // [rad] ... and none moved further than this
+constexpr int kResumedCatches = 3;         // catches after a pause that show the juggling resumed
 
 std::string num(double v, const char* f = "%.3g") {
   char b[48];
@@ -87,7 +88,7 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
     for (const auto& e : out.exits) {
       if (e.process != f.process || e.t_wall_s + 1e-3 < r.t_wall_s) continue;
       own.push_back(exit_json(e));
-      if (!victim) victim = &e;
+      if (!victim && !e.at_stop) victim = &e;  // (the end of the run stops every process: not the fault's doing)
     }
     item["observed"] = {{"exits", own},
                         {"alive_at_end", out.alive_at_end},
@@ -150,6 +151,27 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
           {"engaged_at_s", sum.brakes_utime >= 0 ? json(sum.brakes_utime * 1e-6) : json(nullptr)},
           {"speed_max_rad_s", sum.braked_speed_max_rad_s},
           {"drift_max_rad", sum.braked_drift_max_rad}};
+    } else if (f.kind == "pause") {
+      v.need(!victim, f.process + " kept running (stopped, then continued)",
+             f.process + " exited after the pause: " + (victim ? victim->status : std::string()));
+      v.need(alive_at_end(out, f.process), f.process + " alive at the end", f.process + " not alive at the end");
+      if (f.process == "controller") {
+        // the robot went on without commands: the brakes (FRI command timeout), then the controller back on
+        // the braked pose (no pull toward the plan that ran on: no robot fault), the planner starting over
+        v.need(a.brakes_events > b.brakes_events, "the brakes engaged while it stood still",
+               "the brakes never engaged during the pause");
+        v.need(a.fri_fault == 0 && !a.brakes_engaged && a.session_state == 4,
+               "the robot commands again at the end (brakes released, no fault)",
+               "the robot is not commanding at the end (session " + std::to_string(a.session_state) + ", brakes " +
+                   (a.brakes_engaged ? "engaged" : "released") + ", fault '" + a.fri_fault_detail + "')");
+        v.need(a.activations > b.activations,
+               "the controller latched the braked pose (" + std::to_string(a.activations - b.activations) +
+                   " activations)",
+               "the controller never latched the measured pose again");
+      }
+      v.need(a.catches - b.catches >= kResumedCatches,
+             "juggling resumed: " + std::to_string(a.catches - b.catches) + " catches after it",
+             "juggling did not resume (" + std::to_string(a.catches - b.catches) + " catches after it)");
     } else if (f.kind == "malformed") {
       v.need(victim && victim->clean && !victim->by_fault, "juggler-inject ran to its end",
              "juggler-inject " + (victim ? victim->status : std::string("never exited")));
