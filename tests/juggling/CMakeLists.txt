@@ -17,5 +17,9 @@ if(TARGET juggler-run AND TARGET juggler-sim AND TARGET juggler-controller AND T
              COMMAND test_juggling --gtest_filter=Juggling.PerceptionOneBallLockstepThirtyCatchesInARow)
     set_tests_properties(juggling_perception_one_ball PROPERTIES LABELS integration TIMEOUT 400
                          RESOURCE_LOCK juggling_lockstep)
+    add_test(NAME juggling_perception_two_balls
+             COMMAND test_juggling --gtest_filter=Juggling.PerceptionTwoBallsLockstepTwentyCatchesInARow)
+    set_tests_properties(juggling_perception_two_balls PROPERTIES LABELS integration TIMEOUT 400
+                         RESOURCE_LOCK juggling_lockstep)
   endif()
 endif()

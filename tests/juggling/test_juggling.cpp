@@ -65,19 +65,19 @@ TEST(Juggling, OneBallLockstepCatchesInARow) {
 // about 43 catches (the simulator's CATCH events, which summary.json counts, now flag every catch: a squeezed
 // ball's mean speed against the grasp point, not its vibrating instantaneous one; before, 44-45 of 68).
 // About 1.5-2 min of wall time on the 2-core machine.
-TEST(Juggling, PerceptionOneBallLockstepThirtyCatchesInARow) {
-  constexpr int kTarget = 30;  // issue 5
-  constexpr double kSeconds = 40;
+namespace {
+void expect_perception_run(const std::string& scenario, double seconds, int target, int balls) {
   const std::string url = "udpm://239.255.76.68:" + std::to_string(30000 + getpid() % 20000) +
                           "?ttl=0&recv_buf_size=4194304";
   int rc = 0;
   std::string out;
-  const auto j = run_scenario("perception_one_ball", kSeconds, kTarget, "--lcm-url '" + url + "'", &rc, &out);
+  const auto j = run_scenario(scenario, seconds, target, "--lcm-url '" + url + "'", &rc, &out);
   ASSERT_FALSE(j.is_null()) << "no summary.json; see " << out << ".log";
-  EXPECT_EQ(j.at("scenario"), "perception_one_ball");
+  EXPECT_EQ(j.at("scenario"), scenario);
+  EXPECT_EQ(j.at("balls"), balls);
   EXPECT_EQ(j.at("mode"), "lockstep");
   EXPECT_EQ(j.at("ball_source"), "perception");
-  EXPECT_GE(j.at("max_consecutive_catches").get<int>(), kTarget) << j.dump(2);
+  EXPECT_GE(j.at("max_consecutive_catches").get<int>(), target) << j.dump(2);
   // perception did publish (one BALL_STATE per frame set, 60 per simulated s) and tracked the ball in flight
   const auto& p = j.at("perception");
   EXPECT_GE(p.at("ball_states_per_s").get<double>(), 55.0) << p.dump(2);
@@ -85,6 +85,18 @@ TEST(Juggling, PerceptionOneBallLockstepThirtyCatchesInARow) {
   expect_clean_run(j, rc, out);
   // the recorded bus is 2 GB (camera frames): kept only when the test fails
   if (!::testing::Test::HasFailure()) std::remove((out + "/run.lcmlog").c_str());
+}
+}  // namespace
+
+TEST(Juggling, PerceptionOneBallLockstepThirtyCatchesInARow) {
+  expect_perception_run("perception_one_ball", 40, 30, 1);  // issue 5's 30 in a row
+}
+
+// Two balls with perception in the loop (seed profile, configs/scenarios/perception_two_balls.yaml): session 5,
+// 40 s simulated: 89 catches in a row, 0 drops, BALL_STATE 1.5 mm RMS, 134 s wall. Here 25 s: the pattern
+// running (>= 20 in a row), about 85 s of wall time.
+TEST(Juggling, PerceptionTwoBallsLockstepTwentyCatchesInARow) {
+  expect_perception_run("perception_two_balls", 25, 20, 2);
 }
 
 // Two balls under the seed profile (configs/scenarios/two_balls.yaml): the pattern started one ball at a time
