@@ -391,6 +391,7 @@ class Node {
       rq.released = balls_.at(released_ball_);
       rq.released_id = released_ball_;
       rq.t_released_s = release_s_;
+      rq.released_ratio_in_force = pl_.thrown_clearance_ratio(current_, rq.released, rq.released_id, rq.t_released_s);
     }
     const auto r = pl_.replan(rq);
     // how far the measured flight takes the ball from the nominal catch (the release error, seen at the catch)

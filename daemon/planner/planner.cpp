@@ -431,6 +431,10 @@ ReplanResult Planner::move_to(double t0, const JointVector& q_from, const JointV
   return r;
 }
 
+double Planner::thrown_clearance_ratio(const Plan& plan, const BallFlight& released, int id, double t) {
+  return checker_.window_ratio(plan, window(t, released, id, false), 1e-3, 1e-3);
+}
+
 double Planner::replan_coverage(const std::vector<Eigen::Vector2d>& offsets, double splice_after_s) {
   const Nominal& n = nominal_;
   if (!n.ok || offsets.empty()) return 0;
@@ -550,8 +554,9 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
       if (q.has_released) {
         const double rr =
             checker_.window_ratio(p, window(q.t_released_s, q.released, q.released_id, false), 1e-3, 1e-3);
-        if (rr > 1) {
-          r.why = "the hand would hit the ball just thrown (ratio " + std::to_string(rr) + ")";
+        if (rr > std::max(1.0, q.released_ratio_in_force) + 1e-9) {
+          r.why = "the hand would hit the ball just thrown (ratio " + std::to_string(rr) + ", the plan in force " +
+                  std::to_string(q.released_ratio_in_force) + ")";
           r.binding = LimitKind::Tracking;
           continue;
         }

@@ -137,6 +137,10 @@ struct ReplanRequest {
   BallFlight released;                //!< its measured flight
   int released_id = -1;
   double t_released_s = 0;            //!< its throw instant
+  //! the plan in force's clearance ratio against that ball (Planner::thrown_clearance_ratio): the new plan may
+  //! not come nearer to it than that (or than 1, the gripper's surface); the measured flight differs from the
+  //! planned one by the release scatter, and then the plan in force itself may graze it by a hundredth of a mm
+  double released_ratio_in_force = 1.0;
 };
 
 //! A re-planning answer.
@@ -188,6 +192,10 @@ class Planner {
   //! the next ball might reach the nominal catch point, a re-plan spliced `splice_after_s` after the throw
   //! instant into the nominal tail (the plan in force after a release). 0 without a feasible nominal.
   double replan_coverage(const std::vector<Eigen::Vector2d>& offsets_m, double splice_after_s);
+
+  //! Clearance ratio of `plan` against a ball thrown at t_released_s on `released` (the release window's clearance
+  //! part: <= 1 clear of palm and fingers, > 1 the ball penetrates by (ratio - 1) radii).
+  double thrown_clearance_ratio(const Plan& plan, const BallFlight& released, int released_id, double t_released_s);
 
   //! A rest-to-rest move from q_from to q_to starting at t0_s (duration grows until within limits).
   ReplanResult move_to(double t0_s, const JointVector& q_from, const JointVector& q_to, bool holding);

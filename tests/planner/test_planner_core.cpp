@@ -415,6 +415,15 @@ TEST(PlannerCore, ReplanKeepsClearOfTheBallJustThrown) {
   const auto hit = pl.replan(rq);
   EXPECT_FALSE(hit.ok);
   EXPECT_NE(hit.why.find("hit the ball just thrown"), std::string::npos) << "[" << hit.why << "]";
+  // ... unless the plan in force comes at least as near to that ball (the measured flight is off the planned
+  // one): a re-plan only may not be worse than what runs anyway
+  const double replanned = pl.thrown_clearance_ratio(clear.plan, rq.released, rq.released_id, rq.t_released_s);
+  EXPECT_GT(replanned, 1.0);
+  rq.released_ratio_in_force = replanned + 0.5;
+  const auto no_worse = pl.replan(rq);
+  ASSERT_TRUE(no_worse.ok) << no_worse.why;
+  EXPECT_LE(pl.thrown_clearance_ratio(no_worse.plan, rq.released, 0, 0.0), rq.released_ratio_in_force);
+  EXPECT_GT(pl.thrown_clearance_ratio(n.tail, rq.released, 0, 0.0), 1.0);  // the nominal tail would hit it too
 }
 
 // The two-ball nominal uses nearly all of joint 6's acceleration in its return: a re-plan absorbs a catch far
