@@ -71,7 +71,6 @@ void Controller::set_robot_commanding(bool commanding) {
   // only a robot seen commanding that stops drops the plan (at start-up it has not commanded yet)
   if (!commanding && fri_state_ == 1 && active) deactivate(Mode::kRobotStopped);
   fri_state_ = commanding ? 1 : 0;
-  robot_commanding_ = commanding;
 }
 
 bool Controller::robot_clock_gap(std::int64_t now_utime, std::int64_t last_status_utime) {
@@ -209,7 +208,7 @@ bool Controller::submit(PreparedPlan* plan) {
     std::snprintf(why, sizeof why, "plan %lld: controller is %s (no robot status yet)", id, to_string(status_.lifecycle));
     return reject(why);
   }
-  if (!robot_commanding_) {
+  if (fri_state_ == 0) {  // (-1, no IIWA_FRI_STATE yet: taken as commanding)
     std::snprintf(why, sizeof why, "plan %lld: the robot is not commanding (brakes or a fault on IIWA_FRI_STATE)", id);
     return reject(why);
   }

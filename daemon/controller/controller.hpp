@@ -48,7 +48,6 @@ class Controller {
   //! plan that ran on meanwhile; plans are rejected until it commands again. Without IIWA_FRI_STATE (a driver
   //! that does not publish it) the robot counts as commanding.
   void set_robot_commanding(bool commanding);
-  bool robot_commanding() const { return robot_commanding_; }
   //! Real-time: counts a watchdog period that passed without a status (while active).
   void count_missed_cycle();
   //! Real-time: counts a malformed message and keeps its reason.
@@ -95,7 +94,6 @@ class Controller {
   bool have_status_ = false;
   bool holding_ = false;
   bool freeze_pending_ = false;
-  bool robot_commanding_ = true;
   std::int8_t fri_state_ = -1;  //!< IIWA_FRI_STATE seen last: -1 none yet, 0 not commanding, 1 commanding
   std::int64_t last_freeze_utime_ = -1;  //!< robot time of the last fault dump frozen (-1: none yet)
   std::array<GripperEvent, kMaxQueuedEvents> events_{};

@@ -128,7 +128,6 @@ void ControllerNode::on_status(const lcm_recv_buf_t* rbuf, const char*, void* se
   n->status_in_size_ = size;
 }
 
-
 void ControllerNode::on_fri(const lcm_recv_buf_t* rbuf, const char*, void* self) {
   auto* n = static_cast<ControllerNode*>(self);
   auto& m = n->fri_msg_;
