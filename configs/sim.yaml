@@ -21,6 +21,7 @@ clock:
 fri:
   command_timeout_ms: 50      # [ms] sim time without a command in COMMANDING_ACTIVE -> brakes, monitoring
   start_guard_s: 0.25         # [s] commands this soon after the first status are ignored (drake-iiwa-driver)
+  command_max_age_ms: 10      # optional: [ms] a command answering an older status is late and ignored (a stalled client)
   steady_commands: 5          # consecutive periods with a command before COMMANDING_ACTIVE
   stiffness_nm_rad: [600, 600, 400, 400, 200, 100, 50]     # TORQUE mode joint impedance; all 0 = torque-only
   damping_nms_rad: [20, 20, 10, 10, 4, 2, 0.5]

@@ -129,24 +129,18 @@ class Node {
       last_message_ = std::string("controller rejected a plan: ") + m->last_rejection;
       spdlog::warn("{}", last_message_);
       if (phase_ == Phase::MovingToCatch) phase_ = Phase::WaitStatus;
-      // the controller holds a pose of its own (it re-latched: a stale status, a restart) and no plan of ours
-      // starts there: begin again from its pose (back to the catch configuration; a falling ball is relaunched)
+      // the controller holds a pose of its own, not our plan's end (it stopped on its own: a speed or range
+      // fault, a stale plan), and no plan of ours starts there
       else if (ctrl_holding_ && phase_ != Phase::WaitStatus && !current_.pieces.empty() &&
-               (ctrl_q_ - current_.sample(current_.t_end(), 0).q).norm() > kRelatchedRad) {
-        spdlog::warn("the controller holds its own pose: starting over from there");
-        phase_ = Phase::WaitStatus;
-        launch_at_s_ = -1;
-      }
+               (ctrl_q_ - current_.sample(current_.t_end(), 0).q).norm() > kRelatchedRad)
+        begin_again("the controller holds a pose of its own");
       on_rejected(m->last_rejection);
     }
     ctrl_rejected_ = m->plans_rejected;
     // the controller latched the measured pose again (the robot braked or faulted, a status gap, a restart): the
     // plan we sent is gone, the arm stands where it stopped; begin again from there once it takes commands
-    if (ctrl_activations_ >= 0 && m->activations != ctrl_activations_ && phase_ != Phase::WaitStatus) {
-      last_message_ = "the controller re-latched the arm (" + std::string(m->last_rejection) + "): starting over";
-      spdlog::warn("{}", last_message_);
-      start_over();
-    }
+    if (ctrl_activations_ >= 0 && m->activations != ctrl_activations_ && phase_ != Phase::WaitStatus)
+      begin_again("the controller re-latched the arm (" + std::string(m->last_rejection) + ")");
     ctrl_activations_ = m->activations;
   }
 
@@ -581,6 +575,15 @@ class Node {
         }
         break;
     }
+  }
+
+  // The arm follows no plan of ours any more: begin again from where the controller holds it (back to the catch
+  // configuration; a falling ball is dropped and relaunched). One path for a re-latch and for a controller that
+  // stopped on its own.
+  void begin_again(const std::string& why) {
+    last_message_ = why + ": starting over";
+    spdlog::warn("{}", last_message_);
+    start_over();
   }
 
   // Forgets the balls and goes back to the catch configuration (then launches, with --launch).

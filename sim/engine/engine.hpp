@@ -27,8 +27,10 @@ class Engine {
 
   //! Offers an IIWA_COMMAND; returns "" if accepted, else the reason (start guard, non-finite, range).
   std::string submit_arm_command(const ArmCommand& cmd);
-  //! True if the last rejected arm command was refused only by the start guard.
-  bool last_rejection_was_guard() const { return last_guard_; }
+  //! Why the last arm command not taken was ignored rather than rejected as malformed.
+  enum class Ignored { kNo, kStartGuard, kLate };
+  //! kStartGuard: refused only by the start guard; kLate: it answers a status older than fri.command_max_age_ms.
+  Ignored last_ignored() const { return last_ignored_; }
   //! Offers a SCHUNK_WSG_COMMAND; returns "" if accepted, else the reason.
   std::string submit_wsg_command(const WsgCommand& cmd);
   //! Applies a SIM_CONTROL request (RESET, LAUNCH, PERTURB, LAUNCH_TO_GRIPPER); "" or the reason.
@@ -101,7 +103,7 @@ class Engine {
   JointVector tau_motor_ = JointVector::Zero();  // last applied (saturated) joint torque
   JointVector tau_overlay_ = JointVector::Zero();
   JointVector q_prev_status_;
-  bool last_guard_ = false;
+  Ignored last_ignored_ = Ignored::kNo;
 
   WsgCommand wsg_cmd_;
   double wsg_ref_half_m_ = 0.055;    // servo reference per finger [m] (speed and acceleration limited)

@@ -24,7 +24,8 @@ double positive(const ConfigNode& n) {
 
 void load_fri(const ConfigNode& f, FriConfig& c) {
   f.check_keys({"command_timeout_ms", "start_guard_s", "steady_commands", "stiffness_nm_rad", "damping_nms_rad",
-                "position_stiffness_nm_rad", "position_damping_nms_rad", "speed_fault_factor", "position_margin_rad"});
+                "position_stiffness_nm_rad", "position_damping_nms_rad", "speed_fault_factor", "position_margin_rad",
+                "command_max_age_ms"});
   c.command_timeout_ms = positive(f["command_timeout_ms"]);
   c.start_guard_s = f["start_guard_s"].as_double();
   if (c.start_guard_s < 0) f["start_guard_s"].fail("must be >= 0");
@@ -36,6 +37,9 @@ void load_fri(const ConfigNode& f, FriConfig& c) {
   c.position_damping_nms_rad = joints(f["position_damping_nms_rad"]);
   c.speed_fault_factor = positive(f["speed_fault_factor"]);
   c.position_margin_rad = f.get("position_margin_rad", 0.0);
+  c.command_max_age_ms = f.get("command_max_age_ms", 10.0);
+  if (!(c.command_max_age_ms > 0) || !std::isfinite(c.command_max_age_ms))
+    f["command_max_age_ms"].fail("must be a positive number of milliseconds");
 }
 
 void load_clock(const ConfigNode& n, ClockConfig& c) {

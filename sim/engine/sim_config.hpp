@@ -16,6 +16,7 @@ namespace juggler::sim {
 struct FriConfig {
   double command_timeout_ms = 50;     //!< [ms] of sim time without a command -> brakes, back to monitoring
   double start_guard_s = 0.25;        //!< [s] commands this soon after the first status are ignored
+  double command_max_age_ms = 10;     //!< [ms] a command answering an older status is late: ignored
   int steady_commands = 5;            //!< consecutive periods with a command before COMMANDING_ACTIVE
   JointVector stiffness_nm_rad;       //!< TORQUE mode joint impedance (0 = torque-only)
   JointVector damping_nms_rad;        //!< TORQUE mode joint damping

@@ -58,6 +58,20 @@ void Runner::answered(Participant& p, int64_t utime) {
   p.misses = 0;
 }
 
+void Runner::count_arm_command(const std::string& why) {
+  if (why.empty()) {
+    ++stats_.commands_accepted;
+  } else if (engine_.last_ignored() == Engine::Ignored::kStartGuard) {
+    ++stats_.commands_guarded;  // drake-iiwa-driver ignores these silently; not a malformed command
+  } else if (engine_.last_ignored() == Engine::Ignored::kLate) {
+    if (++stats_.commands_late <= 3 || stats_.commands_late % 1000 == 0)  // a stalled client sends them by the hundred
+      std::fprintf(stderr, "juggler-sim: ignored late IIWA_COMMAND #%lld: %s\n", static_cast<long long>(stats_.commands_late),
+                   why.c_str());
+  } else {
+    reject(kArmCommand, why);
+  }
+}
+
 void Runner::on_arm_command(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
   ArmCommand cmd;
   std::string why = decode_arm_command(rbuf->data, static_cast<int>(rbuf->data_size), cmd);
@@ -72,14 +86,7 @@ void Runner::on_arm_command(const lcm::ReceiveBuffer* rbuf, const std::string& c
         if (p.name == "controller") answered(p, cmd.utime);
     return;
   }
-  why = engine_.submit_arm_command(cmd);
-  if (why.empty()) {
-    ++stats_.commands_accepted;
-  } else if (engine_.last_rejection_was_guard()) {
-    ++stats_.commands_guarded;  // drake-iiwa-driver ignores these silently; not a malformed command
-  } else {
-    reject(channel, why);
-  }
+  count_arm_command(engine_.submit_arm_command(cmd));
   if (answers_now) {
     if (stats_.answer_us.size() < answer_us_capacity_)
       stats_.answer_us.push_back(static_cast<float>(1e6 * seconds(Clock::now() - published_at_)));
@@ -158,11 +165,7 @@ void Runner::publish_outputs() {
   publish_fri_state(false);
   publish_events();
   if (responder_) {
-    const ArmCommand cmd = responder_(engine_.arm_status());
-    const std::string why = engine_.submit_arm_command(cmd);
-    if (why.empty()) ++stats_.commands_accepted;
-    else if (engine_.last_rejection_was_guard()) ++stats_.commands_guarded;
-    else reject(kArmCommand, why);
+    count_arm_command(engine_.submit_arm_command(responder_(engine_.arm_status())));
   }
 }
 
@@ -198,6 +201,7 @@ void Runner::publish_sim_status(bool force) {
   m.overruns = stats_.overruns;
   m.commands_accepted = stats_.commands_accepted;
   m.commands_guarded = stats_.commands_guarded;
+  m.commands_late = stats_.commands_late;
   m.lockstep_timeouts = stats_.lockstep_timeouts;
   m.statuses_dropped = stats_.statuses_dropped;
   m.commands_dropped = stats_.commands_dropped;

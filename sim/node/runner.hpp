@@ -25,6 +25,7 @@ struct RunStats {
   int64_t lockstep_timeouts = 0;     //!< lockstep: answers that did not come within the wait timeout
   int64_t commands_accepted = 0;
   int64_t commands_guarded = 0;      //!< ignored by the start command guard
+  int64_t commands_late = 0;         //!< ignored: they answer a status older than fri.command_max_age_ms
   int64_t statuses_dropped = 0;      //!< IIWA_STATUS not sent (faults.drop_status_fraction)
   int64_t commands_dropped = 0;      //!< IIWA_COMMAND received and ignored (faults.drop_command_fraction)
   std::map<std::string, int64_t> rejected;  //!< per channel
@@ -72,6 +73,8 @@ class Runner {
   void on_control(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_ack(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void reject(const std::string& channel, const std::string& reason);
+  //! Counts the outcome of one submit_arm_command: accepted, ignored (start guard, late) or rejected.
+  void count_arm_command(const std::string& why);
   void answered(Participant& p, int64_t utime);
   void apply_control(const ControlRequest& req);
   void apply_due_controls();

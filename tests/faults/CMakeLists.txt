@@ -24,7 +24,8 @@ if(TARGET juggler-run AND TARGET juggler-sim AND TARGET juggler-controller AND T
   target_compile_definitions(test_fault_scenarios PRIVATE JUGGLER_RUN_BIN="$<TARGET_FILE:juggler-run>"
                                                           JUGGLER_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/runs")
   add_dependencies(test_fault_scenarios juggler-run juggler-sim juggler-controller juggler-planner juggler-inject)
-  foreach(t MalformedMessagesOnEveryChannelCrashNothingAndAreCounted PlannerKilledMidRunIsRestartedAndTheRunGoesOn)
+  foreach(t MalformedMessagesOnEveryChannelCrashNothingAndAreCounted PlannerKilledMidRunIsRestartedAndTheRunGoesOn
+            StalledControllerIsBrakedAndResumesWithoutTheBacklog)
     add_test(NAME faults_scenario_${t} COMMAND test_fault_scenarios --gtest_filter=FaultScenarios.${t})
     set_tests_properties(faults_scenario_${t} PROPERTIES LABELS integration TIMEOUT 60)
   endforeach()

@@ -130,3 +130,31 @@ TEST(FaultScenarios, PlannerKilledMidRunIsRestartedAndTheRunGoesOn) {
   EXPECT_EQ(rc, 0) << "see " << log;
 }
 
+
+TEST(FaultScenarios, StalledControllerIsBrakedAndResumesWithoutTheBacklog) {
+  int rc = 0;
+  std::string log;
+  const json j = run_scenario("fault_controller_stall", &rc, &log);
+  ASSERT_FALSE(j.is_null()) << "no summary.json; see " << log;
+  const auto& f = j.at("faults").at("list").at(0);
+  EXPECT_EQ(f.at("kind"), "pause");
+  EXPECT_EQ(f.at("process"), "controller");
+  ASSERT_TRUE(f.at("injected").at("fired").get<bool>()) << f.dump(2);
+  EXPECT_TRUE(f.at("survived").get<bool>()) << f.at("reason");
+  expect_went_on(j, f);
+  // Stopped, not killed: the same controller ran to the end.
+  for (const auto& e : f.at("observed").at("exits")) EXPECT_TRUE(e.at("at_stop").get<bool>()) << e.dump();
+  const auto& b = f.at("observed").at("before");
+  const auto& a = f.at("observed").at("after");
+  // The robot braked on the command timeout, ignored the answers to the statuses that had queued up (hundreds in
+  // a 1 s stall), and commands again at the end without a fault; the controller came back on the braked pose.
+  EXPECT_GT(j.at("sim").at("brakes_events").get<long>(), 0);
+  EXPECT_GT(a.at("sim").at("commands_late").get<long>(), b.at("sim").at("commands_late").get<long>() + 100);
+  EXPECT_FALSE(a.at("fri").at("brakes_engaged").get<bool>());
+  EXPECT_EQ(a.at("fri").at("fault").get<int>(), 0) << a.at("fri").at("fault_detail");
+  EXPECT_GT(a.at("controller").at("activations").get<long>(), b.at("controller").at("activations").get<long>());
+  EXPECT_EQ(a.at("controller").at("faults").get<long>(), b.at("controller").at("faults").get<long>());
+  EXPECT_GE(f.at("observed").at("catches_after").get<int>(), 5) << "juggling did not resume";
+  EXPECT_TRUE(j.at("faults").at("survived").get<bool>());
+  EXPECT_EQ(rc, 0) << "see " << log;
+}

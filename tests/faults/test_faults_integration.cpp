@@ -252,7 +252,9 @@ TEST(Faults, ReplayCheckPassesOnARecordedRunAndFailsOnACorruptedCommand) {
   std::remove(log.c_str());
   pid_t logger = -1;
   {
-    const std::string url_arg = "--lcm-url=" + url;
+    // a 2 MB receive buffer: with the default (~200 kB, 0.17 s of this bus) a logger starved for a moment
+    // lost the one PLAN of the run once (ctest, session 6)
+    const std::string url_arg = "--lcm-url=" + url + "&recv_buf_size=2097152";
     const char* argv[] = {"lcm-logger", "-f", url_arg.c_str(), log.c_str(), nullptr};
     ASSERT_EQ(posix_spawnp(&logger, "lcm-logger", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
   }

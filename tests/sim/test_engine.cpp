@@ -12,7 +12,7 @@ TEST(FriSessionEngine, StartGuardRejectsEarlyCommands) {
   const JointVector q0 = e.arm_status().q_rad;
   const std::string why = e.submit_arm_command(hold(e, q0));
   EXPECT_NE(why.find("start guard"), std::string::npos) << why;
-  EXPECT_TRUE(e.last_rejection_was_guard());
+  EXPECT_EQ(e.last_ignored(), Engine::Ignored::kStartGuard);
   // 0.2 s of commands inside the 0.25 s guard: never active, brakes on.
   for (int k = 0; k < 200; ++k) {
     EXPECT_FALSE(e.submit_arm_command(hold(e, q0)).empty());
@@ -262,6 +262,41 @@ TEST(BadInput, NonFiniteAndOutOfRangeCommandsAreRejected) {
   EXPECT_EQ(e.submit_arm_command(hold(e, q0)), "");  // still alive and accepting
 }
 
+TEST(FriSessionEngine, LateCommandsNeitherKeepNorRestartTheSession) {
+  // A client that stalled answers its backlog: each command answers a status that is history. Kept commanding
+  // by them, the arm would be driven with the state of long ago; they count as no command at all.
+  Engine e(default_config());
+  const JointVector q0 = e.arm_status().q_rad;
+  ASSERT_GT(activate(e, q0), 0);
+  const int64_t stalled_at = e.utime();
+  ArmCommand late = hold(e, q0);
+  int64_t braked_at = -1;
+  for (int k = 0; k < 200 && braked_at < 0; ++k) {
+    late.utime = stalled_at + k * 100;  // the backlog goes on slower than the robot clock
+    const std::string why = e.submit_arm_command(late);
+    if (e.utime() - late.utime > 10000) {  // fri.command_max_age_ms
+      EXPECT_NE(why.find("late: answers the status of"), std::string::npos) << why;
+      EXPECT_EQ(e.last_ignored(), Engine::Ignored::kLate);
+    } else {
+      EXPECT_EQ(why, "");
+    }
+    e.step_period();
+    if (e.fri_state().brakes) braked_at = e.utime();
+  }
+  ASSERT_GT(braked_at, 0);
+  // the last fresh command answered the status of stalled_at + 10 ms
+  EXPECT_NEAR((braked_at - stalled_at) * 1e-3, 10.0 + 50.0, 3.0);  // command_max_age_ms + command_timeout_ms
+  // Late commands do not restart the session either...
+  for (int k = 0; k < 100; ++k) {
+    late.utime = e.utime() - 20000;
+    EXPECT_FALSE(e.submit_arm_command(late).empty());
+    e.step_period();
+    ASSERT_TRUE(e.fri_state().brakes);
+  }
+  // ...fresh ones do.
+  EXPECT_GT(activate(e, e.arm_status().q_rad), 0);
+}
+
 TEST(BadInput, BadConfigNamesTheKey) {
   auto load = [](const std::string& text) { return load_sim_config(ConfigNode::parse(text, "test.yaml")); };
   YAML::Node base = YAML::LoadFile(config_dir() + "/sim.yaml");
@@ -294,6 +329,9 @@ TEST(BadInput, BadConfigNamesTheKey) {
   n = YAML::Clone(base);
   n["clock"]["period_us"] = 3000;
   expect_error(n, "period_us");
+  n = YAML::Clone(base);
+  n["fri"]["command_max_age_ms"] = -1;
+  expect_error(n, "command_max_age_ms");
 }
 
 }  // namespace

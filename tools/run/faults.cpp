@@ -160,6 +160,11 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
         // the braked pose (no pull toward the plan that ran on: no robot fault), the planner starting over
         v.need(a.brakes_events > b.brakes_events, "the brakes engaged while it stood still",
                "the brakes never engaged during the pause");
+        // back, it first answers the statuses that queued up meanwhile: the robot must not take those
+        v.need(a.commands_late > b.commands_late,
+               "the robot ignored " + std::to_string(a.commands_late - b.commands_late) +
+                   " late commands (answers to the statuses that queued up)",
+               "no late command seen: did the controller skip its backlog, or did the robot take it?");
         v.need(a.fri_fault == 0 && !a.brakes_engaged && a.session_state == 4,
                "the robot commands again at the end (brakes released, no fault)",
                "the robot is not commanding at the end (session " + std::to_string(a.session_state) + ", brakes " +

@@ -294,6 +294,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
       c.sim_rejected = r;
       c.statuses_dropped = m.statuses_dropped;
       c.commands_dropped = m.commands_dropped;
+      c.commands_late = m.commands_late;
       c.releases_perturbed = m.releases_perturbed;
       c.lockstep_timeouts = m.lockstep_timeouts;
     }
@@ -322,6 +323,7 @@ nlohmann::json to_json(const Counters& c) {
                    {"rejected_by_channel", c.sim_rejected_by_channel},
                    {"statuses_dropped", c.statuses_dropped},
                    {"commands_dropped", c.commands_dropped},
+                   {"commands_late", c.commands_late},
                    {"releases_perturbed", c.releases_perturbed},
                    {"lockstep_timeouts", c.lockstep_timeouts},
                    {"status_time_s", c.sim_status_utime * 1e-6}}},

@@ -21,6 +21,7 @@ struct Counters {
   long sim_rejected = 0;       //!< over every channel
   std::map<std::string, long> sim_rejected_by_channel;
   long statuses_dropped = 0, commands_dropped = 0, releases_perturbed = 0, lockstep_timeouts = 0;
+  long commands_late = 0;      //!< IIWA_COMMAND the robot ignored: answers to a status older than fri.command_max_age_ms
   // controller (CONTROLLER_STATUS)
   long controller_statuses = 0;
   int64_t controller_utime = -1;
