@@ -16,7 +16,8 @@ struct Row {
   std::string scenario;
   int target;  //!< consecutive catches wanted (full length)
   //! [s] simulated time of the full-length run: the target at the pattern's beat plus the start (one ball 0.85 s,
-  //! two balls 0.43 s); 0: the scenario's own duration (patterns the envelope has not: they only report why)
+  //! two balls 0.43 s; two balls get 40 % more, as a run is one drop from short); 0: the scenario's own duration
+  //! (patterns the envelope has not: they only report why)
   double full_s = 0;
 };
 
@@ -38,9 +39,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   const std::vector<Row> rows = {
       {"one_ball_0p2", 500, 460},        {"one_ball_0p5", 500},      {"one_ball_max", 500, 460},
-      {"seed_one_ball_0p75", 100},       {"seed_one_ball_2m", 100},  {"two_balls", 300, 150},
+      {"seed_one_ball_0p75", 100},       {"seed_one_ball_2m", 100},  {"two_balls", 300, 180},
       {"three_balls", 200},              {"four_balls", 100},        {"perception_one_ball", 200, 190},
-      {"perception_three_balls", 100},   {"realtime_one_ball", 100, 100}};
+      {"perception_two_balls", 100, 50}, {"perception_three_balls", 100},   {"realtime_one_ball", 100, 100}};
   std::vector<Row> all_rows = rows;
   if (faults)
     for (const char* f : {"fault_release_perturbed", "fault_ball_noise", "fault_packet_drops", "fault_planner_kill",

@@ -290,6 +290,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
         c.sim_rejected_by_channel[m.rejected_channel[i]] = m.rejected_count[i];
       }
       s.sim_rejected = r;
+      s.commands_late = m.commands_late;
       c.sim_status_utime = m.utime;
       c.sim_rejected = r;
       c.statuses_dropped = m.statuses_dropped;
@@ -376,7 +377,8 @@ nlohmann::json to_json(const Summary& s) {
   j["perception"]["position_rms_mm"] = s.perception_samples ? nlohmann::json(s.perception_position_rms_mm)
                                                             : nlohmann::json(nullptr);  // of the balls in flight
   j["perception"]["samples"] = s.perception_samples;
-  j["sim"] = {{"rejected_messages", s.sim_rejected}, {"brakes_events", s.brakes_events}};
+  j["sim"] = {{"rejected_messages", s.sim_rejected}, {"commands_late", s.commands_late},
+              {"brakes_events", s.brakes_events}};
   j["log"] = {{"events", s.events_read}, {"malformed", s.malformed}, {"implausible", s.implausible}};
   if (!s.log_error.empty()) j["log_error"] = s.log_error;
   return j;

@@ -68,6 +68,7 @@ struct Summary {
   juggler::perception::StateScore perception;  //!< every BALL_STATE against BALL_TRUTH at its utime
   // simulator
   long sim_rejected = 0;
+  long commands_late = 0;                    //!< IIWA_COMMAND the robot ignored as late (fri.command_max_age_ms)
   long brakes_events = 0;
   std::string log_error;                     //!< where a truncated/corrupt log broke, empty when whole
   long events_read = 0;
