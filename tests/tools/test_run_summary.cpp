@@ -88,12 +88,17 @@ TEST(RunSummary, CatchPointAtItsInstantAndReleaseAtTheEvent) {
     ev.velocity[2] = 2.0 - 9.81 * 0.002 + 0.02;  // 1 % above the plan
     ev.detail = "left the fingers";
     log.put("SIM_EVENT", 802'000, ev);
+    // a release a beat after the one PLANNER_STATUS still names (the status not yet updated): not that throw,
+    // so not scored (compared with it, this ball would be a 400 % error)
+    ev.utime = 1'650'000;
+    ev.velocity[2] = 1.5;
+    log.put("SIM_EVENT", 1'650'000, ev);
   }
   const auto robot = juggler::load_robot("iiwa7", "manufacturer");
   const auto s = juggler::run::summarize_log(path, robot);
   unlink(path.c_str());
   EXPECT_TRUE(s.log_error.empty()) << s.log_error;
   EXPECT_NEAR(s.catch_position_error_rms_mm, 3.0, 1e-6);
-  EXPECT_EQ(s.releases, 1);
+  EXPECT_EQ(s.releases, 2);
   EXPECT_NEAR(s.release_velocity_error_rms_pct, 1.0, 1e-6);
 }

@@ -24,6 +24,7 @@
 namespace juggler::run {
 namespace {
 constexpr double kCatchSampleS = 0.002;  //!< [s] a ground-truth sample this soon after a catch instant scores it
+constexpr double kReleaseMatchS = 0.1;  //!< [s] a RELEASE this near the planned throw instant is that throw
 
 double rms(double sum_sq, long n) { return n ? std::sqrt(sum_sq / n) : 0.0; }
 
@@ -190,12 +191,16 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
           ++s.catches;
           s.max_consecutive_catches = std::max(s.max_consecutive_catches, ++consecutive);
           break;
-        case juggler::sim_event_t::TYPE_RELEASE:
+        case juggler::sim_event_t::TYPE_RELEASE: {
           ++s.releases;
-          if (have_planner && planner.next_release_ball == m.ball_id && planner.next_release_utime > 0) {
+          const double dt_s = 1e-6 * static_cast<double>(m.utime - planner.next_release_utime);
+          // Matched to the planned throw only when it comes within kReleaseMatchS of it: a PLANNER_STATUS that
+          // still names the throw before (one beat earlier) once made a 1.7 m/s ball a 400 % error, and the
+          // run's RMS 21.7 % (bench juggling, one_ball_max, session 6).
+          if (have_planner && planner.next_release_ball == m.ball_id && planner.next_release_utime > 0 &&
+              std::abs(dt_s) < kReleaseMatchS) {
             // the planned throw velocity is the ball's at the throw instant; the simulator reports the release
             // once the ball has been off a finger for a while (sim events.release_ms): compare at that utime
-            const double dt_s = 1e-6 * static_cast<double>(m.utime - planner.next_release_utime);
             double d2 = 0, n2 = 0;
             for (int k = 0; k < 3; ++k) {
               const double planned = planner.next_release_velocity[k] - (k == 2 ? kGravity * dt_s : 0.0);
@@ -208,6 +213,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
             }
           }
           break;
+        }
         case juggler::sim_event_t::TYPE_DROP:
           ++s.drops;
           consecutive = 0;
