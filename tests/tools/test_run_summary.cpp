@@ -1,6 +1,7 @@
 // juggler-run's summary from a synthetic log: the catch point scored against the ball at the catch instant
 // (ground truth taken back to it; a point announced only after its instant not scored), the release velocity
-// against the plan at the release event's instant.
+// against the plan at the release event's instant, both whatever ids the planner's ball source gives the balls
+// (perception's track ids are not the simulator's).
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 #include <unistd.h>
@@ -43,10 +44,10 @@ juggler::planner_status_t status(int64_t utime, int64_t catch_utime, const doubl
   s.utime = utime;
   s.num_balls = 1;
   s.next_catch_utime = catch_utime;
-  s.next_catch_ball = 0;
+  s.next_catch_ball = 7;  // a perception track id: not the simulator's ball 0
   for (int k = 0; k < 3; ++k) s.next_catch_position[k] = p[k];
   s.next_release_utime = 800'000;
-  s.next_release_ball = 0;
+  s.next_release_ball = 7;
   s.next_release_velocity[2] = 2.0;
   return s;
 }
@@ -54,12 +55,12 @@ juggler::planner_status_t status(int64_t utime, int64_t catch_utime, const doubl
 juggler::ball_truth_t truth(int64_t utime, const double p[3], double vz) {
   juggler::ball_truth_t b{};
   b.utime = utime;
-  b.num_balls = 1;
-  b.id = {0};
-  b.position = {{p[0], p[1], p[2]}};
-  b.velocity = {{0, 0, vz}};
-  b.radius = {0.02};
-  b.phase = {juggler::ball_truth_t::PHASE_FLIGHT};
+  b.num_balls = 2;  // the other ball in the air, 0.3 m above: the ball scored is the one nearest the point
+  b.id = {0, 1};
+  b.position = {{p[0], p[1], p[2]}, {p[0], p[1], p[2] + 0.3}};
+  b.velocity = {{0, 0, vz}, {0, 0, 1.0}};
+  b.radius = {0.02, 0.02};
+  b.phase = {juggler::ball_truth_t::PHASE_FLIGHT, juggler::ball_truth_t::PHASE_FLIGHT};
   return b;
 }
 
@@ -100,5 +101,7 @@ TEST(RunSummary, CatchPointAtItsInstantAndReleaseAtTheEvent) {
   EXPECT_TRUE(s.log_error.empty()) << s.log_error;
   EXPECT_NEAR(s.catch_position_error_rms_mm, 3.0, 1e-6);
   EXPECT_EQ(s.releases, 2);
+  EXPECT_EQ(s.catches_scored, 1);
+  EXPECT_EQ(s.releases_scored, 1);
   EXPECT_NEAR(s.release_velocity_error_rms_pct, 1.0, 1e-6);
 }

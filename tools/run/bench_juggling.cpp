@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -90,7 +91,7 @@ int main(int argc, char** argv) {
                 j["scenario"].get<std::string>().c_str(), j["balls"].get<int>(),
                 j["profile"].get<std::string>().c_str(), j["duration_s"].get<double>(), j["catches"].get<int>(),
                 j["drops"].get<int>(), j["max_consecutive_catches"].get<int>(),
-                j["catch_position_error_rms_mm"].get<double>(), viol,
+                j["catch_position_error_rms_mm"].is_number() ? j["catch_position_error_rms_mm"].get<double>() : NAN, viol,
                 j["controller"]["period_us_p99"].get<double>(), j["planner"]["solve_ms_p99"].get<double>(),
                 j["ok"].get<bool>() ? "yes" : "no");
   }

@@ -27,6 +27,13 @@ std::string timestamp() {
   return buf;
 }
 
+//! `x` with `decimals` digits after the point.
+std::string fixed(double x, int decimals) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
+  return buf;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -123,8 +130,10 @@ int main(int argc, char** argv) {
     std::printf("\n== %s: %s\n", scen.name.c_str(), ok ? "OK" : "NOT OK");
     std::printf("simulated %.1f s in %.1f s wall; catches %d (max %d in a row), drops %d, releases %d\n",
                 sum.duration_s, wall_s, sum.catches, sum.max_consecutive_catches, sum.drops, sum.releases);
-    std::printf("catch position error rms %.1f mm; release velocity error rms %.2f %%\n",
-                sum.catch_position_error_rms_mm, sum.release_velocity_error_rms_pct);
+    std::printf("catch position error rms %s (%ld catch points); release velocity error rms %s (%ld throws)\n",
+                sum.catches_scored ? (fixed(sum.catch_position_error_rms_mm, 1) + " mm").c_str() : "n/a", sum.catches_scored,
+                sum.releases_scored ? (fixed(sum.release_velocity_error_rms_pct, 2) + " %").c_str() : "n/a",
+                sum.releases_scored);
     std::printf("limit violations: velocity %ld, torque %ld, position %ld\n", sum.limit_violations.at("velocity"),
                 sum.limit_violations.at("torque"), sum.limit_violations.at("position"));
     std::printf("controller period p50/p99/max %.0f/%.0f/%.0f us, missed %ld; planner solve p50/p99 %.2f/%.2f ms, "

@@ -150,12 +150,17 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
           // the first ground-truth sample at or after the catch instant, taken back to it along the ball's
           // velocity; a catch point the planner announced only after its instant (a late re-plan) is not scored
           const double dt_s = 1e-6 * static_cast<double>(m.utime - planner.next_catch_utime);
+          // The ball scored is the one nearest the point: the planner names balls by the ids of its source, and
+          // perception's track ids are not the simulator's (with them nothing was scored, and 0 mm was printed).
+          double best_d2 = -1;
           for (int b = 0; b < m.num_balls && dt_s <= kCatchSampleS; ++b) {
-            if (m.id[b] != planner.next_catch_ball) continue;
             double d2 = 0;
             for (int k = 0; k < 3; ++k)
               d2 += std::pow(m.position[b][k] - dt_s * m.velocity[b][k] - planner.next_catch_position[k], 2);
-            catch_err_sq += d2 * 1e6;
+            if (best_d2 < 0 || d2 < best_d2) best_d2 = d2;
+          }
+          if (best_d2 >= 0) {
+            catch_err_sq += best_d2 * 1e6;
             ++catch_err_n;
           }
         }
@@ -194,10 +199,11 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
         case juggler::sim_event_t::TYPE_RELEASE: {
           ++s.releases;
           const double dt_s = 1e-6 * static_cast<double>(m.utime - planner.next_release_utime);
-          // Matched to the planned throw only when it comes within kReleaseMatchS of it: a PLANNER_STATUS that
+          // Matched to the planned throw by its time alone (one hand lets go of one ball at a time; the ball ids
+          // of perception are not the simulator's), and only within kReleaseMatchS of it: a PLANNER_STATUS that
           // still names the throw before (one beat earlier) once made a 1.7 m/s ball a 400 % error, and the
           // run's RMS 21.7 % (bench juggling, one_ball_max, session 6).
-          if (have_planner && planner.next_release_ball == m.ball_id && planner.next_release_utime > 0 &&
+          if (have_planner && planner.next_release_ball >= 0 && planner.next_release_utime > 0 &&
               std::abs(dt_s) < kReleaseMatchS) {
             // the planned throw velocity is the ball's at the throw instant; the simulator reports the release
             // once the ball has been off a finger for a while (sim events.release_ms): compare at that utime
@@ -313,6 +319,8 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
   if (first_utime >= 0) s.duration_s = (clock.now - first_utime) * 1e-6;
   s.catch_position_error_rms_mm = rms(catch_err_sq, catch_err_n);
   s.release_velocity_error_rms_pct = rms(release_err_sq, release_err_n);
+  s.catches_scored = catch_err_n;
+  s.releases_scored = release_err_n;
   s.perception = perception.finish();
   s.perception_samples = s.perception.flight_matched;
   if (s.perception_samples) s.perception_position_rms_mm = s.perception.flight_rms_mm();
@@ -370,8 +378,12 @@ nlohmann::json to_json(const Summary& s) {
   j["ball_contacts"] = s.ball_contacts;
   j["arm_collisions"] = s.arm_collisions;
   j["max_consecutive_catches"] = s.max_consecutive_catches;
-  j["catch_position_error_rms_mm"] = s.catch_position_error_rms_mm;
-  j["release_velocity_error_rms_pct"] = s.release_velocity_error_rms_pct;
+  // null when nothing was scored (no planned catch or throw to compare with), not a perfect 0
+  j["catch_position_error_rms_mm"] = s.catches_scored ? nlohmann::json(s.catch_position_error_rms_mm) : nlohmann::json(nullptr);
+  j["release_velocity_error_rms_pct"] =
+      s.releases_scored ? nlohmann::json(s.release_velocity_error_rms_pct) : nlohmann::json(nullptr);
+  j["catches_scored"] = s.catches_scored;
+  j["releases_scored"] = s.releases_scored;
   j["limit_violations"] = s.limit_violations;
   j["controller"] = {{"period_us_p50", s.period_us_p50}, {"period_us_p99", s.period_us_p99},
                      {"period_us_max", s.period_us_max}, {"missed_cycles", s.missed_cycles},

@@ -54,6 +54,8 @@ struct Summary {
   int max_consecutive_catches = 0;
   double catch_position_error_rms_mm = 0;    //!< [mm] planner's predicted catch point vs the true ball at that instant
   double release_velocity_error_rms_pct = 0; //!< [%] release velocity vs the planned one
+  long catches_scored = 0;                   //!< planned catch points scored (0: the error above means nothing)
+  long releases_scored = 0;                  //!< RELEASE events matched to a planned throw
   std::map<std::string, long> limit_violations;  //!< by kind: velocity, torque, position
   double duration_s = 0;                     //!< [s] simulated time covered by the log
   // controller
