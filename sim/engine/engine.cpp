@@ -132,14 +132,6 @@ std::string Engine::submit_arm_command(const ArmCommand& cmd) {
   if (!cmd.has_positions && !cmd.has_torques) return "empty command (no positions, no torques)";
   if (cmd.utime < 0 || cmd.utime > utime_)
     return "utime " + std::to_string(cmd.utime) + " is not a status time (now " + std::to_string(utime_) + ")";
-  if (utime_ - cmd.utime > static_cast<int64_t>(cfg_.fri.command_max_age_ms * 1000)) {
-    // The robot takes a command for the cycle it answers: one computed from a status this old (a client that
-    // stalled and is answering its backlog) would drive today's arm with yesterday's state. Not a fresh command:
-    // it neither keeps the session commanding nor restarts it.
-    last_ignored_ = Ignored::kLate;
-    return "late: answers the status of " + std::to_string((utime_ - cmd.utime) / 1000) + " ms ago (fri.command_max_age_ms " +
-           fmt(cfg_.fri.command_max_age_ms, 0) + ")";
-  }
   if (cmd.has_positions) {
     if (!finite(cmd.q_rad)) return "non-finite joint_position";
     for (int i = 0; i < kNumJoints; ++i) {
@@ -151,6 +143,14 @@ std::string Engine::submit_arm_command(const ArmCommand& cmd) {
     }
   }
   if (cmd.has_torques && !finite(cmd.tau_nm)) return "non-finite joint_torque";
+  if (utime_ - cmd.utime > static_cast<int64_t>(cfg_.fri.command_max_age_ms * 1000)) {
+    // The robot takes a command for the cycle it answers: one computed from a status this old (a client that
+    // stalled and is answering its backlog) would drive today's arm with yesterday's state. Not a fresh command:
+    // it neither keeps the session commanding nor restarts it.
+    last_ignored_ = Ignored::kLate;
+    return "late: answers the status of " + std::to_string((utime_ - cmd.utime) / 1000) + " ms ago (fri.command_max_age_ms " +
+           fmt(cfg_.fri.command_max_age_ms, 0) + ")";
+  }
   const std::string why = session_.on_command(utime_, cmd.has_torques ? CommandMode::kTorque : CommandMode::kPosition);
   if (!why.empty()) {
     if (why.rfind("start guard", 0) == 0) last_ignored_ = Ignored::kStartGuard;

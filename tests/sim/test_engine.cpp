@@ -1,4 +1,5 @@
 // The engine in-process: FRI session, gravity compensation, saturation, brakes, faults, bad commands.
+#include <cmath>
 #include <random>
 
 #include "robot_kdl.hpp"
@@ -286,14 +287,18 @@ TEST(FriSessionEngine, LateCommandsNeitherKeepNorRestartTheSession) {
   ASSERT_GT(braked_at, 0);
   // the last fresh command answered the status of stalled_at + 10 ms
   EXPECT_NEAR((braked_at - stalled_at) * 1e-3, 10.0 + 50.0, 3.0);  // command_max_age_ms + command_timeout_ms
-  // Late commands do not restart the session either...
+  // Late commands do not restart the session either (fresh ones do, below).
   for (int k = 0; k < 100; ++k) {
     late.utime = e.utime() - 20000;
     EXPECT_FALSE(e.submit_arm_command(late).empty());
     e.step_period();
     ASSERT_TRUE(e.fri_state().brakes);
   }
-  // ...fresh ones do.
+  // A late command that is also malformed is rejected as malformed (counted, with its reason), not ignored.
+  late.utime = e.utime() - 20000;
+  late.tau_nm(3) = std::nan("");
+  EXPECT_EQ(e.submit_arm_command(late), "non-finite joint_torque");
+  EXPECT_EQ(e.last_ignored(), Engine::Ignored::kNo);
   EXPECT_GT(activate(e, e.arm_status().q_rad), 0);
 }
 

@@ -3,7 +3,6 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
-#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -77,8 +76,19 @@ int main(int argc, char** argv) {
     std::cout << nlohmann::json{{"bench", "juggling"}, {"runs", all}}.dump(2) << "\n";
     return 0;
   }
-  std::printf("%-24s %-6s %-13s %5s %7s %6s %8s %9s %9s %7s %8s %s\n", "scenario", "balls", "profile", "sim_s",
-              "catches", "drops", "max_row", "catch_mm", "viol", "ctl_p99", "solve99", "ok");
+  // ctl_p99: the controller's period p99 [us] in real time; in lockstep the period is the simulation's pace, not
+  // the controller's timing, and is left out. rel_pct: release velocity error RMS [%].
+  std::printf("%-24s %-6s %-13s %5s %7s %6s %8s %9s %8s %9s %7s %8s %s\n", "scenario", "balls", "profile", "sim_s",
+              "catches", "drops", "max_row", "catch_mm", "rel_pct", "viol", "ctl_p99", "solve99", "ok");
+  // a number right-aligned in `width` columns, or "-" when there is none (nothing scored, or lockstep)
+  auto cell = [](const nlohmann::json& v, int width, int decimals) {
+    char buf[32];
+    if (v.is_number())
+      std::snprintf(buf, sizeof buf, "%*.*f", width, decimals, v.get<double>());
+    else
+      std::snprintf(buf, sizeof buf, "%*s", width, "-");
+    return std::string(buf);
+  };
   for (const auto& j : all) {
     if (j.contains("faults") && !j["faults"]["list"].empty()) continue;  // the fault table below
     if (j.contains("error")) {
@@ -87,13 +97,14 @@ int main(int argc, char** argv) {
     }
     long viol = 0;
     for (auto& [k, v] : j["limit_violations"].items()) viol += v.get<long>();
-    std::printf("%-24s %-6d %-13s %5.0f %7d %6d %8d %9.1f %9ld %7.0f %8.2f %s\n",
+    const bool realtime = j["mode"] == "realtime";
+    std::printf("%-24s %-6d %-13s %5.0f %7d %6d %8d %s %s %9ld %s %8.2f %s\n",
                 j["scenario"].get<std::string>().c_str(), j["balls"].get<int>(),
                 j["profile"].get<std::string>().c_str(), j["duration_s"].get<double>(), j["catches"].get<int>(),
                 j["drops"].get<int>(), j["max_consecutive_catches"].get<int>(),
-                j["catch_position_error_rms_mm"].is_number() ? j["catch_position_error_rms_mm"].get<double>() : NAN, viol,
-                j["controller"]["period_us_p99"].get<double>(), j["planner"]["solve_ms_p99"].get<double>(),
-                j["ok"].get<bool>() ? "yes" : "no");
+                cell(j["catch_position_error_rms_mm"], 9, 1).c_str(), cell(j["release_velocity_error_rms_pct"], 8, 2).c_str(),
+                viol, cell(realtime ? j["controller"]["period_us_p99"] : nlohmann::json(), 7, 0).c_str(),
+                j["planner"]["solve_ms_p99"].get<double>(), j["ok"].get<bool>() ? "yes" : "no");
   }
   bool header = false;
   for (const auto& j : all) {
