@@ -13,6 +13,6 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_planner.cpp)
 endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-  add_executable(juggler-planner main.cpp translate.cpp)
+  add_executable(juggler-planner main.cpp planner_node.cpp translate.cpp)
   target_link_libraries(juggler-planner PRIVATE juggler_planner_core juggler_msgs juggler_bus spdlog::spdlog Threads::Threads)
 endif()

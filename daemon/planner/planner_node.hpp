@@ -1,0 +1,23 @@
+// juggler-planner's node on the LCM bus: subscriptions (checked), the planning state machine, PLAN and
+// PLANNER_STATUS out. The math it calls (Planner, trajopt, ballistics) knows no LCM.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "planner_config.hpp"
+#include "robot_description.hpp"
+
+namespace juggler::planner {
+
+//! What the command line picks beyond the configuration.
+struct NodeOptions {
+  bool lockstep_ack = false;  //!< answer every IIWA_STATUS with LOCKSTEP_ACK (participant "planner")
+  double duration_s = 0;      //!< [s] wall time to run (0: until killed)
+};
+
+//! Runs the planner on `lcm` (good()) with the robot, configuration and process settings given; returns after
+//! `opt.duration_s` of wall time, or never. Throws on a start-up error.
+void run_node(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc,
+              const NodeOptions& opt);
+
+}  // namespace juggler::planner
