@@ -41,6 +41,11 @@ if(TARGET juggler_run_summary)
   target_link_libraries(test_run_summary PRIVATE juggler_run_summary GTest::gtest_main)
   add_test(NAME tools.run_summary COMMAND test_run_summary)
 endif()
+if(TARGET juggler_run_envelope)
+  add_executable(test_run_envelope test_run_envelope.cpp)
+  target_link_libraries(test_run_envelope PRIVATE juggler_run_envelope GTest::gtest_main)
+  add_test(NAME tools.run_envelope COMMAND test_run_envelope)
+endif()
 
 # Integration tests: real processes (juggler-record/-replay/-report/-plot/-spy, lcm-logger, lcm-logplayer,
 # Java lcm-spy under xvfb) over real udpm LCM on a private port per test.

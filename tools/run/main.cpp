@@ -10,6 +10,7 @@
 #include <ctime>
 #include <fstream>
 
+#include "envelope.hpp"
 #include "faults.hpp"
 #include "scenario.hpp"
 #include "sim_clock.hpp"
@@ -107,6 +108,12 @@ int main(int argc, char** argv) {
     bool survived = true, memory_ok = true;
     j["faults"] = juggler::run::faults_json(scen, outcome, sum, &survived);
     j["memory"] = juggler::run::memory_json(scen, outcome, kMemoryPeriodS, &memory_ok);
+    // after the run, so that a real-time run shares its cores with nothing
+    try {
+      j["envelope"] = juggler::run::envelope_json(scen.robot, scen.balls, scen.height_m, scen.profile);
+    } catch (const std::exception& e) {
+      j["envelope"] = {{"error", e.what()}};
+    }
     const bool drops_ok = scen.max_drops < 0 || sum.drops <= scen.max_drops;
     const bool ok = outcome.exit_code == 0 && violations == 0 && sum.max_consecutive_catches >= min_catches &&
                     survived && memory_ok && drops_ok;
@@ -134,6 +141,9 @@ int main(int argc, char** argv) {
                 sum.catches_scored ? (fixed(sum.catch_position_error_rms_mm, 1) + " mm").c_str() : "n/a", sum.catches_scored,
                 sum.releases_scored ? (fixed(sum.release_velocity_error_rms_pct, 2) + " %").c_str() : "n/a",
                 sum.releases_scored);
+    std::printf("%s\n", j["envelope"].contains("error")
+                             ? ("envelope: " + j["envelope"]["error"].get<std::string>()).c_str()
+                             : juggler::run::envelope_line(j["envelope"]).c_str());
     std::printf("limit violations: velocity %ld, torque %ld, position %ld\n", sum.limit_violations.at("velocity"),
                 sum.limit_violations.at("torque"), sum.limit_violations.at("position"));
     std::printf("controller period p50/p99/max %.0f/%.0f/%.0f us, missed %ld; planner solve p50/p99 %.2f/%.2f ms, "
