@@ -146,9 +146,11 @@ int main(int argc, char** argv) {
                              : juggler::run::envelope_line(j["envelope"]).c_str());
     std::printf("limit violations: velocity %ld, torque %ld, position %ld\n", sum.limit_violations.at("velocity"),
                 sum.limit_violations.at("torque"), sum.limit_violations.at("position"));
-    std::printf("controller period p50/p99/max %.0f/%.0f/%.0f us, missed %ld; planner solve p50/p99 %.2f/%.2f ms, "
+    // in lockstep the wall time between statuses is the simulation's pace, not the controller's timing
+    std::printf("controller period p50/p99/max %.0f/%.0f/%.0f us%s, missed %ld; planner solve p50/p99 %.2f/%.2f ms, "
                 "failures %ld\n",
-                sum.period_us_p50, sum.period_us_p99, sum.period_us_max, sum.missed_cycles, sum.solve_ms_p50,
+                sum.period_us_p50, sum.period_us_p99, sum.period_us_max,
+                scen.mode == "lockstep" ? " (lockstep: the simulation's pace)" : "", sum.missed_cycles, sum.solve_ms_p50,
                 sum.solve_ms_p99, sum.planner_failures);
     if (sum.perception_samples)
       std::printf("perception position error rms %.2f mm over %ld samples\n", sum.perception_position_rms_mm,
