@@ -25,7 +25,7 @@ class Engine {
   int64_t period_us() const { return cfg_.clock.period_us; }
   int64_t steps() const { return steps_; }
 
-  //! Offers an IIWA_COMMAND; returns "" if accepted, else the reason (start guard, non-finite, range).
+  //! Offers an IIWA_COMMAND; returns "" if accepted, else the reason (start guard, late, non-finite, range).
   std::string submit_arm_command(const ArmCommand& cmd);
   //! Why the last arm command not taken was ignored rather than rejected as malformed.
   enum class Ignored { kNo, kStartGuard, kLate };

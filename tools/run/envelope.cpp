@@ -19,7 +19,8 @@ nlohmann::json envelope_json(const std::string& robot, int balls, double height_
     nlohmann::json j{{"exists", e.exists}, {"binding", e.binding}, {"blocked_by", e.blocked_by}};
     if (e.exists) j.update({{"apex_max_m", e.apex_m}, {"beat_s", e.beat_s}, {"dwell_s", e.dwell_s}});
     out[p] = j;
-    out["contact"] = cfg.contact == ContactModel::Windows ? "windows (finite finger speed)" : "instant";
+    if (p == "manufacturer")  // the same configuration file, so the same contact model, for both profiles
+      out["contact"] = cfg.contact == ContactModel::Windows ? "windows (finite finger speed)" : "instant";
     if (p == profile) {
       double dwell_s = 0;
       std::string why;
