@@ -3,6 +3,7 @@ process:
   robot: iiwa7                 # iiwa7 | iiwa14 (or a robot .yaml)
   profile: manufacturer        # manufacturer | seed
   ball_source: truth           # truth (BALL_TRUTH from the simulator) | perception (BALL_STATE)
+  lcm_url: ""                  # "": $LCM_DEFAULT_URL, else LCM's default (--lcm-url overrides)
   splice_lead_s: 0.01          # a new plan starts this long after the newest IIWA_STATUS
   release_settle_s: 0.01       # wait after a release before taking the ball state
   max_future_s: 0.005          # ball states further ahead of the robot clock are rejected
@@ -72,7 +73,7 @@ gripper:
   grip_width_mm: 34            # closing target (the fingers stop on the ball at 40 mm and squeeze)
   release_gap_mm: 6            # the released ball is free once the fingers have opened this much
   force_n: 10                  # [N] a light grip: squeezed at 40 N the ball kicked sideways when let go (landing sd
-                               # 5.5 -> 4.1 mm); the dwell's sideways load is ~0.3 N (docs/planner.md "Two balls, session 5")
+                               # 5.5 -> 4.1 mm); the dwell's sideways load is ~0.3 N (docs/planner.md "Two balls")
   speed_mm_s: 420              # WSG 50 finger speed limit
   accel_mm_s2: 5000
   latency_s: 0.002
@@ -115,12 +116,12 @@ margins:
 # (release_free_ms > 0, the default): over a window this long centred on the throw instant the hand moves with
 # the ball (its acceleration g, within the catch box) while the grip lets go; the fingers start opening one
 # release window (their time to the release gap) before the window's end, where the pads free the ball.
-# Without it the ball, squeezed while the hand still accelerated, left 4-12 % slower than the hand (session 3's
+# Without it the ball, squeezed while the hand still accelerated, left 4-12 % slower than the hand (the
 # "release velocity error"); with 30 ms: 0.6 % (docs/planner.md). release_free_ms: 0 is the old instantaneous
 # release: the pads let go at the throw instant and the hand decelerates release_decel_mps2 more than g along
 # the gripper axis (+- release_box_mps2; both used only then). For clear_s before a catch window and after a
 # release the ball must not touch the palm or fingers (after a release, fingers opening at their speed).
-tolerance: {catch_box_mm: [4, 8, 10], box_share: 0.8, release_decel_mps2: 2, release_box_mps2: [2, 2, 3], clear_s: 0.1, release_free_ms: 30}
+tolerance: {catch_box_mm: [4, 8, 10], box_share: 0.8, accel_share: 0.9, release_decel_mps2: 2, release_box_mps2: [2, 2, 3], clear_s: 0.1, release_free_ms: 30}
 
 # Aim correction: a thrown ball measured in flight that reaches the catch height off the nominal point shows
 # the release's systematic error (the fingers' push, tracking lag); gain x offset / flight is added to the

@@ -4,10 +4,8 @@
 # acceleration capacity (every joint at its limit) is 15.6 m/s^2, and an N-ball one-hand pattern must turn the
 # throw speed around in its empty phase at N g or more (19.6 m/s^2 for two; docs/planner.md).
 # PERCEPTION IN THE LOOP: three simulated depth cameras (default noise) -> juggler-perception -> BALL_STATE.
-# Measured (session 3): `juggler-run perception_one_ball --seconds 60` (this pattern): 52 catches, max 42 in a
-# row, 1 drop (relaunched), 0 limit violations; 60 s simulated take about 3.5 min on 2 loaded cores (rendering).
-# With ground truth (one_ball_max / soak_one_ball): `juggler-run one_ball_max --seconds 600` style runs gave
-# 560 catches in a row, 0 drops.
+# Figures of this pattern (perception_one_ball; with ground truth one_ball_max / soak_one_ball): README
+# "Current figures" and its bench juggling table.
 include: base.yaml
 name: demo
 robot: iiwa7

@@ -1,4 +1,4 @@
-# Fault (issue 7): noisy ball states. juggler-sim has no ground-truth noise option, so the ball states come
+# Fault: noisy ball states. juggler-sim has no ground-truth noise option, so the ball states come
 # from perception in the loop with twice the default depth-noise model on every camera (juggler-sim
 # --camera-noise 2, juggler-perception --noise 2); one ball at 0.15 m as perception_one_ball.
 # Survived when the run ends normally with no crash, no limit violation and no brakes, the clock and the

@@ -1,4 +1,4 @@
-# Fault (issue 7): juggler-controller killed with SIGKILL at 6 s of simulated time and NOT restarted. The
+# Fault: juggler-controller killed with SIGKILL at 6 s of simulated time and NOT restarted. The
 # simulator stops waiting for it after 3 lockstep timeouts, the FRI command timeout (50 ms) runs out and the
 # brakes engage, as on the robot (docs/sim.md "Clock"); one ball at 0.15 m (the manufacturer envelope) as one_ball_max.
 # Survived when the run ends normally (the simulator reaches its duration), no other process crashed, no

@@ -1,4 +1,4 @@
-# Fault (issue 7): juggler-controller stalls (SIGSTOP) for 1 s of wall time at 6 s of simulated time while
+# Fault: juggler-controller stalls (SIGSTOP) for 1 s of wall time at 6 s of simulated time while
 # juggling, then goes on (SIGCONT): a process swapped out or starved. The simulator stops waiting for it after 3
 # lockstep timeouts and runs on; the FRI command timeout (50 ms) engages the brakes, as on the robot. Back, the
 # controller sees the robot braked (IIWA_FRI_STATE) and the robot clock jumped: it drops the plan that ran on and

@@ -1,4 +1,4 @@
-# Fault (issue 7): juggler-inject publishes malformed messages (random bytes, wrong fingerprints, truncated,
+# Fault: juggler-inject publishes malformed messages (random bytes, wrong fingerprints, truncated,
 # NaN/Inf, out-of-range values, wrong sizes) on every project channel at 2000 msg/s for 5 s of wall time,
 # from 4 s of simulated time, while one ball is juggled as in one_ball_0p2.
 # Survived when the run ends normally, no process crashed or was restarted and all are alive at the end,

@@ -1,4 +1,4 @@
-# Fault (issue 7): juggler-perception stopped (SIGTERM) at 6 s of simulated time and started again at once;
+# Fault: juggler-perception stopped (SIGTERM) at 6 s of simulated time and started again at once;
 # perception in the loop, one ball at 0.15 m as perception_one_ball.
 # Survived when the run ends normally with no crash and no limit violation, perception runs again at the end
 # and publishes PERCEPTION_STATUS, the clock and the planner go on, and the controller kept the arm.

@@ -1,4 +1,4 @@
-# Fault (issue 7): juggler-planner killed with SIGKILL at 6 s of simulated time and started again at once
+# Fault: juggler-planner killed with SIGKILL at 6 s of simulated time and started again at once
 # by the supervisor (a planned restart); one ball at 0.15 m (the manufacturer envelope) as one_ball_max.
 # Survived when the run ends normally with no crash and no limit violation, the planner exited by the
 # signal, runs again at the end and publishes PLANNER_STATUS, the clock goes on, and the controller kept the

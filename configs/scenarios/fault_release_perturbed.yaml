@@ -1,4 +1,4 @@
-# Fault (issue 7): the ball's velocity at every RELEASE perturbed, relative and isotropic, sigma 2 %
+# Fault: the ball's velocity at every RELEASE perturbed, relative and isotropic, sigma 2 %
 # (juggler-sim --release-sigma 0.02, docs/sim.md "Faults"); one ball at 0.15 m (the manufacturer envelope) as one_ball_max.
 # Survived when the run ends normally with no crash and no limit violation, the clock and the planner go on
 # and at least one release was perturbed (summary.json faults.list[0]).

@@ -1,10 +1,9 @@
-# Soak (issue 7): one ball at 0.15 m, lockstep, 30 minutes of simulated time, as one_ball_max. juggler-run
+# Soak: one ball at 0.15 m, lockstep, 30 minutes of simulated time, as one_ball_max. juggler-run
 # samples every process's resident memory (VmRSS) every second of wall time; ok needs every process to grow
 # at most 1 MB from the end of its 30 s warm-up (or a quarter of its life, if shorter) to its end (summary.json
 # memory) and no drop.
 # `tools/juggler run soak_one_ball` (about 30 min of simulated time), or `--seconds 120` for a check.
-# Measured (session 3): 1709 catches in a row, 0 drops, 0 limit violations; memory growth after warm-up: sim 0.00,
-# controller +0.01, planner +0.14 MB (1003 s of wall time with a build beside it).
+# Current figures: README "Current figures".
 include: base.yaml
 name: soak_one_ball
 robot: iiwa7

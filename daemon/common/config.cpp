@@ -9,13 +9,29 @@ ConfigNode::ConfigNode(YAML::Node node, std::string file, std::string path)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
 
 ConfigNode ConfigNode::load_file(const std::string& file) {
+  YAML::Node root;
   try {
-    return ConfigNode(YAML::LoadFile(file), file, "");
+    root = YAML::LoadFile(file);
   } catch (const YAML::BadFile&) {
     throw ConfigError(file + ": cannot open the file");
   } catch (const YAML::Exception& e) {
     throw ConfigError(file + ": not valid YAML: " + e.what());
   }
+  if (root.IsNull()) throw ConfigError(file + ": the file is empty");
+  if (!root.IsMap()) throw ConfigError(file + ": expected a map of keys at the top level");
+  return ConfigNode(root, file, "");
+}
+
+ConfigNode ConfigNode::complete() const {
+  ConfigNode c = *this;
+  c.complete_ = true;
+  return c;
+}
+
+ConfigNode ConfigNode::child(YAML::Node node, std::string path) const {
+  ConfigNode c(std::move(node), file_, std::move(path));
+  c.complete_ = complete_;
+  return c;
 }
 
 ConfigNode ConfigNode::parse(const std::string& text, const std::string& name) {
@@ -33,17 +49,17 @@ void ConfigNode::fail(const std::string& reason) const {
 bool ConfigNode::has(const std::string& key) const { return node_.IsMap() && node_[key]; }
 
 ConfigNode ConfigNode::operator[](const std::string& key) const {
-  const std::string child = path_.empty() ? key : path_ + "." + key;
+  const std::string key_path = path_.empty() ? key : path_ + "." + key;
   if (!node_.IsMap()) fail("expected a map holding '" + key + "'");
   YAML::Node n = node_[key];
-  if (!n) ConfigNode(n, file_, child).fail("missing required key");
-  return ConfigNode(n, file_, child);
+  if (!n) ConfigNode(n, file_, key_path).fail("missing required key");
+  return child(n, key_path);
 }
 
 ConfigNode ConfigNode::at(std::size_t i) const {
   if (!node_.IsSequence()) fail("expected a list");
   if (i >= node_.size()) fail("expected at least " + std::to_string(i + 1) + " elements");
-  return ConfigNode(node_[i], file_, path_ + "[" + std::to_string(i) + "]");
+  return child(node_[i], path_ + "[" + std::to_string(i) + "]");
 }
 
 std::size_t ConfigNode::size() const { return node_.IsSequence() ? node_.size() : 0; }
@@ -95,11 +111,21 @@ Eigen::Vector3d ConfigNode::as_vec3() const {
   return {v[0], v[1], v[2]};
 }
 
-double ConfigNode::get(const std::string& key, double def) const { return has(key) ? (*this)[key].as_double() : def; }
-int ConfigNode::get(const std::string& key, int def) const { return has(key) ? (*this)[key].as_int() : def; }
-bool ConfigNode::get(const std::string& key, bool def) const { return has(key) ? (*this)[key].as_bool() : def; }
+double ConfigNode::get(const std::string& key, double def) const {
+  return has(key) || complete_ ? (*this)[key].as_double() : def;
+}
+int ConfigNode::get(const std::string& key, int def) const { return has(key) || complete_ ? (*this)[key].as_int() : def; }
+bool ConfigNode::get(const std::string& key, bool def) const {
+  return has(key) || complete_ ? (*this)[key].as_bool() : def;
+}
 std::string ConfigNode::get(const std::string& key, const std::string& def) const {
-  return has(key) ? (*this)[key].as_string() : def;
+  return has(key) || complete_ ? (*this)[key].as_string() : def;
+}
+
+void ConfigNode::check_complete(const std::vector<std::string>& keys) const {
+  if (!complete_) return;
+  for (const auto& k : keys)
+    if (!has(k)) (*this)[k];  // throws "missing required key"
 }
 
 void ConfigNode::check_keys(const std::vector<std::string>& known) const {

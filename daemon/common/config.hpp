@@ -20,7 +20,8 @@ class ConfigError : public std::runtime_error {
 class ConfigNode {
  public:
   ConfigNode(YAML::Node node, std::string file, std::string path);
-  static ConfigNode load_file(const std::string& file);           //!< throws ConfigError
+  //! Throws ConfigError when the file is missing, not YAML, empty or not a map of keys.
+  static ConfigNode load_file(const std::string& file);
   static ConfigNode parse(const std::string& text, const std::string& name);  //!< from a string
 
   bool has(const std::string& key) const;
@@ -37,12 +38,19 @@ class ConfigNode {
   std::vector<double> as_doubles(std::size_t expected = 0) const;  //!< expected 0: any length
   Eigen::Vector3d as_vec3() const;
 
-  //! Optional scalar children with defaults; wrong types still throw.
+  //! This node (and every child taken from it) with optional keys made required: get(key, def) then fails on a
+  //! missing key instead of using `def`. For files that must be complete (a truncated one fails at start).
+  ConfigNode complete() const;
+
+  //! Optional scalar children with defaults (required under complete()); wrong types still throw.
   double get(const std::string& key, double def) const;
   int get(const std::string& key, int def) const;
   bool get(const std::string& key, bool def) const;
   std::string get(const std::string& key, const std::string& def) const;
   std::string get(const std::string& key, const char* def) const { return get(key, std::string(def)); }
+
+  //! Under complete(): fails naming the first of `keys` that is missing (a section a truncated file lost).
+  void check_complete(const std::vector<std::string>& keys) const;
 
   //! Fails if the map has keys not in `known` (catches typos in configs).
   void check_keys(const std::vector<std::string>& known) const;
@@ -53,9 +61,12 @@ class ConfigNode {
   const YAML::Node& yaml() const { return node_; }
 
  private:
+  ConfigNode child(YAML::Node node, std::string path) const;
+
   YAML::Node node_;
   std::string file_;
   std::string path_;
+  bool complete_ = false;
 };
 
 //! Directory holding configs/ (JUGGLER_CONFIG_DIR, else the source tree's configs/).

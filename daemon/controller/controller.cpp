@@ -87,11 +87,7 @@ void Controller::count_missed_cycle() {
 
 void Controller::reject_message(const char* why) {
   ++status_.messages_rejected;
-  set_rejection(why);
-}
-
-void Controller::set_rejection(const char* why) {
-  std::snprintf(status_.last_rejection, sizeof status_.last_rejection, "%s", why);
+  std::snprintf(status_.last_message_rejection, sizeof status_.last_message_rejection, "%s", why);
 }
 
 void Controller::raise_fault(const char* why) {
@@ -196,46 +192,49 @@ void Controller::splice_events(const PreparedPlan& plan, std::int64_t from_utime
 
 bool Controller::submit(PreparedPlan* plan) {
   char why[kReasonLength];
-  auto reject = [&](const char* reason) {
+  auto reject = [&](const char* text, RejectReason reason) {
     ++status_.plans_rejected;
-    set_rejection(reason);
+    status_.rejected_plan_id = plan->plan_id;
+    status_.rejection_reason = reason;
+    std::snprintf(status_.last_rejection, sizeof status_.last_rejection, "%s", text);
     return false;
   };
   if (!plan) return false;
-  if (!plan->rejection.empty()) return reject(plan->rejection.c_str());
+  if (!plan->rejection.empty())
+    return reject(plan->rejection.c_str(), plan->reason == RejectReason::kNone ? RejectReason::kMalformed : plan->reason);
   const long long id = static_cast<long long>(plan->plan_id);
   if (status_.lifecycle != Lifecycle::kActive && status_.lifecycle != Lifecycle::kFault) {
     std::snprintf(why, sizeof why, "plan %lld: controller is %s (no robot status yet)", id, to_string(status_.lifecycle));
-    return reject(why);
+    return reject(why, RejectReason::kNotReady);
   }
   if (fri_state_ == 0) {  // (-1, no IIWA_FRI_STATE yet: taken as commanding)
     std::snprintf(why, sizeof why, "plan %lld: the robot is not commanding (brakes or a fault on IIWA_FRI_STATE)", id);
-    return reject(why);
+    return reject(why, RejectReason::kNotReady);
   }
   const auto& first = plan->segments.front();
   const std::int64_t now = status_.utime, from = first.begin_utime;
   if (from < now - static_cast<std::int64_t>(config_.plan_max_past_s * 1e6)) {
     std::snprintf(why, sizeof why, "plan %lld: starts %.1f ms in the past (timeouts.plan_max_past_s)", id,
                   (now - from) * 1e-3);
-    return reject(why);
+    return reject(why, RejectReason::kTiming);
   }
   if (from > now + static_cast<std::int64_t>(config_.plan_max_future_s * 1e6)) {
     std::snprintf(why, sizeof why, "plan %lld: starts %.3f s in the future (timeouts.plan_max_future_s)", id,
                   (from - now) * 1e-6);
-    return reject(why);
+    return reject(why, RejectReason::kTiming);
   }
   if (plan->segments.back().end_utime <= now) {
     std::snprintf(why, sizeof why, "plan %lld: ends before the robot clock", id);
-    return reject(why);
+    return reject(why, RejectReason::kTiming);
   }
   if (!queue_.empty() && from > queue_.end_utime()) {
     std::snprintf(why, sizeof why, "plan %lld: starts %.1f ms after the current plan ends (gap)", id,
                   (from - queue_.end_utime()) * 1e-3);
-    return reject(why);
+    return reject(why, RejectReason::kTiming);
   }
   if (!queue_.can_splice(static_cast<int>(plan->segments.size()), from)) {
     std::snprintf(why, sizeof why, "plan %lld: plan queue full", id);
-    return reject(why);
+    return reject(why, RejectReason::kQueueFull);
   }
   // Continuity where the new plan takes over: at its start, or now if it starts in the past.
   const std::int64_t at = from > now ? from : now;
@@ -244,7 +243,7 @@ bool Controller::submit(PreparedPlan* plan) {
   char jump[kReasonLength - 40];
   if (!splice_continuous(old, neu, config_, jump, sizeof jump)) {
     std::snprintf(why, sizeof why, "plan %lld: %s", id, jump);
-    return reject(why);
+    return reject(why, RejectReason::kSplice);
   }
   queue_.splice(plan);
   splice_events(*plan, from);

@@ -78,7 +78,6 @@ class Controller {
   void raise_fault(const char* why);
   void fire_events(std::int64_t now);
   void splice_events(const PreparedPlan& plan, std::int64_t from_utime);
-  void set_rejection(const char* why);
 
   ControllerConfig config_;
   RobotDescription robot_;

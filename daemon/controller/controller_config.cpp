@@ -23,8 +23,10 @@ double positive(const ConfigNode& parent, const std::string& key, double def, bo
 
 ControllerConfig load_controller_config(const ConfigNode& root) {
   ControllerConfig c;
-  root.check_keys({"robot", "profile", "period_us", "gains", "dynamics", "tolerances", "timeouts", "stop", "faults",
-                   "status", "realtime", "lcm"});
+  const std::vector<std::string> sections = {"robot", "profile", "period_us", "gains", "dynamics", "tolerances", "timeouts", "stop", "faults",
+                   "status", "realtime", "lcm"};
+  root.check_keys(sections);
+  root.check_complete(sections);
   c.robot = root.get("robot", c.robot);
   c.profile = root.get("profile", c.profile);
   c.period_us = positive(root, "period_us", c.period_us);
@@ -104,7 +106,7 @@ ControllerConfig load_controller_config(const ConfigNode& root) {
 
 ControllerConfig load_controller_config_file(const std::string& path) {
   const std::string file = path.empty() ? config_dir() + "/controller.yaml" : path;
-  return load_controller_config(ConfigNode::load_file(file));
+  return load_controller_config(ConfigNode::load_file(file).complete());
 }
 
 }  // namespace juggler

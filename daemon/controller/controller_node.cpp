@@ -291,9 +291,12 @@ void ControllerNode::intake_loop() {
           decoded = -1;
         }
       }
+      prepared->reason = RejectReason::kMalformed;
       if (!bad.empty()) {
+        prepared->plan_id = -1;  // not decodable: no id to report
         prepared->rejection = bad;
       } else if (decoded < 0) {
+        prepared->plan_id = -1;
         prepared->rejection = "PLAN: cannot decode (wrong type or truncated)";
       } else {
         PlanInput in;

@@ -10,6 +10,11 @@ namespace juggler {
 //! Lifecycle of the controller (values as controller_status_t's LIFECYCLE_*).
 enum class Lifecycle : std::int8_t { kUnconfigured = 0, kInactive = 1, kActive = 2, kFault = 3 };
 //! What the commanded trajectory follows (values as controller_status_t's MODE_*).
+//! Why a plan was rejected (controller_status_t's REJECT_*).
+enum class RejectReason : std::int8_t {
+  kNone = 0, kMalformed = 1, kLimits = 2, kNotReady = 3, kTiming = 4, kQueueFull = 5, kSplice = 6
+};
+
 enum class Mode : std::int8_t { kHold = 0, kTracking = 1, kStopping = 2, kStaleStatus = 3, kRobotStopped = 4 };
 
 //! One robot status, translated from IIWA_STATUS.
@@ -63,7 +68,10 @@ struct ControllerStatus {
   std::int64_t messages_rejected = 0;                   //!< malformed inputs on any channel
   std::int64_t faults = 0;
   std::int64_t activations = 0;                         //!< times the measured pose was latched
-  char last_rejection[kReasonLength] = {0};
+  char last_rejection[kReasonLength] = {0};            //!< the newest rejected plan
+  std::int64_t rejected_plan_id = -1;                   //!< its plan_id (-1: none, or not decodable)
+  RejectReason rejection_reason = RejectReason::kNone;
+  char last_message_rejection[kReasonLength] = {0};     //!< the newest rejected input message
   char last_fault[kReasonLength] = {0};
   bool holding_ball = false;
 };

@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,7 @@
 
 #include "controller_node.hpp"
 #include "realtime.hpp"
+#include "subprocess.hpp"
 
 namespace {
 
@@ -184,24 +186,24 @@ Pct ping_pong(const std::string& url, double seconds, int period_us, int priorit
 // --- part 3: cyclictest ----------------------------------------------------------------------------------
 Pct cyclictest(double seconds, int period_us, int priority, std::string* note) {
   const long loops = static_cast<long>(seconds * 1e6 / period_us);
-  const std::string cmd = "cyclictest -m -p " + std::to_string(priority) + " -i " + std::to_string(period_us) +
-                          " -l " + std::to_string(loops) + " -q -h 20000 2>&1";
-  FILE* f = popen(cmd.c_str(), "r");
+  int rc = 0;
+  const std::string text = juggler::proc::capture({"cyclictest", "-m", "-p", std::to_string(priority), "-i",
+                                          std::to_string(period_us), "-l", std::to_string(loops), "-q", "-h", "20000"},
+                                         &rc, true);
   Pct p;
-  if (!f) {
+  if (rc == 127 && text.empty()) {
     *note = "cyclictest could not start";
     return p;
   }
   std::vector<std::pair<long, long>> hist;
   long overflows = 0, maxlat = 0;
-  char line[4096];
-  while (std::fgets(line, sizeof line, f)) {
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
     long a, b;
-    if (line[0] != '#' && std::sscanf(line, "%ld %ld", &a, &b) == 2) hist.emplace_back(a, b);
-    if (std::sscanf(line, "# Histogram Overflows: %ld", &a) == 1) overflows = a;
-    if (std::sscanf(line, "# Max Latencies: %ld", &a) == 1) maxlat = a;
+    if (line[0] != '#' && std::sscanf(line.c_str(), "%ld %ld", &a, &b) == 2) hist.emplace_back(a, b);
+    if (std::sscanf(line.c_str(), "# Histogram Overflows: %ld", &a) == 1) overflows = a;
+    if (std::sscanf(line.c_str(), "# Max Latencies: %ld", &a) == 1) maxlat = a;
   }
-  const int rc = pclose(f);
   if (hist.empty()) {
     *note = "cyclictest gave no histogram (exit " + std::to_string(rc) + ")";
     return p;

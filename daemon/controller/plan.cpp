@@ -67,8 +67,9 @@ std::unique_ptr<PreparedPlan> prepare_plan(const PlanInput& in, const Controller
   out->utime = in.utime;
   out->plan_id = in.plan_id;
   out->held_mass_kg = in.held_mass_kg;
-  auto reject = [&](const std::string& why) {
+  auto reject = [&](const std::string& why, RejectReason reason = RejectReason::kMalformed) {
     out->rejection = "plan " + std::to_string(in.plan_id) + ": " + why;
+    out->reason = reason;
     out->segments.clear();
     out->events.clear();
     return std::move(out);
@@ -114,7 +115,7 @@ std::unique_ptr<PreparedPlan> prepare_plan(const PlanInput& in, const Controller
       if (!m.empty()) return reject(name + m);
     }
     const auto lim = check_limits(seg, c, robot);
-    if (!lim.empty()) return reject(lim);
+    if (!lim.empty()) return reject(lim, RejectReason::kLimits);
     out->segments.push_back(std::move(seg));
   }
   for (std::size_t i = 0; i < in.events.size(); ++i) {

@@ -57,6 +57,7 @@ struct PreparedPlan {
   std::vector<GripperEvent> events;       //!< in time order
   double held_mass_kg = 0;
   std::string rejection;                  //!< empty when structurally valid
+  RejectReason reason = RejectReason::kNone;  //!< with `rejection`: kMalformed or kLimits
 };
 
 //! Not real-time: checks sizes, knots, finiteness, segment continuity, ranges and profile limits of a plan

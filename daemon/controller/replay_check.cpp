@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "controller.hpp"
+#include "log_reader.hpp"  // tools/lcmtypes: lengths checked against the file
 #include "translate.hpp"
 
 namespace {
@@ -53,10 +54,9 @@ bool decode_command(const lcm::LogEvent* e, iiwa_command_t& m) {
 
 // The utime of the first IIWA_COMMAND in the log (the controller's first answer), -1 when none.
 std::int64_t first_command_utime(const std::string& path) {
-  lcm::LogFile log(path, "r");
-  if (!log.good()) return -1;
+  juggler::lcmtypes::LogReader log(path);
   iiwa_command_t m;
-  while (const lcm::LogEvent* e = log.readNextEvent())
+  while (const lcm::LogEvent* e = log.next())
     if (e->channel == "IIWA_COMMAND" && decode_command(e, m)) return m.utime;
   return -1;
 }
@@ -90,12 +90,16 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "juggler-replay-check: %s\n", e.what());
     return 2;
   }
-  lcm::LogFile log(log_path, "r");
-  if (!log.good()) {
-    std::fprintf(stderr, "juggler-replay-check: cannot read the log '%s'\n", log_path.c_str());
+  std::unique_ptr<juggler::lcmtypes::LogReader> reader;
+  std::int64_t start_utime = -1;
+  try {
+    reader = std::make_unique<juggler::lcmtypes::LogReader>(log_path);
+    start_utime = first_command_utime(log_path);
+  } catch (const juggler::lcmtypes::LogError& e) {
+    std::fprintf(stderr, "juggler-replay-check: %s\n", e.what());
     return 2;
   }
-  const std::int64_t start_utime = first_command_utime(log_path);
+  auto& log = *reader;
   if (start_utime < 0) {
     std::fprintf(stderr, "juggler-replay-check: no IIWA_COMMAND in '%s'\n", log_path.c_str());
     return 2;
@@ -116,7 +120,7 @@ int main(int argc, char** argv) {
     while (ctl->take_retired(p)) delete p;
   };
 
-  while (const lcm::LogEvent* e = log.readNextEvent()) {
+  while (const lcm::LogEvent* e = log.next()) {
     if (e->channel == "IIWA_STATUS") {
       ++r.statuses;
       juggler::RobotState s;
@@ -212,6 +216,7 @@ int main(int argc, char** argv) {
               "log, %ld with no replayed command)\n",
               r.compared, r.logged_commands, r.before_start, r.status_not_logged, r.no_replay);
   std::printf("  max difference: position %.3g rad, torque %.3g Nm (tolerance %.3g)\n", r.max_dq, r.max_dtau, tolerance);
+  if (log.damaged()) std::printf("  the log is damaged (compared up to the damage): %s\n", log.damage_description().c_str());
   if (ok) {
     std::printf("  identical: OK\n");
   } else {

@@ -148,6 +148,7 @@ void to_lcm(const GripperCommand& g, schunk_wsg_command_t& m) {
 controller_status_t make_status_message() {
   controller_status_t m{};
   m.last_rejection.reserve(kReasonLength + 1);
+  m.last_message_rejection.reserve(kReasonLength + 1);
   m.last_fault.reserve(kReasonLength + 1);
   return m;
 }
@@ -174,7 +175,10 @@ void to_lcm(const ControllerStatus& s, const LoopTiming& t, controller_status_t&
   m.plans_accepted = s.plans_accepted;
   m.plans_rejected = s.plans_rejected;
   m.last_rejection.assign(s.last_rejection, strnlen(s.last_rejection, kReasonLength));
+  m.rejected_plan_id = s.rejected_plan_id;
+  m.rejection_reason = static_cast<int8_t>(s.rejection_reason);
   m.messages_rejected = s.messages_rejected;
+  m.last_message_rejection.assign(s.last_message_rejection, strnlen(s.last_message_rejection, kReasonLength));
   m.faults = s.faults;
   m.last_fault.assign(s.last_fault, strnlen(s.last_fault, kReasonLength));
   m.holding_ball = s.holding_ball;

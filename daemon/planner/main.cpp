@@ -6,6 +6,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <stdexcept>
 
+#include "cli_checks.hpp"
 #include "planner_config.hpp"
 #include "planner_node.hpp"
 
@@ -24,10 +25,10 @@ int main(int argc, char** argv) {
   app.add_option("--ball-source", source, "truth | perception");
   app.add_option("--lcm-url", url, "LCM URL (default: LCM's)");
   app.add_option("--contact", contact, "windows (finite finger speed) | instant (the seed's model); default: the configuration's");
-  app.add_option("--balls", balls, "pattern balls");
-  app.add_option("--apex", apex, "[m] pattern apex above the throw point");
-  app.add_option("--dwell", dwell, "[s] pattern dwell");
-  app.add_option("--duration", duration, "[s] wall time to run (0: forever)");
+  app.add_option("--balls", balls, "pattern balls (0: the configuration's)")->check(CLI::Range(0, 16));
+  app.add_option("--apex", apex, "[m] pattern apex above the throw point")->check(juggler::cli::non_negative_finite());
+  app.add_option("--dwell", dwell, "[s] pattern dwell")->check(juggler::cli::non_negative_finite());
+  app.add_option("--duration", duration, "[s] wall time to run (0: forever)")->check(juggler::cli::non_negative_finite());
   app.add_flag("--launch", launch, "ask the simulator to launch the first ball once at the catch configuration");
   app.add_flag("--lockstep-ack", ack, "answer every IIWA_STATUS with LOCKSTEP_ACK (participant 'planner')");
   CLI11_PARSE(app, argc, argv);

@@ -41,8 +41,10 @@ void set_contact_model(PlannerConfig* c, ContactModel m) {
 std::string default_planner_config() { return config_dir() + "/planner.yaml"; }
 
 void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfig* p, const std::string& profile_in) {
-  auto root = ConfigNode::load_file(path);
-  root.check_keys({"process", "contact", "configurations", "ball", "pattern", "gripper", "optimiser", "ik", "margins", "catch", "tolerance", "aim"});
+  auto root = ConfigNode::load_file(path).complete();  // a truncated file fails at start
+  const std::vector<std::string> sections = {"process", "contact", "configurations", "ball", "pattern", "gripper", "optimiser", "ik", "margins", "catch", "tolerance", "aim"};
+  root.check_keys(sections);
+  root.check_complete(sections);
   if (root.has("process") && p) {
     auto n = root["process"];
     n.check_keys({"robot", "profile", "ball_source", "lcm_url", "splice_lead_s", "release_settle_s", "max_future_s",

@@ -133,22 +133,21 @@ class Node {
       else if (ctrl_holding_ && phase_ != Phase::WaitStatus && !current_.pieces.empty() &&
                (ctrl_q_ - current_.sample(current_.t_end(), 0).q).norm() > kRelatchedRad)
         begin_again("the controller holds a pose of its own");
-      on_rejected(m->last_rejection);
+      on_rejected(m->rejected_plan_id);
     }
     ctrl_rejected_ = m->plans_rejected;
     // the controller latched the measured pose again (the robot braked or faulted, a status gap, a restart): the
     // plan we sent is gone, the arm stands where it stopped; begin again from there once it takes commands
     if (ctrl_activations_ >= 0 && m->activations != ctrl_activations_ && phase_ != Phase::WaitStatus)
-      begin_again("the controller re-latched the arm (" + std::string(m->last_rejection) + ")");
+      begin_again("the controller re-latched the arm (" + std::string(m->last_message_rejection) + ")");
     ctrl_activations_ = m->activations;
   }
 
   // The controller still runs the newest plan it accepted: splice from that one again (the rejected plan and
   // every later one spliced from it are forgotten) and, while juggling, re-plan the catch at once. A plan
   // mostly fails its splice check when it arrives after its start (a starved planner on a loaded machine).
-  void on_rejected(const std::string& reason) {
-    long long id = -1;
-    if (std::sscanf(reason.c_str(), "plan %lld:", &id) != 1 || !sent_.count(id)) return;
+  void on_rejected(int64_t id) {
+    if (!sent_.count(id)) return;  // not one of ours, or not decodable (-1)
     sent_.erase(sent_.find(id), sent_.end());
     if (sent_.empty()) return;
     current_ = sent_.rbegin()->second;

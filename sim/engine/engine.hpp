@@ -1,4 +1,4 @@
-// The simulator engine: MuJoCo world + the robot side of FRI (session, joint impedance with gravity
+// The simulator engine: MuJoCo world + the robot side of FRI (the session state, joint impedance with gravity
 // compensation, saturation, brakes, speed fault), the WSG 50 servo, the balls and their events.
 // Knows nothing of LCM or of the wall clock: time advances only through step_period().
 #pragma once

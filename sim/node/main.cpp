@@ -6,6 +6,7 @@
 #include <memory>
 #include <sstream>
 
+#include "cli_checks.hpp"
 #include "camera_publisher.hpp"
 #include "runner.hpp"
 
@@ -39,8 +40,8 @@ int main(int argc, char** argv) {
   app.add_flag("--realtime", realtime, "pace to the wall clock")->excludes(ls);
   app.add_option("--seed", seed, "random seed (launcher noise)");
   app.add_option("--period-us", period_us, "FRI period: 1000, 2000 or 5000");
-  app.add_option("--balls", balls, "number of balls");
-  app.add_option("--duration", duration, "sim seconds to run (0 = forever)");
+  app.add_option("--balls", balls, "number of balls")->check(CLI::Range(0, 16));
+  app.add_option("--duration", duration, "sim seconds to run (0 = forever)")->check(juggler::cli::non_negative_finite());
   app.add_option("--lcm-url", lcm_url, "LCM provider URL");
   app.add_option("--participants", participants, "lockstep participants, comma separated ('none' for none)");
   bool cameras_on = false;

@@ -121,6 +121,8 @@ TEST(PlanSplice, RejectsPlansTooFarInThePastOrFuture) {
   EXPECT_FALSE(r.submit(one_segment_plan(2, rest_to_rest(1, 20'000'000, home(), target(), 2.0))));
   EXPECT_TRUE(has(r.c.status().last_rejection, "in the future")) << r.c.status().last_rejection;
   EXPECT_EQ(r.c.status().plans_rejected, 2);
+  EXPECT_EQ(r.c.status().rejected_plan_id, 2);  // typed: which plan and why, no text to parse
+  EXPECT_EQ(r.c.status().rejection_reason, RejectReason::kTiming);
   EXPECT_EQ(r.c.status().mode, Mode::kHold);
 }
 
@@ -132,6 +134,8 @@ TEST(PlanSplice, RejectsADiscontinuousSpliceAndKeepsTheCurrentPlan) {
   // A plan from home again at t = 1.1 s: the arm is half-way, so the position jumps.
   EXPECT_FALSE(r.submit(one_segment_plan(2, rest_to_rest(2, 1'100'000, home(), target(), 2.0))));
   EXPECT_TRUE(has(r.c.status().last_rejection, "discontinuous splice")) << r.c.status().last_rejection;
+  EXPECT_EQ(r.c.status().rejected_plan_id, 2);
+  EXPECT_EQ(r.c.status().rejection_reason, RejectReason::kSplice);
   r.run_until(1'500'000);
   EXPECT_EQ(r.c.status().active_segment_id, 1);
 }

@@ -151,6 +151,8 @@ TEST(Lifecycle, RobotStoppedDropsThePlanAndHoldsTheBrakedPose) {
   PreparedPlan* next = prepare_plan(one_segment_plan(2, rest_to_rest(2, 801'000, braked, home(), 1.0)), cfg, robot7()).release();
   EXPECT_FALSE(c.submit(next));
   EXPECT_NE(std::string(c.status().last_rejection).find("not commanding"), std::string::npos) << c.status().last_rejection;
+  EXPECT_EQ(c.status().rejected_plan_id, 2);
+  EXPECT_EQ(c.status().rejection_reason, RejectReason::kNotReady);
   c.set_robot_commanding(true);  // brakes released: plans are taken again, from the pose held
   ASSERT_TRUE(c.update(state(801'000, braked), cmd));
   const bool taken = c.submit(next);
@@ -188,7 +190,9 @@ TEST(Safety, NonFiniteStatusIsRejectedWithoutCommand) {
   q(3) = std::nan("");
   EXPECT_FALSE(c.update(state(1000, q), cmd));
   EXPECT_EQ(c.status().messages_rejected, 1);
-  EXPECT_NE(std::string(c.status().last_rejection).find("joint 4"), std::string::npos);
+  EXPECT_NE(std::string(c.status().last_message_rejection).find("joint 4"), std::string::npos);
+  EXPECT_EQ(c.status().plans_rejected, 0);  // a bad status is a rejected message, not a rejected plan
+  EXPECT_EQ(c.status().rejected_plan_id, -1);
 }
 
 TEST(Safety, TorqueBeyondProfileIsClampedAndRaisesFaultWithDump) {

@@ -1,8 +1,8 @@
-# Faults (issue 7): injected malformed messages, dropped packets, replay check. Real processes over udpm LCM.
+# Faults: injected malformed messages, dropped packets, replay check. Real processes over udpm LCM.
 if(TARGET juggler-sim AND TARGET juggler-controller AND TARGET juggler-inject AND TARGET juggler-replay-check)
   add_executable(test_faults_integration test_faults_integration.cpp)
   target_include_directories(test_faults_integration PRIVATE ${JUGGLER_SOURCE_DIR}/tests/controller)
-  target_link_libraries(test_faults_integration PRIVATE juggler_controller_node GTest::gtest_main)
+  target_link_libraries(test_faults_integration PRIVATE juggler_controller_node juggler_subprocess GTest::gtest_main)
   add_dependencies(test_faults_integration juggler-sim juggler-controller juggler-inject juggler-replay-check)
   foreach(t DroppedPacketsInLockstepCostOnlyMissedCycles InjectionAtHighRateCrashesNothingAndIsCounted
             ReplayCheckPassesOnARecordedRunAndFailsOnACorruptedCommand)
@@ -20,7 +20,7 @@ endif()
 # Fault scenarios end to end through juggler-run (configs/scenarios/fault_*.yaml), each on its own LCM group.
 if(TARGET juggler-run AND TARGET juggler-sim AND TARGET juggler-controller AND TARGET juggler-planner AND TARGET juggler-inject)
   add_executable(test_fault_scenarios test_fault_scenarios.cpp)
-  target_link_libraries(test_fault_scenarios PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_link_libraries(test_fault_scenarios PRIVATE juggler_subprocess nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(test_fault_scenarios PRIVATE JUGGLER_RUN_BIN="$<TARGET_FILE:juggler-run>"
                                                           JUGGLER_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/runs")
   add_dependencies(test_fault_scenarios juggler-run juggler-sim juggler-controller juggler-planner juggler-inject)

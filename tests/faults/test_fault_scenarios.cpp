@@ -6,9 +6,12 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include "subprocess.hpp"
 
 namespace {
 
@@ -28,11 +31,12 @@ bool contains(const json& list, const std::string& s) {
 json run_scenario(const std::string& scenario, int* rc, std::string* log) {
   const std::string out = std::string(JUGGLER_TEST_OUT) + "/" + scenario;
   *log = out + ".log";
-  const std::string cmd = "mkdir -p '" + std::string(JUGGLER_TEST_OUT) + "' && rm -rf '" + out + "' && '" +
-                          JUGGLER_RUN_BIN + "' " + scenario +
-                          " --no-plot --max-wall-s 55 --min-catches 0 --lcm-url '" + private_url() +
-                          "' --out '" + out + "' > '" + *log + "' 2>&1";
-  *rc = std::system(cmd.c_str());
+  std::error_code ec;
+  std::filesystem::create_directories(JUGGLER_TEST_OUT, ec);
+  std::filesystem::remove_all(out, ec);
+  *rc = juggler::proc::run({JUGGLER_RUN_BIN, scenario, "--no-plot", "--max-wall-s", "55", "--min-catches", "0",
+                            "--lcm-url", private_url(), "--out", out},
+                           {*log}, {}, true);
   std::ifstream in(out + "/summary.json");
   if (!in) return nullptr;
   json j;

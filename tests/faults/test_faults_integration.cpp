@@ -21,6 +21,7 @@
 #include "controller_node.hpp"
 #include "helpers.hpp"  // tests/controller: plans
 #include "process.hpp"  // tests/controller: child processes
+#include "subprocess.hpp"
 #include "translate.hpp"
 
 extern char** environ;
@@ -170,14 +171,11 @@ struct Rig {
   }
 };
 
-// Runs a program to completion; returns its exit status and stdout.
-int run(const std::string& cmd, std::string& out) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return -1;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int st = pclose(p);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+// Runs a program to completion; returns its exit status and output (stdout and stderr).
+int run(const std::vector<std::string>& argv, std::string& out) {
+  int rc = 0;
+  out += juggler::proc::capture(argv, &rc, true);
+  return rc;
 }
 
 }  // namespace
@@ -216,7 +214,7 @@ TEST(Faults, InjectionAtHighRateCrashesNothingAndIsCounted) {
   int64_t end = 0;
   const JointVector q1 = rig.publish_move(0.3, 4.0, &end);
   std::string out;
-  const int rc = run(bin_dir() + "/juggler-inject --lcm-url '" + rig.url + "' --seconds 3 --rate 2000 --seed 5", out);
+  const int rc = run({bin_dir() + "/juggler-inject", "--lcm-url", rig.url, "--seconds", "3", "--rate", "2000", "--seed", "5"}, out);
   std::printf("%s", out.c_str());
   ASSERT_EQ(rc, 0) << out;
   ASSERT_TRUE(rig.wait_sim_time(end + 500'000, 60s)) << "the lockstep clock stalled";
@@ -253,7 +251,7 @@ TEST(Faults, ReplayCheckPassesOnARecordedRunAndFailsOnACorruptedCommand) {
   pid_t logger = -1;
   {
     // a 2 MB receive buffer: with the default (~200 kB, 0.17 s of this bus) a logger starved for a moment
-    // lost the one PLAN of the run once (ctest, session 6)
+    // can lose the one PLAN of the run
     const std::string url_arg = "--lcm-url=" + url + "&recv_buf_size=2097152";
     const char* argv[] = {"lcm-logger", "-f", url_arg.c_str(), log.c_str(), nullptr};
     ASSERT_EQ(posix_spawnp(&logger, "lcm-logger", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
@@ -269,8 +267,8 @@ TEST(Faults, ReplayCheckPassesOnARecordedRunAndFailsOnACorruptedCommand) {
     waitpid(logger, nullptr, 0);
   }
   std::string out;
-  const std::string check = bin_dir() + "/juggler-replay-check ";
-  EXPECT_EQ(run(check + log, out), 0) << out;
+  const std::string check = bin_dir() + "/juggler-replay-check";
+  EXPECT_EQ(run({check, log}, out), 0) << out;
   std::printf("%s", out.c_str());
   EXPECT_NE(out.find("identical: OK"), std::string::npos) << out;
   EXPECT_NE(out.find("1 accepted"), std::string::npos) << "the plan was not replayed: " << out;
@@ -311,7 +309,7 @@ TEST(Faults, ReplayCheckPassesOnARecordedRunAndFailsOnACorruptedCommand) {
     ASSERT_EQ(changed, 1);
   }
   out.clear();
-  EXPECT_EQ(run(check + bad, out), 1) << out;
+  EXPECT_EQ(run({check, bad}, out), 1) << out;
   std::printf("%s", out.c_str());
   EXPECT_NE(out.find("DIFFERENT: 1 commands over the tolerance"), std::string::npos) << out;
 }

@@ -2,7 +2,7 @@
 # processes on their own udpm LCM port and the test asserts on summary.json (docs/planner.md "Closed loop").
 if(TARGET juggler-run AND TARGET juggler-sim AND TARGET juggler-controller AND TARGET juggler-planner)
   add_executable(test_juggling test_juggling.cpp)
-  target_link_libraries(test_juggling PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_link_libraries(test_juggling PRIVATE juggler_subprocess nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(test_juggling PRIVATE JUGGLER_RUN_BIN="$<TARGET_FILE:juggler-run>"
                                                    JUGGLER_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/runs")
   add_dependencies(test_juggling juggler-run juggler-sim juggler-controller juggler-planner)
@@ -10,7 +10,7 @@ if(TARGET juggler-run AND TARGET juggler-sim AND TARGET juggler-controller AND T
   set_tests_properties(juggling_one_ball PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK juggling_lockstep)
   add_test(NAME juggling_two_balls COMMAND test_juggling --gtest_filter=Juggling.TwoBallsLockstepRun)
   set_tests_properties(juggling_two_balls PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK juggling_lockstep)
-  # Perception in the loop (issue 5): 50 s simulated, >= 30 catches in a row; its own udpm group (pid-derived port)
+  # Perception in the loop: 50 s simulated, >= 30 catches in a row; its own udpm group (pid-derived port)
   if(TARGET juggler-perception)
     add_dependencies(test_juggling juggler-perception)
     add_test(NAME juggling_perception_one_ball

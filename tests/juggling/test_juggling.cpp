@@ -2,32 +2,38 @@
 // profile, lockstep, ground-truth ball states) for a short simulated time; summary.json must show the
 // catches in a row, zero limit violations and no process failure. The same with perception in the loop
 // (configs/scenarios/perception_one_ball.yaml: depth cameras -> juggler-perception -> BALL_STATE, default noise):
-// issue 5's target of 30 catches in a row.
+// at least 30 catches in a row.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
+
+#include "subprocess.hpp"
 
 namespace {
-// issue 4's target: one ball caught at least 50 times in a row (beat 1.0 s, the first catch at ~1.7 s); session 3-4
-// runs: 560, 1709, 113 in a row without a drop (docs/planner.md "Closed loop")
+// one ball caught at least 50 times in a row (beat 1.0 s, the first catch at ~1.7 s; longer runs keep going
+// without a drop: docs/planner.md "Closed loop")
 constexpr int kMinCatchesInARow = 50;
 constexpr double kSimulatedS = 56;
 
 // juggler-run SCENARIO for `seconds` (lockstep) into JUGGLER_TEST_OUT/SCENARIO; its summary.json (empty when none)
-// and the exit status. `extra` goes on the command line as it is.
-nlohmann::json run_scenario(const std::string& scenario, double seconds, int min_catches, const std::string& extra,
+// and the exit status. `extra` are further arguments.
+nlohmann::json run_scenario(const std::string& scenario, double seconds, int min_catches, const std::vector<std::string>& extra,
                             int* rc, std::string* out) {
   *out = std::string(JUGGLER_TEST_OUT) + "/" + scenario;
-  const std::string cmd = std::string("rm -rf '") + *out + "' && '" + JUGGLER_RUN_BIN + "' " + scenario +
-                          " --lockstep --seconds " + std::to_string(seconds) + " --no-plot --min-catches " +
-                          std::to_string(min_catches) + " " + extra + " --out '" + *out + "' > '" + *out + ".log' 2>&1";
-  EXPECT_EQ(std::system(("mkdir -p '" + std::string(JUGGLER_TEST_OUT) + "'").c_str()), 0);
-  *rc = std::system(cmd.c_str());
+  std::error_code ec;
+  std::filesystem::remove_all(*out, ec);
+  std::filesystem::create_directories(JUGGLER_TEST_OUT, ec);
+  std::vector<std::string> cmd = {JUGGLER_RUN_BIN, scenario, "--lockstep", "--seconds", std::to_string(seconds),
+                                  "--no-plot", "--min-catches", std::to_string(min_catches), "--out", *out};
+  cmd.insert(cmd.end(), extra.begin(), extra.end());
+  *rc = juggler::proc::run(cmd, {*out + ".log"}, {}, true);
   std::ifstream in(*out + "/summary.json");
   nlohmann::json j;
   if (in.good()) in >> j;
@@ -49,7 +55,7 @@ TEST(Juggling, OneBallLockstepCatchesInARow) {
   // LCM's default group (juggler-controller does not read LCM_DEFAULT_URL): ctest RESOURCE_LOCK juggling_lockstep
   int rc = 0;
   std::string out;
-  const auto j = run_scenario("one_ball_max", kSimulatedS, kMinCatchesInARow, "", &rc, &out);
+  const auto j = run_scenario("one_ball_max", kSimulatedS, kMinCatchesInARow, {}, &rc, &out);
   ASSERT_FALSE(j.is_null()) << "no summary.json; see " << out << ".log";
   EXPECT_EQ(j.at("scenario"), "one_ball_max");
   EXPECT_EQ(j.at("mode"), "lockstep");
@@ -71,7 +77,7 @@ void expect_perception_run(const std::string& scenario, double seconds, int targ
                           "?ttl=0&recv_buf_size=4194304";
   int rc = 0;
   std::string out;
-  const auto j = run_scenario(scenario, seconds, target, "--lcm-url '" + url + "'", &rc, &out);
+  const auto j = run_scenario(scenario, seconds, target, {"--lcm-url", url}, &rc, &out);
   ASSERT_FALSE(j.is_null()) << "no summary.json; see " << out << ".log";
   EXPECT_EQ(j.at("scenario"), scenario);
   EXPECT_EQ(j.at("balls"), balls);
@@ -89,25 +95,23 @@ void expect_perception_run(const std::string& scenario, double seconds, int targ
 }  // namespace
 
 TEST(Juggling, PerceptionOneBallLockstepThirtyCatchesInARow) {
-  expect_perception_run("perception_one_ball", 40, 30, 1);  // issue 5's 30 in a row
+  expect_perception_run("perception_one_ball", 40, 30, 1);  // at least 30 in a row
 }
 
-// Two balls with perception in the loop (seed profile, configs/scenarios/perception_two_balls.yaml): session 5,
-// 40 s simulated: 89 catches in a row, 0 drops, BALL_STATE 1.5 mm RMS, 134 s wall. Here 25 s: the pattern
-// running (>= 20 in a row), about 85 s of wall time.
+// Two balls with perception in the loop (seed profile, configs/scenarios/perception_two_balls.yaml), 25 s
+// simulated: the pattern running (>= 20 in a row), about 85 s of wall time.
 TEST(Juggling, PerceptionTwoBallsLockstepTwentyCatchesInARow) {
   expect_perception_run("perception_two_balls", 25, 20, 2);
 }
 
 // Two balls under the seed profile (configs/scenarios/two_balls.yaml): the pattern started one ball at a time
-// (the second fed onto the pattern's flight), both balls caught and thrown again, within every limit; issue 4's
-// 20 in a row. Session 5 (aim point centred in what the re-plans absorb, the thrown ball kept clear, 10 N grip):
-// 60 s 136 in a row and 120 s 274 in a row, 0 drops; before, a drop every ~3 catches.
+// (the second fed onto the pattern's flight), both balls caught and thrown again, within every limit;
+// at least 20 in a row (docs/planner.md "Two balls").
 TEST(Juggling, TwoBallsLockstepRun) {
   const std::string url = "udpm://239.255.76.69:" + std::to_string(30000 + getpid() % 20000) + "?ttl=0";
   int rc = 0;
   std::string out;
-  const auto j = run_scenario("two_balls", 30, 20, "--lcm-url '" + url + "'", &rc, &out);
+  const auto j = run_scenario("two_balls", 30, 20, {"--lcm-url", url}, &rc, &out);
   ASSERT_FALSE(j.is_null()) << "no summary.json; see " << out << ".log";
   EXPECT_EQ(j.at("balls"), 2);
   EXPECT_EQ(j.at("profile"), "seed");

@@ -419,7 +419,7 @@ void expect_closed_loop(double noise, int salt, double position_rms_mm, double t
   EXPECT_LE(r.thrown_vel_rms(), thrown_velocity_rms_mps);
 }
 
-// Issue 5's bounds: 2 mm without noise, 5 mm with the default noise (velocity: as perception_render's).
+// The bounds: 2 mm without noise, 5 mm with the default noise (velocity: as perception_render's).
 TEST(PerceptionProcess, ClosedLoopWithoutNoise) { expect_closed_loop(0, 1, 2.0, 0.05); }
 TEST(PerceptionProcess, ClosedLoopWithDefaultNoise) { expect_closed_loop(1, 2, 5.0, 0.15); }
 

@@ -2,6 +2,7 @@
 // recovered with a plan continuous at the splice, bad input refused.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <random>
 
 #include "planner.hpp"
@@ -286,21 +287,56 @@ TEST(PlannerCore, MoveToRestIsWithinLimits) {
   EXPECT_LT((end.q - f.cfg.q_catch).norm(), 1e-6);
 }
 
-TEST(PlannerConfigFile, BadValuesNameTheKey) {
+namespace {
+//! The shipped planner.yaml with the text `from` replaced by `to`, written to a temp file; returns its path.
+std::string edited_planner_config(const std::string& name, const std::string& from, const std::string& to) {
+  std::ifstream in(default_planner_config());
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string load_error(const std::string& path) {
   PlannerConfig c;
   ProcessConfig p;
-  const std::string path = ::testing::TempDir() + "/bad_planner.yaml";
-  FILE* fp = std::fopen(path.c_str(), "w");
-  std::fputs("configurations: {windows: {throw_deg: [0, 90, 0, -20, 0, -90, 0], catch_deg: [6, 90, 0, -20, 0, -90, 0]},\n"
-             "  instant: {throw_deg: [0, 90, 0, -20, 0, -90, 0], catch_deg: [6, 90, 0, -20, 0, -90, 0]}}\n"
-             "gripper: {speed_mm_s: 900}\n", fp);
-  std::fclose(fp);
   try {
-    load_planner_config(path, &c, &p);
-    FAIL() << "expected a ConfigError";
+    load_planner_config(path, nullptr, &p);
+    load_planner_config(path, &c, nullptr);
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("speed_mm_s"), std::string::npos) << e.what();
+    return e.what();
   }
+  return "";
+}
+}  // namespace
+
+TEST(PlannerConfigFile, BadValuesNameTheKey) {
+  const std::string err =
+      load_error(edited_planner_config("bad_planner.yaml", "speed_mm_s: 420", "speed_mm_s: 900"));
+  EXPECT_NE(err.find("gripper.speed_mm_s"), std::string::npos) << err;
+  EXPECT_NE(err.find("420 mm/s"), std::string::npos) << err;
+}
+
+TEST(PlannerConfigFile, EmptyOrTruncatedFilesFailNamingTheMissingKey) {
+  EXPECT_EQ(load_error(default_planner_config()), "");
+  const std::string empty = ::testing::TempDir() + "/empty_planner.yaml";
+  std::ofstream(empty) << "# nothing\n";
+  EXPECT_NE(load_error(empty).find("the file is empty"), std::string::npos) << load_error(empty);
+  // a file cut after the gripper's speed: every key below it would otherwise take a built-in default
+  const std::string cut = edited_planner_config("cut_planner.yaml", "speed_mm_s: 420", "speed_mm_s: 420\n#");
+  std::ifstream in(cut);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(cut) << text.substr(0, text.find("speed_mm_s: 420") + 16);
+  const std::string err = load_error(cut);
+  EXPECT_NE(err.find("missing required key"), std::string::npos) << err;
+  EXPECT_NE(err.find("optimiser"), std::string::npos) << err;  // the first section the cut lost
+  // a key missing within a section fails too
+  const std::string no_key = edited_planner_config("no_key_planner.yaml", "  accel_mm_s2: 5000\n", "");
+  EXPECT_NE(load_error(no_key).find("gripper.accel_mm_s2: missing required key"), std::string::npos)
+      << load_error(no_key);
 }
 
 TEST(LimitCheckerFloor, LinksAndGripperKeptAboveTheFloor) {

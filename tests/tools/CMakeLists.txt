@@ -58,9 +58,12 @@ foreach(t spy record_replay report_plot lcm_spy_java)
   target_link_libraries(test_tools_${t} PRIVATE juggler_logtools juggler_msgs ${OpenCV_LIBS} GTest::gtest_main)
   add_dependencies(test_tools_${t} juggler-spy juggler-record juggler-replay juggler-report juggler-plot
                    juggler-test-fakerun)
-  add_test(NAME tools.${t} COMMAND test_tools_${t})
+  add_test(NAME tools.${t} COMMAND test_tools_${t} --gtest_filter=-*Fuzzed*)
   set_tests_properties(tools.${t} PROPERTIES LABELS integration TIMEOUT 120)
 endforeach()
+# 10 000 damaged logs through the reader, a share of them through report, plot and replay
+add_test(NAME tools.log_fuzz COMMAND test_tools_report_plot --gtest_filter=*Fuzzed*)
+set_tests_properties(tools.log_fuzz PROPERTIES LABELS integration TIMEOUT 400)
 if(TARGET juggler_msgs_jar)
   add_dependencies(test_tools_lcm_spy_java juggler_msgs_jar)
 endif()

@@ -81,12 +81,12 @@ TEST(LogReader, CorruptBytesInTheMiddleAreSkippedAndReported) {
     f.write("\0\0\0\0", 4);
   }
   LogReader r(path);
-  // lcm::LogFile also refuses the event before a bad header, so events 2 and 3 are lost, 0-1 and 4-9 read.
-  EXPECT_EQ(count(r), 8);
+  // only event 3 is lost: 0-2 and 4-9 read, the reader resynchronising on event 4's sync word
+  EXPECT_EQ(count(r), 9);
   EXPECT_FALSE(r.truncated());
   ASSERT_EQ(r.gaps().size(), 1u);
-  EXPECT_EQ(r.gaps()[0].offset, 2 * event_bytes);
-  EXPECT_EQ(r.gaps()[0].bytes, 2 * event_bytes);
+  EXPECT_EQ(r.gaps()[0].offset, 3 * event_bytes);
+  EXPECT_EQ(r.gaps()[0].bytes, event_bytes);
   EXPECT_NE(r.damage_description().find("skipped"), std::string::npos);
   fs::remove(path);
 }

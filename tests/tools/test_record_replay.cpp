@@ -98,7 +98,7 @@ TEST_F(ToolsTest, ReplayOfDamagedAndMissingLogs) {
   EXPECT_EQ(testproc::run({bin("juggler-replay"), path("missing.lcmlog")}, 10, "", path("missing.err")), 1);
   EXPECT_NE(testproc::read_file(path("missing.err")).find("missing.lcmlog"), std::string::npos);
   { std::ofstream(path("text.lcmlog")) << "not a log\n"; }
-  EXPECT_EQ(testproc::run({bin("juggler-replay"), path("text.lcmlog")}, 10, "", path("text.err")), 1);
+  EXPECT_EQ(testproc::run({bin("juggler-replay"), path("text.lcmlog")}, 10, "", path("text.err")), 3);
   EXPECT_NE(testproc::read_file(path("text.err")).find("no readable LCM event"), std::string::npos);
   for (const char* verb : {"juggler-record", "juggler-replay"})
     EXPECT_EQ(testproc::run({bin(verb), "--help"}, 10, path("help.txt")), 0) << verb;

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <unistd.h>
 
+#include "bus_guard.hpp"
 #include "scenario.hpp"
 #include "sim_clock.hpp"
 #include "supervisor.hpp"
@@ -18,10 +19,11 @@ int main(int argc, char** argv) {
   app.add_option("scenario", scenario, "scenario name (configs/scenarios/NAME.yaml) or path")->required();
   app.add_option("--max-wall-s", max_wall_s, "stop with a failure after this much wall time (0: none)");
   app.add_flag("--dry-run", dry_run, "print the command lines and exit");
-  app.add_option("--lcm-url", lcm_url, "LCM URL of every process (default: $LCM_DEFAULT_URL, else LCM's)");
+  app.add_option("--lcm-url", lcm_url,
+                 "LCM URL of every process (default: $LCM_DEFAULT_URL, else a private port of its own)");
   CLI11_PARSE(app, argc, argv);
-  if (!lcm_url.empty()) setenv("LCM_DEFAULT_URL", lcm_url.c_str(), 1);
   try {
+    lcm_url = juggler::launch::choose_lcm_url(lcm_url);
     auto s = juggler::launch::load_scenario(scenario);
     if (dry_run) {
       for (const auto& p : s.processes) {
@@ -31,6 +33,9 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    juggler::launch::require_quiet_bus(lcm_url);
+    std::printf("launch: LCM %s (tools/juggler spy --lcm-url '%s')\n", lcm_url.c_str(), lcm_url.c_str());
+    std::fflush(stdout);
     juggler::launch::SimClock clock(s.lcm_url);  // for faults scheduled in simulated time
     juggler::launch::Supervisor sup(s.processes, s.faults, juggler::launch::self_dir(),
                                     [&clock] { return clock.seconds(); });

@@ -3,6 +3,7 @@
 #include <signal.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 
 namespace juggler::launch {
@@ -150,7 +151,11 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
   root.check_keys({"name", "description", "robot", "profile", "mode", "ball_source", "balls", "height_m",
                    "duration_s", "seed", "noise", "processes", "faults", "targets", "planner", "sim", "perception",
                    "memory", "max_drops"});
-  s.name = root.get("name", s.file);
+  // The name names the run's folder (runs/NAME-TIME): a plain word, never a path or something a shell would read.
+  s.name = root.get("name", std::filesystem::path(s.file).stem().string());
+  if (s.name.empty() || s.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") !=
+                            std::string::npos || s.name[0] == '.')
+    root["name"].fail("'" + s.name + "' may hold only letters, digits, '_', '-' and '.' (and not start with '.')");
   s.robot = root.get("robot", s.robot);
   s.profile = root.get("profile", s.profile);
   s.mode = root.get("mode", s.mode);

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -73,10 +74,14 @@ void Supervisor::start(Child& c) {
   if (args.empty()) throw std::invalid_argument("process '" + c.spec.name + "' has an empty command");
   if (args[0].find('/') == std::string::npos && !bin_dir_.empty() && access((bin_dir_ + "/" + args[0]).c_str(), X_OK) == 0)
     args[0] = bin_dir_ + "/" + args[0];
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
     setpgid(0, 0);
+    // A child dies with its supervisor (kill -KILL, a closed terminal): no orphan keeps the bus or the log.
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(1);  // the supervisor died before the line above
     dup2(fds[1], STDOUT_FILENO);
     dup2(fds[1], STDERR_FILENO);
     close(fds[0]);
@@ -194,6 +199,7 @@ void Supervisor::stop_all() {
 Outcome Supervisor::run(double max_wall_s, double memory_period_s) {
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
+  signal(SIGHUP, on_signal);  // a closed terminal or SSH session stops the run as Ctrl-C does
   signal(SIGPIPE, SIG_IGN);
   out_ = Outcome{};
   out_.faults.resize(faults_.size());

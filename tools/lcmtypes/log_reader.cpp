@@ -1,17 +1,25 @@
-// LogReader: lcm::LogFile plus file offsets, so truncation and skipped bytes are found and reported.
+// LogReader: lcm-logger's event format read field by field, each length checked before it is used, so that a
+// corrupt length (0x7fffffff, say) is damage to skip, not a huge allocation or a read past the end.
 #include "log_reader.hpp"
 
 #include <sys/stat.h>
 
-#include <cstdio>
 #include <cstring>
 
 namespace juggler::lcmtypes {
 
 namespace {
-constexpr int64_t kEventHeaderBytes = 4 + 8 + 8 + 4 + 4;  // sync, event number, timestamp, two lengths
+// sync word, event number, timestamp, channel length, data length (all big-endian)
+constexpr int64_t kEventHeaderBytes = 4 + 8 + 8 + 4 + 4;
 constexpr uint32_t kSyncWord = 0xEDA1DA01;
+constexpr int32_t kMaxChannelBytes = 256;  // LCM allows 63; lcm-logger never writes more
+
+uint64_t big_endian(const uint8_t* p, int n) {
+  uint64_t v = 0;
+  for (int i = 0; i < n; ++i) v = (v << 8) | p[i];
+  return v;
 }
+}  // namespace
 
 LogReader::LogReader(const std::string& path) : path_(path) {
   struct stat st {};
@@ -23,8 +31,8 @@ LogReader::LogReader(const std::string& path) : path_(path) {
 }
 
 void LogReader::open() {
-  log_ = std::make_unique<lcm::LogFile>(path_, "r");
-  if (!log_->good()) throw LogError("cannot open log " + path_);
+  file_.reset(std::fopen(path_.c_str(), "rb"));
+  if (!file_) throw LogError("cannot open log " + path_ + ": " + std::strerror(errno));
   events_ = 0;
   good_end_ = 0;
   at_end_ = false;
@@ -33,39 +41,53 @@ void LogReader::open() {
 
 void LogReader::rewind() { open(); }
 
-int64_t LogReader::find_sync(int64_t from) const {
-  std::FILE* f = std::fopen(path_.c_str(), "rb");
-  if (!f) return -1;
-  std::fseek(f, static_cast<long>(from), SEEK_SET);
+int64_t LogReader::find_sync(int64_t from) {
+  if (fseeko(file_.get(), from, SEEK_SET) != 0) return -1;
   uint32_t window = 0;
   int64_t pos = from;
   int c;
-  while ((c = std::fgetc(f)) != EOF) {
+  while ((c = std::fgetc(file_.get())) != EOF) {
     window = (window << 8) | static_cast<uint32_t>(c);
     ++pos;
-    if (pos - from >= 4 && window == kSyncWord) {
-      std::fclose(f);
-      return pos - 4;
-    }
+    if (pos - from >= 4 && window == kSyncWord) return pos - 4;
   }
-  std::fclose(f);
   return -1;
+}
+
+bool LogReader::read_event_at(int64_t offset) {
+  if (file_size_ - offset < kEventHeaderBytes) return false;
+  if (fseeko(file_.get(), offset, SEEK_SET) != 0) return false;
+  uint8_t h[kEventHeaderBytes];
+  if (std::fread(h, 1, sizeof h, file_.get()) != sizeof h) return false;
+  if (big_endian(h, 4) != kSyncWord) return false;
+  const auto channel_len = static_cast<int32_t>(big_endian(h + 20, 4));
+  const auto data_len = static_cast<int32_t>(big_endian(h + 24, 4));
+  const int64_t left = file_size_ - offset - kEventHeaderBytes;
+  if (channel_len <= 0 || channel_len > kMaxChannelBytes || data_len < 0 ||
+      static_cast<int64_t>(channel_len) + data_len > left)
+    return false;
+  channel_.resize(static_cast<std::size_t>(channel_len));
+  data_.resize(static_cast<std::size_t>(data_len));
+  if (std::fread(channel_.data(), 1, channel_.size(), file_.get()) != channel_.size()) return false;
+  if (data_len > 0 && std::fread(data_.data(), 1, data_.size(), file_.get()) != data_.size()) return false;
+  event_.eventnum = static_cast<int64_t>(big_endian(h + 4, 8));
+  event_.timestamp = static_cast<int64_t>(big_endian(h + 12, 8));
+  event_.channel = channel_;
+  event_.datalen = data_len;
+  event_.data = data_.data();
+  return true;
 }
 
 const lcm::LogEvent* LogReader::next() {
   while (!at_end_) {
-    const lcm::LogEvent* ev = log_->readNextEvent();
-    if (ev) {
-      const int64_t end = std::ftell(log_->getFilePtr());
-      const int64_t expected = kEventHeaderBytes + static_cast<int64_t>(ev->channel.size()) + ev->datalen;
-      if (end - good_end_ > expected) gaps_.push_back({good_end_, end - good_end_ - expected});
-      good_end_ = end;
-      last_utime_ = ev->timestamp;
+    if (read_event_at(good_end_)) {
+      good_end_ += kEventHeaderBytes + static_cast<int64_t>(event_.channel.size()) + event_.datalen;
+      last_utime_ = event_.timestamp;
       ++events_;
-      return ev;
+      return &event_;
     }
-    // lcm::LogFile stops at damage (and drops an event followed by a bad header): resynchronise on the
-    // next sync word after the last good byte, or end there if there is none (a truncated tail).
+    // Damage: resynchronise on the next sync word after the last good byte, or end there if there is none
+    // (a truncated tail).
     const int64_t sync = good_end_ < file_size_ ? find_sync(good_end_ + 1) : -1;
     if (sync < 0) {
       at_end_ = true;
@@ -73,10 +95,9 @@ const lcm::LogEvent* LogReader::next() {
     }
     gaps_.push_back({good_end_, sync - good_end_});
     good_end_ = sync;
-    fseeko(log_->getFilePtr(), sync, SEEK_SET);
   }
   if (events_ == 0)
-    throw LogError("log " + path_ + " holds no readable LCM event (" + std::to_string(file_size_) +
+    throw LogUnreadable("damaged log " + path_ + ": it holds no readable LCM event (" + std::to_string(file_size_) +
                    " bytes; not an lcm-logger file?)");
   return nullptr;
 }

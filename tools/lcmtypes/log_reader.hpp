@@ -1,9 +1,11 @@
-// Reads LCM log files with lcm::LogFile and keeps track of where a damaged log breaks.
+// Reads LCM log files (lcm-logger's format) with every length checked against what the file still holds, and
+// keeps track of where a damaged log breaks. liblcm's own reader trusts the length fields; this one does not.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
 
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -15,6 +17,12 @@ namespace juggler::lcmtypes {
 class LogError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+//! A non-empty log in which no complete event survives (damaged beyond reading, or not an lcm-logger file).
+class LogUnreadable : public LogError {
+ public:
+  using LogError::LogError;
 };
 
 //! Bytes the reader had to skip to find the next event's sync word.
@@ -50,10 +58,15 @@ class LogReader {
 
  private:
   void open();
-  int64_t find_sync(int64_t from) const;  // offset of the next sync word at or after `from`, -1 if none
+  int64_t find_sync(int64_t from);  // offset of the next sync word at or after `from`, -1 if none
+  //! Reads the event at `offset` into event_; false when its header or lengths do not fit the file.
+  bool read_event_at(int64_t offset);
 
   std::string path_;
-  std::unique_ptr<lcm::LogFile> log_;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_{nullptr, &std::fclose};
+  lcm::LogEvent event_{};
+  std::string channel_;
+  std::vector<uint8_t> data_;
   int64_t file_size_ = 0;
   int64_t events_ = 0;
   int64_t good_end_ = 0;

@@ -205,7 +205,8 @@ LogSummary summarize_log(const std::string& path, const lcmtypes::TypeRegistry& 
     if (inum(c, "faults") > 0) s.errors.push_back("controller: " + std::to_string(inum(c, "faults")) + " faults; last: " + str(c, "last_fault"));
     if (inum(c, "plans_rejected") > 0 || inum(c, "messages_rejected") > 0)
       s.errors.push_back("controller: rejected " + std::to_string(inum(c, "plans_rejected")) + " plans and " +
-                         std::to_string(inum(c, "messages_rejected")) + " messages; last: " + str(c, "last_rejection"));
+                         std::to_string(inum(c, "messages_rejected")) + " messages; last plan: " + str(c, "last_rejection") +
+                         "; last message: " + str(c, "last_message_rejection"));
   }
   if (!st.last_sim_status.is_null()) {
     const Json& ss = st.last_sim_status;

@@ -1,4 +1,4 @@
-// Metadata of a recording: git revision (via the git command), time, host, scenario and config texts.
+// Metadata of a recording: git revision (the git command, started from an argv), time, host, scenario and config texts.
 #include "metadata.hpp"
 
 #include <unistd.h>
@@ -10,21 +10,18 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
+
+#include "subprocess.hpp"
 
 namespace juggler::tools {
 namespace {
 
-//! Runs a shell command and returns its stdout without the trailing newline; ok=false on failure.
-std::string run(const std::string& cmd, bool& ok) {
-  std::string out;
-  FILE* p = popen((cmd + " 2>/dev/null").c_str(), "r");
-  if (!p) {
-    ok = false;
-    return out;
-  }
-  std::array<char, 256> buf;
-  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
-  ok = pclose(p) == 0;
+//! Runs `argv` and returns its stdout without the trailing newline; ok=false on failure.
+std::string run(const std::vector<std::string>& argv, bool& ok) {
+  int status = 0;
+  std::string out = proc::capture(argv, &status);
+  ok = status == 0;
   while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
   return out;
 }
@@ -35,13 +32,12 @@ std::string metadata_path(const std::string& log_path) { return log_path + ".jso
 
 nlohmann::json git_revision(const std::string& source_dir) {
   bool ok = false;
-  const std::string git = "git -C '" + source_dir + "' ";
-  const std::string rev = run(git + "rev-parse HEAD", ok);
+  const std::string rev = run({"git", "-C", source_dir, "rev-parse", "HEAD"}, ok);
   if (!ok || rev.empty()) return {{"revision", "unknown"}};
   bool ok2 = false;
-  const std::string status = run(git + "status --porcelain --untracked-files=no", ok2);
+  const std::string status = run({"git", "-C", source_dir, "status", "--porcelain", "--untracked-files=no"}, ok2);
   bool ok3 = false;
-  const std::string describe = run(git + "describe --always --dirty", ok3);
+  const std::string describe = run({"git", "-C", source_dir, "describe", "--always", "--dirty"}, ok3);
   return {{"revision", rev}, {"dirty", ok2 && !status.empty()}, {"describe", ok3 ? describe : rev.substr(0, 7)}};
 }
 

@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "figure.hpp"
+#include "log_reader.hpp"
 #include "metadata.hpp"
 #include "robot_description.hpp"
 #include "run_data.hpp"
@@ -72,9 +73,12 @@ int main(int argc, char** argv) {
     const auto reg = juggler::tools::registry_for_log(log_path, msgs_dir);
     std::cerr << "juggler-plot: reading " << log_path << "\n";
     const auto run = juggler::tools::load_run(log_path, reg);
-    if (!run.damage.empty()) std::cerr << "juggler-plot: WARNING: " << run.damage << "; plotting the readable part\n";
-    if (run.t_s.empty() && run.balls.empty())
+    if (!run.damage.empty())
+      std::cerr << "juggler-plot: WARNING: damaged log: " << run.damage << "; plotting the readable part\n";
+    if (run.t_s.empty() && run.balls.empty()) {
+      if (!run.damage.empty()) return 3;  // damaged, and nothing plottable is left
       throw std::runtime_error("log " + log_path + " has no IIWA_STATUS and no BALL_TRUTH to plot");
+    }
     fs::create_directories(out_dir);
     std::vector<std::string> written;
 
@@ -179,6 +183,9 @@ int main(int argc, char** argv) {
     }
     for (const auto& w : written) std::cout << (fs::path(out_dir) / w).string() << "\n";
     if (!run.damage.empty()) return 3;
+  } catch (const juggler::lcmtypes::LogUnreadable& e) {
+    std::cerr << "juggler-plot: " << e.what() << "\n";
+    return 3;
   } catch (const std::exception& e) {
     std::cerr << "juggler-plot: " << e.what() << "\n";
     return 1;

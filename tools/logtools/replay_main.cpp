@@ -1,4 +1,4 @@
-// juggler-replay: republishes an LCM log (read with lcm::LogFile) at a speed factor, with a channel filter
+// juggler-replay: republishes an LCM log (read with LogReader) at a speed factor, with a channel filter
 // and looping. A damaged log is replayed up to where it breaks, and the break is reported.
 #include <CLI/CLI.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -80,9 +80,12 @@ int main(int argc, char** argv) {
     } while (loop && !g_stop);
     if (!quiet) std::cerr << "juggler-replay: published " << published << " messages from " << log_path << "\n";
     if (reader.damaged()) {
-      std::cerr << "juggler-replay: WARNING: " << reader.damage_description() << "\n";
+      std::cerr << "juggler-replay: WARNING: damaged log: " << reader.damage_description() << "\n";
       return 3;
     }
+  } catch (const juggler::lcmtypes::LogUnreadable& e) {
+    std::cerr << "juggler-replay: " << e.what() << "\n";
+    return 3;
   } catch (const std::exception& e) {
     std::cerr << "juggler-replay: " << e.what() << "\n";
     return 1;

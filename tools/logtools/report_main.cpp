@@ -26,9 +26,12 @@ int main(int argc, char** argv) {
     else
       std::cout << juggler::tools::to_text(summary);
     if (summary.damaged) {
-      std::cerr << "juggler-report: partial report: " << summary.damage << "\n";
+      std::cerr << "juggler-report: damaged log, partial report: " << summary.damage << "\n";
       return 3;
     }
+  } catch (const juggler::lcmtypes::LogUnreadable& e) {
+    std::cerr << "juggler-report: " << e.what() << "\n";
+    return 3;
   } catch (const std::exception& e) {
     std::cerr << "juggler-report: " << e.what() << "\n";
     return 1;

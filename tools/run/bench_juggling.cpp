@@ -1,12 +1,14 @@
-// juggler-bench-juggling: runs every juggling scenario through juggler-run and prints the table of issue 7.
+// juggler-bench-juggling: runs every juggling scenario through juggler-run and prints the juggling table.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
+#include "subprocess.hpp"
 #include "supervisor.hpp"
 
 namespace {
@@ -24,7 +26,7 @@ struct Row {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Run the juggling scenarios and print catches, drops, errors and timing (issue 7's table)."};
+  CLI::App app{"Run the juggling scenarios and print catches, drops, errors and timing."};
   bool json = false, short_runs = false, faults = false, soak = false;
   double seconds = 0;
   std::vector<std::string> only;
@@ -53,14 +55,21 @@ int main(int argc, char** argv) {
   for (const auto& r : all_rows) {
     if (!only.empty() && std::find(only.begin(), only.end(), r.scenario) == only.end()) continue;
     const std::string out = out_root + "/" + r.scenario;
-    std::string cmd = "'" + juggler::launch::self_dir() + "/juggler-run' " + r.scenario + " --no-plot --out '" + out + "'";
+    std::vector<std::string> cmd = {juggler::launch::self_dir() + "/juggler-run", r.scenario, "--no-plot", "--out", out};
     // Fault scenarios keep their own duration (their faults are timed within it); --seconds shortens the soak.
     const double run_s = seconds > 0 ? seconds : r.full_s;
-    if (run_s > 0 && r.scenario.rfind("fault_", 0) != 0) cmd += " --seconds " + std::to_string(run_s);
-    cmd += " > '" + out + ".log' 2>&1";
-    if (std::system(("mkdir -p '" + out_root + "'").c_str()) != 0) return 2;
+    if (run_s > 0 && r.scenario.rfind("fault_", 0) != 0) {
+      cmd.push_back("--seconds");
+      cmd.push_back(std::to_string(run_s));
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(out_root, ec);
+    if (ec) {
+      std::fprintf(stderr, "bench juggling: cannot create %s: %s\n", out_root.c_str(), ec.message().c_str());
+      return 2;
+    }
     if (!json) std::fprintf(stderr, "bench juggling: %s ...\n", r.scenario.c_str());
-    const int rc = std::system(cmd.c_str());
+    const int rc = juggler::proc::run(cmd, {out + ".log"}, {}, true);
     nlohmann::json j;
     std::ifstream in(out + "/summary.json");
     if (in) {

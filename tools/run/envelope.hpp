@@ -1,5 +1,5 @@
-// The feasibility envelope a run's summary quotes (issue 7: each pattern runs under the manufacturer profile
-// where the envelope has it, else under the seed profile, "with the envelope's figures quoted in the summary").
+// The feasibility envelope a run's summary quotes (each pattern runs under the manufacturer profile
+// where the envelope has it, else under the seed profile, with the envelope's figures quoted in the summary).
 #pragma once
 
 #include <nlohmann/json.hpp>

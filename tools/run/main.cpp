@@ -8,12 +8,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
+#include <system_error>
 
+#include "bus_guard.hpp"
+#include "cli_checks.hpp"
 #include "envelope.hpp"
 #include "faults.hpp"
 #include "scenario.hpp"
 #include "sim_clock.hpp"
+#include "subprocess.hpp"
 #include "summary.hpp"
 #include "supervisor.hpp"
 
@@ -35,6 +40,25 @@ std::string fixed(double x, int decimals) {
   return buf;
 }
 
+//! Writes `text` to `path` through a temporary file and a rename, so that a reader never sees half a file; throws
+//! naming the path when the disk refuses (full, read-only).
+void write_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw std::runtime_error("cannot write " + path + " (disk full or not writable)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("cannot write " + path + ": " + ec.message());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -46,23 +70,30 @@ int main(int argc, char** argv) {
   app.add_option("scenario", scenario_name, "scenario name (configs/scenarios/NAME.yaml) or path")->required();
   app.add_flag("--lockstep", lockstep, "advance simulated time only as the processes answer (reproducible)");
   app.add_flag("--realtime", realtime, "pace the simulator to the wall clock");
-  app.add_option("--seconds", seconds, "simulated duration [s] (default: the scenario's)");
+  app.add_option("--seconds", seconds, "simulated duration [s] (default: the scenario's)")->check(juggler::cli::non_negative_finite());
   app.add_option("--out", out_dir, "output folder (default runs/<scenario>-<time>)");
-  app.add_option("--max-wall-s", max_wall_s, "fail when the run takes longer than this (0: 10x duration + 60 s)");
+  app.add_option("--max-wall-s", max_wall_s, "fail when the run takes longer than this (0: 10x duration + 60 s)")
+      ->check(juggler::cli::non_negative_finite());
   app.add_option("--min-catches", min_catches, "ok needs at least this many consecutive catches (default: scenario target)");
   app.add_flag("!--no-plot", plot, "do not make the PNG figures");
-  app.add_option("--lcm-url", lcm_url, "LCM URL of every process of the run (default: $LCM_DEFAULT_URL, else LCM's)");
+  app.add_option("--lcm-url", lcm_url,
+                 "LCM URL of every process of the run (default: $LCM_DEFAULT_URL, else a private port of its own)");
   CLI11_PARSE(app, argc, argv);
-  if (!lcm_url.empty()) setenv("LCM_DEFAULT_URL", lcm_url.c_str(), 1);  // ${lcm_url}, and what children inherit
   if (lockstep && realtime) {
     std::fprintf(stderr, "run: --lockstep and --realtime exclude each other\n");
     return 2;
   }
   try {
+    // ${lcm_url}, and what the children inherit
+    lcm_url = juggler::launch::choose_lcm_url(lcm_url);
     auto scen0 = juggler::launch::load_scenario(scenario_name);
     if (out_dir.empty()) out_dir = "runs/" + scen0.name + "-" + timestamp();
-    std::string mk = "mkdir -p '" + out_dir + "'";
-    if (std::system(mk.c_str()) != 0) throw std::runtime_error("cannot create " + out_dir);
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec || !std::filesystem::is_directory(out_dir))
+      throw std::runtime_error("cannot create the output folder " + out_dir + (ec ? ": " + ec.message() : ""));
+    juggler::launch::require_quiet_bus(lcm_url);
+    write_atomically(out_dir + "/lcm_url", lcm_url + "\n");  // what spy, lcm-spy and record read from the folder
     auto scen = juggler::launch::load_scenario(scenario_name, out_dir);
     // Overrides: rebuild the scenario's variables through a small override file.
     if (lockstep || realtime || seconds > 0) {
@@ -129,11 +160,11 @@ int main(int argc, char** argv) {
     j["min_catches"] = min_catches;
     j["max_drops"] = scen.max_drops >= 0 ? nlohmann::json(scen.max_drops) : nlohmann::json(nullptr);
     j["ok"] = ok;
-    std::ofstream(out_dir + "/summary.json") << j.dump(2) << "\n";
-    if (plot && access((juggler::launch::self_dir() + "/juggler-plot").c_str(), X_OK) == 0) {
-      const std::string cmd = "'" + juggler::launch::self_dir() + "/juggler-plot' '" + log + "' --out '" + out_dir + "' >/dev/null 2>&1";
-      if (std::system(cmd.c_str()) != 0) std::printf("run: plotting failed (see juggler-plot %s)\n", log.c_str());
-    }
+    write_atomically(out_dir + "/summary.json", j.dump(2) + "\n");
+    const std::string plotter = juggler::launch::self_dir() + "/juggler-plot";
+    if (plot && access(plotter.c_str(), X_OK) == 0 &&
+        juggler::proc::run({plotter, log, "--out", out_dir}, {"/dev/null"}, {"/dev/null"}) != 0)
+      std::printf("run: plotting failed (see juggler-plot %s)\n", log.c_str());
     std::printf("\n== %s: %s\n", scen.name.c_str(), ok ? "OK" : "NOT OK");
     std::printf("simulated %.1f s in %.1f s wall; catches %d (max %d in a row), drops %d, releases %d\n",
                 sum.duration_s, wall_s, sum.catches, sum.max_consecutive_catches, sum.drops, sum.releases);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <memory>
 #include <juggler/ball_state_t.hpp>
 #include <juggler/ball_truth_t.hpp>
 #include <juggler/controller_status_t.hpp>
@@ -18,6 +19,7 @@
 
 #include "checked_subscriptions.hpp"  // daemon/bus: decode_checked
 #include "lcm_check.hpp"              // tools/lcmtypes: counts and string lengths against the schema
+#include "log_reader.hpp"             // tools/lcmtypes: lengths checked against the file
 #include "robot_kdl.hpp"              // daemon/common: kGravity
 #include "sim_clock.hpp"              // tools/launch: decode_status_checked, StatusClock
 
@@ -73,9 +75,11 @@ class Clock {
 
 Summary summarize_log(const std::string& path, const RobotDescription& robot, const std::vector<int64_t>& marks) {
   Summary s;
-  lcm::LogFile log(path, "r");
-  if (!log.good()) {
-    s.log_error = "cannot open log " + path;
+  std::unique_ptr<lcmtypes::LogReader> log;
+  try {
+    log = std::make_unique<lcmtypes::LogReader>(path);
+  } catch (const lcmtypes::LogError& e) {
+    s.log_error = e.what();
     return s;
   }
   Clock clock;
@@ -98,7 +102,15 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
   juggler::perception::StateScorer perception(juggler::perception::configured_cameras());
   const auto vel = robot.profile.velocity_rad_s, tau = robot.profile.torque_nm;
   const auto lo = robot.lower(), hi = robot.upper();
-  for (const lcm::LogEvent* e; (e = log.readNextEvent()) != nullptr;) {
+  const auto next_event = [&log, &s]() -> const lcm::LogEvent* {
+    try {
+      return log->next();
+    } catch (const lcmtypes::LogError& e) {
+      s.log_error = e.what();
+      return nullptr;
+    }
+  };
+  for (const lcm::LogEvent* e; (e = next_event()) != nullptr;) {
     ++s.events_read;
     for (; next_mark < order.size() && e->timestamp >= marks[order[next_mark]]; ++next_mark)
       s.at_marks[order[next_mark]] = c;
@@ -200,9 +212,9 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
           ++s.releases;
           const double dt_s = 1e-6 * static_cast<double>(m.utime - planner.next_release_utime);
           // Matched to the planned throw by its time alone (one hand lets go of one ball at a time; the ball ids
-          // of perception are not the simulator's), and only within kReleaseMatchS of it: a PLANNER_STATUS that
-          // still names the throw before (one beat earlier) once made a 1.7 m/s ball a 400 % error, and the
-          // run's RMS 21.7 % (bench juggling, one_ball_max, session 6).
+          // of perception are not the simulator's), and only within kReleaseMatchS of it: without that bound a
+          // PLANNER_STATUS that still names the throw before (one beat earlier) makes a 1.7 m/s ball a 400 %
+          // error and inflates the run's RMS (bench juggling, one_ball_max).
           if (have_planner && planner.next_release_ball >= 0 && planner.next_release_utime > 0 &&
               std::abs(dt_s) < kReleaseMatchS) {
             // the planned throw velocity is the ball's at the throw instant; the simulator reports the release
@@ -314,8 +326,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
   }
   for (; next_mark < order.size(); ++next_mark) s.at_marks[order[next_mark]] = c;  // marks after the last event
   // A truncated log ends before the file does.
-  FILE* f = log.getFilePtr();
-  if (f && !feof(f) && ferror(f)) s.log_error = "read error after " + std::to_string(s.events_read) + " events";
+  if (log->damaged()) s.log_error = log->damage_description();
   if (first_utime >= 0) s.duration_s = (clock.now - first_utime) * 1e-6;
   s.catch_position_error_rms_mm = rms(catch_err_sq, catch_err_n);
   s.release_velocity_error_rms_pct = rms(release_err_sq, release_err_n);

@@ -1,4 +1,4 @@
-// The figures of one juggling run, computed from its LCM log (issue 7's summary.json).
+// The figures of one juggling run, computed from its LCM log (the run's summary.json).
 #pragma once
 
 #include <nlohmann/json.hpp>

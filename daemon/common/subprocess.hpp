@@ -1,0 +1,25 @@
+// Child processes started from an argv, never through a shell: no text a user wrote (a scenario name, an output
+// folder) is ever parsed as a command.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace juggler::proc {
+
+//! Where a child's stdout or stderr goes.
+struct Redirect {
+  std::string path;     //!< "" inherits the parent's; otherwise a file, created or truncated
+  bool append = false;  //!< append to `path` instead of truncating it
+};
+
+//! Runs `argv` (argv[0] looked up on PATH when it has no '/') and waits for it. Returns its exit status, 128 +
+//! the signal that killed it, or 127 when it could not be started. `err_to_out` sends stderr where stdout goes.
+int run(const std::vector<std::string>& argv, const Redirect& out = {}, const Redirect& err = {},
+        bool err_to_out = false);
+
+//! Runs `argv` and returns what it wrote on stdout (stderr discarded unless `with_stderr`); `*status` gets
+//! what run() would return.
+std::string capture(const std::vector<std::string>& argv, int* status, bool with_stderr = false);
+
+}  // namespace juggler::proc

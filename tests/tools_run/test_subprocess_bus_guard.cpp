@@ -1,0 +1,99 @@
+// Unit tests of the pieces that keep runs safe and apart: child processes from an argv (no shell), the free-port
+// check and the private URL, and the busy-bus refusal (memq-free: real udpm sockets on loopback).
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <thread>
+
+#include "bus_guard.hpp"
+#include "subprocess.hpp"
+
+namespace fs = std::filesystem;
+using namespace juggler;
+
+TEST(Subprocess, ArgumentsReachTheProgramLiterallyNeverThroughAShell) {
+  const fs::path marker = fs::temp_directory_path() / ("juggler_pwned_" + std::to_string(getpid()));
+  fs::remove(marker);
+  int rc = -1;
+  const std::string evil = "x'; touch " + marker.string() + "; echo '";
+  const std::string out = proc::capture({"printf", "%s", evil}, &rc);
+  EXPECT_EQ(rc, 0);
+  EXPECT_EQ(out, evil);
+  EXPECT_FALSE(fs::exists(marker));
+}
+
+TEST(Subprocess, ExitStatusSignalAndMissingProgram) {
+  EXPECT_EQ(proc::run({"sh", "-c", "exit 7"}), 7);
+  EXPECT_EQ(proc::run({"sh", "-c", "kill -TERM $$"}), 128 + SIGTERM);
+  EXPECT_EQ(proc::run({"/nonexistent/juggler-no-such-program"}), 127);
+  EXPECT_EQ(proc::run({}), 127);
+}
+
+TEST(Subprocess, RedirectsWriteAndAppendFiles) {
+  const fs::path f = fs::temp_directory_path() / ("juggler_redirect_" + std::to_string(getpid()));
+  ASSERT_EQ(proc::run({"sh", "-c", "echo one; echo two >&2"}, {f.string()}, {}, true), 0);
+  ASSERT_EQ(proc::run({"echo", "three"}, {f.string(), true}), 0);
+  std::ifstream in(f);
+  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(all, "one\ntwo\nthree\n");
+  fs::remove(f);
+}
+
+TEST(BusGuard, APortAnLcmProcessListensOnIsNotFree) {
+  const std::string url = launch::private_lcm_url(static_cast<unsigned>(getpid()));
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(url, m, std::regex(R"(^udpm://239\.255\.76\.67:([0-9]+)\?ttl=0$)"))) << url;
+  const int port = std::stoi(m[1]);
+  EXPECT_GE(port, 20000);
+  EXPECT_LT(port, 32000);
+  EXPECT_TRUE(launch::udp_port_free(port));
+  lcm::LCM listener(url);
+  ASSERT_TRUE(listener.good());
+  struct Sink {
+    void on(const lcm::ReceiveBuffer*, const std::string&) {}
+  } sink;
+  listener.subscribe("ANY", &Sink::on, &sink);  // udpm binds its port with the first subscription
+  EXPECT_FALSE(launch::udp_port_free(port));
+  // and a new private URL avoids it
+  EXPECT_NE(launch::private_lcm_url(static_cast<unsigned>(getpid())), url);
+}
+
+TEST(BusGuard, ExplicitThenEnvironmentThenPrivate) {
+  unsetenv("LCM_DEFAULT_URL");
+  EXPECT_EQ(launch::choose_lcm_url("udpm://239.255.76.67:23456?ttl=0"), "udpm://239.255.76.67:23456?ttl=0");
+  EXPECT_STREQ(std::getenv("LCM_DEFAULT_URL"), "udpm://239.255.76.67:23456?ttl=0");
+  EXPECT_EQ(launch::choose_lcm_url(""), "udpm://239.255.76.67:23456?ttl=0");  // inherited from the environment
+  unsetenv("LCM_DEFAULT_URL");
+  const std::string a = launch::choose_lcm_url("");
+  EXPECT_NE(a.find("udpm://239.255.76.67:"), std::string::npos);
+  EXPECT_STREQ(std::getenv("LCM_DEFAULT_URL"), a.c_str());
+  unsetenv("LCM_DEFAULT_URL");
+}
+
+TEST(BusGuard, ABusWithTrafficIsRefusedAndNamed) {
+  const std::string url = launch::private_lcm_url(static_cast<unsigned>(getpid()) + 17);
+  EXPECT_NO_THROW(launch::require_quiet_bus(url, 0.2));
+  std::atomic<bool> stop{false};
+  std::thread talker([&] {
+    lcm::LCM lcm(url);
+    const uint8_t byte = 0;
+    while (!stop) {
+      lcm.publish("IIWA_STATUS", &byte, 1);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  try {
+    launch::require_quiet_bus(url, 0.3);
+    ADD_FAILURE() << "a busy bus was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("IIWA_STATUS"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("in use"), std::string::npos) << e.what();
+  }
+  stop = true;
+  talker.join();
+}

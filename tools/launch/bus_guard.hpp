@@ -1,0 +1,28 @@
+// Keeps runs apart on one host: each run gets a private LCM port unless told a URL, and a run refuses a bus
+// that already carries traffic (another run, or the orphans of one).
+#pragma once
+
+#include <map>
+#include <string>
+
+namespace juggler::launch {
+
+//! True when no socket on this host is bound to UDP `port` (udpm binds the port; a bind without
+//! SO_REUSEADDR fails while any LCM process listens on it).
+bool udp_port_free(int port);
+
+//! `udpm://239.255.76.67:PORT?ttl=0` with a free PORT in [20000, 32000), chosen from `salt` (the pid, say)
+//! and checked with udp_port_free(). Throws std::runtime_error when none of the range is free.
+std::string private_lcm_url(unsigned salt);
+
+//! The URL a run or launch uses: `explicit_url` when given, else $LCM_DEFAULT_URL when set, else a private one.
+//! Sets $LCM_DEFAULT_URL to it, so that everything the run starts inherits it.
+std::string choose_lcm_url(const std::string& explicit_url);
+
+//! Messages per channel heard on `url` within `listen_s` seconds (empty: a quiet bus).
+std::map<std::string, long> bus_traffic(const std::string& url, double listen_s);
+
+//! Throws std::runtime_error naming the channels when `url` already carries traffic.
+void require_quiet_bus(const std::string& url, double listen_s = 0.5);
+
+}  // namespace juggler::launch
