@@ -139,7 +139,7 @@ void ControllerNode::on_fri(const lcm_recv_buf_t* rbuf, const char*, void* self)
   } else if (m.session_state < fri_state_t::SESSION_IDLE || m.session_state > fri_state_t::SESSION_COMMANDING_ACTIVE ||
              m.connection_quality < fri_state_t::QUALITY_POOR || m.connection_quality > fri_state_t::QUALITY_EXCELLENT ||
              m.command_mode < fri_state_t::MODE_NO_COMMAND || m.command_mode > fri_state_t::MODE_TORQUE ||
-             m.fault < fri_state_t::FAULT_NONE || m.fault > fri_state_t::FAULT_COMMAND_TIMEOUT ||
+             m.fault < fri_state_t::FAULT_NONE || m.fault > fri_state_t::FAULT_SECOND_COMMANDER ||
              !std::isfinite(m.command_age_ms)) {
     n->controller_.reject_message("IIWA_FRI_STATE: a state, mode or fault out of range, or a non-finite command age");
   } else if (n->last_status_utime_ >= 0 && std::abs(m.utime - n->last_status_utime_) > kFriClockToleranceUs) {

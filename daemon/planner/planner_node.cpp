@@ -124,7 +124,8 @@ class Node {
       finite = finite && std::isfinite(ctrl_q_(k));
     }
     have_ctrl_ = finite;
-    if (ctrl_rejected_ >= 0 && m->plans_rejected > ctrl_rejected_) {
+    // only a rejection of one of our own plans concerns us (typed: its id; a stranger's PLAN is not ours)
+    if (ctrl_rejected_ >= 0 && m->plans_rejected > ctrl_rejected_ && sent_.count(m->rejected_plan_id)) {
       last_message_ = std::string("controller rejected a plan: ") + m->last_rejection;
       spdlog::warn("{}", last_message_);
       if (phase_ == Phase::MovingToCatch) phase_ = Phase::WaitStatus;

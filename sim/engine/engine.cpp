@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -151,11 +152,25 @@ std::string Engine::submit_arm_command(const ArmCommand& cmd) {
     return "late: answers the status of " + std::to_string((utime_ - cmd.utime) / 1000) + " ms ago (fri.command_max_age_ms " +
            fmt(cfg_.fri.command_max_age_ms, 0) + ")";
   }
+  if (cmd.utime == last_answered_utime_ && !session_.latched()) {
+    // One client answers each status once: a second answer is a second commander (a forged or stray client).
+    // Obeying either would let the stranger drive the arm; the robot brakes and stays braked until a reset.
+    const std::string detail = "second commander: two IIWA_COMMANDs answered the status of t = " +
+                               fmt(cmd.utime * 1e-6, 3) + " s (another process is commanding the arm)";
+    session_.fault(Fault::kSecondCommander, detail);
+    q_hold_ = arm_q();
+    lock_arm();
+    emit(EventType::kFault, -1, -1, grasp_point(), Eigen::Vector3d::Zero(), detail);
+    emit(EventType::kBrakes, -1, -1, grasp_point(), Eigen::Vector3d::Zero(), "engaged: " + detail);
+    std::fprintf(stderr, "juggler-sim: FAULT %s\n", detail.c_str());
+    return detail;
+  }
   const std::string why = session_.on_command(utime_, cmd.has_torques ? CommandMode::kTorque : CommandMode::kPosition);
   if (!why.empty()) {
     if (why.rfind("start guard", 0) == 0) last_ignored_ = Ignored::kStartGuard;
     return why;
   }
+  last_answered_utime_ = cmd.utime;
   cmd_ = cmd;
   cmd_fresh_ = true;
   return "";

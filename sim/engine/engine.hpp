@@ -104,6 +104,7 @@ class Engine {
   JointVector tau_overlay_ = JointVector::Zero();
   JointVector q_prev_status_;
   Ignored last_ignored_ = Ignored::kNo;
+  int64_t last_answered_utime_ = -1;  //!< [us] the status the newest accepted command answered
 
   WsgCommand wsg_cmd_;
   double wsg_ref_half_m_ = 0.055;    // servo reference per finger [m] (speed and acceleration limited)

@@ -17,7 +17,7 @@ void FriSession::reset(int64_t now_us) {
 std::string FriSession::on_command(int64_t now_us, CommandMode mode) {
   if (now_us < guard_until_us_)
     return "start guard: command " + std::to_string((guard_until_us_ - now_us) / 1000) + " ms too early";
-  if (state_.fault == Fault::kJointSpeed || state_.fault == Fault::kJointLimit)
+  if (latched())
     return "fault latched (" + state_.fault_detail + "); send SIM_CONTROL RESET";
   if (active() && mode != state_.mode) return "command mode change while commanding";
   if (!active()) state_.mode = mode;
@@ -47,7 +47,7 @@ FriSession::Transition FriSession::update(int64_t now_us, bool fresh) {
       steady_ = 0;
       t.timed_out = true;
     }
-  } else if (state_.fault != Fault::kJointSpeed && state_.fault != Fault::kJointLimit) {
+  } else if (!latched()) {
     if (steady_ >= cfg_.steady_commands) {
       state_.session = Session::kCommandingActive;
       state_.brakes = false;

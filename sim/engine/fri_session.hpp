@@ -35,6 +35,11 @@ class FriSession {
 
   bool active() const { return state_.session == Session::kCommandingActive; }
   bool brakes() const { return state_.brakes; }
+  //! A fault that holds until a reset (speed, range, a second commander), not one that clears on commands.
+  bool latched() const {
+    return state_.fault == Fault::kJointSpeed || state_.fault == Fault::kJointLimit ||
+           state_.fault == Fault::kSecondCommander;
+  }
   const FriState& state() const { return state_; }
 
  private:

@@ -302,6 +302,43 @@ TEST(FriSessionEngine, LateCommandsNeitherKeepNorRestartTheSession) {
   EXPECT_GT(activate(e, e.arm_status().q_rad), 0);
 }
 
+TEST(FriSessionEngine, ASecondCommanderBrakesTheArmAtOnceAndIsNamed) {
+  // Two IIWA_COMMANDs answering one status: another process commands the arm. The robot obeys neither from then
+  // on: the brakes engage in the same period (well within 10 ms) and stay on until a reset.
+  Engine e(default_config());
+  const JointVector q0 = e.arm_status().q_rad;
+  ASSERT_GT(activate(e, q0), 0);
+  ArmCommand mine = hold(e, q0);
+  ASSERT_EQ(e.submit_arm_command(mine), "");
+  ArmCommand stranger = mine;
+  stranger.tau_nm.setConstant(1e9);  // well-formed, finite, and dangerous
+  const int64_t at = e.utime();
+  const std::string why = e.submit_arm_command(stranger);
+  EXPECT_NE(why.find("second commander"), std::string::npos) << why;
+  EXPECT_TRUE(e.fri_state().brakes);
+  EXPECT_EQ(e.fri_state().fault, Fault::kSecondCommander);
+  EXPECT_NE(e.fri_state().fault_detail.find("second commander"), std::string::npos);
+  bool event = false;
+  for (const auto& ev : e.take_events()) event = event || (ev.type == EventType::kFault && ev.detail.find("second commander") != std::string::npos);
+  EXPECT_TRUE(event) << "no FAULT event names the second commander";
+  // latched: fresh commands from either are refused, the arm stays where it was
+  for (int k = 0; k < 200; ++k) {
+    e.step_period();
+    EXPECT_FALSE(e.submit_arm_command(hold(e, q0)).empty());
+    ASSERT_TRUE(e.fri_state().brakes);
+  }
+  EXPECT_LT((e.arm_status().q_rad - q0).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_GT(e.utime(), at);
+  // a single commander, one command per status, never trips it
+  Engine f(default_config());
+  ASSERT_GT(activate(f, f.arm_status().q_rad), 0);
+  for (int k = 0; k < 500; ++k) {
+    ASSERT_EQ(f.submit_arm_command(hold(f, f.arm_status().q_rad)), "");
+    f.step_period();
+  }
+  EXPECT_FALSE(f.fri_state().brakes);
+}
+
 TEST(BadInput, BadConfigNamesTheKey) {
   auto load = [](const std::string& text) { return load_sim_config(ConfigNode::parse(text, "test.yaml")); };
   YAML::Node base = YAML::LoadFile(config_dir() + "/sim.yaml");
