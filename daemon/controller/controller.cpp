@@ -81,6 +81,23 @@ bool Controller::robot_clock_gap(std::int64_t now_utime, std::int64_t last_statu
   return true;
 }
 
+bool Controller::unconfirmed_leap(std::int64_t now_utime, std::int64_t last_status_utime) {
+  const auto limit = static_cast<std::int64_t>(config_.status_timeout_ms * 1000);
+  const bool leap = last_status_utime >= 0 && now_utime - last_status_utime > limit;
+  const bool confirms = leap_utime_ >= 0 && now_utime > leap_utime_ && now_utime - leap_utime_ <= limit;
+  if (!leap || confirms) {
+    leap_utime_ = -1;
+    return false;
+  }
+  leap_utime_ = now_utime;
+  char why[kReasonLength];
+  std::snprintf(why, sizeof why,
+                "IIWA_STATUS: robot clock %.1f ms ahead of the last status and not yet confirmed by a second; ignored",
+                (now_utime - last_status_utime) * 1e-3);
+  reject_message(why);
+  return true;
+}
+
 void Controller::count_missed_cycle() {
   if (status_.lifecycle == Lifecycle::kActive || status_.lifecycle == Lifecycle::kFault) ++status_.missed_cycles;
 }

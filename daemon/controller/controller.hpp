@@ -42,6 +42,11 @@ class Controller {
   //! this process (it stalled) and braked meanwhile; the controller deactivates, and this status re-latches it
   //! at the measured pose instead of tracking the plan that ran on.
   bool robot_clock_gap(std::int64_t now_utime, std::int64_t last_status_utime);
+  //! Real-time: true when this status's robot clock leaps more than timeouts.status_ms ahead of the newest one
+  //! answered and no second status has continued from it yet: one implausible status (forged, stray) is ignored
+  //! and counted as a rejected message, not obeyed. A second status within timeouts.status_ms after it confirms
+  //! the leap (the robot clock really went on), and robot_clock_gap() takes it from there.
+  bool unconfirmed_leap(std::int64_t now_utime, std::int64_t last_status_utime);
   //! Real-time: the robot's session state (IIWA_FRI_STATE): commanding = COMMANDING_ACTIVE, brakes released, no
   //! fault. On the change to not commanding the controller deactivates: the next status latches the measured
   //! (braked) pose, so that when the robot takes commands again the arm is held where it is, not pulled toward a
@@ -91,6 +96,7 @@ class Controller {
   JointVector hold_ = JointVector::Zero();
   std::int64_t last_plan_utime_ = 0;
   bool have_status_ = false;
+  std::int64_t leap_utime_ = -1;  //!< [us] an unconfirmed leap of the robot clock, -1 none
   bool holding_ = false;
   bool freeze_pending_ = false;
   std::int8_t fri_state_ = -1;  //!< IIWA_FRI_STATE seen last: -1 none yet, 0 not commanding, 1 commanding

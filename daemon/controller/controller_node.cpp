@@ -174,6 +174,7 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
     controller_.reject_message(why);
     return;  // garbage is not a status: it neither feeds the watchdog nor counts as a cycle
   }
+  if (controller_.unconfirmed_leap(state_.utime, last_status_utime_)) return;  // nor does one implausible status
   // Missed cycles: periods without a status, from the wall-clock gap (a late status) or from the robot
   // clock's gap (a lost status; in lockstep the wall gap can be short), whichever is larger. In lockstep a long
   // wall gap is the simulation's pace (nothing moved meanwhile), not a missed cycle: the robot clock alone counts.

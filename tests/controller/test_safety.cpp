@@ -195,6 +195,26 @@ TEST(Safety, NonFiniteStatusIsRejectedWithoutCommand) {
   EXPECT_EQ(c.status().rejected_plan_id, -1);
 }
 
+TEST(Safety, OneStatusLeapingAheadIsIgnoredTwoConfirmTheLeap) {
+  Controller c(config(), robot7());
+  Command cmd;
+  ASSERT_TRUE(c.update(state(1000, home()), cmd));
+  // a forged status 1 s ahead between two real ones: ignored, counted, and the real clock goes on
+  EXPECT_TRUE(c.unconfirmed_leap(1'001'000, 1000));
+  EXPECT_EQ(c.status().messages_rejected, 1);
+  EXPECT_NE(std::string(c.status().last_message_rejection).find("1000.0 ms ahead"), std::string::npos)
+      << c.status().last_message_rejection;
+  EXPECT_FALSE(c.unconfirmed_leap(2000, 1000));
+  ASSERT_TRUE(c.update(state(2000, home()), cmd));
+  EXPECT_EQ(c.status().activations, 1);  // not re-latched
+  // the robot clock really leaps (statuses lost): the second status after the leap confirms it
+  EXPECT_TRUE(c.unconfirmed_leap(500'000, 2000));
+  EXPECT_FALSE(c.unconfirmed_leap(501'000, 2000));
+  // steps of a period never count as leaps
+  for (std::int64_t t = 3000; t < 100'000; t += 1000) EXPECT_FALSE(c.unconfirmed_leap(t, t - 1000));
+  EXPECT_EQ(c.status().messages_rejected, 2);
+}
+
 TEST(Safety, TorqueBeyondProfileIsClampedAndRaisesFaultWithDump) {
   auto cfg = config();
   cfg.kp = JointVector::Constant(1e5);  // a huge gain makes a small error exceed the torque limits
