@@ -1,6 +1,6 @@
 # The process graph every scenario runs (included by the scenario files; their keys win).
 # Arguments may use ${robot} ${profile} ${mode} ${balls} ${height_m} ${duration_s} ${seed} ${ball_source}
-# ${noise} ${out} ${config_dir} (the configs/ folder) ${lcm_url} (every process gets it explicitly; `run` and
+# ${noise} ${out} ${config_dir} (the configs/ folder) ${bin_dir} (the folder of the juggler binaries) ${lcm_url} (every process gets it explicitly; `run` and
 # `launch` give each run a private UDP port of its own unless --lcm-url or $LCM_DEFAULT_URL names one; isolation
 # is by port, since udpm binds the port: two multicast groups on the same port hear each other).
 # The simulator's clean exit after duration_s ends the run. In lockstep every process that must see each instant

@@ -6,13 +6,14 @@ set_tests_properties(run_subprocess_bus_guard PROPERTIES TIMEOUT 60)
 if(TARGET juggler-run AND TARGET juggler-sim AND TARGET juggler-controller AND TARGET juggler-planner AND TARGET juggler-inject)
   add_executable(test_run_safety test_run_safety.cpp)
   target_include_directories(test_run_safety PRIVATE ${JUGGLER_SOURCE_DIR}/tests/tools)
-  target_link_libraries(test_run_safety PRIVATE juggler_bus_guard nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_link_libraries(test_run_safety PRIVATE juggler_bus_guard juggler_subprocess nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(test_run_safety PRIVATE JUGGLER_RUN_BIN="$<TARGET_FILE:juggler-run>"
                              JUGGLER_INJECT_BIN="$<TARGET_FILE:juggler-inject>"
                              JUGGLER_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/runs")
   add_dependencies(test_run_safety juggler-run juggler-sim juggler-controller juggler-planner juggler-inject juggler-plot)
   foreach(t ShellTextInAScenarioNameOrTheOutputFolderRunsNothing KillKillOfTheRunLeavesNoChildAliveAfterOneSecond
-            HangupStopsTheRunLikeCtrlC ARunRefusesABusThatIsInUse TwoRunsSideBySideWithNoUrlEachJuggleOnTheirOwnBus)
+            HangupStopsTheRunLikeCtrlC ARunRefusesABusThatIsInUse TwoRunsSideBySideWithNoUrlEachJuggleOnTheirOwnBus
+            TwoHostsOverAVethLinkJuggle)
     add_test(NAME run_safety_${t} COMMAND test_run_safety --gtest_filter=RunSafety.${t})
     set_tests_properties(run_safety_${t} PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK juggling_lockstep)
   endforeach()

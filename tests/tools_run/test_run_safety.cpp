@@ -13,6 +13,7 @@
 
 #include "bus_guard.hpp"
 #include "proc.hpp"  // tests/tools: child processes in their own group
+#include "subprocess.hpp"
 
 namespace fs = std::filesystem;
 
@@ -167,4 +168,49 @@ TEST(RunSafety, TwoRunsSideBySideWithNoUrlEachJuggleOnTheirOwnBus) {
   EXPECT_NE(ja.at("lcm_url"), jb.at("lcm_url"));
   EXPECT_GE(ja.at("max_consecutive_catches").get<int>(), 10) << ja.dump(2);
   EXPECT_GE(jb.at("max_consecutive_catches").get<int>(), 10) << jb.dump(2);
+}
+
+namespace {
+bool sh(const std::vector<std::string>& argv) { return juggler::proc::run(argv, {"/dev/null"}, {"/dev/null"}) == 0; }
+}  // namespace
+
+// The bus across a network link (configs/scenarios/two_hosts.yaml): simulator and controller here, the planner in
+// the network namespace juggler_cell_b joined by a veth pair, the run's group routed over the link, ttl=1.
+TEST(RunSafety, TwoHostsOverAVethLinkJuggle) {
+  if (geteuid() != 0 || !sh({"ip", "-V"})) GTEST_SKIP() << "needs root and iproute2 (network namespaces)";
+  const std::string group = "239.255.77.77";
+  auto cleanup = [&] {
+    sh({"ip", "route", "del", group + "/32", "dev", "jcell_a"});
+    sh({"ip", "link", "del", "jcell_a"});
+    sh({"ip", "netns", "del", "juggler_cell_b"});
+  };
+  cleanup();
+  const auto in_b = [](std::vector<std::string> argv) {
+    argv.insert(argv.begin(), {"ip", "netns", "exec", "juggler_cell_b"});
+    return argv;
+  };
+  if (!sh({"ip", "netns", "add", "juggler_cell_b"})) GTEST_SKIP() << "ip netns add is not permitted here";
+  ASSERT_TRUE(sh({"ip", "link", "add", "jcell_a", "type", "veth", "peer", "name", "jcell_b"}));
+  ASSERT_TRUE(sh({"ip", "link", "set", "jcell_b", "netns", "juggler_cell_b"}));
+  ASSERT_TRUE(sh({"ip", "addr", "add", "10.213.7.1/24", "dev", "jcell_a"}));
+  ASSERT_TRUE(sh({"ip", "link", "set", "jcell_a", "up"}));
+  ASSERT_TRUE(sh(in_b({"ip", "addr", "add", "10.213.7.2/24", "dev", "jcell_b"})));
+  ASSERT_TRUE(sh(in_b({"ip", "link", "set", "jcell_b", "up"})));
+  ASSERT_TRUE(sh(in_b({"ip", "link", "set", "lo", "up"})));
+  ASSERT_TRUE(sh({"ip", "route", "add", group + "/32", "dev", "jcell_a"}));  // only this group crosses the link
+  ASSERT_TRUE(sh(in_b({"ip", "route", "add", "224.0.0.0/4", "dev", "jcell_b"})));
+  const std::string url = "udpm://" + group + ":" +
+                          std::to_string(24000 + getpid() % 1000) + "?ttl=1";
+  const fs::path out = out_root() / "two_hosts";
+  fs::remove_all(out);
+  const std::string log = out.string() + ".log";
+  const int rc = testproc::run({JUGGLER_RUN_BIN, "two_hosts", "--seconds", "56", "--no-plot", "--min-catches", "50",
+                                "--lcm-url", url, "--out", out.string()},
+                               280, log, log + ".err");
+  cleanup();
+  nlohmann::json j;
+  std::ifstream(out / "summary.json") >> j;
+  EXPECT_EQ(rc, 0) << testproc::read_file(log);
+  EXPECT_GE(j.at("max_consecutive_catches").get<int>(), 50) << j.dump(2);
+  EXPECT_EQ(j.at("lcm_url"), url);
 }

@@ -1,5 +1,7 @@
 #include "scenario.hpp"
 
+#include "supervisor.hpp"  // self_dir
+
 #include <signal.h>
 
 #include <cstdlib>
@@ -194,7 +196,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
         {"${balls}", std::to_string(s.balls)}, {"${height_m}", fmt(s.height_m)}, {"${duration_s}", fmt(s.duration_s)},
         {"${seed}", std::to_string(s.seed)},   {"${ball_source}", s.ball_source}, {"${noise}", fmt(s.noise)},
         {"${out}", out_dir.empty() ? std::string(".") : out_dir}, {"${config_dir}", config_dir()},
-        {"${lcm_url}", s.lcm_url}};
+        {"${lcm_url}", s.lcm_url},       {"${bin_dir}", self_dir()}};
     for (const auto& [k, v] : vars)
       for (std::size_t p; (p = a.find(k)) != std::string::npos;) a.replace(p, std::string(k).size(), v);
     return a;
