@@ -22,11 +22,17 @@ Eigen::Matrix3d inertia_from(const ConfigNode& n) {
   return I;
 }
 
-JointVector joint_vector(const ConfigNode& n, double scale) {
+// Bounds on any profile's limits: the seed profile's 10 rad/s, 300 Nm, 50 rad/s^2 fit well inside.
+constexpr double kMostVelocityRadS = 20, kMostTorqueNm = 1000, kMostAccelerationRadS2 = 1000;
+
+//! Seven positive limits, each at most `most` (after `scale`): a limit beyond what any arm of the kind can do
+//! is a typo or a loosened limit, and fails at start.
+JointVector joint_vector(const ConfigNode& n, double scale, double most) {
   auto v = n.as_doubles(kNumJoints);
   JointVector out;
   for (int i = 0; i < kNumJoints; ++i) {
     if (v[i] <= 0) n.at(i).fail("a limit must be positive");
+    if (v[i] * scale > most) n.at(i).fail("a limit must be at most " + std::to_string(most / scale).substr(0, 6));
     out(i) = v[i] * scale;
   }
   return out;
@@ -128,11 +134,11 @@ RobotDescription load_robot(const std::string& name_or_path, const std::string& 
   p.check_keys({"velocity_deg_s", "velocity_rad_s", "torque_nm", "acceleration_rad_s2"});
   r.profile.name = profile;
   if (p.has("velocity_deg_s"))
-    r.profile.velocity_rad_s = joint_vector(p["velocity_deg_s"], kDeg);
+    r.profile.velocity_rad_s = joint_vector(p["velocity_deg_s"], kDeg, kMostVelocityRadS);
   else
-    r.profile.velocity_rad_s = joint_vector(p["velocity_rad_s"], 1.0);
-  r.profile.torque_nm = joint_vector(p["torque_nm"], 1.0);
-  r.profile.acceleration_rad_s2 = joint_vector(p["acceleration_rad_s2"], 1.0);
+    r.profile.velocity_rad_s = joint_vector(p["velocity_rad_s"], 1.0, kMostVelocityRadS);
+  r.profile.torque_nm = joint_vector(p["torque_nm"], 1.0, kMostTorqueNm);
+  r.profile.acceleration_rad_s2 = joint_vector(p["acceleration_rad_s2"], 1.0, kMostAccelerationRadS2);
 
   auto g = root["gripper"];
   if (g.has("include")) {

@@ -56,6 +56,8 @@ ControllerConfig load_controller_config(const ConfigNode& root) {
     c.splice_acceleration_rad_s2 = positive(t, "splice_acceleration_rad_s2", c.splice_acceleration_rad_s2);
     c.range_margin_rad = positive(t, "range_margin_rad", c.range_margin_rad, true);
     c.limit_tolerance = positive(t, "limit_tolerance", c.limit_tolerance, true);
+    // a safety knob: a plan may pass the profile by at most 10 % (0, the shipped value: never loosen a limit)
+    if (c.limit_tolerance > 0.1) t["limit_tolerance"].fail("must be in [0, 0.1]");
   }
   if (root.has("timeouts")) {
     const auto t = root["timeouts"];

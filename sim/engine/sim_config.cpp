@@ -36,6 +36,8 @@ void load_fri(const ConfigNode& f, FriConfig& c) {
   c.position_stiffness_nm_rad = joints(f["position_stiffness_nm_rad"]);
   c.position_damping_nms_rad = joints(f["position_damping_nms_rad"]);
   c.speed_fault_factor = positive(f["speed_fault_factor"]);
+  // a safety knob: below 1 the arm faults within its own profile, above 2 the fault no longer protects it
+  if (c.speed_fault_factor < 1 || c.speed_fault_factor > 2) f["speed_fault_factor"].fail("must be in [1, 2]");
   c.position_margin_rad = f.get("position_margin_rad", 0.0);
   c.command_max_age_ms = f.get("command_max_age_ms", 10.0);
   if (!(c.command_max_age_ms > 0) || !std::isfinite(c.command_max_age_ms))
@@ -157,6 +159,8 @@ void finish_sim_config(SimConfig& c) {
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1)
     throw ConfigError(where + "timestep_s: the FRI period must be a whole number of timesteps");
   if (c.model.timestep_s > 0.001) throw ConfigError(where + "timestep_s: must be <= 0.001 s");
+  if (c.model.timestep_s < 1e-5)  // 100 substeps per 1 ms period: finer is no more accurate here, only slower
+    throw ConfigError(where + "timestep_s: must be >= 1e-5 s");
   for (int i = 0; i < kNumJoints; ++i)
     if (c.initial_q_rad(i) < c.robot.joints[i].lower_rad || c.initial_q_rad(i) > c.robot.joints[i].upper_rad)
       throw ConfigError(where + "initial_q_deg: joint " + std::to_string(i + 1) + " outside its range");

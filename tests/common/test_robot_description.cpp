@@ -62,6 +62,18 @@ TEST(RobotDescription, BadConfigNamesKeyAndReason) {
     EXPECT_NE(std::string(e.what()).find("joints[0].mass"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("expected a number"), std::string::npos) << e.what();
   }
+  {  // a limit far beyond any arm (a typo, or a limit loosened) fails at start
+    std::ifstream in(robot_file("iiwa7"));
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    text.replace(text.find("torque_nm: [176,"), 16, "torque_nm: [1e300,");
+    std::ofstream(bad) << text;
+  }
+  try {
+    load_robot(bad, "manufacturer");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("torque_nm[0]: a limit must be at most 1000"), std::string::npos) << e.what();
+  }
 }
 
 TEST(RobotKinematics, StraightUpGraspPoint) {

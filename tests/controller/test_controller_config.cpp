@@ -1,6 +1,8 @@
 // configs/controller.yaml loads; bad configs fail at start naming the key.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "controller_config.hpp"
 
 using namespace juggler;
@@ -33,4 +35,19 @@ TEST(ControllerConfig, BadConfigsNameTheKey) {
   EXPECT_NE(error_of("realtime: {priority: 120}").find("realtime.priority"), std::string::npos);
   EXPECT_NE(error_of("robots: iiwa7").find("robots"), std::string::npos);
   EXPECT_EQ(error_of("robot: iiwa14"), "");
+}
+
+TEST(ControllerConfig, SafetyKnobsHaveUpperBoundsAndTheFileMustBeComplete) {
+  const std::string e = error_of("tolerances: {limit_tolerance: 100}");
+  EXPECT_NE(e.find("tolerances.limit_tolerance: must be in [0, 0.1]"), std::string::npos) << e;
+  EXPECT_EQ(error_of("tolerances: {limit_tolerance: 0.05}"), "");
+  // from a file, every key is required: a truncated file fails naming what it lost
+  const std::string cut = ::testing::TempDir() + "/cut_controller.yaml";
+  std::ofstream(cut) << "robot: iiwa7\nprofile: manufacturer\n";
+  try {
+    load_controller_config_file(cut);
+    ADD_FAILURE() << "a truncated controller config was accepted";
+  } catch (const ConfigError& x) {
+    EXPECT_NE(std::string(x.what()).find("missing required key"), std::string::npos) << x.what();
+  }
 }

@@ -360,6 +360,12 @@ TEST(BadInput, BadConfigNamesTheKey) {
   n["fri"].remove("command_timeout_ms");
   expect_error(n, "command_timeout_ms");
   n = YAML::Clone(base);
+  n["fri"]["speed_fault_factor"] = 1e9;  // safety knobs have upper bounds
+  expect_error(n, "speed_fault_factor: must be in [1, 2]");
+  n = YAML::Clone(base);
+  n["timestep_s"] = 1e-9;
+  expect_error(n, "timestep_s: must be >= 1e-5 s");
+  n = YAML::Clone(base);
   n["clock"]["period_us"] = "fast";
   expect_error(n, "period_us");
   n = YAML::Clone(base);
