@@ -157,11 +157,7 @@ std::string Engine::submit_arm_command(const ArmCommand& cmd) {
     // Obeying either would let the stranger drive the arm; the robot brakes and stays braked until a reset.
     const std::string detail = "second commander: two IIWA_COMMANDs answered the status of t = " +
                                fmt(cmd.utime * 1e-6, 3) + " s (another process is commanding the arm)";
-    session_.fault(Fault::kSecondCommander, detail);
-    q_hold_ = arm_q();
-    lock_arm();
-    emit(EventType::kFault, -1, -1, grasp_point(), Eigen::Vector3d::Zero(), detail);
-    emit(EventType::kBrakes, -1, -1, grasp_point(), Eigen::Vector3d::Zero(), "engaged: " + detail);
+    latch_fault(Fault::kSecondCommander, detail);
     std::fprintf(stderr, "juggler-sim: FAULT %s\n", detail.c_str());
     return detail;
   }
@@ -239,6 +235,14 @@ void Engine::apply_wsg_control(const std::array<double, 2>& finger_gravity) {
   }
 }
 
+void Engine::latch_fault(Fault f, const std::string& detail) {
+  session_.fault(f, detail);
+  q_hold_ = arm_q();
+  lock_arm();
+  emit(EventType::kFault, -1, -1, grasp_point(), Eigen::Vector3d::Zero(), detail);
+  emit(EventType::kBrakes, -1, -1, grasp_point(), Eigen::Vector3d::Zero(), "engaged: " + detail);
+}
+
 void Engine::check_speed_fault() {
   const JointVector qd = arm_qd();
   for (int i = 0; i < kNumJoints; ++i) {
@@ -246,11 +250,7 @@ void Engine::check_speed_fault() {
     if (std::abs(qd(i)) > lim) {
       const std::string detail = "joint " + std::to_string(i + 1) + " speed " + fmt(std::abs(qd(i)), 2) +
                                  " rad/s > " + fmt(lim, 2);
-      session_.fault(Fault::kJointSpeed, detail);
-      q_hold_ = arm_q();
-      lock_arm();
-      emit(EventType::kFault, -1, -1, grasp_point(), Eigen::Vector3d::Zero(), detail);
-      emit(EventType::kBrakes, -1, -1, grasp_point(), Eigen::Vector3d::Zero(), "engaged: " + detail);
+      latch_fault(Fault::kJointSpeed, detail);
       return;
     }
   }

@@ -72,6 +72,8 @@ class Engine {
   void apply_wsg_control(const std::array<double, 2>& finger_gravity);
   void lock_arm();
   void check_speed_fault();
+  //! Latches `f` (brakes on, the arm held where it is) and emits FAULT and BRAKES events naming `detail`.
+  void latch_fault(Fault f, const std::string& detail);
   void scan_contacts();
   void update_balls();
   void update_status();
