@@ -12,11 +12,10 @@
 #include <memory>
 #include <vector>
 
+#include "physics.hpp"
 #include "robot_description.hpp"
 
 namespace juggler {
-
-constexpr double kGravity = 9.81;  //!< [m/s^2] along -z of the world
 
 //! Builds the chain base -> link 7 (+ gripper) -> grasp point; `held_mass_kg` adds a solid ball there.
 KDL::Chain build_chain(const RobotDescription& robot, double held_mass_kg = 0.0, double held_radius_m = 0.02);

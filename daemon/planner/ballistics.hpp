@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "physics.hpp"
+
 namespace juggler::planner {
 
 //! A ball in free flight: position and velocity at time t_s (robot clock, seconds).

@@ -4,6 +4,8 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <memory>
+
 #include "planner_config.hpp"
 #include "robot_description.hpp"
 
@@ -13,6 +15,22 @@ namespace juggler::planner {
 struct NodeOptions {
   bool lockstep_ack = false;  //!< answer every IIWA_STATUS with LOCKSTEP_ACK (participant "planner")
   double duration_s = 0;      //!< [s] wall time to run (0: until killed)
+};
+
+//! The planner attached to `lcm`: its checked subscriptions and its state. Handling `lcm` drives it (PLAN,
+//! LOCKSTEP_ACK and launches go out on `lcm`); publish_status() sends PLANNER_STATUS. A replay drives it on memq://.
+class NodeOnBus {
+ public:
+  NodeOnBus(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc,
+            const NodeOptions& opt);
+  ~NodeOnBus();
+  NodeOnBus(const NodeOnBus&) = delete;
+  NodeOnBus& operator=(const NodeOnBus&) = delete;
+  void publish_status();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 //! Runs the planner on `lcm` (good()) with the robot, configuration and process settings given; returns after

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "ball_book.hpp"
 #include "plan.hpp"
 
 namespace juggler::planner {
@@ -18,17 +19,6 @@ namespace juggler::planner {
 struct ArmState {
   int64_t utime = 0;
   JointVector q = JointVector::Zero(), qd = JointVector::Zero();
-};
-
-//! One ball observation (from BALL_TRUTH or BALL_STATE).
-struct BallObservation {
-  int id = -1;
-  int64_t utime = 0;
-  Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
-  //! covariance of (p, v) (BALL_STATE's; zero for ground truth, or when a state carries none)
-  Eigen::Matrix<double, 6, 6> P = Eigen::Matrix<double, 6, 6>::Zero();
-  bool in_flight = false;  //!< free flight (not held, not dropped / idle)
-  bool held = false;       //!< in the gripper (BALL_TRUTH phase HELD; BALL_STATE held)
 };
 
 //! "" or the reason the status is unusable.

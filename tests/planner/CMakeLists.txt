@@ -1,4 +1,5 @@
-add_executable(test_planner test_ballistics.cpp test_ball_gate.cpp test_trajopt.cpp test_planner_core.cpp test_feasibility.cpp)
+add_executable(test_planner test_ballistics.cpp test_ball_gate.cpp test_ball_book.cpp test_juggle_supervisor.cpp test_trajopt.cpp
+  test_planner_core.cpp test_feasibility.cpp)
 target_link_libraries(test_planner PRIVATE juggler_planner_core GTest::gtest_main)
 add_test(NAME planner COMMAND test_planner)
 add_executable(test_qp test_qp.cpp)

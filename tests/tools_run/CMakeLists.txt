@@ -18,3 +18,13 @@ if(TARGET juggler-run AND TARGET juggler-sim AND TARGET juggler-controller AND T
     set_tests_properties(run_safety_${t} PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK juggling_lockstep)
   endforeach()
 endif()
+if(TARGET juggler-run AND TARGET juggler-replay-planner)
+  add_executable(test_run_replay test_run_replay.cpp)
+  target_link_libraries(test_run_replay PRIVATE juggler_subprocess GTest::gtest_main)
+  target_compile_definitions(test_run_replay PRIVATE JUGGLER_RUN_BIN="$<TARGET_FILE:juggler-run>"
+                             JUGGLER_REPLAY_PLANNER_BIN="$<TARGET_FILE:juggler-replay-planner>"
+                             JUGGLER_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/runs")
+  add_dependencies(test_run_replay juggler-run juggler-sim juggler-controller juggler-planner juggler-replay-planner)
+  add_test(NAME run_replay_planner COMMAND test_run_replay)
+  set_tests_properties(run_replay_planner PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK juggling_lockstep)
+endif()

@@ -115,6 +115,11 @@ int main(int argc, char** argv) {
     rec.name = "record";
     rec.argv = {"lcm-logger", "-q", "-f", "--lcm-url=" + scen.lcm_url, log};
     procs.insert(procs.begin(), rec);
+    {  // each process's command line as run: what a replay of one process reads (juggler-replay-planner --run)
+      nlohmann::json cmds = nlohmann::json::object();
+      for (const auto& p : procs) cmds[p.name] = p.argv;
+      write_atomically(out_dir + "/commands.json", cmds.dump(1) + "\n");
+    }
     if (max_wall_s <= 0) max_wall_s = 10 * scen.duration_s + 60;
     std::printf("run: %s (%s, %s profile, %d ball%s, %s, %.1f s simulated) -> %s\n", scen.name.c_str(),
                 scen.robot.c_str(), scen.profile.c_str(), scen.balls, scen.balls > 1 ? "s" : "", scen.mode.c_str(),

@@ -20,7 +20,7 @@
 #include "checked_subscriptions.hpp"  // daemon/bus: decode_checked
 #include "lcm_check.hpp"              // tools/lcmtypes: counts and string lengths against the schema
 #include "log_reader.hpp"             // tools/lcmtypes: lengths checked against the file
-#include "robot_kdl.hpp"              // daemon/common: kGravity
+#include "physics.hpp"                // daemon/common: kGravity
 #include "sim_clock.hpp"              // tools/launch: decode_status_checked, StatusClock
 
 namespace juggler::run {

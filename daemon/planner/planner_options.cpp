@@ -1,0 +1,45 @@
+#include "planner_options.hpp"
+
+#include <stdexcept>
+
+#include "cli_checks.hpp"
+
+namespace juggler::planner {
+
+void add_planner_options(CLI::App& app, PlannerFlags* f) {
+  app.add_option("--config", f->config, "planner configuration (configs/planner.yaml)");
+  app.add_option("--robot", f->robot, "iiwa7 | iiwa14 (overrides the configuration)");
+  app.add_option("--profile", f->profile, "manufacturer | seed");
+  app.add_option("--ball-source", f->source, "truth | perception");
+  app.add_option("--lcm-url", f->url, "LCM URL (default: LCM's)");
+  app.add_option("--contact", f->contact,
+                 "windows (finite finger speed) | instant (the seed's model); default: the configuration's");
+  app.add_option("--balls", f->balls, "pattern balls (0: the configuration's)")->check(CLI::Range(0, 16));
+  app.add_option("--apex", f->apex, "[m] pattern apex above the throw point")->check(juggler::cli::non_negative_finite());
+  app.add_option("--dwell", f->dwell, "[s] pattern dwell")->check(juggler::cli::non_negative_finite());
+  app.add_option("--duration", f->duration, "[s] wall time to run (0: forever)")->check(juggler::cli::non_negative_finite());
+  app.add_flag("--launch", f->launch, "ask the simulator to launch the first ball once at the catch configuration");
+  app.add_flag("--lockstep-ack", f->ack, "answer every IIWA_STATUS with LOCKSTEP_ACK (participant 'planner')");
+}
+
+PlannerSetup resolve_planner_setup(const PlannerFlags& f) {
+  PlannerSetup s;
+  load_planner_config(f.config, nullptr, &s.pc);
+  if (!f.robot.empty()) s.pc.robot = f.robot;
+  if (!f.profile.empty()) s.pc.profile = f.profile;
+  if (!f.source.empty()) s.pc.ball_source = f.source;
+  if (!f.url.empty()) s.pc.lcm_url = f.url;
+  if (s.pc.ball_source != "truth" && s.pc.ball_source != "perception")
+    throw std::invalid_argument("--ball-source must be truth or perception");
+  load_planner_config(f.config, &s.cfg, nullptr, s.pc.profile);
+  apply_contact_flag(&s.cfg, f.contact);
+  if (f.balls > 0) s.cfg.pattern.balls = f.balls;
+  if (f.apex > 0) s.cfg.pattern.apex_m = f.apex;
+  if (f.dwell > 0) s.cfg.pattern.dwell_s = f.dwell;
+  s.pc.launch_first_ball = s.pc.launch_first_ball || f.launch;
+  s.robot = load_robot(s.pc.robot, s.pc.profile);
+  s.opt = {f.ack, f.duration};
+  return s;
+}
+
+}  // namespace juggler::planner
