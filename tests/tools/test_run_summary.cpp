@@ -105,3 +105,35 @@ TEST(RunSummary, CatchPointAtItsInstantAndReleaseAtTheEvent) {
   EXPECT_EQ(s.releases_scored, 1);
   EXPECT_NEAR(s.release_velocity_error_rms_pct, 1.0, 1e-6);
 }
+
+TEST(RunSummary, ARestartedProcessCountsOnFromWhatItsPredecessorCounted) {
+  const std::string path = "/tmp/juggler_test_run_summary_restart_" + std::to_string(getpid()) + ".lcmlog";
+  {
+    Log log(path);
+    const double pc[3] = {0.8, 0.0, 0.5};
+    auto st = [&](int64_t utime, int64_t plans, int64_t failures) {
+      auto s = status(utime, 0, pc);
+      s.plans = plans;
+      s.failures = failures;
+      log.put("PLANNER_STATUS", utime, s);
+    };
+    st(100'000, 5, 1);
+    st(200'000, 6, 1);
+    st(300'000, 0, 0);  // the planner restarted: its counters start again
+    st(400'000, 2, 0);
+    juggler::sim_event_t ev{};
+    ev.type = juggler::sim_event_t::TYPE_CATCH;
+    ev.other_id = -1;
+    for (const int64_t u : {150'000, 450'000}) {
+      ev.utime = u;
+      log.put("SIM_EVENT", u, ev);
+    }
+  }
+  const auto s = juggler::run::summarize_log(path, juggler::load_robot("iiwa7", "manufacturer"));
+  unlink(path.c_str());
+  EXPECT_EQ(s.plans, 8);
+  EXPECT_EQ(s.end.planner_plans, 8);
+  EXPECT_EQ(s.planner_failures, 1);
+  EXPECT_EQ(s.end.planner_restarts, 1);
+  EXPECT_EQ(s.catch_utimes, (std::vector<int64_t>{150'000, 450'000}));
+}

@@ -13,7 +13,8 @@ using nlohmann::json;
 constexpr int64_t kGoesOnUs = 1'000'000;   // [us] the run must go on (clock, planner) this long after a fault
 constexpr double kBrakedSpeedRadS = 1e-3;  // [rad/s] the brakes hold: no joint faster than this
 constexpr double kBrakedDriftRad = 1e-3;   // [rad] ... and none moved further than this
-constexpr int kResumedCatches = 3;         // catches after a pause that show the juggling resumed
+constexpr int kResumedCatches = 3;         // catches after a fault that show the juggling resumed ...
+constexpr int64_t kResumeWithinUs = 8'000'000;  // [us] ... within this much simulated time of the fault
 
 std::string num(double v, const char* f = "%.3g") {
   char b[48];
@@ -174,9 +175,6 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
                    " activations)",
                "the controller never latched the measured pose again");
       }
-      v.need(a.catches - b.catches >= kResumedCatches,
-             "juggling resumed: " + std::to_string(a.catches - b.catches) + " catches after it",
-             "juggling did not resume (" + std::to_string(a.catches - b.catches) + " catches after it)");
     } else if (f.kind == "malformed") {
       v.need(victim && victim->clean && !victim->by_fault, "juggler-inject ran to its end",
              "juggler-inject " + (victim ? victim->status : std::string("never exited")));
@@ -208,6 +206,26 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
              "perception published " + std::to_string(a.ball_states) + " ball states to the end",
              "perception did not publish ball states to the end (" + std::to_string(a.ball_states) + ")");
       v.need(sum.brakes_utime < 0, "no brakes", "the brakes engaged");
+    }
+    // Every fault the cell is meant to ride out (all but a process killed for good): juggling goes on, or
+    // resumes, within a stated time.
+    if (!((f.kind == "kill" || f.kind == "restart") && !f.restart)) {
+      int64_t t_k = -1;
+      int n = 0;
+      for (const int64_t u : sum.catch_utimes)
+        if (u > b.utime && ++n == kResumedCatches) {
+          t_k = u;
+          break;
+        }
+      const std::string within = num(kResumeWithinUs * 1e-6) + " s";
+      v.need(t_k >= 0 && t_k - b.utime <= kResumeWithinUs,
+             "juggling went on: " + std::to_string(kResumedCatches) + " catches within " + within + " (the last " +
+                 num((t_k - b.utime) * 1e-6) + " s after the fault; " + std::to_string(a.catches - b.catches) +
+                 " in all)",
+             "juggling did not resume within " + within + ": " + std::to_string(n) + " catches after the fault" +
+                 (t_k >= 0 ? ", the " + std::to_string(kResumedCatches) + "rd " + num((t_k - b.utime) * 1e-6) + " s after it"
+                           : std::string()));
+      item["observed"]["resumed_within_s"] = t_k >= 0 ? json((t_k - b.utime) * 1e-6) : json(nullptr);
     }
     const bool survived = v.failed.empty();
     all = all && survived;

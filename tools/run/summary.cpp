@@ -71,6 +71,30 @@ class Clock {
   std::map<std::string, int64_t> last_;
 };
 
+// The counters of one status channel over the whole run. A restarted process counts from 0 again: when any of
+// its counters goes down, what the process before it had counted is kept and the new counts add to it.
+class RunTotals {
+ public:
+  std::vector<long> add(const std::vector<long>& now) {
+    if (last_.size() != now.size()) last_.assign(now.size(), 0), base_.assign(now.size(), 0);
+    bool restarted = false;
+    for (std::size_t i = 0; i < now.size(); ++i) restarted = restarted || now[i] < last_[i];
+    if (restarted) {
+      ++restarts_;
+      for (std::size_t i = 0; i < now.size(); ++i) base_[i] += last_[i];
+    }
+    last_ = now;
+    std::vector<long> total(now.size());
+    for (std::size_t i = 0; i < now.size(); ++i) total[i] = base_[i] + now[i];
+    return total;
+  }
+  int restarts() const { return restarts_; }
+
+ private:
+  std::vector<long> last_, base_;
+  int restarts_ = 0;
+};
+
 }  // namespace
 
 Summary summarize_log(const std::string& path, const RobotDescription& robot, const std::vector<int64_t>& marks) {
@@ -99,6 +123,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
   bool have_planner = false, commanding = false;
   JointVector q_braked = JointVector::Zero();
   bool have_q_braked = false;
+  RunTotals controller_totals, planner_totals, perception_totals;
   juggler::perception::StateScorer perception(juggler::perception::configured_cameras());
   const auto vel = robot.profile.velocity_rad_s, tau = robot.profile.torque_nm;
   const auto lo = robot.lower(), hi = robot.upper();
@@ -206,6 +231,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
       switch (m.type) {
         case juggler::sim_event_t::TYPE_CATCH:
           ++s.catches;
+          s.catch_utimes.push_back(m.utime);
           s.max_consecutive_catches = std::max(s.max_consecutive_catches, ++consecutive);
           break;
         case juggler::sim_event_t::TYPE_RELEASE: {
@@ -250,45 +276,45 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
     } else if (ch == "CONTROLLER_STATUS") {
       juggler::controller_status_t m;
       if (!take(m)) continue;
+      const auto t = controller_totals.add({m.missed_cycles, m.faults, m.plans_rejected, m.messages_rejected,
+                                            m.plans_accepted, m.activations});
       s.period_us_p50 = m.period_us_p50;
       s.period_us_p99 = std::max(s.period_us_p99, m.period_us_p99);
       s.period_us_max = std::max(s.period_us_max, m.period_us_max);
-      s.missed_cycles = m.missed_cycles;
-      s.controller_faults = m.faults;
-      s.plans_rejected = m.plans_rejected;
-      s.controller_messages_rejected = m.messages_rejected;
+      s.missed_cycles = c.missed_cycles = t[0];
+      s.controller_faults = c.controller_faults = t[1];
+      s.plans_rejected = c.plans_rejected = t[2];
+      s.controller_messages_rejected = c.messages_rejected = t[3];
+      c.plans_accepted = t[4];
+      c.activations = t[5];
+      c.controller_restarts = controller_totals.restarts();
       ++c.controller_statuses;
       c.controller_utime = m.utime;
       c.lifecycle = m.lifecycle;
-      c.messages_rejected = m.messages_rejected;
-      c.plans_rejected = m.plans_rejected;
-      c.plans_accepted = m.plans_accepted;
-      c.controller_faults = m.faults;
-      c.missed_cycles = m.missed_cycles;
-      c.activations = m.activations;
     } else if (ch == "PLANNER_STATUS") {
       juggler::planner_status_t m;
       if (!take(m)) continue;
+      const auto t = planner_totals.add({m.failures, m.plans, m.ball_states_rejected});
       planner = m;
       have_planner = true;
       s.solve_ms_p50 = planner.solve_ms_p50;
       s.solve_ms_p99 = planner.solve_ms_p99;
-      s.planner_failures = planner.failures;
-      s.plans = planner.plans;
+      s.planner_failures = c.planner_failures = t[0];
+      s.plans = c.planner_plans = t[1];
+      c.ball_states_rejected = t[2];
+      c.planner_restarts = planner_totals.restarts();
       ++c.planner_statuses;
       c.planner_utime = m.utime;
-      c.ball_states_rejected = m.ball_states_rejected;
-      c.planner_plans = m.plans;
-      c.planner_failures = m.failures;
     } else if (ch == "PLAN") {
       juggler::plan_t m;
       if (take(m)) ++c.plan_messages;
     } else if (ch == "PERCEPTION_STATUS") {
       juggler::perception_status_t m;
       if (!take(m)) continue;
+      c.frames_rejected = perception_totals.add({m.frames_rejected})[0];
+      c.perception_restarts = perception_totals.restarts();
       ++c.perception_statuses;
       c.perception_utime = m.utime;
-      c.frames_rejected = m.frames_rejected;
     } else if (ch == "IIWA_FRI_STATE") {
       juggler::fri_state_t m;
       if (!take(m)) continue;
@@ -361,16 +387,19 @@ nlohmann::json to_json(const Counters& c) {
                           {"faults", c.controller_faults},
                           {"missed_cycles", c.missed_cycles},
                           {"activations", c.activations},
+                          {"restarts", c.controller_restarts},
                           {"status_time_s", c.controller_utime * 1e-6}}},
           {"planner", {{"statuses", c.planner_statuses},
                        {"plan_messages", c.plan_messages},
                        {"ball_states_rejected", c.ball_states_rejected},
                        {"plans", c.planner_plans},
                        {"failures", c.planner_failures},
+                       {"restarts", c.planner_restarts},
                        {"status_time_s", c.planner_utime * 1e-6}}},
           {"perception", {{"statuses", c.perception_statuses},
                           {"ball_states", c.ball_states},
                           {"frames_rejected", c.frames_rejected},
+                          {"restarts", c.perception_restarts},
                           {"status_time_s", c.perception_utime * 1e-6}}},
           {"fri", {{"brakes_engaged", c.brakes_engaged},
                    {"session_state", c.session_state},

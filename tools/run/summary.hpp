@@ -12,7 +12,9 @@
 
 namespace juggler::run {
 
-//! The bus's counters as of one instant of a run (the newest plausible message of each status channel).
+//! The bus's counters as of one instant of a run (the newest plausible message of each status channel). A
+//! process's counters are its run totals: a restarted process counts from 0 again and its predecessors' counts
+//! are kept (a restart shows as a counter going down: *_restarts).
 struct Counters {
   int64_t utime = -1;          //!< [us] simulated clock (newest IIWA_STATUS) at that instant
   int catches = 0, drops = 0, releases = 0, launches = 0, brakes_events = 0;
@@ -28,14 +30,17 @@ struct Counters {
   int lifecycle = -1;
   long messages_rejected = 0, plans_rejected = 0, plans_accepted = 0, controller_faults = 0, missed_cycles = 0,
        activations = 0;
+  int controller_restarts = 0;
   // planner (PLANNER_STATUS, PLAN)
   long planner_statuses = 0, plan_messages = 0;
   int64_t planner_utime = -1;
   long ball_states_rejected = 0, planner_plans = 0, planner_failures = 0;
+  int planner_restarts = 0;
   // perception (PERCEPTION_STATUS, BALL_STATE)
   long perception_statuses = 0, ball_states = 0;
   int64_t perception_utime = -1;
   long frames_rejected = 0;
+  int perception_restarts = 0;
   // FRI (IIWA_FRI_STATE)
   int64_t fri_utime = -1;
   bool brakes_engaged = false;
@@ -52,6 +57,7 @@ struct Summary {
   int arm_collisions = 0;
   int launches = 0;
   int max_consecutive_catches = 0;
+  std::vector<int64_t> catch_utimes;         //!< [us] simulated clock of each catch (SIM_EVENT), in log order
   double catch_position_error_rms_mm = 0;    //!< [mm] planner's predicted catch point vs the true ball at that instant
   double release_velocity_error_rms_pct = 0; //!< [%] release velocity vs the planned one
   long catches_scored = 0;                   //!< planned catch points scored (0: the error above means nothing)
