@@ -3,7 +3,9 @@
 # ${noise} ${out} ${config_dir} (the configs/ folder) ${bin_dir} (the folder of the juggler binaries) ${lcm_url} (every process gets it explicitly; `run` and
 # `launch` give each run a private UDP port of its own unless --lcm-url or $LCM_DEFAULT_URL names one; isolation
 # is by port, since udpm binds the port: two multicast groups on the same port hear each other).
-# The simulator's clean exit after duration_s ends the run. In lockstep every process that must see each instant
+# The simulator is the lab: besides the robot's drivers and cameras, it relays the true balls as BALL_STATE (source
+# truth) and feeds the balls the planner asks for (BALL_FEED_REQUEST); the robot side (controller, planner,
+# perception) reads no simulator channel. The simulator's clean exit after duration_s ends the run. In lockstep every process that must see each instant
 # (controller, planner, perception) is a registered participant (docs/sim.md).
 robot: iiwa7
 profile: manufacturer
@@ -19,19 +21,19 @@ processes:
     when: {ball_source: truth}
     cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner",
-          --lcm-url, "${lcm_url}"]
+          --truth-ball-states, --feeder, --lcm-url, "${lcm_url}"]
     ends_run: true
   - name: sim
     when: {ball_source: perception}
     cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner,perception",
-          --cameras, --camera-noise, "${noise}", --lcm-url, "${lcm_url}"]
+          --cameras, --camera-noise, "${noise}", --feeder, --lcm-url, "${lcm_url}"]
     ends_run: true
   - name: controller
     cmd: [juggler-controller, --robot, "${robot}", --profile, "${profile}", "--${mode}", --rt, ignore,
           --lcm-url, "${lcm_url}"]
     restart: on-failure
-  - name: planner              # height_m is the apex above the throw point; --launch throws the first ball
+  - name: planner              # height_m is the apex above the throw point; --launch asks for the balls
     cmd: [juggler-planner, --robot, "${robot}", --profile, "${profile}", --balls, "${balls}",
           --apex, "${height_m}", --ball-source, "${ball_source}", --lockstep-ack, --launch,
           --lcm-url, "${lcm_url}"]

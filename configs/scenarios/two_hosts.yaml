@@ -18,7 +18,7 @@ processes:
   - name: sim
     cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner",
-          --lcm-url, "${lcm_url}"]
+          --truth-ball-states, --feeder, --lcm-url, "${lcm_url}"]
     ends_run: true
   - name: controller
     cmd: [juggler-controller, --robot, "${robot}", --profile, "${profile}", "--${mode}", --rt, ignore,

@@ -14,6 +14,7 @@
 #include <functional>
 #include <list>
 #include <string>
+#include <vector>
 
 #include "lcm_check.hpp"  // tools/lcmtypes
 
@@ -64,12 +65,14 @@ class CheckedSubscriptions {
       }
       handler(msg, ch);
     }});
+    channels_.push_back(channel);
     auto* sub = lcm_.subscribe(channel, &Entry::handle, &entries_.back());
     if (sub && queue_capacity > 0) sub->setQueueCapacity(queue_capacity);
     return sub;
   }
 
   long rejected() const { return rejected_; }                               //!< malformed messages dropped
+  const std::vector<std::string>& channels() const { return channels_; }  //!< subscribed, in order
   const std::string& last_rejection() const { return last_rejection_; }    //!< "<channel>: <reason>"
 
  private:
@@ -79,6 +82,7 @@ class CheckedSubscriptions {
   };
   lcm::LCM& lcm_;
   std::list<Entry> entries_;  // stable addresses for LCM's handler pointers
+  std::vector<std::string> channels_;
   long rejected_ = 0;
   std::string last_rejection_;
 };

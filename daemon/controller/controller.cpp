@@ -71,6 +71,7 @@ void Controller::set_robot_commanding(bool commanding) {
   // only a robot seen commanding that stops drops the plan (at start-up it has not commanded yet)
   if (!commanding && fri_state_ == 1 && active) deactivate(Mode::kRobotStopped);
   fri_state_ = commanding ? 1 : 0;
+  status_.robot_commanding = commanding;
 }
 
 bool Controller::robot_clock_gap(std::int64_t now_utime, std::int64_t last_status_utime) {

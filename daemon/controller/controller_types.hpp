@@ -68,6 +68,7 @@ struct ControllerStatus {
   std::int64_t messages_rejected = 0;                   //!< malformed inputs on any channel
   std::int64_t faults = 0;
   std::int64_t activations = 0;                         //!< times the measured pose was latched
+  bool robot_commanding = false;                        //!< the robot follows our commands (brakes off, no fault)
   char last_rejection[kReasonLength] = {0};            //!< the newest rejected plan
   std::int64_t rejected_plan_id = -1;                   //!< its plan_id (-1: none, or not decodable)
   RejectReason rejection_reason = RejectReason::kNone;

@@ -183,6 +183,7 @@ void to_lcm(const ControllerStatus& s, const LoopTiming& t, controller_status_t&
   m.last_fault.assign(s.last_fault, strnlen(s.last_fault, kReasonLength));
   m.holding_ball = s.holding_ball;
   m.activations = s.activations;
+  m.robot_commanding = s.robot_commanding;
 }
 
 std::string from_lcm(const plan_t& m, PlanInput& out) {

@@ -134,6 +134,17 @@ int BallBook::ball_in_hand(const Eigen::Vector3d& grasp, double now_s, double in
   return -1;
 }
 
+std::vector<int> BallBook::take_fallen(double z_below_m, double z_floor_m) {
+  std::vector<int> fallen;
+  for (const auto& [id, f] : balls_)
+    if (f.p0.z() < z_below_m && f.p0.z() > z_floor_m && f.v0.z() < 0) fallen.push_back(id);
+  for (const int id : fallen) {
+    balls_.erase(id);
+    cov_.erase(id);
+  }
+  return fallen;
+}
+
 bool BallBook::settled(int id, double t_catch_s, double now_s, double lead_s) const {
   const auto it = cov_.find(id);
   if (it == cov_.end()) return true;

@@ -78,6 +78,9 @@ class BallBook {
   int ball_in_hand(const Eigen::Vector3d& grasp, double now_s, double in_hand_m, double held_recent_s) const;
   //! A catch at t_catch_s may be planned from ball `id`'s state (settled_for_catch; ground truth: always).
   bool settled(int id, double t_catch_s, double now_s, double lead_s) const;
+  //! The balls that fell past the hand: newest state below z_below_m, above z_floor_m (a ball lying or rolling
+  //! on the floor has long been counted), falling. They leave the book (each is reported once).
+  std::vector<int> take_fallen(double z_below_m, double z_floor_m);
   //! 1-sigma [m] of ball `id`'s predicted position at t_catch_s (0: ground truth).
   double catch_sigma(int id, double t_catch_s) const;
 

@@ -16,6 +16,8 @@ constexpr double kHeldBeforeThrowS = 0.5;   //!< [s] waiting at rest with a ball
 constexpr double kRelatchedRad = 1e-3;      //!< [rad] a controller holding this far from our plan's end holds its own pose
 constexpr double kAimLearnLeadS = 0.12;     //!< [s] before the catch: measured to 2-3 mm, fingers not yet near
 constexpr double kAimLearnMaxM = 0.012;     //!< [m] farther off the nominal catch: a failed release
+constexpr double kDropBelowM = 0.15;        //!< [m] a ball falling this far below the catch height was missed ...
+constexpr double kFloorM = 0.1;             //!< [m] ... while its centre is above this (the floor is z = 0)
 
 BallBookConfig book_config(const ProcessConfig& pc) {
   BallBookConfig b;
@@ -95,6 +97,9 @@ void JuggleSupervisor::on(const BallsSeen& in) {
   };
   const auto why = book_.take(in.balls, now(), utime_ > 0, hand);
   if (!why.empty()) last_message_ = why;
+  if (!pl_.nominal().ok) return;
+  for (const int id : book_.take_fallen(pl_.nominal().p_catch.z() - kDropBelowM, kFloorM))
+    dropped(id, "fell past the hand");
 }
 
 // The controller's state: the first plan must start where the controller holds the arm (its desired position,
@@ -103,6 +108,7 @@ void JuggleSupervisor::on(const BallsSeen& in) {
 void JuggleSupervisor::on(const ControllerReport& m) {
   ctrl_active_ = m.active;
   ctrl_holding_ = m.holding;
+  robot_commanding_ = m.robot_commanding;
   ctrl_q_ = m.q;
   have_ctrl_ = m.q_finite;
   // only a rejection of one of our own plans concerns us (typed: its id; a stranger's PLAN is not ours)
@@ -137,11 +143,11 @@ void JuggleSupervisor::on_rejected(int64_t id) {
   if (phase_ == Phase::Juggling) resplice_ = true;
 }
 
-void JuggleSupervisor::on(const BallDropped& m) {
-  spdlog::warn("ball {} dropped: {}", m.id, m.detail);
-  // the simulator's ball id; perception numbers its tracks itself (a new id per track), so with perception any
+void JuggleSupervisor::dropped(int id, const std::string& detail) {
+  spdlog::warn("ball {} dropped: {}", id, detail);
+  // perception numbers its tracks itself (a new id when a track is lost and found again), so with perception any
   // drop while juggling is taken as the expected ball's
-  const bool ours = m.id == expected_ball_ || pc_.ball_source == "perception";
+  const bool ours = id == expected_ball_ || pc_.ball_source == "perception";
   in_play_ = std::max(0, in_play_ - 1);
   launch_at_s_ = -1;
   if (phase_ == Phase::Juggling && ours) stop_here("ball dropped");
@@ -150,15 +156,6 @@ void JuggleSupervisor::on(const BallDropped& m) {
     relaunch_at_s_ = now() + pc_.relaunch_delay_s;
     phase_ = Phase::Stopped;  // (waiting: the first catch failed; Stopped relaunches)
   }
-}
-
-void JuggleSupervisor::on(const SimulatorReset&) {
-  spdlog::info("simulator reset: starting over");
-  phase_ = Phase::WaitStatus;
-  book_.forget_balls();
-  in_play_ = 0;
-  launch_at_s_ = -1;
-  thrown_.clear();
 }
 
 void JuggleSupervisor::publish(const Plan& p, const std::string& what) {
@@ -254,7 +251,9 @@ void JuggleSupervisor::step_phase() {
   }
   switch (phase_) {
     case Phase::WaitStatus: {
-      if (!fri_active_ || !have_ctrl_ || !ctrl_active_ || !ctrl_holding_) break;  // the controller must hold the arm first
+      // the controller must hold the arm first, on a robot that follows its commands (a plan started on a braked
+      // arm would run ahead of it)
+      if (!robot_commanding_ || !have_ctrl_ || !ctrl_active_ || !ctrl_holding_) break;
       const auto r = pl_.move_to(splice_time(), ctrl_q_, pl_.config().q_catch, false);
       if (!r.ok) {
         last_message_ = "cannot move to the catch configuration: " + r.why;
@@ -462,7 +461,9 @@ void JuggleSupervisor::feed_onto_pattern() {
   const auto& n = pl_.nominal();
   const double t_apex = n.ballistic.v_throw.z() / kGravity;
   const BallFlight f{n.p_throw, n.ballistic.v_throw, 0.0};
-  out_->launches.push_back({f.position(t_apex), f.velocity(t_apex)});
+  out_->feeds.push_back({f.position(t_apex), f.velocity(t_apex),
+                         "ball " + std::to_string(in_play_ + 1) + " of " + std::to_string(pattern_.balls) +
+                             " onto the pattern at its apex"});
   ++in_play_;
   book_.add_launch_prior(BallFlight{f.position(t_apex), f.velocity(t_apex), now()}, now() + n.flight_s - t_apex + 0.05);
   spdlog::info("fed ball {} of {} onto the pattern's flight at its apex", in_play_, pattern_.balls);
@@ -472,10 +473,10 @@ void JuggleSupervisor::launch() {
   const Eigen::Vector3d from = pl_.nominal().p_catch + pc_.launch_offset_m;
   const auto th = launch_flight();
   ++in_play_;
-  out_->launches.push_back({from, th.v_throw});
+  out_->feeds.push_back({from, th.v_throw, "a ball to the catch point"});
   // the flight asked for, as a launcher repeats it (process.launch_prior_sigma): any new track may be it
   book_.add_launch_prior(BallFlight{from, th.v_throw, now()}, now() + th.flight_time_s + 0.05);
-  spdlog::info("asked the simulator to launch a ball to the catch point (apex {:.2f} m)", launch_apex());
+  spdlog::info("asked for a ball to the catch point (apex {:.2f} m)", launch_apex());
 }
 
 }  // namespace juggler::planner

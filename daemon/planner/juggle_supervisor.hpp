@@ -1,6 +1,7 @@
-// The juggle supervisor: the planner's phase machine as a plain step(input) -> outputs. It is told what the bus
-// says (the arm's clock, the controller's state, the robot's FRI session, ball states, drops) and answers with
-// the plans to send and the balls to launch; it owns the planner core and the ball book, and knows no LCM.
+// The juggle supervisor: the planner's phase machine as a plain step(input) -> outputs. It is told what a real
+// cell's bus says (the arm's clock, the controller's state, ball states) and answers with the plans to send and
+// the balls it would like fed; it owns the planner core and the ball book, and knows no LCM. A drop is decided
+// from the ball states (a ball that fell past the hand), not told.
 //
 // Phases: wait for the controller to hold the arm, move to the catch configuration and open the gripper, wait
 // for a ball seen falling toward the hand, then juggle: after every release re-plan from the measured ball,
@@ -32,6 +33,7 @@ struct ArmClock {
 };
 struct ControllerReport {
   bool active = false, holding = false;  //!< lifecycle ACTIVE; mode HOLD
+  bool robot_commanding = false;         //!< the robot follows the controller's commands (brakes off, no fault)
   bool q_finite = false;
   JointVector q = JointVector::Zero();    //!< [rad] the controller's desired position
   long long activations = 0;
@@ -39,31 +41,25 @@ struct ControllerReport {
   int64_t rejected_plan_id = -1;
   std::string last_rejection, last_message_rejection;
 };
-struct FriReport {
-  bool commanding = false;  //!< COMMANDING_ACTIVE, brakes off, no fault: the arm follows commands
-};
 struct BallsSeen {
   std::vector<BallObservation> balls;
 };
-struct BallDropped {
-  int id = -1;
-  std::string detail;
-};
-struct SimulatorReset {};
-using SupervisorInput = std::variant<ArmClock, ControllerReport, FriReport, BallsSeen, BallDropped, SimulatorReset>;
+using SupervisorInput = std::variant<ArmClock, ControllerReport, BallsSeen>;
 
-//! A plan to send (ids increase from 1) and a ball to launch.
+//! A plan to send (ids increase from 1), and a ball the planner would like fed to it: from `from` with velocity
+//! `v` now (a ball launcher's or a person's job; the planner catches whatever ball comes).
 struct PlanToSend {
   int64_t id = 0;
   Plan plan;
   std::string what;
 };
-struct LaunchRequest {
+struct FeedRequest {
   Eigen::Vector3d from = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
+  std::string what;  //!< "first ball", "ball 2 of 2 onto the pattern"
 };
-//! What one step asks for: launches first, then plans, in order.
+//! What one step asks for: feed requests first, then plans, in order.
 struct SupervisorOutputs {
-  std::vector<LaunchRequest> launches;
+  std::vector<FeedRequest> feeds;
   std::vector<PlanToSend> plans;
 };
 
@@ -97,10 +93,8 @@ class JuggleSupervisor {
  private:
   void on(const ArmClock& in);
   void on(const ControllerReport& in);
-  void on(const FriReport& in) { fri_active_ = in.commanding; }
   void on(const BallsSeen& in);
-  void on(const BallDropped& in);
-  void on(const SimulatorReset& in);
+  void dropped(int id, const std::string& detail);
 
   double now() const { return utime_ * 1e-6; }
   double splice_time() const;
@@ -130,7 +124,7 @@ class JuggleSupervisor {
   BallBook book_;
   SupervisorOutputs* out_ = nullptr;  //!< of the step in progress
   int64_t utime_ = 0;
-  bool fri_active_ = false, have_ctrl_ = false, ctrl_active_ = false, ctrl_holding_ = false;
+  bool robot_commanding_ = false, have_ctrl_ = false, ctrl_active_ = false, ctrl_holding_ = false;
   long long ctrl_activations_ = -1;  //!< CONTROLLER_STATUS activations seen last
   int64_t ctrl_rejected_ = -1;
   JointVector ctrl_q_ = JointVector::Zero();

@@ -1,8 +1,8 @@
 // juggler-planner's node: the LCM edge of the juggle supervisor (juggle_supervisor.hpp), which does the planning.
-// Subscribes IIWA_STATUS, CONTROLLER_STATUS, IIWA_FRI_STATE, SIM_EVENT and BALL_TRUTH or
-// BALL_STATE (configs/planner.yaml: process.ball_source), every one checked; translates each message into a
-// supervisor input and its outputs into PLAN (spline segments in the robot clock, gripper events) and SIM_CONTROL
-// launches; publishes PLANNER_STATUS and, in lockstep, LOCKSTEP_ACK.
+// Subscribes what a real cell's bus carries: IIWA_STATUS (the driver), CONTROLLER_STATUS and BALL_STATE (of the
+// configured source: "perception", or "truth" relayed by the lab), every message checked; translates each into a
+// supervisor input and its outputs into PLAN (spline segments in the robot clock, gripper events) and
+// BALL_FEED_REQUEST; publishes PLANNER_STATUS and, when started for lockstep, LOCKSTEP_ACK.
 #include "planner_node.hpp"
 
 #include <spdlog/spdlog.h>
@@ -10,9 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <juggler/controller_status_t.hpp>
-#include <juggler/fri_state_t.hpp>
 #include <juggler/lockstep_ack_t.hpp>
-#include <juggler/sim_event_t.hpp>
 
 #include "checked_subscriptions.hpp"
 #include "juggle_supervisor.hpp"
@@ -32,6 +30,7 @@ ControllerReport from_lcm(const controller_status_t& m) {
     r.q_finite = r.q_finite && std::isfinite(r.q(k));
   }
   r.activations = m.activations;
+  r.robot_commanding = m.robot_commanding;
   r.plans_rejected = m.plans_rejected;
   r.rejected_plan_id = m.rejected_plan_id;
   r.last_rejection = m.last_rejection;
@@ -69,14 +68,15 @@ planner_status_t to_lcm(const SupervisorStatus& st, int64_t utime) {
 
 struct NodeOnBus::Impl {
   Impl(lcm::LCM& bus, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc, bool ack)
-      : lcm(bus), supervisor(robot, cfg, pc), ball_mass_kg(cfg.ball_mass_kg), ack(ack), subs(bus) {}
+      : lcm(bus), supervisor(robot, cfg, pc), ball_mass_kg(cfg.ball_mass_kg), ack(ack), source(pc.ball_source),
+        subs(bus) {}
 
-  // One input in, its outputs out on the bus: launches first, then plans.
+  // One input in, its outputs out on the bus: feed requests first, then plans.
   void step(const SupervisorInput& in) {
     const auto out = supervisor.step(in);
-    for (const auto& l : out.launches) {
-      auto m = launch_message(utime, l.from, l.v);
-      lcm.publish("SIM_CONTROL", &m);
+    for (const auto& f : out.feeds) {
+      auto m = to_lcm(f, ++feed_id, utime);
+      lcm.publish("BALL_FEED_REQUEST", &m);
     }
     for (const auto& p : out.plans) {
       auto m = to_lcm(p.plan, p.id, &segment_id, utime, ball_mass_kg);
@@ -100,16 +100,9 @@ struct NodeOnBus::Impl {
     lcm.publish("LOCKSTEP_ACK", &a);
   }
 
-  // The robot's FRI session: the arm follows commands only once COMMANDING_ACTIVE with the brakes off (a plan
-  // started earlier would run ahead of the braked arm).
-  void on_fri(const fri_state_t& m) {
-    step(FriReport{m.session_state == fri_state_t::SESSION_COMMANDING_ACTIVE && !m.brakes_engaged &&
-                   m.fault == fri_state_t::FAULT_NONE});
-  }
-
-  void on_event(const sim_event_t& m) {
-    if (m.type == sim_event_t::TYPE_DROP) step(BallDropped{m.ball_id, m.detail});
-    else if (m.type == sim_event_t::TYPE_RESET) step(SimulatorReset{});
+  // Ball states of the configured source only (perception's and relayed truth may share the channel).
+  void on_balls(const ball_state_t& m) {
+    if (m.source == source) step(BallsSeen{from_lcm(m)});
   }
 
   void publish_status() {
@@ -121,7 +114,8 @@ struct NodeOnBus::Impl {
   JuggleSupervisor supervisor;
   double ball_mass_kg;
   bool ack;
-  int64_t utime = 0, segment_id = 1;
+  std::string source;
+  int64_t utime = 0, segment_id = 1, feed_id = 0;
   juggler::bus::CheckedSubscriptions subs;
 };
 
@@ -132,24 +126,23 @@ NodeOnBus::NodeOnBus(lcm::LCM& lcm, const RobotDescription& robot, const Planner
   auto& subs = impl_->subs;
   Impl* n = impl_.get();
   subs.add<iiwa_status_t>("IIWA_STATUS", [n](const iiwa_status_t& m, const std::string&) { n->on_status(m); }, 1);
-  subs.add<sim_event_t>("SIM_EVENT", [n](const sim_event_t& m, const std::string&) { n->on_event(m); });
   subs.add<controller_status_t>("CONTROLLER_STATUS",
                                 [n](const controller_status_t& m, const std::string&) { n->step(from_lcm(m)); });
-  subs.add<fri_state_t>("IIWA_FRI_STATE", [n](const fri_state_t& m, const std::string&) { n->on_fri(m); });
-  if (pc.ball_source == "truth")
-    subs.add<ball_truth_t>("BALL_TRUTH", [n](const ball_truth_t& m, const std::string&) { n->step(BallsSeen{from_lcm(m)}); }, 2);
-  else
-    subs.add<ball_state_t>("BALL_STATE", [n](const ball_state_t& m, const std::string&) { n->step(BallsSeen{from_lcm(m)}); }, 2);
+  subs.add<ball_state_t>("BALL_STATE", [n](const ball_state_t& m, const std::string&) { n->on_balls(m); }, 2);
 }
 
 NodeOnBus::~NodeOnBus() = default;
 
 void NodeOnBus::publish_status() { impl_->publish_status(); }
 
+const std::vector<std::string>& NodeOnBus::channels() const { return impl_->subs.channels(); }
+
 void run_node(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc,
               const NodeOptions& opt) {
   NodeOnBus node(lcm, robot, cfg, pc, opt);
-  spdlog::info("juggler-planner: {} {} profile, balls from {}", robot.model, pc.profile, pc.ball_source);
+  std::string chs;
+  for (const auto& c : node.channels()) chs += " " + c;
+  spdlog::info("juggler-planner: {} {} profile, balls from {}; subscribes{}", robot.model, pc.profile, pc.ball_source, chs);
   const auto t0 = std::chrono::steady_clock::now();
   auto last_status = t0;
   while (true) {

@@ -5,6 +5,8 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "planner_config.hpp"
 #include "robot_description.hpp"
@@ -27,6 +29,8 @@ class NodeOnBus {
   NodeOnBus(const NodeOnBus&) = delete;
   NodeOnBus& operator=(const NodeOnBus&) = delete;
   void publish_status();
+  //! The channels it subscribes: what a real cell's bus carries, no simulator channel.
+  const std::vector<std::string>& channels() const;
 
  private:
   struct Impl;

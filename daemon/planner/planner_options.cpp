@@ -18,7 +18,7 @@ void add_planner_options(CLI::App& app, PlannerFlags* f) {
   app.add_option("--apex", f->apex, "[m] pattern apex above the throw point")->check(juggler::cli::non_negative_finite());
   app.add_option("--dwell", f->dwell, "[s] pattern dwell")->check(juggler::cli::non_negative_finite());
   app.add_option("--duration", f->duration, "[s] wall time to run (0: forever)")->check(juggler::cli::non_negative_finite());
-  app.add_flag("--launch", f->launch, "ask the simulator to launch the first ball once at the catch configuration");
+  app.add_flag("--launch", f->launch, "ask the cell for balls on BALL_FEED_REQUEST (the first once at the catch configuration)");
   app.add_flag("--lockstep-ack", f->ack, "answer every IIWA_STATUS with LOCKSTEP_ACK (participant 'planner')");
 }
 

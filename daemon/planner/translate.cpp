@@ -40,14 +40,6 @@ std::vector<BallObservation> balls_of(const Msg& m, Flying flying) {
 
 }  // namespace
 
-std::vector<BallObservation> from_lcm(const ball_truth_t& m) {
-  auto out = balls_of(m, [&](int i) {
-    return i < static_cast<int>(m.phase.size()) && m.phase[i] == ball_truth_t::PHASE_FLIGHT;
-  });
-  for (std::size_t i = 0; i < out.size() && i < m.phase.size(); ++i) out[i].held = m.phase[i] == ball_truth_t::PHASE_HELD;
-  return out;
-}
-
 std::vector<BallObservation> from_lcm(const ball_state_t& m) {
   auto out = balls_of(m, [&](int i) { return i >= static_cast<int>(m.held.size()) || !m.held[i]; });
   for (auto& b : out) b.held = !b.in_flight;
@@ -94,16 +86,15 @@ plan_t to_lcm(const Plan& plan, int64_t plan_id, int64_t* next_segment_id, int64
   return m;
 }
 
-sim_control_t launch_message(int64_t utime, const Eigen::Vector3d& from, const Eigen::Vector3d& v) {
-  sim_control_t m{};
+ball_feed_request_t to_lcm(const FeedRequest& f, int64_t request_id, int64_t utime) {
+  ball_feed_request_t m{};
   m.utime = utime;
-  m.type = sim_control_t::TYPE_LAUNCH;
-  m.ball_id = -1;
+  m.request_id = request_id;
   for (int k = 0; k < 3; ++k) {
-    m.position[k] = from(k);
-    m.velocity[k] = v(k);
+    m.position[k] = f.from(k);
+    m.velocity[k] = f.v(k);
   }
-  m.seed = 0;
+  m.what = f.what;
   return m;
 }
 

@@ -2,15 +2,15 @@
 #pragma once
 
 #include <juggler/ball_state_t.hpp>
-#include <juggler/ball_truth_t.hpp>
+#include <juggler/ball_feed_request_t.hpp>
 #include <juggler/iiwa_status_t.hpp>
 #include <juggler/plan_t.hpp>
 #include <juggler/planner_status_t.hpp>
-#include <juggler/sim_control_t.hpp>
 #include <string>
 #include <vector>
 
 #include "ball_book.hpp"
+#include "juggle_supervisor.hpp"
 #include "plan.hpp"
 
 namespace juggler::planner {
@@ -23,16 +23,14 @@ struct ArmState {
 
 //! "" or the reason the status is unusable.
 std::string from_lcm(const iiwa_status_t& m, ArmState* out);
-//! Ball observations of a BALL_TRUTH message.
-std::vector<BallObservation> from_lcm(const ball_truth_t& m);
 //! Ball observations of a BALL_STATE message.
 std::vector<BallObservation> from_lcm(const ball_state_t& m);
 
 //! A PLAN message: one spline_segment_t per piece (start_utime = piece start), the gripper events.
 plan_t to_lcm(const Plan& plan, int64_t plan_id, int64_t* next_segment_id, int64_t now_utime, double held_mass_kg);
 
-//! A SIM_CONTROL launch of a ball from `from` with velocity `v`.
-sim_control_t launch_message(int64_t utime, const Eigen::Vector3d& from, const Eigen::Vector3d& v);
+//! A BALL_FEED_REQUEST for the cell's ball feeder.
+ball_feed_request_t to_lcm(const FeedRequest& f, int64_t request_id, int64_t utime);
 
 //! Robot-clock microseconds of seconds (rounded).
 inline int64_t to_utime(double t_s) { return static_cast<int64_t>(std::llround(t_s * 1e6)); }

@@ -44,8 +44,11 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "sim seconds to run (0 = forever)")->check(juggler::cli::non_negative_finite());
   app.add_option("--lcm-url", lcm_url, "LCM provider URL");
   app.add_option("--participants", participants, "lockstep participants, comma separated ('none' for none)");
-  bool cameras_on = false;
+  bool cameras_on = false, truth_states = false, feeder = false;
   std::string camera_config = juggler::config_dir() + "/perception.yaml";
+  app.add_flag("--truth-ball-states", truth_states,
+               "also publish the true balls as BALL_STATE (source truth): the lab's ground-truth adapter");
+  app.add_flag("--feeder", feeder, "launch the balls the planner asks for on BALL_FEED_REQUEST (the lab's ball feeder)");
   app.add_flag("--cameras", cameras_on, "render and publish CAMERA_<name> (overrides cameras.enabled)");
   app.add_option("--camera-config", camera_config, "camera rig: section 'cameras' of this file (docs/perception.md)");
   double camera_noise = -1;
@@ -94,6 +97,8 @@ int main(int argc, char** argv) {
   try {
     juggler::sim::Engine engine(cfg);
     juggler::sim::Runner runner(engine, cfg.lcm_url, cfg.clock);
+    runner.set_publish_truth_states(truth_states);
+    if (feeder) runner.enable_feeder();
     g_runner = &runner;
     std::unique_ptr<juggler::sim::CameraPublisher> cameras;
     if (rig.enabled) {  // CAMERA HOOK: synchronous in lockstep, on a render thread in real time

@@ -14,6 +14,7 @@ constexpr const char* kArmCommand = "IIWA_COMMAND";
 constexpr const char* kWsgCommand = "SCHUNK_WSG_COMMAND";
 constexpr const char* kControl = "SIM_CONTROL";
 constexpr const char* kAck = "LOCKSTEP_ACK";
+constexpr const char* kFeed = "BALL_FEED_REQUEST";
 
 double seconds(std::chrono::steady_clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
@@ -102,11 +103,28 @@ void Runner::on_wsg_command(const lcm::ReceiveBuffer* rbuf, const std::string& c
   if (!why.empty()) reject(channel, why);
 }
 
+void Runner::enable_feeder() {
+  lcm_.subscribe(kFeed, &Runner::on_feed_request, this);
+  stats_.rejected[kFeed] = 0;
+}
+
 void Runner::on_control(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
   ControlRequest req;
-  std::string why = decode_control(rbuf->data, static_cast<int>(rbuf->data_size), req);
+  const std::string why = decode_control(rbuf->data, static_cast<int>(rbuf->data_size), req);
   if (!why.empty()) return reject(channel, why);
-  why = engine_.check_control(req);  // refuse bad requests now, not when (if ever) their time comes
+  take_control(channel, req);
+}
+
+// A ball asked for by the planner: the feeder launches it as a SIM_CONTROL LAUNCH (at its utime in lockstep).
+void Runner::on_feed_request(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  ControlRequest req;
+  const std::string why = decode_feed_request(rbuf->data, static_cast<int>(rbuf->data_size), req);
+  if (!why.empty()) return reject(channel, why);
+  take_control(channel, req);
+}
+
+void Runner::take_control(const std::string& channel, ControlRequest req) {
+  std::string why = engine_.check_control(req);  // refuse bad requests now, not when (if ever) their time comes
   if (!why.empty()) return reject(channel, why);
   if (clock_.lockstep && req.utime > engine_.utime()) {
     if (scheduled_.size() >= 1000) return reject(channel, "1000 requests already scheduled");
@@ -161,6 +179,10 @@ void Runner::publish_outputs() {
   if (publish_truth_) {
     to_lcm(engine_.utime(), engine_.balls(), truth_msg_);
     out_.publish("BALL_TRUTH", &truth_msg_);
+  }
+  if (publish_truth_states_) {
+    to_ball_states(engine_.utime(), engine_.balls(), truth_states_msg_);
+    out_.publish("BALL_STATE", &truth_states_msg_);
   }
   publish_fri_state(false);
   publish_events();

@@ -48,6 +48,10 @@ class Runner {
   void record_answer_times(std::size_t n) { answer_us_capacity_ = n; }
   //! Publish BALL_TRUTH every period (default true).
   void set_publish_ball_truth(bool on) { publish_truth_ = on; }
+  //! Also publish the true balls as BALL_STATE (source "truth") every period: the lab's ground-truth adapter.
+  void set_publish_truth_states(bool on) { publish_truth_states_ = on; }
+  //! Serve BALL_FEED_REQUEST: launch each requested ball (the lab's ball feeder; SIM_CONTROL LAUNCH semantics).
+  void enable_feeder();
   //! Called after every physics period with the sim time [us] (the CAMERA HOOK; sim/cameras renders there).
   void set_camera_hook(std::function<void(int64_t utime)> hook) { camera_hook_ = std::move(hook); }
   //! Runs until the configured duration of sim time or request_stop(); returns 0.
@@ -71,6 +75,8 @@ class Runner {
   void on_arm_command(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_wsg_command(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_control(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void on_feed_request(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void take_control(const std::string& channel, ControlRequest req);
   void on_ack(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void reject(const std::string& channel, const std::string& reason);
   //! Counts the outcome of one submit_arm_command: accepted, ignored (start guard, late) or rejected.
@@ -97,7 +103,7 @@ class Runner {
   std::vector<ControlRequest> scheduled_;   // SIM_CONTROL with a future utime (lockstep)
   std::atomic<bool> stop_{false};
   bool paused_ = false;
-  bool publish_truth_ = true;
+  bool publish_truth_ = true, publish_truth_states_ = false;
   std::size_t answer_us_capacity_ = 0;
   Clock::time_point published_at_;
   Clock::time_point last_sim_status_;
@@ -107,6 +113,7 @@ class Runner {
   int64_t drop_decided_utime_ = -1;  // the status of this utime has had its drop decision
   int64_t dropped_utime_ = -1;       // the status of this utime was dropped (nobody is waited for then)
   FriState last_fri_;
+  ball_state_t truth_states_msg_;
   RunStats stats_;
 
   iiwa_status_t iiwa_msg_;

@@ -97,15 +97,35 @@ std::string decode_control(const void* data, int size, ControlRequest& out) {
   return "";
 }
 
+// Decodes a message whose one string's 4-byte length sits at byte `at`: the generated decoder trusts the length's
+// sign (INT_MIN would read 2 GB past the buffer), so it is checked against the bytes first.
+template <typename Msg>
+std::string decode_with_string(const void* data, int size, int at, const char* field, Msg& msg) {
+  std::string why = check_hash<Msg>(data, size);
+  if (!why.empty()) return why;
+  if (size < at + 4) return std::string("truncated ") + Msg::getTypeName();
+  const int32_t len = be32(static_cast<const uint8_t*>(data) + at);
+  if (len < 1 || len > size - at - 4) return std::string(field) + " string length " + std::to_string(len) + " does not fit";
+  return decode(data, size, msg);
+}
+
+std::string decode_feed_request(const void* data, int size, ControlRequest& out) {
+  ball_feed_request_t msg{};
+  // fingerprint, utime, request_id, position[3], velocity[3], then `what`
+  const std::string why = decode_with_string(data, size, 72, "what", msg);
+  if (!why.empty()) return why;
+  out.utime = msg.utime;
+  out.type = ControlType::kLaunch;
+  out.ball_id = -1;
+  out.pos = Eigen::Vector3d(msg.position[0], msg.position[1], msg.position[2]);
+  out.vel = Eigen::Vector3d(msg.velocity[0], msg.velocity[1], msg.velocity[2]);
+  out.seed = 0;
+  return "";
+}
+
 std::string decode_ack(const void* data, int size, int64_t& utime, std::string& participant) {
   lockstep_ack_t msg{};
-  std::string why = check_hash<lockstep_ack_t>(data, size);
-  if (!why.empty()) return why;
-  // The generated decoder trusts the string length's sign (INT_MIN would read 2 GB past the buffer).
-  if (size < 20) return "truncated lockstep_ack_t";
-  const int32_t len = be32(static_cast<const uint8_t*>(data) + 16);
-  if (len < 1 || len > size - 20) return "participant string length " + std::to_string(len) + " does not fit";
-  why = decode(data, size, msg);
+  const std::string why = decode_with_string(data, size, 16, "participant", msg);  // fingerprint, utime, then it
   if (!why.empty()) return why;
   utime = msg.utime;
   participant = msg.participant;
@@ -175,6 +195,27 @@ void to_lcm(int64_t utime, const std::vector<BallState>& balls, ball_truth_t& ou
     out.radius[i] = balls[i].radius_m;
     out.phase[i] = static_cast<int8_t>(balls[i].phase);
   }
+}
+
+void to_ball_states(int64_t utime, const std::vector<BallState>& balls, ball_state_t& out) {
+  out.utime = utime;
+  out.source = "truth";
+  out.id.clear();
+  out.position.clear();
+  out.velocity.clear();
+  out.covariance.clear();
+  out.quality.clear();
+  out.held.clear();
+  for (const auto& b : balls) {
+    if (b.phase != BallPhase::kFlight && b.phase != BallPhase::kHeld) continue;
+    out.id.push_back(b.id);
+    out.position.push_back({b.pos(0), b.pos(1), b.pos(2)});
+    out.velocity.push_back({b.vel(0), b.vel(1), b.vel(2)});
+    out.covariance.push_back(std::vector<double>(36, 0.0));
+    out.quality.push_back(1.0);
+    out.held.push_back(b.phase == BallPhase::kHeld);
+  }
+  out.num_balls = static_cast<int32_t>(out.id.size());
 }
 
 void to_lcm(const SimEvent& e, sim_event_t& out) {

@@ -2,6 +2,8 @@
 // gives a reason string naming what was wrong.
 #pragma once
 
+#include <juggler/ball_feed_request_t.hpp>
+#include <juggler/ball_state_t.hpp>
 #include <juggler/ball_truth_t.hpp>
 #include <juggler/fri_state_t.hpp>
 #include <juggler/iiwa_command_t.hpp>
@@ -25,6 +27,8 @@ std::string decode_arm_command(const void* data, int size, ArmCommand& out);
 std::string decode_wsg_command(const void* data, int size, WsgCommand& out);
 //! SIM_CONTROL bytes -> ControlRequest; "" or the reason.
 std::string decode_control(const void* data, int size, ControlRequest& out);
+//! BALL_FEED_REQUEST bytes -> a launch at the request's utime (the lab's ball feeder); "" or the reason.
+std::string decode_feed_request(const void* data, int size, ControlRequest& out);
 //! LOCKSTEP_ACK bytes -> (utime, participant); "" or the reason.
 std::string decode_ack(const void* data, int size, int64_t& utime, std::string& participant);
 
@@ -36,6 +40,9 @@ void to_lcm(const WsgStatus& s, schunk_wsg_status_t& out);
 void to_lcm(const FriState& s, fri_state_t& out);
 void to_lcm(int64_t utime, const std::vector<BallState>& balls, ball_truth_t& out);
 void to_lcm(const SimEvent& e, sim_event_t& out);
+//! The true balls as BALL_STATE (source "truth", no covariance): those in flight and in the gripper (the lab's
+//! ground-truth adapter: a robot-side reader sees what perception would give, exactly).
+void to_ball_states(int64_t utime, const std::vector<BallState>& balls, ball_state_t& out);
 
 //! An iiwa_command_t from an ArmCommand (for responders and tests).
 iiwa_command_t to_lcm(const ArmCommand& c);

@@ -1,7 +1,7 @@
 // The juggle supervisor as a plain step(input) -> outputs, with the real planner core: it waits for the
-// controller, moves to the catch configuration, asks for a ball, plans the catch of a ball falling toward the
-// hand, stops when the ball drops, starts over when the controller re-latches, and acts only on rejections of its
-// own plans.
+// controller to hold the arm on a commanding robot, moves to the catch configuration, asks for a ball, plans the
+// catch of a ball falling toward the hand, stops when the ball states show it fell past the hand, starts over
+// when the controller re-latches, and acts only on rejections of its own plans.
 #include <gtest/gtest.h>
 
 #include "juggle_supervisor.hpp"
@@ -28,9 +28,11 @@ struct Rig {
     robot = load_robot("iiwa7", "seed");
     sup = std::make_unique<JuggleSupervisor>(robot, cfg, pc);
   }
-  ControllerReport holding(long long activations = 1, int64_t rejected = 0, int64_t rejected_id = -1) const {
+  ControllerReport holding(long long activations = 1, int64_t rejected = 0, int64_t rejected_id = -1,
+                           bool commanding = true) const {
     ControllerReport c;
     c.active = c.holding = c.q_finite = true;
+    c.robot_commanding = commanding;
     c.q = cfg.q_throw;
     c.activations = activations;
     c.plans_rejected = rejected;
@@ -41,18 +43,20 @@ struct Rig {
     t += dt_s;
     return sup->step(ArmClock{us(t)});
   }
+  //! The ground-truth state of ball 0 on `ball` now.
+  BallsSeen seen(const BallFlight& ball) const {
+    BallObservation b;
+    b.id = 0;
+    b.utime = us(t);
+    b.p = ball.position(t);
+    b.v = ball.velocity(t);
+    b.in_flight = true;
+    return BallsSeen{{b}};
+  }
   //! Ticks until a plan is asked for (at most max_s); the outputs with it.
   SupervisorOutputs until_plan(double max_s, const BallFlight* ball = nullptr) {
     for (double end = t + max_s; t < end;) {
-      if (ball) {
-        BallObservation b;
-        b.id = 0;
-        b.utime = us(t);
-        b.p = ball->position(t);
-        b.v = ball->velocity(t);
-        b.in_flight = true;
-        sup->step(BallsSeen{{b}});
-      }
+      if (ball) sup->step(seen(*ball));
       auto out = tick(0.005);
       if (!out.plans.empty()) return out;
     }
@@ -60,12 +64,11 @@ struct Rig {
   }
   //! To the catch configuration: the controller holds, the first plan goes out; ticks past its end.
   SupervisorOutputs to_catch_pose() {
-    sup->step(FriReport{true});
     sup->step(holding());
     auto first = tick();
     EXPECT_EQ(first.plans.size(), 1u);
     SupervisorOutputs out;
-    for (int i = 0; i < 10000 && out.launches.empty(); ++i) out = tick(0.005);
+    for (int i = 0; i < 10000 && out.feeds.empty(); ++i) out = tick(0.005);
     return out;
   }
 };
@@ -76,9 +79,9 @@ TEST(JuggleSupervisor, NoPlanUntilTheRobotCommandsAndTheControllerHoldsTheArm) {
   Rig r;
   ASSERT_TRUE(r.sup->nominal().ok) << r.sup->status().last_message;
   EXPECT_TRUE(r.tick().plans.empty());
+  r.sup->step(r.holding(1, 0, -1, false));
+  EXPECT_TRUE(r.tick().plans.empty()) << "the robot does not follow the controller yet";
   r.sup->step(r.holding());
-  EXPECT_TRUE(r.tick().plans.empty()) << "the FRI session is not commanding yet";
-  r.sup->step(FriReport{true});
   const auto out = r.tick();
   ASSERT_EQ(out.plans.size(), 1u);
   const auto& p = out.plans[0];
@@ -97,10 +100,10 @@ TEST(JuggleSupervisor, NoPlanUntilTheRobotCommandsAndTheControllerHoldsTheArm) {
 TEST(JuggleSupervisor, AtTheCatchPoseItAsksForABallAndPlansTheCatchOfOneFallingTowardTheHand) {
   Rig r;
   const auto at = r.to_catch_pose();
-  ASSERT_EQ(at.launches.size(), 1u) << "a ball is launched once at the catch configuration";
+  ASSERT_EQ(at.feeds.size(), 1u) << "a ball is asked for once at the catch configuration";
   EXPECT_EQ(r.sup->phase(), Phase::Waiting);
-  // the launched ball flies as asked; the catch is planned from its states
-  const BallFlight ball{at.launches[0].from, at.launches[0].v, r.t};
+  // the fed ball flies as asked; the catch is planned from its states
+  const BallFlight ball{at.feeds[0].from, at.feeds[0].v, r.t};
   const auto out = r.until_plan(3.0, &ball);
   ASSERT_EQ(out.plans.size(), 1u) << r.sup->status().last_message;
   EXPECT_EQ(out.plans[0].what, "first catch of ball 0");
@@ -117,13 +120,15 @@ TEST(JuggleSupervisor, AtTheCatchPoseItAsksForABallAndPlansTheCatchOfOneFallingT
   EXPECT_EQ(st.failures, 0);
   EXPECT_EQ(st.solve_ms.size(), 1u);
 
-  // the ball drops (its state: neither in flight nor held): the arm stops where it is (a stop plan), and a new
-  // ball is launched after the delay
-  BallObservation on_floor;
-  on_floor.id = 0;
-  on_floor.utime = us(r.t);
-  r.sup->step(BallsSeen{{on_floor}});
-  const auto dropped = r.sup->step(BallDropped{0, "below the floor"});
+  // the ball is missed: its states show it falling past the hand (0.25 m below the catch height); the arm stops
+  // where it is (a stop plan), and a new ball is asked for after the delay
+  const double zc = r.sup->nominal().p_catch.z();
+  BallsSeen fell = r.seen(ball);
+  fell.balls[0].p.z() = zc - 0.1;
+  fell.balls[0].v = Eigen::Vector3d(0, 0, -3);
+  EXPECT_TRUE(r.sup->step(fell).plans.empty()) << "0.1 m below the catch height: not yet a drop";
+  fell.balls[0].p.z() = zc - 0.25;
+  const auto dropped = r.sup->step(fell);
   ASSERT_EQ(dropped.plans.size(), 1u);
   EXPECT_EQ(dropped.plans[0].what, "stop: ball dropped");
   EXPECT_EQ(r.sup->phase(), Phase::Stopped);
@@ -133,7 +138,6 @@ TEST(JuggleSupervisor, AtTheCatchPoseItAsksForABallAndPlansTheCatchOfOneFallingT
 
 TEST(JuggleSupervisor, OnlyARejectionOfItsOwnPlanOrARelatchSendsItBackToTheStart) {
   Rig r;
-  r.sup->step(FriReport{true});
   r.sup->step(r.holding());
   ASSERT_EQ(r.tick().plans.size(), 1u);
   ASSERT_EQ(r.sup->phase(), Phase::MovingToCatch);
@@ -153,11 +157,22 @@ TEST(JuggleSupervisor, OnlyARejectionOfItsOwnPlanOrARelatchSendsItBackToTheStart
   EXPECT_NE(r.sup->status().last_message.find("re-latched"), std::string::npos);
 }
 
-TEST(JuggleSupervisor, ASimulatorResetForgetsTheBallsAndStartsOver) {
+TEST(JuggleSupervisor, ABallOnTheFloorOrRisingBelowTheHandIsNoDrop) {
   Rig r;
   r.to_catch_pose();
   ASSERT_EQ(r.sup->phase(), Phase::Waiting);
-  r.sup->step(SimulatorReset{});
-  EXPECT_EQ(r.sup->phase(), Phase::WaitStatus);
-  EXPECT_EQ(r.tick().plans.size(), 1u) << "back to the catch configuration";
+  const double zc = r.sup->nominal().p_catch.z();
+  // a fed ball rising from below the hand, and one lying on the floor (z = 0.02 m, falling a little)
+  BallObservation rising, lying;
+  rising.id = 1;
+  lying.id = 2;
+  rising.utime = lying.utime = us(r.t);
+  rising.p = Eigen::Vector3d(0.8, 0.2, zc - 0.3);
+  rising.v = Eigen::Vector3d(0, 0, 3);
+  lying.p = Eigen::Vector3d(0.5, 0.5, 0.02);
+  lying.v = Eigen::Vector3d(0, 0, -0.1);
+  rising.in_flight = lying.in_flight = true;
+  const auto out = r.sup->step(BallsSeen{{rising, lying}});
+  EXPECT_TRUE(out.plans.empty());
+  EXPECT_EQ(r.sup->phase(), Phase::Waiting) << r.sup->status().last_message;
 }

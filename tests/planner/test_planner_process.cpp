@@ -9,7 +9,6 @@
 
 #include <chrono>
 #include <juggler/controller_status_t.hpp>
-#include <juggler/fri_state_t.hpp>
 #include <juggler/iiwa_status_t.hpp>
 #include <juggler/plan_t.hpp>
 #include <juggler/planner_status_t.hpp>
@@ -52,18 +51,15 @@ TEST(PlannerProcess, MovesToTheCatchPostureAndReports) {
   c.mode = juggler::controller_status_t::MODE_HOLD;
   for (int j = 0; j < 7; ++j) c.desired_position_rad[j] = s.joint_position_measured[j];
   c.desired_position_rad[1] = 0.203;  // the controller holds 3 mrad above the sagging measured pose
-  juggler::fri_state_t f{};
-  f.session_state = juggler::fri_state_t::SESSION_COMMANDING_WAIT;
   const auto t0 = std::chrono::steady_clock::now();
   int64_t utime = 1000000;
   int plans_before_active = -1;
   while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(3000)) {
     const bool active = std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(1000);
     if (active && plans_before_active < 0) plans_before_active = sink.plans;
-    f.session_state = active ? juggler::fri_state_t::SESSION_COMMANDING_ACTIVE : juggler::fri_state_t::SESSION_COMMANDING_WAIT;
-    s.utime = f.utime = c.utime = utime;
+    c.robot_commanding = active;  // the controller says the robot follows it
+    s.utime = c.utime = utime;
     utime += 5000;
-    lcm.publish("IIWA_FRI_STATE", &f);
     lcm.publish("CONTROLLER_STATUS", &c);
     lcm.publish("IIWA_STATUS", &s);
     lcm.handleTimeout(5);

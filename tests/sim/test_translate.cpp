@@ -6,7 +6,8 @@
 namespace juggler::sim {
 namespace {
 
-std::vector<uint8_t> encode(const iiwa_command_t& m) {
+template <class M>
+std::vector<uint8_t> encode(const M& m) {
   std::vector<uint8_t> buf(m.getEncodedSize());
   m.encode(buf.data(), 0, static_cast<int>(buf.size()));
   return buf;
@@ -66,6 +67,53 @@ TEST(Translate, RejectsMalformedCommands) {
   std::vector<uint8_t> cb(ctl.getEncodedSize());
   ctl.encode(cb.data(), 0, static_cast<int>(cb.size()));
   EXPECT_NE(decode_control(cb.data(), static_cast<int>(cb.size()), r).find("unknown SIM_CONTROL type"), std::string::npos);
+}
+
+
+TEST(Translate, AFeedRequestIsALaunchAtItsTimeAndABadStringIsRefused) {
+  ball_feed_request_t m{};
+  m.utime = 2'500'000;
+  m.request_id = 3;
+  m.position[2] = 0.2;
+  m.velocity[1] = -1.0;
+  m.velocity[2] = 3.0;
+  m.what = "a ball to the catch point";
+  auto buf = encode(m);
+  ControlRequest r;
+  ASSERT_EQ(decode_feed_request(buf.data(), static_cast<int>(buf.size()), r), "");
+  EXPECT_EQ(r.type, ControlType::kLaunch);
+  EXPECT_EQ(r.utime, 2'500'000);
+  EXPECT_EQ(r.ball_id, -1);
+  EXPECT_DOUBLE_EQ(r.pos.z(), 0.2);
+  EXPECT_DOUBLE_EQ(r.vel.y(), -1.0);
+  // the string's length (at byte 72) claims more than there is
+  buf[72] = 0x7f;
+  EXPECT_NE(decode_feed_request(buf.data(), static_cast<int>(buf.size()), r).find("what string length"), std::string::npos);
+  EXPECT_NE(decode_feed_request(buf.data(), 40, r), "");
+}
+
+TEST(Translate, TheTrueBallsAsBallStatesAreThoseInFlightAndInTheGripper) {
+  std::vector<BallState> balls(4);
+  balls[0].phase = BallPhase::kFlight;
+  balls[0].pos = Eigen::Vector3d(0.8, 0, 1.0);
+  balls[1].phase = BallPhase::kHeld;
+  balls[2].phase = BallPhase::kDropped;
+  balls[3].phase = BallPhase::kIdle;
+  for (int i = 0; i < 4; ++i) balls[i].id = i;
+  ball_state_t m;
+  to_ball_states(1234, balls, m);
+  EXPECT_EQ(m.source, "truth");
+  EXPECT_EQ(m.utime, 1234);
+  ASSERT_EQ(m.num_balls, 2);
+  EXPECT_EQ(m.id, (std::vector<int32_t>{0, 1}));
+  EXPECT_DOUBLE_EQ(m.position[0][2], 1.0);
+  EXPECT_FALSE(m.held[0]);
+  EXPECT_TRUE(m.held[1]);
+  for (double c : m.covariance[0]) EXPECT_EQ(c, 0.0);
+  // it encodes as a well-formed message (sizes consistent)
+  const auto buf = encode(m);
+  ball_state_t back;
+  EXPECT_EQ(back.decode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // A run's planner inputs replayed through a fresh planner (juggler-replay-planner) give the run's plans byte for
-// byte: the planner is a deterministic function of what it hears on the bus. The real process graph records the
+// byte: the planner is a deterministic function of what it hears on the bus, and it hears only what a real cell's
+// bus carries (the replay feeds it IIWA_STATUS, CONTROLLER_STATUS and BALL_STATE alone). The real process graph records the
 // run (two balls, lockstep); the replay runs the same planner code in-process on memq://.
 #include <gtest/gtest.h>
 
@@ -33,6 +34,11 @@ TEST(RunReplay, APlannerReplayOfATwoBallRunGivesItsPlansByteForByte) {
   const auto [n, m] = identical(same);
   EXPECT_GE(m, 15) << "a 12 s two-ball run re-plans after every throw: " << same;
   EXPECT_EQ(n, m) << same;
+  // the planner hears what a real cell's bus carries (the plans above came from those channels alone), none of
+  // the simulator's own channels
+  EXPECT_NE(same.find("planner subscribes: IIWA_STATUS"), std::string::npos) << same;
+  for (const char* lab : {"SIM_STATUS", "SIM_EVENT", "SIM_CONTROL", "BALL_TRUTH", "IIWA_FRI_STATE", "LOCKSTEP_ACK"})
+    EXPECT_EQ(same.find(lab), std::string::npos) << lab << " in: " << same;
 
   // the comparison can fail: the same inputs through a planner told another apex give other plans
   const auto other = juggler::proc::capture({JUGGLER_REPLAY_PLANNER_BIN, (out / "run.lcmlog").string(), "--robot",

@@ -1,5 +1,5 @@
 // juggler-replay-planner --run RUN_DIR | LOG [planner options]: feeds the planner's inputs of a recorded run
-// (IIWA_STATUS, CONTROLLER_STATUS, IIWA_FRI_STATE, SIM_EVENT, BALL_TRUTH or BALL_STATE), in log order, to a fresh
+// (IIWA_STATUS, CONTROLLER_STATUS, BALL_STATE), in log order, to a fresh
 // planner node on memq:// and collects the PLANs it publishes. It runs the planner with the options the run gave
 // it (--run reads them from the run's commands.json, and the log beside it) and prints how many plans it made and
 // a digest of their bytes; --compare checks them, byte for byte, against the PLANs in the log; --plans-out writes
@@ -96,8 +96,10 @@ int main(int argc, char** argv) {
     if (!lcm.good()) throw std::runtime_error("memq:// LCM not available");
     juggler::planner::NodeOnBus node(lcm, setup.robot, setup.cfg, setup.pc, setup.opt);
     lcm.subscribe("PLAN", &Collector::on_plan, &out);
-    const std::set<std::string> inputs{"IIWA_STATUS", "CONTROLLER_STATUS", "IIWA_FRI_STATE",
-                                       "SIM_EVENT", setup.pc.ball_source == "truth" ? "BALL_TRUTH" : "BALL_STATE"};
+    std::printf("planner subscribes:");
+    for (const auto& c : node.channels()) std::printf(" %s", c.c_str());
+    std::printf("\n");
+    const std::set<std::string> inputs{"IIWA_STATUS", "CONTROLLER_STATUS", "BALL_STATE"};
     juggler::lcmtypes::LogReader log(log_path);
     while (const lcm::LogEvent* e = log.next()) {
       const auto* d = static_cast<const std::uint8_t*>(e->data);
