@@ -138,10 +138,14 @@ int echo_main(const std::string& url, int priority) {
   while (true) lcm.handle();
 }
 
-Pct ping_pong(const std::string& url, double seconds, int period_us, int priority, long* lost) {
-  const pid_t child = spawn({self_dir() + "/juggler-latency", "--echo", "--lcm-url", url, "--priority",
-                             std::to_string(priority)},
-                            "/dev/null");
+// The echo may run under a prefix (`ip netns exec NS`): the round trip then crosses that link.
+Pct ping_pong(const std::string& url, double seconds, int period_us, int priority, long* lost,
+              const std::vector<std::string>& echo_prefix = {}) {
+  std::vector<std::string> argv = echo_prefix;
+  for (const auto& a : {self_dir() + "/juggler-latency", std::string("--echo"), std::string("--lcm-url"), url,
+                        std::string("--priority"), std::to_string(priority)})
+    argv.push_back(a);
+  const pid_t child = spawn(argv, "/dev/null");
   lcm::LCM lcm(url);
   struct P {
     std::int64_t sent = 0, seq = 0;
@@ -233,17 +237,36 @@ int main(int argc, char** argv) {
   CLI::App app{"juggler-latency: controller loop timing against juggler-sim, with the bus's ping-pong and cyclictest"};
   double seconds = 10;
   int period_us = 1000, priority = 80;
-  bool json = false, echo = false;
-  std::string url;
+  bool json = false, echo = false, bus_only = false;
+  std::string url, echo_prefix;
   app.add_option("--seconds", seconds, "measurement time of each part [s]");
   app.add_option("--period-us", period_us, "FRI period [us]: 1000, 2000 or 5000");
   app.add_option("--priority", priority, "SCHED_FIFO priority of the controller, the ping-pong and cyclictest");
   app.add_option("--lcm-url", url, "LCM URL (default: a private udpm port)");
   app.add_flag("--json", json, "one JSON object on stdout");
   app.add_flag("--echo", echo, "(internal) the ping-pong echo process");
+  app.add_flag("--bus-only", bus_only, "only the bus's ping-pong round trip");
+  app.add_option("--echo-prefix", echo_prefix,
+                 "run the echo under this command, words split at spaces (e.g. 'ip netns exec NS': across a link)");
   CLI11_PARSE(app, argc, argv);
   if (url.empty()) url = "udpm://239.255.76.67:" + std::to_string(7950 + getpid() % 40) + "?ttl=0";
   if (echo) return echo_main(url, priority);
+  if (bus_only) {
+    std::vector<std::string> prefix;
+    std::istringstream words(echo_prefix);
+    for (std::string w; words >> w;) prefix.push_back(w);
+    long lost = 0;
+    const Pct rtt = ping_pong(url, seconds, period_us, priority, &lost, prefix);
+    if (json) {
+      std::printf("{\"bus_rtt_us\": {\"p50\": %.1f, \"p99\": %.1f, \"max\": %.1f}, \"lost\": %ld, \"echo_prefix\": \"%s\"}\n",
+                  rtt.p50, rtt.p99, rtt.max, lost, echo_prefix.c_str());
+    } else {
+      std::printf("bus round trip%s%s: p50 %.1f us, p99 %.1f us, max %.1f us; %ld lost of %ld\n",
+                  echo_prefix.empty() ? "" : " via ", echo_prefix.c_str(), rtt.p50, rtt.p99, rtt.max, lost,
+                  static_cast<long>(seconds * 1e6 / period_us));
+    }
+    return 0;
+  }
 
   juggler::RealtimeRequest rq;
   rq.priority = std::max(1, priority - 10);  // the observer below the controller

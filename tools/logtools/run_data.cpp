@@ -5,11 +5,27 @@
 #include <juggler/iiwa_status_t.hpp>
 #include <juggler/sim_event_t.hpp>
 
+#include "lcm_check.hpp"
 #include "log_reader.hpp"
 #include "lcm_decode.hpp"
 #include "log_summary.hpp"
 
 namespace juggler::tools {
+
+namespace {
+// A damaged or forged event may claim counts the bytes do not hold (the generated decoders size arrays from
+// them first): its lengths are walked against the schema before it is decoded, and it must decode whole.
+template <class M>
+bool decode_whole(const lcm::LogEvent* ev, M& m) {
+  const auto* lengths = lcmtypes::project_length_checker();
+  if (!lengths || !lengths->check(ev->data, static_cast<size_t>(ev->datalen)).empty()) return false;
+  try {
+    return m.decode(ev->data, 0, ev->datalen) == ev->datalen;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+}  // namespace
 
 RunData load_run(const std::string& log_path, const lcmtypes::TypeRegistry& reg) {
   RunData run;
@@ -29,7 +45,7 @@ RunData load_run(const std::string& log_path, const lcmtypes::TypeRegistry& reg)
     const int64_t fp = lcmtypes::read_fingerprint(ev->data, static_cast<size_t>(ev->datalen));
     if (fp == iiwa_status_t::getHash() && ev->channel == "IIWA_STATUS") {
       iiwa_status_t s;
-      if (s.decode(ev->data, 0, ev->datalen) < 0 || s.num_joints != 7) continue;
+      if (!decode_whole(ev, s) || s.num_joints != 7) continue;
       if (!have_t0) {
         run.t0_utime = s.utime;
         have_t0 = true;
@@ -45,11 +61,11 @@ RunData load_run(const std::string& log_path, const lcmtypes::TypeRegistry& reg)
       }
     } else if (fp == ball_truth_t::getHash() && ev->channel == "BALL_TRUTH") {
       ball_truth_t b;
-      if (b.decode(ev->data, 0, ev->datalen) < 0) continue;
+      if (!decode_whole(ev, b)) continue;
       for (int i = 0; i < b.num_balls; ++i) ball_samples.push_back({b.utime, {b.id[i], b.position[i][2]}});
     } else if (fp == sim_event_t::getHash() && ev->channel == "SIM_EVENT") {
       sim_event_t e;
-      if (e.decode(ev->data, 0, ev->datalen) < 0) continue;
+      if (!decode_whole(ev, e)) continue;
       pending.push_back({e.utime, {0.0, constant_name(reg, "juggler.sim_event_t", "TYPE_", e.type), e.ball_id}});
     }
   }
