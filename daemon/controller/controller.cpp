@@ -225,8 +225,8 @@ bool Controller::submit(PreparedPlan* plan) {
     std::snprintf(why, sizeof why, "plan %lld: controller is %s (no robot status yet)", id, to_string(status_.lifecycle));
     return reject(why, RejectReason::kNotReady);
   }
-  if (fri_state_ == 0) {  // (-1, no IIWA_FRI_STATE yet: taken as commanding)
-    std::snprintf(why, sizeof why, "plan %lld: the robot is not commanding (brakes or a fault on IIWA_FRI_STATE)", id);
+  if (fri_state_ == 0) {  // (-1: no status yet)
+    std::snprintf(why, sizeof why, "plan %lld: the robot is not commanding (its status has no interpolator position)", id);
     return reject(why, RejectReason::kNotReady);
   }
   const auto& first = plan->segments.front();

@@ -47,11 +47,11 @@ class Controller {
   //! and counted as a rejected message, not obeyed. A second status within timeouts.status_ms after it confirms
   //! the leap (the robot clock really went on), and robot_clock_gap() takes it from there.
   bool unconfirmed_leap(std::int64_t now_utime, std::int64_t last_status_utime);
-  //! Real-time: the robot's session state (IIWA_FRI_STATE): commanding = COMMANDING_ACTIVE, brakes released, no
-  //! fault. On the change to not commanding the controller deactivates: the next status latches the measured
-  //! (braked) pose, so that when the robot takes commands again the arm is held where it is, not pulled toward a
-  //! plan that ran on meanwhile; plans are rejected until it commands again. Without IIWA_FRI_STATE (a driver
-  //! that does not publish it) the robot counts as commanding.
+  //! Real-time: whether the robot follows commands, from each IIWA_STATUS (RobotState::commanding: the driver's
+  //! interpolator position is finite only in the commanding session states). On the change to not commanding
+  //! the controller deactivates: the next status latches the measured (braked) pose, so that when the robot takes
+  //! commands again the arm is held where it is, not pulled toward a plan that ran on meanwhile; plans are
+  //! rejected until it commands again.
   void set_robot_commanding(bool commanding);
   //! Real-time: counts a watchdog period that passed without a status (while active).
   void count_missed_cycle();
@@ -99,7 +99,7 @@ class Controller {
   std::int64_t leap_utime_ = -1;  //!< [us] an unconfirmed leap of the robot clock, -1 none
   bool holding_ = false;
   bool freeze_pending_ = false;
-  std::int8_t fri_state_ = -1;  //!< IIWA_FRI_STATE seen last: -1 none yet, 0 not commanding, 1 commanding
+  std::int8_t fri_state_ = -1;  //!< the newest status: -1 none yet, 0 the robot not commanding, 1 commanding
   std::int64_t last_freeze_utime_ = -1;  //!< robot time of the last fault dump frozen (-1: none yet)
   std::array<GripperEvent, kMaxQueuedEvents> events_{};
   int num_events_ = 0;

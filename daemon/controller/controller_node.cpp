@@ -78,8 +78,6 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const RobotDescri
     v->assign(kNumJoints, 0.0);
   lcm_subscribe(lcm_.getUnderlyingLCM(), "IIWA_STATUS", &ControllerNode::on_status, this);
   lcm_subscribe(lcm_.getUnderlyingLCM(), "SCHUNK_WSG_STATUS", &ControllerNode::on_wsg, this);
-  lcm_subscribe(lcm_.getUnderlyingLCM(), "IIWA_FRI_STATE", &ControllerNode::on_fri, this);
-  fri_msg_.fault_detail.reserve(kMaxFaultDetail + 1);  // decoding a checked one into it then does not allocate
 }
 
 ControllerNode::~ControllerNode() {
@@ -103,7 +101,6 @@ void ControllerNode::start_intake() {
 }
 
 namespace {
-constexpr std::int64_t kFriClockToleranceUs = 100'000;  //!< [us] IIWA_FRI_STATE utime vs the newest IIWA_STATUS
 constexpr std::int64_t kSupersedeUs = 10'000'000;       //!< [us] a waiting status is superseded by one this much newer at most
 }  // namespace
 
@@ -126,29 +123,6 @@ void ControllerNode::on_status(const lcm_recv_buf_t* rbuf, const char*, void* se
   }
   std::memcpy(n->status_in_.data(), rbuf->data, rbuf->data_size);
   n->status_in_size_ = size;
-}
-
-void ControllerNode::on_fri(const lcm_recv_buf_t* rbuf, const char*, void* self) {
-  auto* n = static_cast<ControllerNode*>(self);
-  auto& m = n->fri_msg_;
-  char why[kReasonLength];
-  if (!check_fri_state_bytes(rbuf->data, static_cast<int>(rbuf->data_size), why, sizeof why)) {
-    n->controller_.reject_message(why);
-  } else if (m.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) != static_cast<int>(rbuf->data_size)) {
-    n->controller_.reject_message("IIWA_FRI_STATE: cannot decode (wrong type, truncated or trailing bytes)");
-  } else if (m.session_state < fri_state_t::SESSION_IDLE || m.session_state > fri_state_t::SESSION_COMMANDING_ACTIVE ||
-             m.connection_quality < fri_state_t::QUALITY_POOR || m.connection_quality > fri_state_t::QUALITY_EXCELLENT ||
-             m.command_mode < fri_state_t::MODE_NO_COMMAND || m.command_mode > fri_state_t::MODE_TORQUE ||
-             m.fault < fri_state_t::FAULT_NONE || m.fault > fri_state_t::FAULT_SECOND_COMMANDER ||
-             !std::isfinite(m.command_age_ms)) {
-    n->controller_.reject_message("IIWA_FRI_STATE: a state, mode or fault out of range, or a non-finite command age");
-  } else if (n->last_status_utime_ >= 0 && std::abs(m.utime - n->last_status_utime_) > kFriClockToleranceUs) {
-    // the robot publishes it on its own clock, with the statuses: one far off that clock is not this robot's
-    n->controller_.reject_message("IIWA_FRI_STATE: utime far from the robot clock of IIWA_STATUS");
-  } else {
-    n->controller_.set_robot_commanding(m.session_state == fri_state_t::SESSION_COMMANDING_ACTIVE && !m.brakes_engaged &&
-                                        m.fault == fri_state_t::FAULT_NONE);
-  }
 }
 
 void ControllerNode::on_wsg(const lcm_recv_buf_t* rbuf, const char*, void* self) {
@@ -175,6 +149,9 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
     return;  // garbage is not a status: it neither feeds the watchdog nor counts as a cycle
   }
   if (controller_.unconfirmed_leap(state_.utime, last_status_utime_)) return;  // nor does one implausible status
+  // The robot follows commands (the driver's interpolator position is finite) or not: a robot that stops following
+  // (brakes, a fault) drops the plan; the controller holds the measured pose once it follows again.
+  controller_.set_robot_commanding(state_.commanding);
   // Missed cycles: periods without a status, from the wall-clock gap (a late status) or from the robot
   // clock's gap (a lost status; in lockstep the wall gap can be short), whichever is larger. In lockstep a long
   // wall gap is the simulation's pace (nothing moved meanwhile), not a missed cycle: the robot clock alone counts.

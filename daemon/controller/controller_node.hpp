@@ -5,7 +5,6 @@
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
-#include <juggler/fri_state_t.hpp>
 
 #include <array>
 #include <atomic>
@@ -48,7 +47,6 @@ class ControllerNode {
  private:
   static void on_status(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
   static void on_wsg(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
-  static void on_fri(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
   void handle_status(const lcm_recv_buf_t* rbuf);
   void on_timer(std::int64_t now_us);
   void publish_status();
@@ -62,7 +60,6 @@ class ControllerNode {
   iiwa_status_t status_msg_;
   iiwa_command_t command_msg_;
   schunk_wsg_status_t wsg_msg_{};
-  fri_state_t fri_msg_{};  //!< reused (its string keeps its capacity)
   controller_status_t report_msg_;
   RobotState state_;
   Command command_;

@@ -22,6 +22,9 @@ struct RobotState {
   std::int64_t utime = 0;                     //!< [us] robot clock
   JointVector q = JointVector::Zero();        //!< [rad] measured
   JointVector qd = JointVector::Zero();       //!< [rad/s] estimated
+  //! the robot follows commands: drake-iiwa-driver's joint_position_ipo is finite in COMMANDING_WAIT and
+  //! COMMANDING_ACTIVE and NaN in every other session state (brakes, faults, monitoring)
+  bool commanding = false;
 };
 
 //! One command, translated to IIWA_COMMAND (FRI torque mode: set-points + overlay).

@@ -40,23 +40,6 @@ bool check_status_bytes(const void* data, int size, char* why, int len) {
   return true;
 }
 
-bool check_fri_state_bytes(const void* data, int size, char* why, int len) {
-  const auto* p = static_cast<const std::uint8_t*>(data);
-  constexpr int kHead = 8 + 8 + 5;  // hash, utime, session_state, connection_quality, command_mode, brakes, fault
-  if (size < 8 || be64(p) != fri_state_t::getHash()) {
-    std::snprintf(why, len, "IIWA_FRI_STATE: not a fri_state_t (fingerprint or length %d)", size);
-    return false;
-  }
-  // the generated decoder trusts the string length (a length of 0 or INT_MIN throws or reads past the buffer)
-  const std::int32_t n = size >= kHead + 4 ? be32(p + kHead) : -1;
-  if (n < 1 || n > kMaxFaultDetail + 1 || size != kHead + 4 + n + 8) {
-    std::snprintf(why, len, "IIWA_FRI_STATE: fault_detail length %d in %d bytes (truncated, trailing or too long)", n,
-                  size);
-    return false;
-  }
-  return true;
-}
-
 std::int64_t status_utime(const void* data) { return be64(static_cast<const std::uint8_t*>(data) + 8); }
 
 std::string check_plan_bytes(const void* data, int size) {
@@ -111,12 +94,25 @@ bool from_lcm(const iiwa_status_t& m, RobotState& out, char* why, int len) {
     std::snprintf(why, len, "IIWA_STATUS: negative utime %lld", static_cast<long long>(m.utime));
     return false;
   }
+  constexpr int kIpo = 3;  // joint_position_ipo: all finite (commanding) or all NaN (not), as the driver sends it
   for (int a = 0; a < 7; ++a)
     for (int j = 0; j < kNumJoints; ++j)
-      if (!std::isfinite((*arrays[a])[j])) {
+      if (a != kIpo && !std::isfinite((*arrays[a])[j])) {
         std::snprintf(why, len, "IIWA_STATUS: %s[%d] is not finite", names[a], j);
         return false;
       }
+  int finite_ipo = 0, nan_ipo = 0;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double v = m.joint_position_ipo[j];
+    finite_ipo += std::isfinite(v) ? 1 : 0;
+    nan_ipo += std::isnan(v) ? 1 : 0;
+  }
+  if (finite_ipo != kNumJoints && nan_ipo != kNumJoints) {
+    std::snprintf(why, len, "IIWA_STATUS: joint_position_ipo neither all finite nor all NaN (%d finite, %d NaN)",
+                  finite_ipo, nan_ipo);
+    return false;
+  }
+  out.commanding = finite_ipo == kNumJoints;
   out.utime = m.utime;
   std::memcpy(out.q.data(), m.joint_position_measured.data(), sizeof(double) * kNumJoints);
   std::memcpy(out.qd.data(), m.joint_velocity_estimated.data(), sizeof(double) * kNumJoints);

@@ -30,10 +30,6 @@ bool from_lcm(const iiwa_status_t& m, RobotState& out, char* why, int why_len);
 bool check_status_bytes(const void* data, int size, char* why, int why_len);
 //! utime of a status that passed check_status_bytes (read from its bytes, nothing decoded).
 std::int64_t status_utime(const void* data);
-//! The same for IIWA_FRI_STATE (fingerprint, the fault_detail string's length against the size: at most
-//! kMaxFaultDetail characters, so that decoding into a message reserved for it does not allocate).
-constexpr int kMaxFaultDetail = 255;
-bool check_fri_state_bytes(const void* data, int size, char* why, int why_len);
 //! Not real-time: checks PLAN bytes before decoding (fingerprint, every count fits the remaining bytes), so the
 //! generated decoder never allocates more than the message holds; "" or the reason.
 std::string check_plan_bytes(const void* data, int size);

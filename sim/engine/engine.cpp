@@ -313,6 +313,8 @@ void Engine::update_status() {
   q_prev_status_ = q;
   const bool active = session_.active();
   arm_status_.q_commanded_rad = active && cmd_.has_positions ? cmd_.q_rad : q_hold_;
+  const auto session = session_.state().session;
+  arm_status_.ipo_valid = session == Session::kCommandingWait || session == Session::kCommandingActive;
   arm_status_.tau_measured_nm = -tau_motor_;
   arm_status_.tau_commanded_nm = -tau_overlay_;
   for (int i = 0; i < kNumJoints; ++i) arm_status_.tau_external_nm(i) = d_->qfrc_constraint[ix_.arm_dof[i]];

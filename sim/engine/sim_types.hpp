@@ -53,6 +53,9 @@ struct ArmStatus {
   JointVector tau_measured_nm = JointVector::Zero(); //!< NEGATED joint torque (Drake's convention)
   JointVector tau_commanded_nm = JointVector::Zero();//!< NEGATED commanded overlay (Drake's convention)
   JointVector tau_external_nm = JointVector::Zero(); //!< external torque (contacts, hard stops), correct sign
+  //! the session is COMMANDING_WAIT or COMMANDING_ACTIVE: drake-iiwa-driver sends joint_position_ipo then, NaN
+  //! otherwise (a robot-side process learns from it whether the robot follows commands)
+  bool ipo_valid = false;
 };
 
 //! SCHUNK_WSG_STATUS content.

@@ -1,5 +1,7 @@
 #include "translate.hpp"
 
+#include <limits>
+
 #include <cstring>
 #include <sstream>
 
@@ -150,7 +152,7 @@ void to_lcm(const ArmStatus& s, iiwa_status_t& out) {
     out.joint_position_measured[i] = s.q_rad(i);
     out.joint_velocity_estimated[i] = s.qd_est_rad_s(i);
     out.joint_position_commanded[i] = s.q_commanded_rad(i);
-    out.joint_position_ipo[i] = s.q_commanded_rad(i);
+    out.joint_position_ipo[i] = s.ipo_valid ? s.q_commanded_rad(i) : std::numeric_limits<double>::quiet_NaN();
     out.joint_torque_measured[i] = s.tau_measured_nm(i);
     out.joint_torque_commanded[i] = s.tau_commanded_nm(i);
     out.joint_torque_external[i] = s.tau_external_nm(i);

@@ -120,7 +120,7 @@ TEST(Lifecycle, LockstepStaleOnlyFromTheRobotClock) {
   expect_stale_then_latched(c, 900'000, braked);
 }
 
-// The robot braked (IIWA_FRI_STATE: brakes, a fault, or no longer COMMANDING_ACTIVE) while a plan ran: the
+// The robot braked (its status without an interpolator position: brakes, a fault, no commanding state) while a plan ran: the
 // controller lets the plan go, latches the braked pose, and takes no plan until the robot commands again.
 TEST(Lifecycle, RobotStoppedDropsThePlanAndHoldsTheBrakedPose) {
   const auto cfg = config();
@@ -139,7 +139,7 @@ TEST(Lifecycle, RobotStoppedDropsThePlanAndHoldsTheBrakedPose) {
   for (std::int64_t t = 2000; t <= 300'000; t += 1000) ASSERT_TRUE(c.update(state(t, c.desired().q), cmd));
   EXPECT_EQ(c.status().mode, Mode::kTracking);
   const JointVector braked = c.desired().q;
-  c.set_robot_commanding(true);  // IIWA_FRI_STATE: commanding, as all along
+  c.set_robot_commanding(true);  // commanding, as all along
   EXPECT_EQ(c.status().mode, Mode::kTracking);
   c.set_robot_commanding(false);
   EXPECT_EQ(c.status().lifecycle, Lifecycle::kInactive);

@@ -4,6 +4,8 @@
 // daemon/bus's checked decoding (planner, perception) survives every one.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <climits>
 #include <cstring>
 #include <juggler/ball_state_t.hpp>
@@ -130,39 +132,29 @@ TEST(Garbage, TheControllerRefusesEveryInjectedStatusAndPlan) {
   EXPECT_GT(ctl.status().messages_rejected, 0);
 }
 
-// The controller's real-time IIWA_FRI_STATE check: a real message passes; of the injected ones, whatever passes
-// decodes whole without throwing (a string length of 0 or INT_MIN made the generated decoder throw inside
-// lcm_handle, and the controller died with LCM's ring buffer assertion) into a message that keeps its capacity.
-TEST(Garbage, TheControllerChecksEveryInjectedFriState) {
-  fri_state_t real{};
-  real.utime = 1000;
-  real.session_state = fri_state_t::SESSION_COMMANDING_ACTIVE;
-  real.fault_detail = "joint 6 speed 3.22 rad/s > 3.14";
-  std::vector<uint8_t> rb(static_cast<std::size_t>(real.getEncodedSize()));
-  ASSERT_EQ(real.encode(rb.data(), 0, static_cast<int>(rb.size())), static_cast<int>(rb.size()));
-  char why[kReasonLength];
-  EXPECT_TRUE(check_fri_state_bytes(rb.data(), static_cast<int>(rb.size()), why, sizeof why)) << why;
-  rb.push_back(0);
-  EXPECT_FALSE(check_fri_state_bytes(rb.data(), static_cast<int>(rb.size()), why, sizeof why));
-  GarbageMaker g(13);
-  fri_state_t m{};
-  m.fault_detail.reserve(kMaxFaultDetail + 1);
-  const auto* capacity_before = m.fault_detail.data();
-  int passed = 0, rejected = 0;
-  for (int k = 0; k < kPerChannel; ++k) {
-    const Flaw f = g.any_flaw();
-    const auto b = g.make("IIWA_FRI_STATE", f);
-    if (!check_fri_state_bytes(b.data(), static_cast<int>(b.size()), why, sizeof why)) {
-      ++rejected;
-      continue;
-    }
-    ++passed;
-    EXPECT_NO_THROW(EXPECT_EQ(m.decode(b.data(), 0, static_cast<int>(b.size())), static_cast<int>(b.size())))
-        << inject::to_string(f);
-  }
-  EXPECT_GT(rejected, kPerChannel / 4);
-  EXPECT_GT(passed, 0);
-  EXPECT_EQ(m.fault_detail.data(), capacity_before) << "decoding reallocated the string";
+// Whether the robot follows commands comes with each status, as drake-iiwa-driver sends it: joint_position_ipo
+// all finite in the commanding session states, all NaN otherwise. Anything between is garbage, never a state.
+TEST(Garbage, TheInterpolatorPositionSaysWhetherTheRobotCommandsAndAMixIsRejected) {
+  iiwa_status_t m = sim::make_iiwa_status();  // every array sized, zeros
+  m.utime = 1000;
+  m.joint_position_ipo.assign(kNumJoints, 0.1);
+  RobotState st;
+  char why[kReasonLength] = "";
+  ASSERT_TRUE(from_lcm(m, st, why, sizeof why)) << why;
+  EXPECT_TRUE(st.commanding);
+  m.joint_position_ipo.assign(kNumJoints, std::numeric_limits<double>::quiet_NaN());
+  ASSERT_TRUE(from_lcm(m, st, why, sizeof why)) << why;
+  EXPECT_FALSE(st.commanding) << "all NaN: a robot in monitoring, braked or faulted";
+  m.joint_position_ipo[3] = 0.2;
+  EXPECT_FALSE(from_lcm(m, st, why, sizeof why));
+  EXPECT_NE(std::string(why).find("joint_position_ipo"), std::string::npos) << why;
+  m.joint_position_ipo.assign(kNumJoints, 0.1);
+  m.joint_position_ipo[0] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(from_lcm(m, st, why, sizeof why));
+  // a NaN anywhere else is still garbage
+  m.joint_position_ipo.assign(kNumJoints, std::numeric_limits<double>::quiet_NaN());
+  m.joint_position_measured[2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(from_lcm(m, st, why, sizeof why));
 }
 
 template <class Msg>
