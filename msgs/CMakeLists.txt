@@ -31,3 +31,13 @@ if(Java_JAVAC_EXECUTABLE AND LCM_JAR)
     DEPENDS ${JAVA_SOURCES} COMMENT "juggler_msgs.jar for lcm-spy" VERBATIM)
   add_custom_target(juggler_msgs_jar ALL DEPENDS ${JAR})
 endif()
+
+# The schema built in: the daemons and tools check messages against it, with no source tree at run time.
+set(EMBEDDED ${GEN_DIR}/embedded_msgs.cpp)
+add_custom_command(OUTPUT ${EMBEDDED}
+  COMMAND ${CMAKE_COMMAND} -DMSGS_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${EMBEDDED} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+  DEPENDS ${LCM_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake COMMENT "msgs schema built in" VERBATIM)
+# With it, the parser of the LCM type grammar (fingerprints as lcm-gen computes them) and the length check every
+# process runs on every message before a generated decoder sees it: the bus contract, below every process.
+add_library(juggler_msgs_schema STATIC ${EMBEDDED} lcm_schema.cpp lcm_check.cpp)
+target_include_directories(juggler_msgs_schema PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

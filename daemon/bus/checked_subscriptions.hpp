@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "lcm_check.hpp"  // tools/lcmtypes
+#include "lcm_check.hpp"  // msgs/: the schema built in
 
 namespace juggler::bus {
 
@@ -27,7 +27,7 @@ std::string decode_checked(const lcm::ReceiveBuffer* rbuf, Msg& out) {
   int64_t hash = 0;
   if (__int64_t_decode_array(rbuf->data, 0, 8, &hash, 1) != 8) return "unreadable fingerprint";
   if (hash != Msg::getHash()) return "wrong fingerprint for " + std::string(Msg::getTypeName());
-  // Counts and string lengths walked against the schema first (tools/lcmtypes/lcm_check.hpp): the generated
+  // Counts and string lengths walked against the schema first (msgs/lcm_check.hpp): the generated
   // decoder would allocate gigabytes for a count of INT_MAX and read past the buffer for a length of INT_MIN.
   const auto* lengths = lcmtypes::project_length_checker();
   if (!lengths) return "no message schema to check " + std::string(Msg::getTypeName()) + " against";

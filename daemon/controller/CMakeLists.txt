@@ -20,6 +20,3 @@ target_link_libraries(juggler-bench-controller PRIVATE juggler_controller_node b
 add_executable(juggler-latency latency.cpp)
 target_link_libraries(juggler-latency PRIVATE juggler_controller_node juggler_subprocess nlohmann_json::nlohmann_json)
 
-# juggler-replay-check LOG: a log's statuses and plans through a fresh core; its commands against the logged ones.
-add_executable(juggler-replay-check replay_check.cpp)
-target_link_libraries(juggler-replay-check PRIVATE juggler_controller_node juggler_lcmtypes)

@@ -97,3 +97,16 @@ TEST(LcmSchema, BadInputNamesFileLineAndProblem) {
   EXPECT_THROW(reg.add(parse_lcm("package p; struct s { int8_t a; }", "v.lcm")[0]), std::invalid_argument);
   EXPECT_THROW(load_project_types("/nonexistent/dir"), std::runtime_error);
 }
+
+TEST(LcmSchema, TheBuiltInTypesAreTheSourceTreesMsgs) {
+  // the binaries check messages against the schema built into them (no source tree at run time): it must be
+  // the msgs/ it was built from, type for type
+  const TypeRegistry built_in = load_project_types();
+  const TypeRegistry source = load_project_types(std::string(JUGGLER_SOURCE_DIR) + "/msgs");
+  ASSERT_EQ(built_in.all().size(), source.all().size());
+  for (const auto& def : source.all()) {
+    const StructDef* b = built_in.find(def.full_name());
+    ASSERT_NE(b, nullptr) << def.full_name();
+    EXPECT_EQ(built_in.fingerprint(*b), source.fingerprint(def)) << def.full_name();
+  }
+}

@@ -19,6 +19,11 @@ add_executable(juggler-plot plot_main.cpp)
 target_link_libraries(juggler-plot PRIVATE juggler_logtools juggler_plot juggler_common)
 target_compile_options(juggler-plot PRIVATE -Wno-maybe-uninitialized)  # lcm-gen decode() inlined
 
+# juggler-replay-check LOG: a log's statuses and plans through a fresh controller core; its commands against the
+# logged ones.
+add_executable(juggler-replay-check replay_check_main.cpp)
+target_link_libraries(juggler-replay-check PRIVATE juggler_controller_node juggler_lcmtypes)
+
 # juggler-replay-planner LOG: a run's planner inputs through a fresh planner node (memq://); its PLANs.
 add_executable(juggler-replay-planner replay_planner_main.cpp)
 target_link_libraries(juggler-replay-planner PRIVATE juggler_logtools juggler_planner_node nlohmann_json::nlohmann_json)

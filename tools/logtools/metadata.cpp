@@ -1,6 +1,8 @@
 // Metadata of a recording: git revision (the git command, started from an argv), time, host, scenario and config texts.
 #include "metadata.hpp"
 
+#include "embedded_msgs.hpp"
+
 #include <unistd.h>
 
 #include <array>
@@ -95,7 +97,11 @@ nlohmann::json read_metadata(const std::string& log_path) {
 nlohmann::json msgs_texts(const std::string& msgs_dir) {
   namespace fs = std::filesystem;
   nlohmann::json out = nlohmann::json::object();
-  const std::string dir = msgs_dir.empty() ? lcmtypes::default_msgs_dir() : msgs_dir;
+  if (msgs_dir.empty()) {  // the types this binary was built with
+    for (const auto& [name, text] : msgs::embedded_lcm_files()) out[name] = text;
+    return out;
+  }
+  const std::string dir = msgs_dir;
   if (!fs::is_directory(dir)) return out;
   for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".lcm") out[e.path().filename().string()] = file_entry(e.path().string())["text"];
@@ -112,7 +118,7 @@ lcmtypes::TypeRegistry registry_for_log(const std::string& log_path, const std::
     if (source) *source = metadata_path(log_path);
     return reg;
   }
-  if (source) *source = msgs_dir.empty() ? lcmtypes::default_msgs_dir() : msgs_dir;
+  if (source) *source = msgs_dir.empty() ? std::string("the message types built into this program") : msgs_dir;
   return lcmtypes::load_project_types(msgs_dir);
 }
 

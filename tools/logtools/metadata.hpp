@@ -29,7 +29,8 @@ nlohmann::json start_metadata(const std::string& log_path, const std::string& lc
 //! Reads LOG.json if present; null json when absent or unreadable.
 nlohmann::json read_metadata(const std::string& log_path);
 
-//! The .lcm texts of `msgs_dir` as {file name: text}, stored in the metadata so a log stays decodable.
+//! The .lcm texts of `msgs_dir` (empty: those built into this program) as {file name: text}, stored in the
+//! metadata so a log stays decodable.
 nlohmann::json msgs_texts(const std::string& msgs_dir);
 
 //! Types for reading a log: the definitions recorded in LOG.json when present, else `msgs_dir` (default:

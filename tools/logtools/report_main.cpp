@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
   bool json = false;
   app.add_option("LOG", log_path, "lcm-logger file")->required();
   app.add_flag("--json", json, "print one JSON object");
-  app.add_option("--msgs-dir", msgs_dir, "directory of .lcm type definitions (default: the source tree's msgs/)");
+  app.add_option("--msgs-dir", msgs_dir, "directory of .lcm type definitions (default: the log's recorded ones, else those built in)");
   CLI11_PARSE(app, argc, argv);
   try {
     const auto reg = juggler::tools::registry_for_log(log_path, msgs_dir);

@@ -47,10 +47,24 @@ struct Verdict {
 
 }  // namespace
 
-std::vector<int64_t> fault_marks(const launch::Outcome& outcome) {
+std::vector<int64_t> fault_marks(const launch::Outcome& outcome, const std::vector<launch::FaultSpec>& faults) {
   std::vector<int64_t> m;
-  for (const auto& f : outcome.faults)
-    m.push_back(f.fired ? f.epoch_us : std::numeric_limits<int64_t>::max());
+  for (const auto& f : outcome.faults) m.push_back(f.fired ? f.epoch_us : std::numeric_limits<int64_t>::max());
+  for (std::size_t i = 0; i < outcome.faults.size(); ++i) {
+    const auto& r = outcome.faults[i];
+    int64_t end = r.fired ? r.epoch_us : std::numeric_limits<int64_t>::max();
+    if (r.fired && i < faults.size()) {
+      const auto& f = faults[i];
+      if (f.action == launch::FaultSpec::Action::kPause) end += static_cast<int64_t>(f.pause_s * 1e6);
+      if (f.action == launch::FaultSpec::Action::kStart)
+        for (const auto& e : outcome.exits)
+          if (e.process == f.process && e.t_wall_s >= r.t_wall_s) {
+            end += static_cast<int64_t>((e.t_wall_s - r.t_wall_s) * 1e6);
+            break;
+          }
+    }
+    m.push_back(end);
+  }
   return m;
 }
 
@@ -208,24 +222,29 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
       v.need(sum.brakes_utime < 0, "no brakes", "the brakes engaged");
     }
     // Every fault the cell is meant to ride out (all but a process killed for good): juggling goes on, or
-    // resumes, within a stated time.
+    // resumes, within a stated time of the fault's end (a pause's SIGCONT, the end of a flood).
     if (!((f.kind == "kill" || f.kind == "restart") && !f.restart)) {
+      const std::size_t n_faults = scen.faults.size();
+      const int64_t end = n_faults + i < sum.at_marks.size() ? std::max(b.utime, sum.at_marks[n_faults + i].utime) : b.utime;
       int64_t t_k = -1;
       int n = 0;
       for (const int64_t u : sum.catch_utimes)
-        if (u > b.utime && ++n == kResumedCatches) {
+        if (u > end && ++n == kResumedCatches) {
           t_k = u;
           break;
         }
       const std::string within = num(kResumeWithinUs * 1e-6) + " s";
-      v.need(t_k >= 0 && t_k - b.utime <= kResumeWithinUs,
-             "juggling went on: " + std::to_string(kResumedCatches) + " catches within " + within + " (the last " +
-                 num((t_k - b.utime) * 1e-6) + " s after the fault; " + std::to_string(a.catches - b.catches) +
-                 " in all)",
-             "juggling did not resume within " + within + ": " + std::to_string(n) + " catches after the fault" +
-                 (t_k >= 0 ? ", the " + std::to_string(kResumedCatches) + "rd " + num((t_k - b.utime) * 1e-6) + " s after it"
+      const std::string ended = end > b.utime ? " (it ended " + num((end - b.utime) * 1e-6) + " s after it began)" : "";
+      v.need(t_k >= 0 && t_k - end <= kResumeWithinUs,
+             "juggling went on: " + std::to_string(kResumedCatches) + " catches within " + within + " of the fault's end" +
+                 ended + ", the last " + num((t_k - end) * 1e-6) + " s after it; " +
+                 std::to_string(a.catches - b.catches) + " catches after the fault in all",
+             "juggling did not resume within " + within + " of the fault's end" + ended + ": " + std::to_string(n) +
+                 " catches after it" +
+                 (t_k >= 0 ? ", the " + std::to_string(kResumedCatches) + "rd " + num((t_k - end) * 1e-6) + " s after it"
                            : std::string()));
-      item["observed"]["resumed_within_s"] = t_k >= 0 ? json((t_k - b.utime) * 1e-6) : json(nullptr);
+      item["observed"]["ended_at_sim_s"] = end * 1e-6;
+      item["observed"]["resumed_within_s"] = t_k >= 0 ? json((t_k - end) * 1e-6) : json(nullptr);
     }
     const bool survived = v.failed.empty();
     all = all && survived;

@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     const auto robot = juggler::load_robot(scen.robot, scen.profile);
-    const auto sum = juggler::run::summarize_log(log, robot, juggler::run::fault_marks(outcome));
+    const auto sum = juggler::run::summarize_log(log, robot, juggler::run::fault_marks(outcome, scen.faults));
     auto j = juggler::run::to_json(sum);
     if (min_catches < 0) min_catches = 1;
     long violations = 0;

@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "with --once: print the snapshot as one JSON object");
   app.add_option("--refresh", refresh_s, "screen refresh period [s]")->check(CLI::PositiveNumber);
   app.add_option("--lcm-url", url, "LCM URL (default: $LCM_DEFAULT_URL or LCM's default)");
-  app.add_option("--msgs-dir", msgs_dir, "directory of .lcm type definitions (default: the source tree's msgs/)");
+  app.add_option("--msgs-dir", msgs_dir, "directory of .lcm type definitions (default: the types built into this program)");
   CLI11_PARSE(app, argc, argv);
   if (json && !once) {
     std::cerr << "juggler-spy: --json needs --once\n";

@@ -26,8 +26,8 @@ class LengthChecker {
   std::map<int64_t, const StructDef*> by_hash_;
 };
 
-//! The checker of the project's msgs/*.lcm (default_msgs_dir()), loaded once; nullptr (and a line on stderr)
-//! when they cannot be loaded.
+//! The checker of the project's message types as built into the binary (load_project_types()), loaded once;
+//! nullptr (and a line on stderr) when they cannot be loaded.
 const LengthChecker* project_length_checker();
 
 }  // namespace juggler::lcmtypes

@@ -148,8 +148,7 @@ const LengthChecker* project_length_checker() {
       x.reg = std::make_unique<TypeRegistry>(load_project_types());
       x.checker = std::make_unique<LengthChecker>(*x.reg);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "juggler: cannot load the message schema from %s: %s\n",
-                   default_msgs_dir().c_str(), e.what());
+      std::fprintf(stderr, "juggler: cannot load the built-in message schema: %s\n", e.what());
     }
     return x;
   }();

@@ -92,10 +92,8 @@ class TypeRegistry {
   mutable bool hashes_valid_ = false;
 };
 
-//! The project's message definitions directory (the source tree's msgs/).
-std::string default_msgs_dir();
-
-//! A registry of the project's msgs/*.lcm (or `dir` when not empty); throws on a bad definition.
+//! A registry of the project's message types: those built into this binary (msgs/*.lcm as they were at build
+//! time), or the *.lcm files of `dir` when not empty; throws on a bad definition.
 TypeRegistry load_project_types(const std::string& dir = "");
 
 }  // namespace juggler::lcmtypes

@@ -1,6 +1,8 @@
 // Parser for the LCM type grammar and lcm-gen's fingerprint.
 #include "lcm_schema.hpp"
 
+#include "embedded_msgs.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -323,14 +325,14 @@ const StructDef* TypeRegistry::by_fingerprint(int64_t hash) const {
   return it == by_hash_.end() ? nullptr : &defs_[it->second];
 }
 
-std::string default_msgs_dir() {
-  if (const char* env = std::getenv("JUGGLER_MSGS_DIR")) return env;
-  return std::string(JUGGLER_SOURCE_DIR) + "/msgs";
-}
-
 TypeRegistry load_project_types(const std::string& dir) {
   TypeRegistry reg;
-  reg.load_directory(dir.empty() ? default_msgs_dir() : dir);
+  if (dir.empty()) {
+    for (const auto& [name, text] : msgs::embedded_lcm_files())
+      for (const auto& def : parse_lcm(text, "built-in " + name)) reg.add(def);
+  } else {
+    reg.load_directory(dir);
+  }
   reg.validate();
   return reg;
 }

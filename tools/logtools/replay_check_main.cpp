@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "controller.hpp"
-#include "log_reader.hpp"  // tools/lcmtypes: lengths checked against the file
+#include "log_reader.hpp"  // lengths checked against the file
 #include "translate.hpp"
 
 namespace {
