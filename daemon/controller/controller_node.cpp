@@ -1,4 +1,5 @@
 #include "controller_node.hpp"
+#include "stats.hpp"
 
 #include <poll.h>
 #include <pthread.h>
@@ -30,12 +31,9 @@ void LoopStats::add_compute(double us) {
 }
 
 namespace {
-// Percentile p (0..1) of the first n values (reorders them).
+// Percentile p (0..1) of the first n values (reorders them; no allocation).
 double percentile(std::array<double, 512>& v, int n, double p) {
-  if (n == 0) return 0;
-  const int k = std::min(n - 1, static_cast<int>(p * n));
-  std::nth_element(v.begin(), v.begin() + k, v.begin() + n);
-  return v[k];
+  return stats::percentile_in_place(v.begin(), v.begin() + n, p);
 }
 }  // namespace
 

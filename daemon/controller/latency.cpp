@@ -26,6 +26,7 @@
 #include "controller_node.hpp"
 #include "realtime.hpp"
 #include "subprocess.hpp"
+#include "stats.hpp"
 
 namespace {
 
@@ -80,7 +81,7 @@ Pct percentiles(std::vector<double> v) {
   p.n = static_cast<long>(v.size());
   if (v.empty()) return p;
   std::sort(v.begin(), v.end());
-  auto at = [&](double q) { return v[std::min<std::size_t>(v.size() - 1, static_cast<std::size_t>(q * v.size()))]; };
+  auto at = [&](double q) { return v[juggler::stats::percentile_rank(v.size(), q)]; };
   p.p50 = at(0.5);
   p.p99 = at(0.99);
   p.p999 = at(0.999);

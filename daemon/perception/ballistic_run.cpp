@@ -12,6 +12,7 @@
 #include "image_translate.hpp"
 #include "test_scene.hpp"
 #include "translate.hpp"
+#include "stats.hpp"
 
 namespace juggler::perception {
 
@@ -57,11 +58,7 @@ double thread_cpu_ms() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))];
-}
+using juggler::stats::percentile;
 
 }  // namespace
 

@@ -24,6 +24,7 @@ std::string BallBook::take(const std::vector<BallObservation>& obs, double now_s
   std::string rejection;
   for (const auto& b : obs) {
     const double t_s = b.utime * 1e-6;
+    if (b.held || b.p.z() >= fallen_line_z_) fallen_.erase(b.id);  // back in the hand, or up again: may fall anew
     if (!b.in_flight) {
       balls_.erase(b.id);
       cov_.erase(b.id);
@@ -134,13 +135,15 @@ int BallBook::ball_in_hand(const Eigen::Vector3d& grasp, double now_s, double in
   return -1;
 }
 
-std::vector<int> BallBook::take_fallen(double z_below_m, double z_floor_m) {
+std::vector<int> BallBook::take_fallen(double z_below_m, double z_band_floor_m) {
+  fallen_line_z_ = z_below_m;
   std::vector<int> fallen;
   for (const auto& [id, f] : balls_)
-    if (f.p0.z() < z_below_m && f.p0.z() > z_floor_m && f.v0.z() < 0) fallen.push_back(id);
+    if (f.p0.z() < z_below_m && f.p0.z() > z_band_floor_m && f.v0.z() < 0 && !fallen_.count(id)) fallen.push_back(id);
   for (const int id : fallen) {
     balls_.erase(id);
     cov_.erase(id);
+    fallen_.insert(id);
   }
   return fallen;
 }

@@ -6,7 +6,9 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <cmath>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -78,9 +80,11 @@ class BallBook {
   int ball_in_hand(const Eigen::Vector3d& grasp, double now_s, double in_hand_m, double held_recent_s) const;
   //! A catch at t_catch_s may be planned from ball `id`'s state (settled_for_catch; ground truth: always).
   bool settled(int id, double t_catch_s, double now_s, double lead_s) const;
-  //! The balls that fell past the hand: newest state below z_below_m, above z_floor_m (a ball lying or rolling
-  //! on the floor has long been counted), falling. They leave the book (each is reported once).
-  std::vector<int> take_fallen(double z_below_m, double z_floor_m);
+  //! The balls that fell past the hand: newest state below z_below_m and above z_band_floor_m (the band a missed
+  //! ball falls through just after the hand; below it a ball has been counted already, or lies on the floor),
+  //! falling. They leave the book, and each is reported once: not again (a bounce) until a state of it is seen
+  //! at or above z_below_m again or in the gripper.
+  std::vector<int> take_fallen(double z_below_m, double z_band_floor_m);
   //! 1-sigma [m] of ball `id`'s predicted position at t_catch_s (0: ground truth).
   double catch_sigma(int id, double t_catch_s) const;
 
@@ -101,6 +105,8 @@ class BallBook {
   std::vector<BallPrior> priors_;
   SeatTracker seats_;
   std::map<int, double> fused_d2_;
+  std::set<int> fallen_;                //!< reported fallen, not seen back up since
+  double fallen_line_z_ = INFINITY;     //!< [m] z_below_m of the newest take_fallen
   double prior_rejected_for_ = -1;
   long rejected_ = 0;
 };

@@ -11,17 +11,13 @@
 
 #include "feasibility.hpp"
 #include "planner_config.hpp"
+#include "stats.hpp"
 
 using namespace juggler;
 using namespace juggler::planner;
 
 namespace {
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
-  return v[i];
-}
+using juggler::stats::percentile;
 }  // namespace
 
 int main(int argc, char** argv) {

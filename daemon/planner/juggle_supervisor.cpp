@@ -17,7 +17,8 @@ constexpr double kRelatchedRad = 1e-3;      //!< [rad] a controller holding this
 constexpr double kAimLearnLeadS = 0.12;     //!< [s] before the catch: measured to 2-3 mm, fingers not yet near
 constexpr double kAimLearnMaxM = 0.012;     //!< [m] farther off the nominal catch: a failed release
 constexpr double kDropBelowM = 0.15;        //!< [m] a ball falling this far below the catch height was missed ...
-constexpr double kFloorM = 0.1;             //!< [m] ... while its centre is above this (the floor is z = 0)
+constexpr double kDropBandFloorM = 0.1;     //!< [m] ... seen above this height (world z; the base at 0, the floor
+                                            //!< below it): lower, a ball has been counted or lies on the floor
 
 BallBookConfig book_config(const ProcessConfig& pc) {
   BallBookConfig b;
@@ -98,7 +99,7 @@ void JuggleSupervisor::on(const BallsSeen& in) {
   const auto why = book_.take(in.balls, now(), utime_ > 0, hand);
   if (!why.empty()) last_message_ = why;
   if (!pl_.nominal().ok) return;
-  for (const int id : book_.take_fallen(pl_.nominal().p_catch.z() - kDropBelowM, kFloorM))
+  for (const int id : book_.take_fallen(pl_.nominal().p_catch.z() - kDropBelowM, kDropBandFloorM))
     dropped(id, "fell past the hand");
 }
 

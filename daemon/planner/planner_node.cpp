@@ -15,6 +15,7 @@
 #include "checked_subscriptions.hpp"
 #include "juggle_supervisor.hpp"
 #include "translate.hpp"
+#include "stats.hpp"
 
 namespace juggler::planner {
 
@@ -46,10 +47,8 @@ planner_status_t to_lcm(const SupervisorStatus& st, int64_t utime) {
   s.plans = st.plans;
   s.failures = st.failures;
   s.solve_ms_last = st.solve_ms.empty() ? 0 : st.solve_ms.back();
-  std::vector<double> v = st.solve_ms;
-  std::sort(v.begin(), v.end());
-  s.solve_ms_p50 = v.empty() ? 0 : v[v.size() / 2];
-  s.solve_ms_p99 = v.empty() ? 0 : v[std::min(v.size() - 1, static_cast<std::size_t>(0.99 * v.size()))];
+  s.solve_ms_p50 = stats::percentile(st.solve_ms, 0.5);
+  s.solve_ms_p99 = stats::percentile(st.solve_ms, 0.99);
   s.next_catch_utime = to_utime(st.next_catch_s);
   s.next_catch_ball = st.next_catch_ball;
   for (int k = 0; k < 3; ++k) s.next_catch_position[k] = st.next_catch_p(k);

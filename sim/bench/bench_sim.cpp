@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "runner.hpp"
+#include "stats.hpp"
 
 namespace js = juggler::sim;
 
@@ -50,11 +51,7 @@ void launch_balls(js::Engine& e) {
   }
 }
 
-double percentile(std::vector<float> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1)))];
-}
+using juggler::stats::percentile;
 
 Result finish(const js::Runner& r) {
   Result out;

@@ -118,3 +118,23 @@ TEST(BallBook, AStateIsSettledWhenItsCatchPointIsKnownWellEnoughOrTheCatchIsNear
   EXPECT_TRUE(book.settled(2, 1.45, 1.0, 0.2)) << "ground truth";
   EXPECT_EQ(book.catch_sigma(2, 1.45), 0.0);
 }
+
+TEST(BallBook, ABallFallenPastTheHandIsReportedOnceNotAgainAsItBounces) {
+  BallBook book{BallBookConfig{}};
+  const double line = 0.35, band_floor = 0.1;
+  book.take({flying(0, 1.0, {0.8, 0, 0.6}, {0, 0, -2})}, 1.0, true, kHandAtOrigin);
+  EXPECT_TRUE(book.take_fallen(line, band_floor).empty()) << "still above the line";
+  book.take({flying(0, 1.1, {0.8, 0, 0.3}, {0, 0, -3})}, 1.1, true, kHandAtOrigin);
+  EXPECT_EQ(book.take_fallen(line, band_floor), std::vector<int>{0});
+  EXPECT_FALSE(book.has(0)) << "it leaves the book";
+  // it bounces on the floor and comes down through the band again: the same drop, not reported again
+  book.take({flying(0, 1.6, {0.8, 0, 0.15}, {0, 0, -0.5})}, 1.6, true, kHandAtOrigin);
+  EXPECT_TRUE(book.take_fallen(line, band_floor).empty());
+  // thrown again (seen above the line), then missed again: a new drop
+  book.take({flying(0, 3.0, {0.8, 0, 0.7}, {0, 0, 1})}, 3.0, true, kHandAtOrigin);
+  book.take({flying(0, 3.5, {0.8, 0, 0.2}, {0, 0, -3})}, 3.5, true, kHandAtOrigin);
+  EXPECT_EQ(book.take_fallen(line, band_floor), std::vector<int>{0});
+  // lying on the floor, below the band: never a drop
+  book.take({flying(5, 4.0, {0.5, 0.5, -0.38}, {0, 0, -0.01})}, 4.0, true, kHandAtOrigin);
+  EXPECT_TRUE(book.take_fallen(line, band_floor).empty());
+}

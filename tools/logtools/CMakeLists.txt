@@ -2,7 +2,7 @@
 add_library(juggler_logtools STATIC metadata.cpp log_summary.cpp run_data.cpp)
 target_compile_options(juggler_logtools PRIVATE -Wno-maybe-uninitialized)  # lcm-gen decode() inlined
 target_include_directories(juggler_logtools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(juggler_logtools PUBLIC juggler_lcmtypes juggler_msgs juggler_subprocess)
+target_link_libraries(juggler_logtools PUBLIC juggler_lcmtypes juggler_msgs juggler_subprocess juggler_common)
 
 add_executable(juggler-record record_main.cpp)
 target_link_libraries(juggler-record PRIVATE juggler_logtools)

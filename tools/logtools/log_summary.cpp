@@ -9,6 +9,7 @@
 #include "lcm_decode.hpp"
 #include "log_reader.hpp"
 #include "metadata.hpp"
+#include "stats.hpp"
 
 namespace juggler::tools {
 namespace {
@@ -61,8 +62,8 @@ IntervalStats interval_stats(std::vector<double> v) {
   double sum = 0;
   for (double x : v) sum += x;
   s.mean_ms = sum / static_cast<double>(v.size());
-  s.p50_ms = v[v.size() / 2];
-  s.p99_ms = v[std::min(v.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(v.size())))];
+  s.p50_ms = v[stats::percentile_rank(v.size(), 0.5)];
+  s.p99_ms = v[stats::percentile_rank(v.size(), 0.99)];
   s.max_ms = v.back();
   for (double x : v)
     if (x > 1.5 * s.p50_ms) ++s.late;
