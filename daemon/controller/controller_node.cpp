@@ -1,5 +1,6 @@
 #include "controller_node.hpp"
 #include "stats.hpp"
+#include "lcm_url.hpp"
 
 #include <poll.h>
 #include <pthread.h>
@@ -49,13 +50,7 @@ LoopTiming LoopStats::take() {
   return t;
 }
 
-std::string with_receive_buffer(const std::string& url) {
-  // empty: the group every other process uses, $LCM_DEFAULT_URL, else LCM's default
-  const char* env = std::getenv("LCM_DEFAULT_URL");
-  std::string u = !url.empty() ? url : (env && *env) ? std::string(env) : std::string("udpm://239.255.76.67:7667?ttl=0");
-  if (u.rfind("udpm://", 0) != 0 || u.find("recv_buf_size") != std::string::npos) return u;
-  return u + (u.find('?') == std::string::npos ? "?" : "&") + "recv_buf_size=2097152";
-}
+std::string with_receive_buffer(const std::string& url) { return lcm_url::with_receive_buffer(url, 2 << 20); }
 
 ControllerNode::ControllerNode(const ControllerConfig& config, const RobotDescription& robot)
     : config_(config),

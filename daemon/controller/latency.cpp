@@ -27,6 +27,7 @@
 #include "realtime.hpp"
 #include "subprocess.hpp"
 #include "stats.hpp"
+#include "lcm_url.hpp"
 
 namespace {
 
@@ -250,7 +251,7 @@ int main(int argc, char** argv) {
   app.add_option("--echo-prefix", echo_prefix,
                  "run the echo under this command, words split at spaces (e.g. 'ip netns exec NS': across a link)");
   CLI11_PARSE(app, argc, argv);
-  if (url.empty()) url = "udpm://239.255.76.67:" + std::to_string(7950 + getpid() % 40) + "?ttl=0";
+  if (url.empty()) url = juggler::lcm_url::on_port(7950 + getpid() % 40);
   if (echo) return echo_main(url, priority);
   if (bus_only) {
     std::vector<std::string> prefix;

@@ -22,6 +22,7 @@
 #include "perception.hpp"
 #include "robot_kdl.hpp"
 #include "translate.hpp"
+#include "lcm_url.hpp"
 
 using namespace juggler;
 using namespace juggler::perception;
@@ -203,12 +204,7 @@ int main(int argc, char** argv) {
   }
   // Image arrays are large: a bigger kernel receive buffer keeps udpm from dropping fragments.
   // Without --lcm-url, the group every other process uses: LCM_DEFAULT_URL, else LCM's default.
-  if (url.empty()) {
-    const char* env = std::getenv("LCM_DEFAULT_URL");
-    url = env && *env ? env : "udpm://239.255.76.67:7667?ttl=0";
-  }
-  if (url.rfind("udpm://", 0) == 0 && url.find("recv_buf_size") == std::string::npos)
-    url += (url.find('?') == std::string::npos ? "?" : "&") + std::string("recv_buf_size=4194304");
+  url = juggler::lcm_url::with_receive_buffer(url, 4 << 20);
   lcm::LCM lcm(url);
   if (!lcm.good()) {
     spdlog::error("juggler-perception: LCM is not good (url '{}'); a multicast route may be missing", url);

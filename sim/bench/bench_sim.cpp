@@ -16,6 +16,7 @@
 
 #include "runner.hpp"
 #include "stats.hpp"
+#include "lcm_url.hpp"
 
 namespace js = juggler::sim;
 
@@ -173,7 +174,7 @@ int main(int argc, char** argv) {
   CLI::App app{"juggler-bench-sim: lockstep real-time factor and status/command round trip"};
   bool json = false, responder = false;
   double seconds = 10.0;
-  std::string url = "udpm://239.255.76.67:" + std::to_string(30000 + getpid() % 20000) + "?ttl=0";
+  std::string url = juggler::lcm_url::on_port(30000 + getpid() % 20000);
   app.add_flag("--json", json, "one JSON object on stdout");
   app.add_option("--seconds", seconds, "sim seconds per measurement");
   app.add_option("--lcm-url", url, "LCM URL (default: a private udpm port)");

@@ -1,4 +1,5 @@
 #include "bus_guard.hpp"
+#include "lcm_url.hpp"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -30,7 +31,7 @@ std::string private_lcm_url(unsigned salt) {
   const unsigned start = (salt * 2654435761u) % kCount;
   for (int i = 0; i < kCount; ++i) {
     const int port = kFirst + static_cast<int>((start + 7919u * static_cast<unsigned>(i)) % kCount);
-    if (udp_port_free(port)) return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
+    if (udp_port_free(port)) return lcm_url::on_port(port);
   }
   throw std::runtime_error("no free UDP port in 20000-31999 for a private LCM bus");
 }

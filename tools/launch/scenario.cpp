@@ -1,6 +1,7 @@
 #include "scenario.hpp"
 
 #include "supervisor.hpp"  // self_dir
+#include "lcm_url.hpp"
 
 #include <signal.h>
 
@@ -56,10 +57,7 @@ std::string scenario_file(const std::string& n) {
   return config_dir() + "/scenarios/" + n + ".yaml";
 }
 
-std::string default_lcm_url() {
-  const char* env = std::getenv("LCM_DEFAULT_URL");
-  return env && *env ? env : "udpm://239.255.76.67:7667?ttl=0";
-}
+std::string default_lcm_url() { return lcm_url::default_url(); }
 
 namespace {
 

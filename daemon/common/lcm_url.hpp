@@ -1,0 +1,19 @@
+// The LCM URLs every process and tool agree on: LCM's default group, a private port on it, and a udpm URL with
+// a bigger kernel receive buffer. Pure string work (no LCM).
+#pragma once
+
+#include <string>
+
+namespace juggler::lcm_url {
+
+constexpr const char* kGroup = "239.255.76.67";  //!< LCM's default multicast group
+constexpr int kDefaultPort = 7667;                 //!< LCM's default port
+
+//! udpm on LCM's group at `port`, ttl 0 (this host only).
+std::string on_port(int port);
+//! $LCM_DEFAULT_URL when set and not empty, else LCM's default (on_port(kDefaultPort)).
+std::string default_url();
+//! `url` (empty: default_url()) with `recv_buf_size=bytes` added when it is udpm and names none.
+std::string with_receive_buffer(const std::string& url, int bytes);
+
+}  // namespace juggler::lcm_url
