@@ -2,7 +2,7 @@
 process:
   robot: iiwa7                 # iiwa7 | iiwa14 (or a robot .yaml)
   profile: manufacturer        # manufacturer | seed
-  ball_source: truth           # truth (BALL_TRUTH from the simulator) | perception (BALL_STATE)
+  ball_source: truth           # BALL_STATE of this source: truth (relayed by the simulator) | perception
   lcm_url: ""                  # "": $LCM_DEFAULT_URL, else LCM's default (--lcm-url overrides)
   splice_lead_s: 0.01          # a new plan starts this long after the newest IIWA_STATUS
   release_settle_s: 0.01       # wait after a release before taking the ball state

@@ -69,8 +69,8 @@ bool Controller::watchdog(std::int64_t now_wall_us, std::int64_t last_status_wal
 void Controller::set_robot_commanding(bool commanding) {
   const bool active = status_.lifecycle == Lifecycle::kActive || status_.lifecycle == Lifecycle::kFault;
   // only a robot seen commanding that stops drops the plan (at start-up it has not commanded yet)
-  if (!commanding && fri_state_ == 1 && active) deactivate(Mode::kRobotStopped);
-  fri_state_ = commanding ? 1 : 0;
+  if (!commanding && robot_commanding_ == 1 && active) deactivate(Mode::kRobotStopped);
+  robot_commanding_ = commanding ? 1 : 0;
   status_.robot_commanding = commanding;
 }
 
@@ -225,7 +225,7 @@ bool Controller::submit(PreparedPlan* plan) {
     std::snprintf(why, sizeof why, "plan %lld: controller is %s (no robot status yet)", id, to_string(status_.lifecycle));
     return reject(why, RejectReason::kNotReady);
   }
-  if (fri_state_ == 0) {  // (-1: no status yet)
+  if (robot_commanding_ == 0) {  // (-1: no status yet)
     std::snprintf(why, sizeof why, "plan %lld: the robot is not commanding (its status has no interpolator position)", id);
     return reject(why, RejectReason::kNotReady);
   }

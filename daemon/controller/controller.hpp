@@ -99,7 +99,7 @@ class Controller {
   std::int64_t leap_utime_ = -1;  //!< [us] an unconfirmed leap of the robot clock, -1 none
   bool holding_ = false;
   bool freeze_pending_ = false;
-  std::int8_t fri_state_ = -1;  //!< the newest status: -1 none yet, 0 the robot not commanding, 1 commanding
+  std::int8_t robot_commanding_ = -1;  //!< the newest status: -1 none yet, 0 the robot not commanding, 1 commanding
   std::int64_t last_freeze_utime_ = -1;  //!< robot time of the last fault dump frozen (-1: none yet)
   std::array<GripperEvent, kMaxQueuedEvents> events_{};
   int num_events_ = 0;

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <juggler/controller_status_t.hpp>
-#include <juggler/fri_state_t.hpp>
 #include <juggler/iiwa_command_t.hpp>
 #include <juggler/iiwa_status_t.hpp>
 #include <juggler/plan_t.hpp>

@@ -17,7 +17,7 @@
 
 namespace juggler::planner {
 
-//! One ball observation (from BALL_TRUTH or BALL_STATE).
+//! One ball observation (from BALL_STATE).
 struct BallObservation {
   int id = -1;
   int64_t utime = 0;
@@ -25,7 +25,7 @@ struct BallObservation {
   //! covariance of (p, v) (BALL_STATE's; zero for ground truth, or when a state carries none)
   Matrix6d P = Matrix6d::Zero();
   bool in_flight = false;  //!< free flight (not held, not dropped / idle)
-  bool held = false;       //!< in the gripper (BALL_TRUTH phase HELD; BALL_STATE held)
+  bool held = false;       //!< in the gripper (BALL_STATE held)
 };
 
 //! What the book checks and how far it trusts a thrown or launched flight (configs/planner.yaml, process).

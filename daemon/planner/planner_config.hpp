@@ -12,7 +12,7 @@ namespace juggler::planner {
 struct ProcessConfig {
   std::string robot = "iiwa7";          //!< robot name or path
   std::string profile = "manufacturer"; //!< limit profile
-  std::string ball_source = "truth";    //!< "truth" (BALL_TRUTH) or "perception" (BALL_STATE)
+  std::string ball_source = "truth";    //!< BALL_STATE of this source: "truth" (relayed by the simulator) or "perception"
   std::string lcm_url;                  //!< empty: LCM default
   double splice_lead_s = 0.01;          //!< [s] a new plan starts this long after the newest status
   double release_settle_s = 0.01;       //!< [s] wait after a release before trusting the ball state
@@ -21,7 +21,7 @@ struct ProcessConfig {
   double max_ball_speed_mps = 15;       //!< faster ball states are rejected
   double workspace_radius_m = 4;        //!< ball states farther from the base are rejected
   double status_period_s = 0.1;         //!< PLANNER_STATUS period
-  bool launch_first_ball = false;       //!< send SIM_CONTROL LAUNCH_TO_GRIPPER once waiting at the catch pose
+  bool launch_first_ball = false;       //!< ask for balls on BALL_FEED_REQUEST (the first once waiting at the catch pose)
   Eigen::Vector3d launch_offset_m{0.0, 0.25, -0.3};  //!< [m] launch point relative to the catch point
   //! [m] a catch is planned from a measured ball state (first catch, re-plan after a release) once the state's
   //! covariance puts its predicted catch point within this (1-sigma, worst axis; ground truth: always) ...

@@ -17,11 +17,7 @@ std::string from_lcm(const iiwa_status_t& m, ArmState* out) {
   return "";
 }
 
-namespace {
-
-// The balls of a BALL_TRUTH or BALL_STATE message; `flying(i)` says whether ball i is in free flight.
-template <class Msg, class Flying>
-std::vector<BallObservation> balls_of(const Msg& m, Flying flying) {
+std::vector<BallObservation> from_lcm(const ball_state_t& m) {
   std::vector<BallObservation> out;
   for (int i = 0; i < m.num_balls && i < static_cast<int>(m.id.size()); ++i) {
     if (i >= static_cast<int>(m.position.size()) || i >= static_cast<int>(m.velocity.size()) ||
@@ -32,17 +28,10 @@ std::vector<BallObservation> balls_of(const Msg& m, Flying flying) {
     b.utime = m.utime;
     b.p = Eigen::Vector3d(m.position[i][0], m.position[i][1], m.position[i][2]);
     b.v = Eigen::Vector3d(m.velocity[i][0], m.velocity[i][1], m.velocity[i][2]);
-    b.in_flight = flying(i);
+    b.held = i < static_cast<int>(m.held.size()) && m.held[i];
+    b.in_flight = !b.held;
     out.push_back(b);
   }
-  return out;
-}
-
-}  // namespace
-
-std::vector<BallObservation> from_lcm(const ball_state_t& m) {
-  auto out = balls_of(m, [&](int i) { return i >= static_cast<int>(m.held.size()) || !m.held[i]; });
-  for (auto& b : out) b.held = !b.in_flight;
   for (std::size_t i = 0; i < out.size() && i < m.covariance.size(); ++i) {
     if (m.covariance[i].size() < 36) continue;
     for (int r = 0; r < 6; ++r)
