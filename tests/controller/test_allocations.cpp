@@ -207,22 +207,35 @@ TEST(Allocations, NoneInTheRealLoopOverLcm) {
   });
   lcm::LCM pub(cfg.lcm_url);
   ASSERT_TRUE(pub.good());
+  // The feeder runs in step with the loop: status k goes out once the command answering status k-1 is
+  // back (or after 100 ms), so a descheduled thread on a loaded machine costs time, never cycles.
+  std::int64_t answered_utime = -1;
+  struct Answer {
+    std::int64_t* utime;
+    void on(const lcm::ReceiveBuffer* rb, const std::string&) {
+      if (rb->data_size >= 16) *utime = status_utime(rb->data);
+    }
+  } answer{&answered_utime};
+  pub.subscribe("IIWA_COMMAND", &Answer::on, &answer);
   JointVector q = home();
   const int cycles = 3000;
-  auto next = std::chrono::steady_clock::now();
+  int answered = 0;
   for (int i = 0; i < cycles; ++i) {
     if (i == 500) g_counting_on = true;
-    const auto bytes = status_bytes(1000 + 1000 * i, q, JointVector::Zero());
+    const std::int64_t utime = 1000 + 1000 * i;
+    const auto bytes = status_bytes(utime, q, JointVector::Zero());
     pub.publish("IIWA_STATUS", bytes.data(), static_cast<unsigned>(bytes.size()));
-    next += std::chrono::microseconds(1000);
-    std::this_thread::sleep_until(next);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+    while (answered_utime != utime && std::chrono::steady_clock::now() < deadline) pub.handleTimeout(10);
+    if (answered_utime == utime) ++answered;
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
   g_counting_on = false;
   stop = true;
   loop.join();
   EXPECT_EQ(g_allocations.load(), 0);
-  EXPECT_GT(node.controller().status().cycles, cycles * 9 / 10);
+  // Every status was answered (a datagram lost on loopback is the only excuse): the loop really ran.
+  EXPECT_GE(answered, cycles - 10);
+  EXPECT_GE(node.controller().status().cycles, answered);
   EXPECT_EQ(node.controller().status().activations, 1);  // never went stale while fed
   g_counting_on = true;
 }
