@@ -32,6 +32,7 @@ timeouts:
   plan_stale_s: 10                  # no PLAN for this long while tracking: come smoothly to rest
   plan_max_past_s: 0.1              # a PLAN starting earlier than this before the robot clock is rejected
   plan_max_future_s: 10             # ... or later than this after it
+  first_command_after_s: 0.5        # [s] of statuses before the first command (drake-iiwa-driver exits on one within 0.25 s)
 
 stop:
   acceleration_fraction: 0.5        # smooth stop uses at most this fraction of the profile's acceleration

@@ -30,6 +30,23 @@ fri:
   speed_fault_factor: 1.0     # fault (brakes) when |qd| > factor * profile speed limit
   position_margin_rad: 0.0    # optional: commanded positions may exceed the joint range by this
 
+driver:                       # optional: the FRI client the robot talks to (docs/sim.md "Drivers"); --driver / --app override
+  model: ideal                # ideal (the simulator's own: command timeout, brakes) | drake_iiwa_driver (emulated)
+  app: torque_only            # drake_iiwa_driver's KUKA app: torque_only (1 ms) | torque | position (5 ms); sets clock.period_us
+  start_command_guard_s: 0.25 # a command this soon after the driver's first status makes it exit
+  command_expire_s: 0.05      # torque_only: a command older than this gives way to the driver's hold PD
+  ext_trq_limit_nm: [60, 60, 60, 30, 12, 12, 6]   # |external torque| above this on a joint: the driver exits
+  restart_fri: false          # false: after the session re-entered commanding the driver holds and ignores LCM
+  clock_sync_samples: 200     # statuses stamped utime -1 while the driver's host-clock filter settles
+  host_clock_offset_s: 0      # host clock minus robot clock (sim time); the status utime is the host clock
+  velocity_cutoff_hz: 40      # the driver's velocity low-pass (designed for a 5 ms step whatever the app)
+  # The driver's hold PD is Kp [1000, 1000, 1000, 500, 500, 500, 500], Kd [50, 50, 50, 50, 35, 35, 35]. The
+  # simulated arm has no rotor inertia (a real iiwa's reflected rotor inertia dominates its wrist): joint 7's
+  # inertia here is 0.0036 kg m^2, and Kd 35 applied once per 1 ms period (Kd dt / I = 9.7) diverges within
+  # 40 ms (joint 7 speed fault, measured). Joints 5-7 get gains this model can carry (Kd dt / I <= 0.5).
+  hold_kp_nm_rad: [1000, 1000, 1000, 500, 500, 500, 200]
+  hold_kd_nms_rad: [50, 50, 50, 50, 10, 20, 1.5]
+
 wsg:
   kp_n_m: 5000                # finger position servo (force-limited by the command)
   kd_ns_m: 30

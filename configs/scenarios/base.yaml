@@ -1,6 +1,6 @@
 # The process graph every scenario runs (included by the scenario files; their keys win).
 # Arguments may use ${robot} ${profile} ${mode} ${balls} ${height_m} ${duration_s} ${seed} ${ball_source}
-# ${noise} ${out} ${config_dir} (the configs/ folder) ${bin_dir} (the folder of the juggler binaries) ${lcm_url} (every process gets it explicitly; `run` and
+# ${noise} ${out} ${driver} ${app} ${controller_config} (from `cell`) ${config_dir} (the configs/ folder) ${bin_dir} (the folder of the juggler binaries) ${lcm_url} (every process gets it explicitly; `run` and
 # `launch` give each run a private UDP port of its own unless --lcm-url or $LCM_DEFAULT_URL names one; isolation
 # is by port, since udpm binds the port: two multicast groups on the same port hear each other).
 # The simulator is the lab: besides the robot's drivers and cameras, it relays the true balls as BALL_STATE (source
@@ -16,22 +16,24 @@ height_m: 0.2
 duration_s: 20
 seed: 1
 noise: 0
+cell: sim                     # sim (ideal FRI client) | torque_only | torque (drake-iiwa-driver emulated; docs/hardware.md)
 processes:
   - name: sim
     when: {ball_source: truth}
     cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner",
-          --truth-ball-states, --feeder, --lcm-url, "${lcm_url}"]
+          --truth-ball-states, --feeder, --driver, "${driver}", --app, "${app}", --lcm-url, "${lcm_url}"]
     ends_run: true
   - name: sim
     when: {ball_source: perception}
     cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner,perception",
-          --cameras, --camera-noise, "${noise}", --feeder, --lcm-url, "${lcm_url}"]
+          --cameras, --camera-noise, "${noise}", --feeder, --driver, "${driver}", --app, "${app}",
+          --lcm-url, "${lcm_url}"]
     ends_run: true
   - name: controller
-    cmd: [juggler-controller, --robot, "${robot}", --profile, "${profile}", "--${mode}", --rt, ignore,
-          --lcm-url, "${lcm_url}"]
+    cmd: [juggler-controller, --config, "${controller_config}", --robot, "${robot}", --profile, "${profile}",
+          "--${mode}", --rt, ignore, --lcm-url, "${lcm_url}"]
     restart: on-failure
   - name: planner              # height_m is the apex above the throw point; --launch asks for the balls
     cmd: [juggler-planner, --robot, "${robot}", --profile, "${profile}", --balls, "${balls}",

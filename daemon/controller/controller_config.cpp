@@ -61,7 +61,11 @@ ControllerConfig load_controller_config(const ConfigNode& root) {
   }
   if (root.has("timeouts")) {
     const auto t = root["timeouts"];
-    t.check_keys({"status_ms", "plan_stale_s", "plan_max_past_s", "plan_max_future_s"});
+    t.check_keys({"status_ms", "plan_stale_s", "plan_max_past_s", "plan_max_future_s", "first_command_after_s"});
+    c.first_command_after_s = positive(t, "first_command_after_s", c.first_command_after_s, true);
+    // the driver's start guard is 0.25 s: below it the first command makes the driver exit
+    if (c.first_command_after_s < 0.3 || c.first_command_after_s > 10)
+      t["first_command_after_s"].fail("must be in [0.3, 10] s (drake-iiwa-driver's start guard is 0.25 s)");
     c.status_timeout_ms = positive(t, "status_ms", c.status_timeout_ms);
     c.plan_stale_s = positive(t, "plan_stale_s", c.plan_stale_s, true);
     c.plan_max_past_s = positive(t, "plan_max_past_s", c.plan_max_past_s, true);

@@ -26,6 +26,9 @@ struct ControllerConfig {
   double range_margin_rad = 0.035;          //!< [rad] margin inside the hard joint ranges
   double limit_tolerance = 0.0;             //!< fraction over the profile's speed / acceleration accepted
   double status_timeout_ms = 50;            //!< [ms] stale status
+  //! [s] of statuses (counted at the period) before the first command: drake-iiwa-driver exits on a command
+  //! within 0.25 s of its first status
+  double first_command_after_s = 0.5;
   //! The simulator runs in lockstep: a status comes only when every participant has answered, so a long wall
   //! gap is a slow participant, not a lost robot (nothing moves meanwhile): no stale-status watchdog
   bool lockstep = false;

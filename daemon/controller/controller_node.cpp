@@ -10,6 +10,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <juggler/lockstep_ack_t.hpp>
+
 #include <algorithm>
 #include <cstdlib>
 #include <cmath>
@@ -59,7 +61,8 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const RobotDescri
       lcm_(with_receive_buffer(config.lcm_url)),
       intake_lcm_(with_receive_buffer(config.lcm_url)),
       command_msg_(make_command_message()),
-      report_msg_(make_status_message()) {
+      report_msg_(make_status_message()),
+      gate_(config.first_command_after_s, config.period_us) {
   if (!lcm_.good() || !intake_lcm_.good())
     throw std::runtime_error("LCM failed to start on '" + (config.lcm_url.empty() ? std::string("default URL") : config.lcm_url) +
                              "' (a multicast route is needed: ip route add 224.0.0.0/4 dev lo)");
@@ -69,8 +72,14 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const RobotDescri
                   &status_msg_.joint_position_commanded, &status_msg_.joint_position_ipo, &status_msg_.joint_torque_measured,
                   &status_msg_.joint_torque_commanded, &status_msg_.joint_torque_external})
     v->assign(kNumJoints, 0.0);
+  lockstep_ack_t ack;
+  ack.utime = 0;
+  ack.participant = "controller";
+  ack_bytes_.resize(static_cast<std::size_t>(ack.getEncodedSize()));
+  ack.encode(ack_bytes_.data(), 0, static_cast<int>(ack_bytes_.size()));
   lcm_subscribe(lcm_.getUnderlyingLCM(), "IIWA_STATUS", &ControllerNode::on_status, this);
   lcm_subscribe(lcm_.getUnderlyingLCM(), "SCHUNK_WSG_STATUS", &ControllerNode::on_wsg, this);
+  channels_ = {"IIWA_STATUS", "SCHUNK_WSG_STATUS", kPlanChannel};
 }
 
 ControllerNode::~ControllerNode() {
@@ -141,6 +150,16 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
     controller_.reject_message(why);
     return;  // garbage is not a status: it neither feeds the watchdog nor counts as a cycle
   }
+  const bool was_open = gate_.open();
+  if (!gate_.on_status(state_.utime)) {
+    // Not commanding yet: the driver's start guard, or its clock not synced (a restarted driver: what was
+    // planned for the old one is dropped; the controller holds the measured pose when the gate opens again).
+    if (was_open) controller_.deactivate(Mode::kHold);
+    last_status_utime_ = -1;
+    last_status_wall_us_ = 0;
+    ack_lockstep(state_.utime);
+    return;
+  }
   if (controller_.unconfirmed_leap(state_.utime, last_status_utime_)) return;  // nor does one implausible status
   // The robot follows commands (the driver's interpolator position is finite) or not: a robot that stops following
   // (brakes, a fault) drops the plan; the controller holds the measured pose once it follows again.
@@ -186,6 +205,13 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
   while (to_loop_.pop(p))
     if (!controller_.submit(p)) from_loop_.push(p);
   while (controller_.take_retired(p)) from_loop_.push(p);
+}
+
+void ControllerNode::ack_lockstep(std::int64_t utime) {
+  if (!config_.lockstep) return;
+  // utime is the first member after the 8-byte fingerprint: big-endian in place, no re-encoding
+  for (int i = 0; i < 8; ++i) ack_bytes_[8 + i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(utime) >> (56 - 8 * i));
+  lcm_publish(lcm_.getUnderlyingLCM(), "LOCKSTEP_ACK", ack_bytes_.data(), static_cast<unsigned>(ack_bytes_.size()));
 }
 
 void ControllerNode::publish_status() {
@@ -288,7 +314,7 @@ void ControllerNode::intake_loop() {
       }
     }
   } handler{this};
-  intake_lcm_.subscribe("PLAN", &Handler::on_plan, &handler);
+  intake_lcm_.subscribe(kPlanChannel, &Handler::on_plan, &handler);
   while (!intake_stop_) {
     intake_lcm_.handleTimeout(10);
     PreparedPlan* p = nullptr;

@@ -12,7 +12,9 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
+#include "command_gate.hpp"
 #include "controller.hpp"
 #include "spsc_queue.hpp"
 #include "translate.hpp"
@@ -43,6 +45,8 @@ class ControllerNode {
   //! Runs the loop in the calling thread until `stop` becomes true; returns the exit code.
   int run(const std::atomic<bool>& stop);
   Controller& controller() { return controller_; }
+  //! The channels this process subscribes to (a robot-side process hears only what a real cell carries).
+  const std::vector<std::string>& channels() const { return channels_; }
 
  private:
   static void on_status(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
@@ -50,8 +54,12 @@ class ControllerNode {
   void handle_status(const lcm_recv_buf_t* rbuf);
   void on_timer(std::int64_t now_us);
   void publish_status();
+  //! Lockstep: answers a status it does not command on (the gate is closed) with LOCKSTEP_ACK.
+  void ack_lockstep(std::int64_t utime);
   void intake_loop();
 
+  static constexpr const char* kPlanChannel = "PLAN";
+  std::vector<std::string> channels_;
   ControllerConfig config_;
   RobotDescription robot_;
   Controller controller_;
@@ -69,6 +77,8 @@ class ControllerNode {
   int status_in_size_ = -1;
   std::array<GripperCommand, 8> grip_{};
   LoopStats stats_;
+  CommandGate gate_;
+  std::vector<std::uint8_t> ack_bytes_;  // lockstep: LOCKSTEP_ACK from "controller", encoded once, utime patched
   std::int64_t last_status_wall_us_ = 0;
   std::int64_t last_status_utime_ = -1;  // [us] robot clock of the newest status answered
   std::int64_t last_report_wall_us_ = 0;

@@ -47,6 +47,9 @@ int main(int argc, char** argv) {
     std::cout << "juggler-controller: " << description.model << ", profile " << description.profile.name
               << ", gravity " << (config.robot_compensates_gravity ? "compensated by the robot" : "in the overlay")
               << ", period " << config.period_us << " us; waiting for IIWA_STATUS" << std::endl;
+    std::cout << "juggler-controller: subscribes";
+    for (const auto& c : node.channels()) std::cout << ' ' << c;
+    std::cout << std::endl;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     return node.run(g_stop);

@@ -90,7 +90,7 @@ bool from_lcm(const iiwa_status_t& m, RobotState& out, char* why, int len) {
     std::snprintf(why, len, "IIWA_STATUS: num_joints %d, expected %d", m.num_joints, kNumJoints);
     return false;
   }
-  if (m.utime < 0) {
+  if (m.utime < 0 && m.utime != -1) {  // -1: the driver's clock filter has not settled (a status all the same)
     std::snprintf(why, len, "IIWA_STATUS: negative utime %lld", static_cast<long long>(m.utime));
     return false;
   }

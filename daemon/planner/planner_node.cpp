@@ -90,8 +90,11 @@ struct NodeOnBus::Impl {
       spdlog::warn("{}", why);
       return;
     }
-    utime = s.utime;
-    step(ArmClock{s.utime});
+    // utime -1: the driver's clock filter has not settled; no robot time to plan on yet (still acknowledged)
+    if (s.utime >= 0) {
+      utime = s.utime;
+      step(ArmClock{s.utime});
+    }
     if (!ack) return;
     lockstep_ack_t a;
     a.utime = s.utime;

@@ -18,6 +18,26 @@ std::string fmt(double x, int prec = 3) {
   return s.str();
 }
 
+// The robot's FRI session under drake-iiwa-driver: the driver answers every FRI packet itself, so the session
+// needs no LCM command to become active and has no command timeout; its start guard is the driver's.
+FriConfig session_config(const SimConfig& cfg) {
+  FriConfig f = cfg.fri;
+  if (cfg.driver.model == DriverModel::kDrake) f.start_guard_s = 0;
+  return f;
+}
+
+JointVector lower_limits(const RobotDescription& r) {
+  JointVector v;
+  for (int i = 0; i < kNumJoints; ++i) v(i) = r.joints[i].lower_rad;
+  return v;
+}
+
+JointVector upper_limits(const RobotDescription& r) {
+  JointVector v;
+  for (int i = 0; i < kNumJoints; ++i) v(i) = r.joints[i].upper_rad;
+  return v;
+}
+
 }  // namespace
 
 Engine::Engine(const SimConfig& cfg)
@@ -25,7 +45,8 @@ Engine::Engine(const SimConfig& cfg)
       m_(build_model(cfg.robot, cfg.model)),
       d_(mj_makeData(m_.get())),
       ix_(index_model(m_.get(), cfg.model.balls.count, cfg.model.cameras)),
-      session_(cfg.fri, cfg.clock.period_us) {
+      session_(session_config(cfg), cfg.clock.period_us),
+      driver_(cfg.driver, lower_limits(cfg.robot), upper_limits(cfg.robot)) {
   substeps_ = static_cast<int>(std::lround(cfg_.clock.period_us * 1e-6 / m_->opt.timestep));
   if (substeps_ < 1) throw std::invalid_argument("sim: the FRI period is shorter than the timestep");
   const int nb = cfg_.model.balls.count;
@@ -102,6 +123,9 @@ void Engine::reset_state() {
   std::array<double, 2> fg{};
   tau_motor_ = gravity_torque(fg);
   session_.reset(utime_);
+  driver_.restart();  // a fresh cell: the driver (re)started with it
+  driver_cmd_ = DriverCommand();
+  driver_cmd_.q_rad = q_hold_;
   update_status();
 }
 
@@ -131,6 +155,18 @@ JointVector Engine::gravity_torque(std::array<double, 2>& finger_gravity) {
 std::string Engine::submit_arm_command(const ArmCommand& cmd) {
   last_ignored_ = Ignored::kNo;
   if (!cmd.has_positions && !cmd.has_torques) return "empty command (no positions, no torques)";
+  if (emulates_driver()) {
+    // drake-iiwa-driver compares a command's utime with nothing, clamps positions inside the ranges and
+    // limits no torque; what it cannot pass on (a non-finite value) is refused here as FRI would.
+    if (cmd.has_positions && !finite(cmd.q_rad)) return "non-finite joint_position";
+    if (cmd.has_torques && !finite(cmd.tau_nm)) return "non-finite joint_torque";
+    if (!driver_.running()) return "the iiwa driver has exited (" + driver_.exit_reason() + ")";
+    if (!driver_.on_command(utime_, cmd)) {
+      driver_exited();
+      return "the iiwa driver exited: " + driver_.exit_reason();
+    }
+    return "";
+  }
   if (cmd.utime < 0 || cmd.utime > utime_)
     return "utime " + std::to_string(cmd.utime) + " is not a status time (now " + std::to_string(utime_) + ")";
   if (cmd.has_positions) {
@@ -191,11 +227,44 @@ void Engine::lock_arm() {
   }
 }
 
+void Engine::driver_exited() {
+  const std::string detail = "iiwa driver exited: " + driver_.exit_reason();
+  std::fprintf(stderr, "juggler-sim: %s\n", detail.c_str());
+  latch_fault(Fault::kDriverExited, detail);
+}
+
+JointVector Engine::app_damping() const {
+  JointVector d;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const int dof = ix_.arm_dof[i];
+    const double m = d_->qM[m_->dof_Madr[dof]];  // joint-space inertia, diagonal entry
+    d(i) = cfg_.driver.app_damping_ratio * 2 * std::sqrt(cfg_.driver.app_stiffness_nm_rad(i) * m);
+  }
+  return d;
+}
+
 void Engine::apply_arm_control(const JointVector& g) {
   const JointVector q = arm_q(), qd = arm_qd();
   JointVector K, D, qset = cmd_.has_positions ? cmd_.q_rad : q_hold_;
   tau_overlay_.setZero();
-  if (fri_state().mode == CommandMode::kTorque) {
+  if (emulates_driver()) {
+    qset = driver_cmd_.q_rad;
+    switch (cfg_.driver.app) {
+      case KukaApp::kTorqueOnly:
+        K = D = JointVector::Zero();
+        tau_overlay_ = driver_cmd_.tau_nm;
+        break;
+      case KukaApp::kTorque:
+        K = cfg_.driver.app_stiffness_nm_rad;
+        D = app_damping();
+        tau_overlay_ = driver_cmd_.tau_nm;
+        break;
+      case KukaApp::kPosition:
+        K = cfg_.fri.position_stiffness_nm_rad;
+        D = cfg_.fri.position_damping_nms_rad;
+        break;
+    }
+  } else if (fri_state().mode == CommandMode::kTorque) {
     K = cmd_.has_positions ? cfg_.fri.stiffness_nm_rad : JointVector::Zero();
     D = cfg_.fri.damping_nms_rad;
     tau_overlay_ = cmd_.tau_nm;
@@ -279,10 +348,14 @@ void Engine::physics_substep() {
 }
 
 void Engine::step_period() {
-  const auto tr = session_.update(utime_, cmd_fresh_);
+  if (emulates_driver() && driver_.running())  // the driver answers every FRI packet, LCM command or not
+    session_.on_command(utime_, cfg_.driver.app == KukaApp::kPosition ? CommandMode::kPosition : CommandMode::kTorque);
+  const bool fresh = emulates_driver() ? driver_.running() : cmd_fresh_;
+  const auto tr = session_.update(utime_, fresh);
   cmd_fresh_ = false;
   if (tr.activated) {
     q_hold_ = arm_q();
+    if (emulates_driver()) driver_.on_commanding_entered(q_hold_);
     emit(EventType::kSession, -1, -1, grasp_point(), Eigen::Vector3d::Zero(), "COMMANDING_ACTIVE");
     emit(EventType::kBrakes, -1, -1, grasp_point(), Eigen::Vector3d::Zero(), "released");
   }
@@ -293,6 +366,7 @@ void Engine::step_period() {
     emit(EventType::kBrakes, -1, -1, grasp_point(), Eigen::Vector3d::Zero(),
          "engaged: command timeout (" + fri_state().fault_detail + ")");
   }
+  if (emulates_driver() && session_.active()) driver_cmd_ = driver_.command(utime_, arm_q());
   for (auto& t : track_) t.touch_left = t.touch_right = t.touch_floor = t.touch_arm = false;
   std::fill(ball_contact_now_.begin(), ball_contact_now_.end(), 0);
   grasp_prev_ = grasp_point();
@@ -313,11 +387,19 @@ void Engine::update_status() {
   q_prev_status_ = q;
   const bool active = session_.active();
   arm_status_.q_commanded_rad = active && cmd_.has_positions ? cmd_.q_rad : q_hold_;
+  if (emulates_driver()) arm_status_.q_commanded_rad = active ? driver_cmd_.q_rad : q_hold_;
   const auto session = session_.state().session;
   arm_status_.ipo_valid = session == Session::kCommandingWait || session == Session::kCommandingActive;
   arm_status_.tau_measured_nm = -tau_motor_;
   arm_status_.tau_commanded_nm = -tau_overlay_;
   for (int i = 0; i < kNumJoints; ++i) arm_status_.tau_external_nm(i) = d_->qfrc_constraint[ix_.arm_dof[i]];
+  if (emulates_driver() && driver_.running()) {
+    // Through the driver: host-clock utime (-1 while its filter settles), its filtered velocity, its safety check.
+    const bool safe = driver_.on_robot_state(utime_, q, arm_status_.tau_external_nm);
+    arm_status_.utime = driver_.status_utime();
+    arm_status_.qd_est_rad_s = driver_.velocity();
+    if (!safe) driver_exited();
+  }
 
   const double hl = d_->qpos[ix_.finger_qpos[0]], hr = d_->qpos[ix_.finger_qpos[1]];
   wsg_status_.utime = utime_;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "fri_session.hpp"
+#include "iiwa_driver.hpp"
 #include "sim_config.hpp"
 #include "sim_model.hpp"
 #include "sim_types.hpp"
@@ -45,6 +46,12 @@ class Engine {
   const ArmStatus& arm_status() const { return arm_status_; }
   const WsgStatus& wsg_status() const { return wsg_status_; }
   const FriState& fri_state() const { return session_.state(); }
+  //! The FRI client: drake-iiwa-driver emulated (driver.model drake_iiwa_driver) or the simulator's ideal one.
+  bool emulates_driver() const { return cfg_.driver.model == DriverModel::kDrake; }
+  //! The emulated driver (its clock, telemetry, exit reason); meaningful when emulates_driver().
+  const IiwaDriver& driver() const { return driver_; }
+  //! Statuses are published: the ideal client always, the emulated driver until it exits.
+  bool publishes_status() const { return !emulates_driver() || driver_.running(); }
   const std::vector<BallState>& balls() const { return balls_; }
   //! Events since the last take_events().
   std::vector<SimEvent> take_events();
@@ -71,6 +78,10 @@ class Engine {
   void apply_arm_control(const JointVector& g);
   void apply_wsg_control(const std::array<double, 2>& finger_gravity);
   void lock_arm();
+  //! The emulated driver exited: brakes on (the robot's app ends with the FRI connection), a FAULT event.
+  void driver_exited();
+  //! The Torque app's joint damping: damping ratio x 2 sqrt(K M_ii) at the current pose.
+  JointVector app_damping() const;
   void check_speed_fault();
   //! Latches `f` (brakes on, the arm held where it is) and emits FAULT and BRAKES events naming `detail`.
   void latch_fault(Fault f, const std::string& detail);
@@ -99,6 +110,8 @@ class Engine {
   int64_t releases_perturbed_ = 0;
 
   FriSession session_;
+  IiwaDriver driver_;
+  DriverCommand driver_cmd_;   // what the emulated driver sends the robot this period
   ArmCommand cmd_;           // latest accepted command
   bool cmd_fresh_ = false;   // a command arrived since the last step
   JointVector q_hold_;       // set-point before the first command / while braked

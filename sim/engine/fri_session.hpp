@@ -38,7 +38,7 @@ class FriSession {
   //! A fault that holds until a reset (speed, range, a second commander), not one that clears on commands.
   bool latched() const {
     return state_.fault == Fault::kJointSpeed || state_.fault == Fault::kJointLimit ||
-           state_.fault == Fault::kSecondCommander;
+           state_.fault == Fault::kSecondCommander || state_.fault == Fault::kDriverExited;
   }
   const FriState& state() const { return state_; }
 

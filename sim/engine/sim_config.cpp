@@ -44,6 +44,35 @@ void load_fri(const ConfigNode& f, FriConfig& c) {
     f["command_max_age_ms"].fail("must be a positive number of milliseconds");
 }
 
+void load_driver(const ConfigNode& n, IiwaDriverConfig& c) {
+  n.check_keys({"model", "app", "start_command_guard_s", "command_expire_s", "ext_trq_limit_nm", "restart_fri",
+                "clock_sync_samples", "host_clock_offset_s", "velocity_cutoff_hz", "hold_kp_nm_rad", "hold_kd_nms_rad"});
+  if (n.has("hold_kp_nm_rad")) c.hold_kp = joints(n["hold_kp_nm_rad"]);
+  if (n.has("hold_kd_nms_rad")) c.hold_kd = joints(n["hold_kd_nms_rad"]);
+  const std::string model = n["model"].as_string();
+  if (!parse_driver_model(model, c.model)) n["model"].fail("expected 'ideal' or 'drake_iiwa_driver', found '" + model + "'");
+  const std::string app = n.get("app", std::string("torque_only"));
+  if (!parse_app(app, c.app)) n["app"].fail("expected 'torque_only', 'torque' or 'position', found '" + app + "'");
+  c.start_command_guard_s = n.get("start_command_guard_s", c.start_command_guard_s);
+  if (!(c.start_command_guard_s >= 0 && c.start_command_guard_s <= 10)) n["start_command_guard_s"].fail("must be in [0, 10] s");
+  c.command_expire_s = n.get("command_expire_s", c.command_expire_s);
+  if (!(c.command_expire_s > 0 && c.command_expire_s <= 1)) n["command_expire_s"].fail("must be in (0, 1] s");
+  if (n.has("ext_trq_limit_nm")) {
+    c.ext_torque_limit_nm = joints(n["ext_trq_limit_nm"]);
+    for (int i = 0; i < kNumJoints; ++i)
+      if (!(c.ext_torque_limit_nm(i) > 0 && c.ext_torque_limit_nm(i) <= 320))
+        n["ext_trq_limit_nm"].at(i).fail("must be in (0, 320] Nm (the driver asserts a positive limit)");
+  }
+  c.restart_fri = n.get("restart_fri", c.restart_fri);
+  c.clock_sync_samples = n.get("clock_sync_samples", c.clock_sync_samples);
+  if (c.clock_sync_samples < 1 || c.clock_sync_samples > 100000) n["clock_sync_samples"].fail("must be in [1, 100000]");
+  const double offset_s = n.get("host_clock_offset_s", 0.0);
+  if (!(offset_s >= 0 && offset_s < 4e9)) n["host_clock_offset_s"].fail("must be in [0, 4e9) s (epoch seconds fit)");
+  c.host_clock_offset_us = static_cast<int64_t>(std::llround(offset_s * 1e6));
+  c.velocity_cutoff_hz = n.get("velocity_cutoff_hz", c.velocity_cutoff_hz);
+  if (!(c.velocity_cutoff_hz > 0 && c.velocity_cutoff_hz <= 1000)) n["velocity_cutoff_hz"].fail("must be in (0, 1000] Hz");
+}
+
 void load_clock(const ConfigNode& n, ClockConfig& c) {
   n.check_keys({"mode", "period_us", "wsg_status_period_us", "lockstep_timeout_s", "lockstep_drop_after", "participants", "duration_s"});
   const std::string mode = n["mode"].as_string();
@@ -80,7 +109,7 @@ CameraSpec load_camera(const ConfigNode& n) {
 
 SimConfig load_sim_config(const ConfigNode& root) {
   root.check_keys({"robot", "profile", "initial_q_deg", "seed", "lcm_url", "timestep_s", "contact_timeconst_s",
-                   "floor", "clock", "fri", "wsg", "balls", "launcher", "events", "cameras", "faults"});
+                   "floor", "clock", "fri", "driver", "wsg", "balls", "launcher", "events", "cameras", "faults"});
   SimConfig c;
   c.robot_name = root["robot"].as_string();
   c.profile = root["profile"].as_string();
@@ -94,6 +123,7 @@ SimConfig load_sim_config(const ConfigNode& root) {
   c.model.floor = root.get("floor", true);
   load_clock(root["clock"], c.clock);
   load_fri(root["fri"], c.fri);
+  if (root.has("driver")) load_driver(root["driver"], c.driver);
 
   auto w = root["wsg"];
   w.check_keys({"kp_n_m", "kd_ns_m", "initial_opening_mm", "initial_force_n"});
@@ -155,6 +185,9 @@ void finish_sim_config(SimConfig& c) {
   const std::string where = "sim config: ";
   if (c.clock.period_us != 1000 && c.clock.period_us != 2000 && c.clock.period_us != 5000)
     throw ConfigError(where + "clock.period_us: expected 1000, 2000 or 5000, found " + std::to_string(c.clock.period_us));
+  if (c.driver.model == DriverModel::kDrake && c.clock.period_us != app_period_us(c.driver.app))
+    throw ConfigError(where + "clock.period_us: the " + app_name(c.driver.app) + " app runs FRI at " +
+                      std::to_string(app_period_us(c.driver.app)) + " us, found " + std::to_string(c.clock.period_us));
   const double ratio = c.clock.period_us * 1e-6 / c.model.timestep_s;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1)
     throw ConfigError(where + "timestep_s: the FRI period must be a whole number of timesteps");

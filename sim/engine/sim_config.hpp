@@ -7,6 +7,7 @@
 
 #include "config.hpp"
 #include "faults.hpp"
+#include "iiwa_driver.hpp"
 #include "robot_description.hpp"
 #include "sim_model.hpp"
 
@@ -70,6 +71,7 @@ struct SimConfig {
   std::string lcm_url;                //!< empty: LCM's default (udpm)
   ModelOptions model;
   FriConfig fri;
+  IiwaDriverConfig driver;            //!< the FRI client: the simulator's ideal one or drake-iiwa-driver emulated
   WsgConfig wsg;
   ClockConfig clock;
   LauncherConfig launcher;

@@ -17,7 +17,8 @@ enum class Quality : int8_t { kPoor = 0, kFair = 1, kGood = 2, kExcellent = 3 };
 //! FRI client command mode (fri_state_t.MODE_*).
 enum class CommandMode : int8_t { kNone = 0, kPosition = 1, kWrench = 2, kTorque = 3 };
 //! Latched safety faults (fri_state_t.FAULT_*).
-enum class Fault : int8_t { kNone = 0, kJointSpeed = 1, kJointLimit = 2, kCommandTimeout = 3, kSecondCommander = 4 };
+enum class Fault : int8_t { kNone = 0, kJointSpeed = 1, kJointLimit = 2, kCommandTimeout = 3, kSecondCommander = 4,
+                          kDriverExited = 5 };
 //! Ball phases (ball_truth_t.PHASE_*).
 enum class BallPhase : int8_t { kIdle = 0, kFlight = 1, kHeld = 2, kDropped = 3 };
 //! Event types (sim_event_t.TYPE_*).

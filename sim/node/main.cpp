@@ -61,6 +61,9 @@ int main(int argc, char** argv) {
   app.add_option("--release-sigma", release_sigma,
                  "fault: relative std dev of each ball's velocity at RELEASE (faults.release_velocity_sigma)")
       ->check(CLI::Range(0.0, 1.0));
+  std::string driver, kuka_app;
+  app.add_option("--driver", driver, "FRI client: ideal (the simulator's own) | drake_iiwa_driver (emulated; docs/sim.md)");
+  app.add_option("--app", kuka_app, "with drake_iiwa_driver: the KUKA app, torque_only (1 ms) | torque | position (5 ms)");
   CLI11_PARSE(app, argc, argv);
 
   juggler::sim::SimConfig cfg;
@@ -72,6 +75,13 @@ int main(int argc, char** argv) {
     if (lockstep) cfg.clock.lockstep = true;
     if (realtime) cfg.clock.lockstep = false;
     if (seed >= 0) cfg.seed = static_cast<uint64_t>(seed);
+    if (!driver.empty() && !juggler::sim::parse_driver_model(driver, cfg.driver.model))
+      throw juggler::ConfigError("--driver: expected ideal or drake_iiwa_driver, found '" + driver + "'");
+    if (!kuka_app.empty()) {
+      if (!juggler::sim::parse_app(kuka_app, cfg.driver.app))
+        throw juggler::ConfigError("--app: expected torque_only, torque or position, found '" + kuka_app + "'");
+      cfg.clock.period_us = juggler::sim::app_period_us(cfg.driver.app);  // the app sets the FRI period
+    }
     if (period_us > 0) cfg.clock.period_us = period_us;
     if (balls >= 0) cfg.model.balls.count = balls;
     if (duration >= 0) cfg.clock.duration_s = duration;

@@ -77,14 +77,15 @@ void Runner::on_arm_command(const lcm::ReceiveBuffer* rbuf, const std::string& c
   ArmCommand cmd;
   std::string why = decode_arm_command(rbuf->data, static_cast<int>(rbuf->data_size), cmd);
   if (!why.empty()) return reject(channel, why);
-  const bool answers_now = cmd.utime == engine_.utime();
+  // It answers the status now out (its utime: sim time, or the emulated driver's host clock, -1 at first).
+  const bool answers_now = status_out_ && cmd.utime == iiwa_msg_.utime;
   const auto& faults = engine_.config().faults;
   if (drop_packet(engine_.config().seed, DropStream::kCommand, cmd.utime, faults.drop_command_fraction)) {
     // Fault knob: lost on the way in. The controller did answer, so lockstep does not wait for it.
     ++stats_.commands_dropped;
     if (answers_now)
       for (auto& p : participants_)
-        if (p.name == "controller") answered(p, cmd.utime);
+        if (p.name == "controller") answered(p, engine_.utime());
     return;
   }
   count_arm_command(engine_.submit_arm_command(cmd));
@@ -92,7 +93,7 @@ void Runner::on_arm_command(const lcm::ReceiveBuffer* rbuf, const std::string& c
     if (stats_.answer_us.size() < answer_us_capacity_)
       stats_.answer_us.push_back(static_cast<float>(1e6 * seconds(Clock::now() - published_at_)));
     for (auto& p : participants_)
-      if (p.name == "controller") answered(p, cmd.utime);
+      if (p.name == "controller") answered(p, engine_.utime());
   }
 }
 
@@ -156,9 +157,13 @@ void Runner::on_ack(const lcm::ReceiveBuffer* rbuf, const std::string& channel) 
   std::string name;
   const std::string why = decode_ack(rbuf->data, static_cast<int>(rbuf->data_size), utime, name);
   if (!why.empty()) return reject(channel, why);
-  if (utime < 0) return reject(channel, "negative utime " + std::to_string(utime));
+  // An answer by the utime of the status now out (the emulated driver's clock: host time, -1 while it
+  // settles) answers this instant; any other is sim time (cameras' frames). The controller answers here only
+  // while it does not command (the driver's start guard, its clock not synced); its commands answer otherwise.
+  const bool answers_now = status_out_ && utime == iiwa_msg_.utime;
+  if (!answers_now && utime < 0) return reject(channel, "negative utime " + std::to_string(utime));
   for (auto& p : participants_)
-    if (p.name == name && p.name != "controller") return answered(p, utime);
+    if (p.name == name) return answered(p, answers_now ? engine_.utime() : utime);
   if (clock_.lockstep) reject(channel, "unknown participant '" + name + "'");
 }
 
@@ -174,7 +179,16 @@ void Runner::publish_outputs() {
       ++stats_.statuses_dropped;
     }
   }
-  if (!status_dropped_now()) out_.publish("IIWA_STATUS", &iiwa_msg_);
+  status_out_ = !status_dropped_now() && engine_.publishes_status();
+  if (status_out_) {
+    out_.publish("IIWA_STATUS", &iiwa_msg_);
+    if (engine_.emulates_driver()) {  // drake-iiwa-driver publishes its clock telemetry after every status
+      telemetry_msg_.host_utime = engine_.driver().host_utime();
+      telemetry_msg_.iiwa_utime = engine_.driver().robot_utime();
+      telemetry_msg_.estimated_dt_host_minus_iiwa = engine_.driver().estimated_offset_us();
+      out_.publish("IIWA_STATUS_TELEMETRY", &telemetry_msg_);
+    }
+  }
   if (engine_.utime() % clock_.wsg_status_period_us < engine_.period_us()) out_.publish("SCHUNK_WSG_STATUS", &wsg_msg_);
   if (publish_truth_) {
     to_lcm(engine_.utime(), engine_.balls(), truth_msg_);

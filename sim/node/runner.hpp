@@ -91,6 +91,7 @@ class Runner {
   bool serve_until(Clock::time_point deadline);  // handles LCM until then; false if stop requested
   bool all_answered() const;
   bool status_dropped_now() const { return dropped_utime_ == engine_.utime(); }
+  bool status_out_ = false;          // the IIWA_STATUS of this period went out (not dropped, the driver runs)
   void wait_for_answers();
 
   Engine& engine_;
@@ -120,6 +121,7 @@ class Runner {
   schunk_wsg_status_t wsg_msg_;
   ball_truth_t truth_msg_;
   fri_state_t fri_msg_;
+  iiwa_status_telemetry_t telemetry_msg_{};
   sim_event_t event_msg_;
 };
 

@@ -8,6 +8,7 @@
 #include <juggler/fri_state_t.hpp>
 #include <juggler/iiwa_command_t.hpp>
 #include <juggler/iiwa_status_t.hpp>
+#include <juggler/iiwa_status_telemetry_t.hpp>
 #include <juggler/lockstep_ack_t.hpp>
 #include <juggler/schunk_wsg_command_t.hpp>
 #include <juggler/schunk_wsg_status_t.hpp>

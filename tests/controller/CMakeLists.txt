@@ -1,6 +1,7 @@
 # Controller: unit tests of the core (safety functions, plans, control law, allocations) and integration
 # tests against juggler-sim as real processes over udpm LCM.
-add_executable(test_controller test_safety.cpp test_plan.cpp test_control_law.cpp test_controller_config.cpp)
+add_executable(test_controller test_safety.cpp test_plan.cpp test_control_law.cpp test_controller_config.cpp
+  test_command_gate.cpp)
 target_link_libraries(test_controller PRIVATE juggler_controller_core GTest::gtest_main)
 add_test(NAME controller COMMAND test_controller)
 

@@ -207,8 +207,10 @@ TEST(Allocations, NoneInTheRealLoopOverLcm) {
   });
   lcm::LCM pub(cfg.lcm_url);
   ASSERT_TRUE(pub.good());
-  // The feeder runs in step with the loop: status k goes out once the command answering status k-1 is
-  // back (or after 100 ms), so a descheduled thread on a loaded machine costs time, never cycles.
+  // The first statuses go out at the period without waiting: the controller holds its first command for
+  // timeouts.first_command_after_s (0.5 s) and answers none of them. After that the feeder runs in step with
+  // the loop: status k goes out once the command answering status k-1 is back (or after 100 ms), so a
+  // descheduled thread on a loaded machine costs time, never cycles.
   std::int64_t answered_utime = -1;
   struct Answer {
     std::int64_t* utime;
@@ -218,13 +220,18 @@ TEST(Allocations, NoneInTheRealLoopOverLcm) {
   } answer{&answered_utime};
   pub.subscribe("IIWA_COMMAND", &Answer::on, &answer);
   JointVector q = home();
-  const int cycles = 3000;
+  const int held = static_cast<int>(cfg.first_command_after_s * 1e6 / cfg.period_us) + 100;
+  const int cycles = held + 3000;
   int answered = 0;
   for (int i = 0; i < cycles; ++i) {
-    if (i == 500) g_counting_on = true;
+    if (i == held + 500) g_counting_on = true;
     const std::int64_t utime = 1000 + 1000 * i;
     const auto bytes = status_bytes(utime, q, JointVector::Zero());
     pub.publish("IIWA_STATUS", bytes.data(), static_cast<unsigned>(bytes.size()));
+    if (i < held) {
+      std::this_thread::sleep_for(std::chrono::microseconds(1000));
+      continue;
+    }
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
     while (answered_utime != utime && std::chrono::steady_clock::now() < deadline) pub.handleTimeout(10);
     if (answered_utime == utime) ++answered;
@@ -234,7 +241,7 @@ TEST(Allocations, NoneInTheRealLoopOverLcm) {
   loop.join();
   EXPECT_EQ(g_allocations.load(), 0);
   // Every status was answered (a datagram lost on loopback is the only excuse): the loop really ran.
-  EXPECT_GE(answered, cycles - 10);
+  EXPECT_GE(answered, cycles - held - 10);
   EXPECT_GE(node.controller().status().cycles, answered);
   EXPECT_EQ(node.controller().status().activations, 1);  // never went stale while fed
   g_counting_on = true;

@@ -172,6 +172,9 @@ struct Rig {
                                                              "--balls", "0", "--seed", "1"},
                                     sim_log);
     std::vector<std::string> args{"--lcm-url", url, "--rt", "ignore"};
+    // A lockstep simulator waits for every answer, also while the controller does not command yet (its first
+    // command waits timeouts.first_command_after_s): the controller joins lockstep as the scenarios start it.
+    if (lockstep) args.push_back("--lockstep");
     if (!controller_config.empty()) args.insert(args.end(), {"--config", controller_config});
     ctrl = std::make_unique<Process>("juggler-controller", args, log + "_controller.log");
   }

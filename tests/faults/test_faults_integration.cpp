@@ -144,7 +144,8 @@ struct Rig {
     std::vector<std::string> a{"--lockstep", "--lcm-url", url, "--balls", "0", "--seed", "1"};
     a.insert(a.end(), sim_args.begin(), sim_args.end());
     sim = std::make_unique<Process>("juggler-sim", a, log_base() + "_sim.log");
-    ctrl = std::make_unique<Process>("juggler-controller", std::vector<std::string>{"--lcm-url", url, "--rt", "ignore"},
+    ctrl = std::make_unique<Process>("juggler-controller",
+                                     std::vector<std::string>{"--lcm-url", url, "--rt", "ignore", "--lockstep"},
                                      log_base() + "_controller.log");
   }
   bool wait_commanding() {

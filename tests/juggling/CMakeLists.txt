@@ -10,6 +10,9 @@ if(TARGET juggler-run AND TARGET juggler-sim AND TARGET juggler-controller AND T
   set_tests_properties(juggling_one_ball PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK juggling_lockstep)
   add_test(NAME juggling_two_balls COMMAND test_juggling --gtest_filter=Juggling.TwoBallsLockstepRun)
   set_tests_properties(juggling_two_balls PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK juggling_lockstep)
+  add_test(NAME juggling_cell_torque_only
+           COMMAND test_juggling --gtest_filter=Juggling.TorqueOnlyCellCatchesInARowAndTheRobotSideHearsNoLabChannel)
+  set_tests_properties(juggling_cell_torque_only PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK juggling_lockstep)
   # Perception in the loop: 50 s simulated, >= 30 catches in a row; its own udpm group (pid-derived port)
   if(TARGET juggler-perception)
     add_dependencies(test_juggling juggler-perception)

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -120,4 +121,35 @@ TEST(Juggling, TwoBallsLockstepRun) {
   // both balls launched again after each drop (all but the last pair, which may fall at the very end)
   EXPECT_GE(j.at("launches").get<int>() + 2, j.at("drops").get<int>()) << j.dump(2);
   expect_clean_run(j, rc, out);
+}
+
+// The TorqueOnly cell (configs/scenarios/cell_torque_only.yaml): the simulator emulates drake-iiwa-driver
+// --torque_only (start guard that exits, no brakes on a stale command, host-clock utime -1 at first, filtered
+// velocity), the controller runs on configs/cells/torque_only.yaml. One ball juggles within every limit, the
+// driver never exits (an early command or an external torque over its limits would end it, and the run), and
+// the robot-side processes subscribe to no channel that only the simulated lab has.
+TEST(Juggling, TorqueOnlyCellCatchesInARowAndTheRobotSideHearsNoLabChannel) {
+  const std::string url = "udpm://239.255.76.70:" + std::to_string(30000 + getpid() % 20000) + "?ttl=0";
+  int rc = 0;
+  std::string out;
+  const auto j = run_scenario("cell_torque_only", 30, 25, {"--lcm-url", url}, &rc, &out);
+  ASSERT_FALSE(j.is_null()) << "no summary.json; see " << out << ".log";
+  EXPECT_EQ(j.at("scenario"), "cell_torque_only");
+  EXPECT_GE(j.at("max_consecutive_catches").get<int>(), 25) << j.dump(2);
+  expect_clean_run(j, rc, out);
+  std::ifstream in(out + ".log");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string line;
+  int robot_side = 0;
+  while (std::getline(ss, line)) {
+    if (line.find(" subscribes") == std::string::npos) continue;
+    if (line.rfind("[controller]", 0) != 0 && line.rfind("[planner]", 0) != 0) continue;
+    ++robot_side;
+    for (const char* lab : {"SIM_STATUS", "SIM_EVENT", "SIM_CONTROL", "BALL_TRUTH", "IIWA_FRI_STATE", "LOCKSTEP_ACK",
+                            "BALL_FEED_REQUEST", "IIWA_STATUS_TELEMETRY"})
+      EXPECT_EQ(line.find(lab), std::string::npos) << lab << " in: " << line;
+  }
+  EXPECT_GE(robot_side, 2) << "the controller and the planner each print the channels they subscribe to; see " << out << ".log";
+  EXPECT_EQ(ss.str().find("iiwa driver exited"), std::string::npos) << "see " << out << ".log";
 }

@@ -150,7 +150,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
   ConfigNode root(load_with_includes(s.file, 0), s.file, "");
   root.check_keys({"name", "description", "robot", "profile", "mode", "ball_source", "balls", "height_m",
                    "duration_s", "seed", "noise", "processes", "faults", "targets", "planner", "sim", "perception",
-                   "memory", "max_drops"});
+                   "memory", "max_drops", "cell"});
   // The name names the run's folder (runs/NAME-TIME): a plain word, never a path or something a shell would read.
   s.name = root.get("name", std::filesystem::path(s.file).stem().string());
   if (s.name.empty() || s.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") !=
@@ -169,6 +169,9 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
   s.duration_s = root.get("duration_s", s.duration_s);
   s.seed = root.get("seed", s.seed);
   s.noise = root.get("noise", s.noise);
+  s.cell = root.get("cell", s.cell);
+  if (s.cell != "sim" && s.cell != "torque_only" && s.cell != "torque")
+    root["cell"].fail("expected sim, torque_only or torque, found '" + s.cell + "'");
   if (root.has("memory")) {
     const auto m = root["memory"];
     m.check_keys({"max_growth_mb", "warmup_s"});
@@ -194,7 +197,10 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
         {"${balls}", std::to_string(s.balls)}, {"${height_m}", fmt(s.height_m)}, {"${duration_s}", fmt(s.duration_s)},
         {"${seed}", std::to_string(s.seed)},   {"${ball_source}", s.ball_source}, {"${noise}", fmt(s.noise)},
         {"${out}", out_dir.empty() ? std::string(".") : out_dir}, {"${config_dir}", config_dir()},
-        {"${lcm_url}", s.lcm_url},       {"${bin_dir}", self_dir()}};
+        {"${lcm_url}", s.lcm_url},       {"${bin_dir}", self_dir()},
+        {"${driver}", s.cell == "sim" ? "ideal" : "drake_iiwa_driver"},
+        {"${app}", s.cell == "sim" ? "torque_only" : s.cell},
+        {"${controller_config}", s.cell == "sim" ? config_dir() + "/controller.yaml" : config_dir() + "/cells/" + s.cell + ".yaml"}};
     for (const auto& [k, v] : vars)
       for (std::size_t p; (p = a.find(k)) != std::string::npos;) a.replace(p, std::string(k).size(), v);
     return a;

@@ -22,6 +22,10 @@ struct Scenario {
   double duration_s = 20;                //!< [s] simulated time
   int seed = 1;
   double noise = 0;                      //!< ball-state / depth noise scale (0 = off, 1 = default model)
+  //! The cell the robot side runs in (docs/hardware.md): "sim" (the simulator's ideal FRI client, configs/
+  //! controller.yaml), "torque_only" or "torque" (drake-iiwa-driver emulated with that KUKA app, the
+  //! controller on configs/cells/<cell>.yaml). Sets ${driver} ${app} ${controller_config}.
+  std::string cell = "sim";
   std::vector<ProcessSpec> processes;
   std::vector<FaultSpec> faults;         //!< in the order of the scenario's `faults:` list
   std::string lcm_url;                   //!< ${lcm_url}: $LCM_DEFAULT_URL, else LCM's default group
@@ -33,7 +37,7 @@ struct Scenario {
 
 //! Loads a scenario; `include: other.yaml` merges a base file (the scenario's keys win).
 //! Process arguments may use ${robot} ${profile} ${mode} ${balls} ${height_m} ${duration_s} ${seed}
-//! ${ball_source} ${noise} ${out} ${config_dir} ${lcm_url}. Faults (docs/tools.md "Faults"): kill, restart
+//! ${ball_source} ${noise} ${out} ${config_dir} ${lcm_url} ${driver} ${app} ${controller_config}. Faults (docs/tools.md "Faults"): kill, restart
 //! (signals on a wall or simulated-time schedule), malformed (a deferred juggler-inject process),
 //! release_perturbed / packet_drops (juggler-sim arguments), ball_noise (the depth noise scale, perception
 //! in the loop). Throws ConfigError naming the key.
