@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <string>
 
+#include "iiwa_driver_limits.hpp"
 #include "robot_description.hpp"
 #include "sim_types.hpp"
 
@@ -46,7 +47,7 @@ struct IiwaDriverConfig {
   JointVector hold_kp = (JointVector() << 1000, 1000, 1000, 500, 500, 500, 500).finished();  //!< [Nm/rad]
   JointVector hold_kd = (JointVector() << 50, 50, 50, 50, 35, 35, 35).finished();          //!< [Nm s/rad]
   //! [Nm] --ext_trq_limit 60 x [1, 1, 1, 0.5, 0.2, 0.2, 0.1]: |external torque| above this on any joint: exit
-  JointVector ext_torque_limit_nm = (JointVector() << 60, 60, 60, 30, 12, 12, 6).finished();
+  JointVector ext_torque_limit_nm = drake_driver_ext_torque_limit_nm();
   bool restart_fri = false;              //!< --restart_fri: follow LCM again after the session re-entered commanding
   int clock_sync_samples = 200;          //!< statuses before the host-clock filter is trusted (utime -1 until then)
   int64_t host_clock_offset_us = 0;      //!< [us] host clock minus robot clock (the robot clock is sim time)

@@ -182,6 +182,12 @@ int main(int argc, char** argv) {
                              : juggler::run::envelope_line(j["envelope"]).c_str());
     std::printf("limit violations: velocity %ld, torque %ld, position %ld\n", sum.limit_violations.at("velocity"),
                 sum.limit_violations.at("torque"), sum.limit_violations.at("position"));
+    {
+      const auto& r = j["external_torque"]["max_over_driver_limit"];
+      std::printf("external torque max / drake-iiwa-driver's exit limit per joint:");
+      for (const auto& x : r) std::printf(" %.2f", x.get<double>());
+      std::printf("\n");
+    }
     // in lockstep the wall time between statuses is the simulation's pace, not the controller's timing
     std::printf("controller period p50/p99/max %.0f/%.0f/%.0f us%s, missed %ld; planner solve p50/p99 %.2f/%.2f ms, "
                 "failures %ld\n",

@@ -20,6 +20,7 @@
 #include "checked_subscriptions.hpp"  // daemon/bus: decode_checked
 #include "lcm_check.hpp"              // tools/lcmtypes: counts and string lengths against the schema
 #include "log_reader.hpp"             // tools/lcmtypes: lengths checked against the file
+#include "iiwa_driver_limits.hpp"     // daemon/common: the driver's external-torque limits
 #include "physics.hpp"                // daemon/common: kGravity
 #include "sim_clock.hpp"              // tools/launch: decode_status_checked, StatusClock
 
@@ -157,6 +158,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
         if (std::abs(m.joint_torque_commanded[j]) > tau(j) * (1 + 1e-9)) ++s.limit_violations["torque"];
         if (m.joint_position_measured[j] < lo(j) || m.joint_position_measured[j] > hi(j))
           ++s.limit_violations["position"];
+        s.ext_torque_max_nm(j) = std::max(s.ext_torque_max_nm(j), std::abs(m.joint_torque_external[j]));
       }
       if (s.brakes_utime >= 0 && m.utime >= s.brakes_utime + 200'000) {
         JointVector q;
@@ -425,6 +427,18 @@ nlohmann::json to_json(const Summary& s) {
   j["catches_scored"] = s.catches_scored;
   j["releases_scored"] = s.releases_scored;
   j["limit_violations"] = s.limit_violations;
+  {
+    // how close the run came to drake-iiwa-driver's external-torque exit, per joint (1 = the limit)
+    const JointVector limit = juggler::drake_driver_ext_torque_limit_nm();
+    std::vector<double> max_nm, ratio;
+    for (int k = 0; k < kNumJoints; ++k) {
+      max_nm.push_back(s.ext_torque_max_nm(k));
+      ratio.push_back(s.ext_torque_max_nm(k) / limit(k));
+    }
+    j["external_torque"] = {{"max_nm", max_nm},
+                            {"max_over_driver_limit", ratio},
+                            {"worst_over_driver_limit", *std::max_element(ratio.begin(), ratio.end())}};
+  }
   j["controller"] = {{"period_us_p50", s.period_us_p50}, {"period_us_p99", s.period_us_p99},
                      {"period_us_max", s.period_us_max}, {"missed_cycles", s.missed_cycles},
                      {"faults", s.controller_faults},    {"plans_rejected", s.plans_rejected},
