@@ -150,7 +150,20 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
       } else {
         v.need(victim && !victim->restarted && !alive_at_end(out, f.process), f.process + " stayed down",
                f.process + " came back although the fault does not restart it");
-        if (f.process == "controller") {
+        if (f.process == "controller" && scen.cell != "sim") {
+          // drake-iiwa-driver never brakes on a silent client: the TorqueOnly app holds with the driver's PD
+          // 50 ms after the last command, the Torque app keeps the last command and its impedance
+          v.need(!a.brakes_engaged && a.fri_fault == 0,
+                 "no brakes, no robot fault: the driver holds the arm (cell " + scen.cell + ")",
+                 "brakes " + std::string(a.brakes_engaged ? "engaged" : "released") + ", robot fault '" +
+                     a.fri_fault_detail + "' (cell " + scen.cell + ")");
+          v.need(sum.still_speed_max_rad_s >= 0 && sum.still_speed_max_rad_s <= kBrakedSpeedRadS &&
+                     sum.still_drift_max_rad <= kBrakedDriftRad,
+                 "the arm stood still from 1 s after the kill (max |qd| " + num(sum.still_speed_max_rad_s) +
+                     " rad/s, drift " + num(sum.still_drift_max_rad) + " rad)",
+                 "the arm moved after the kill (max |qd| " + num(sum.still_speed_max_rad_s) + " rad/s, drift " +
+                     num(sum.still_drift_max_rad) + " rad)");
+        } else if (f.process == "controller") {
           v.need(a.brakes_engaged && sum.brakes_utime >= b.utime,
                  "the brakes engaged at " + num(sum.brakes_utime * 1e-6) + " s (" + a.fri_fault_detail + ")",
                  "the brakes did not engage after the controller died");
@@ -162,6 +175,8 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
                      " rad/s, drift " + num(sum.braked_drift_max_rad) + " rad)");
         }
       }
+      item["observed"]["still_after"] = {{"speed_max_rad_s", sum.still_speed_max_rad_s},
+                                         {"drift_max_rad", sum.still_drift_max_rad}};
       item["observed"]["brakes"] = {
           {"engaged_at_s", sum.brakes_utime >= 0 ? json(sum.brakes_utime * 1e-6) : json(nullptr)},
           {"speed_max_rad_s", sum.braked_speed_max_rad_s},

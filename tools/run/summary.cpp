@@ -122,8 +122,11 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
   int64_t scored_catch_utime = -1;
   juggler::planner_status_t planner{};
   bool have_planner = false, commanding = false;
-  JointVector q_braked = JointVector::Zero();
-  bool have_q_braked = false;
+  JointVector q_braked = JointVector::Zero(), q_still = JointVector::Zero();
+  bool have_q_braked = false, have_q_still = false;
+  // the robot clock when the first mark passed, + 1 s (in lockstep the wall clock stops while a dead
+  // participant is waited for)
+  int64_t still_from = -1;
   RunTotals controller_totals, planner_totals, perception_totals;
   juggler::perception::StateScorer perception(juggler::perception::configured_cameras());
   const auto vel = robot.profile.velocity_rad_s, tau = robot.profile.torque_nm;
@@ -138,8 +141,10 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
   };
   for (const lcm::LogEvent* e; (e = next_event()) != nullptr;) {
     ++s.events_read;
-    for (; next_mark < order.size() && e->timestamp >= marks[order[next_mark]]; ++next_mark)
+    for (; next_mark < order.size() && e->timestamp >= marks[order[next_mark]]; ++next_mark) {
       s.at_marks[order[next_mark]] = c;
+      if (still_from < 0 && c.utime >= 0) still_from = c.utime + 1'000'000;
+    }
     const std::string ch = e->channel;
     if (ch == "IIWA_STATUS") {
       juggler::iiwa_status_t m;
@@ -159,6 +164,18 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
         if (m.joint_position_measured[j] < lo(j) || m.joint_position_measured[j] > hi(j))
           ++s.limit_violations["position"];
         s.ext_torque_max_nm(j) = std::max(s.ext_torque_max_nm(j), std::abs(m.joint_torque_external[j]));
+      }
+      if (still_from >= 0 && m.utime >= still_from) {
+        JointVector q;
+        for (int j = 0; j < kNumJoints; ++j) q(j) = m.joint_position_measured[j];
+        if (!have_q_still) {
+          q_still = q;
+          have_q_still = true;
+          s.still_speed_max_rad_s = s.still_drift_max_rad = 0;
+        }
+        for (int j = 0; j < kNumJoints; ++j)
+          s.still_speed_max_rad_s = std::max(s.still_speed_max_rad_s, std::abs(m.joint_velocity_estimated[j]));
+        s.still_drift_max_rad = std::max(s.still_drift_max_rad, (q - q_still).cwiseAbs().maxCoeff());
       }
       if (s.brakes_utime >= 0 && m.utime >= s.brakes_utime + 200'000) {
         JointVector q;

@@ -90,6 +90,10 @@ struct Summary {
   int64_t brakes_utime = -1;                 //!< [us] first IIWA_FRI_STATE with brakes_engaged
   double braked_speed_max_rad_s = -1;        //!< [rad/s] largest |joint velocity estimated|
   double braked_drift_max_rad = -1;          //!< [rad] largest |q - q(brakes + 0.2 s)|
+  //! The arm from 1 s (robot time) after the first mark to the end, brakes or not (a driver's hold): -1 when
+  //! there is no mark or no status after it.
+  double still_speed_max_rad_s = -1;         //!< [rad/s] largest |joint velocity estimated|
+  double still_drift_max_rad = -1;           //!< [rad] largest |q - q(mark + 1 s)|
   //! [Nm] largest |joint_torque_external| per joint over the run (drake-iiwa-driver exits above its limits)
   JointVector ext_torque_max_nm = JointVector::Zero();
 };

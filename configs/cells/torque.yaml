@@ -1,0 +1,60 @@
+# Cell: the iiwa under drake-iiwa-driver with KUKA's Torque app (FRI TORQUE mode at 5 ms, joint stiffness
+# [1000, 1000, 1000, 500, 500, 500, 500] Nm/rad with a damping ratio of 1.0 on the robot), the controller's
+# configuration for that cell (docs/hardware.md). The robot's impedance carries most of the stiffness, the
+# overlay adds inverse dynamics and a PD on top; the robot's damping (2 zeta sqrt(K M_ii), which depends on
+# the pose) is compensated at its value at the start pose.
+# Flags override: --config, --robot, --profile, --lcm-url, --rt.
+robot: iiwa7                 # configs/robots/<robot>.yaml
+profile: manufacturer        # limit profile of the robot file: manufacturer | seed
+period_us: 5000              # [us] FRI period the watchdog expects (the Torque app)
+
+gains:                       # PD on the tracking error, added to the inverse-dynamics feed-forward
+  kp_nm_per_rad: [400, 400, 250, 250, 100, 50, 25]
+  # kd of joints 3, 5, 7 kept low: higher values made the low-inertia wrist modes (3/5/7 turning against
+  # each other near a stretched wrist) oscillate at the 1 kHz Nyquist rate until the robot faulted on joint
+  # 5 speed (seen in lockstep juggling, move to the catch posture).
+  kd_nms_per_rad: [10, 10, 5, 5, 1, 1, 0.2]
+
+dynamics:
+  robot_compensates_gravity: true   # FRI torque mode: the robot adds g(q) itself, the overlay excludes it
+  evaluate_at: measured             # measured: M(q) qdd_des + C(q, qd) qd; desired: all at the spline state
+  held_mass_kg: 0.024               # [kg] ball at the grasp point while the gripper holds one
+  held_radius_m: 0.02               # [m]
+  # The robot side's joint-impedance damping (as configured on the robot / in sim.yaml fri.damping_nms_rad):
+  # it damps the measured velocity, so the overlay adds D qd_des to keep a moving arm on its plan.
+  robot_damping_nms_per_rad: [30.6, 117.6, 50.2, 42.2, 6.5, 9.3, 2.7]   # 2 sqrt(K M_ii) at the start pose
+
+tolerances:
+  splice_position_rad: 0.002        # a splice may not jump more than this in q ...
+  splice_velocity_rad_s: 0.02       # ... in qd ...
+  splice_acceleration_rad_s2: 0.5   # ... and in qdd
+  range_margin_rad: 0.035           # [rad] kept inside the hard joint ranges (2 deg)
+  limit_tolerance: 0.0              # fraction over the profile's speed / acceleration accepted: none (never loosen a limit)
+
+timeouts:
+  status_ms: 50                     # no IIWA_STATUS for this long: stop commanding, re-latch on return
+  plan_stale_s: 10                  # no PLAN for this long while tracking: come smoothly to rest
+  plan_max_past_s: 0.1              # a PLAN starting earlier than this before the robot clock is rejected
+  plan_max_future_s: 10             # ... or later than this after it
+  first_command_after_s: 0.5        # [s] of statuses before the first command (drake-iiwa-driver exits on one within 0.25 s)
+
+stop:
+  acceleration_fraction: 0.5        # smooth stop uses at most this fraction of the profile's acceleration
+  min_duration_s: 0.2
+
+faults:
+  history_cycles: 500               # cycles written to the dump file on a fault
+  dump_dir: /tmp                    # juggler-controller-fault-<utime>.csv
+  dump_interval_s: 10               # [s] robot time: at most one dump per interval (a fault repeated every cycle
+                                    # is one episode; a stalled controller once wrote 8729 files in 2 min)
+
+status:
+  rate_hz: 50                       # CONTROLLER_STATUS rate (50..100)
+
+realtime:
+  priority: 80                      # SCHED_FIFO priority
+  cpu: 1                            # CPU affinity (-1: none)
+  lock_memory: true                 # mlockall
+
+lcm:
+  url: ""                           # empty: $LCM_DEFAULT_URL, else LCM's default (udpm://239.255.76.67:7667?ttl=0)
