@@ -72,6 +72,24 @@ class Clock {
   std::map<std::string, int64_t> last_;
 };
 
+// How still the arm stays over a window of statuses: the largest |velocity estimate| and the largest distance
+// from the window's first pose (both -1 until the window's first status).
+struct StillnessWindow {
+  bool started = false;
+  JointVector q0 = JointVector::Zero();
+  void add(const juggler::iiwa_status_t& m, double* speed_max, double* drift_max) {
+    JointVector q;
+    for (int j = 0; j < kNumJoints; ++j) q(j) = m.joint_position_measured[j];
+    if (!started) {
+      q0 = q;
+      started = true;
+      *speed_max = *drift_max = 0;
+    }
+    for (int j = 0; j < kNumJoints; ++j) *speed_max = std::max(*speed_max, std::abs(m.joint_velocity_estimated[j]));
+    *drift_max = std::max(*drift_max, (q - q0).cwiseAbs().maxCoeff());
+  }
+};
+
 // The counters of one status channel over the whole run. A restarted process counts from 0 again: when any of
 // its counters goes down, what the process before it had counted is kept and the new counts add to it.
 class RunTotals {
@@ -122,8 +140,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
   int64_t scored_catch_utime = -1;
   juggler::planner_status_t planner{};
   bool have_planner = false, commanding = false;
-  JointVector q_braked = JointVector::Zero(), q_still = JointVector::Zero();
-  bool have_q_braked = false, have_q_still = false;
+  StillnessWindow braked, still;
   // the robot clock when the first mark passed, + 1 s (in lockstep the wall clock stops while a dead
   // participant is waited for)
   int64_t still_from = -1;
@@ -165,30 +182,9 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
           ++s.limit_violations["position"];
         s.ext_torque_max_nm(j) = std::max(s.ext_torque_max_nm(j), std::abs(m.joint_torque_external[j]));
       }
-      if (still_from >= 0 && m.utime >= still_from) {
-        JointVector q;
-        for (int j = 0; j < kNumJoints; ++j) q(j) = m.joint_position_measured[j];
-        if (!have_q_still) {
-          q_still = q;
-          have_q_still = true;
-          s.still_speed_max_rad_s = s.still_drift_max_rad = 0;
-        }
-        for (int j = 0; j < kNumJoints; ++j)
-          s.still_speed_max_rad_s = std::max(s.still_speed_max_rad_s, std::abs(m.joint_velocity_estimated[j]));
-        s.still_drift_max_rad = std::max(s.still_drift_max_rad, (q - q_still).cwiseAbs().maxCoeff());
-      }
-      if (s.brakes_utime >= 0 && m.utime >= s.brakes_utime + 200'000) {
-        JointVector q;
-        for (int j = 0; j < kNumJoints; ++j) q(j) = m.joint_position_measured[j];
-        if (!have_q_braked) {
-          q_braked = q;
-          have_q_braked = true;
-          s.braked_speed_max_rad_s = s.braked_drift_max_rad = 0;
-        }
-        for (int j = 0; j < kNumJoints; ++j)
-          s.braked_speed_max_rad_s = std::max(s.braked_speed_max_rad_s, std::abs(m.joint_velocity_estimated[j]));
-        s.braked_drift_max_rad = std::max(s.braked_drift_max_rad, (q - q_braked).cwiseAbs().maxCoeff());
-      }
+      if (still_from >= 0 && m.utime >= still_from) still.add(m, &s.still_speed_max_rad_s, &s.still_drift_max_rad);
+      if (s.brakes_utime >= 0 && m.utime >= s.brakes_utime + 200'000)
+        braked.add(m, &s.braked_speed_max_rad_s, &s.braked_drift_max_rad);
       continue;
     }
     if (ch == "BALL_TRUTH") {
