@@ -26,6 +26,7 @@ tolerances:
   splice_acceleration_rad_s2: 0.5   # ... and in qdd
   range_margin_rad: 0.035           # [rad] kept inside the hard joint ranges (2 deg)
   limit_tolerance: 0.0              # fraction over the profile's speed / acceleration accepted: none (never loosen a limit)
+  tracking_error_fault_rad: 0.02    # |desired - measured| beyond this while tracking: the robot does not follow; fault, stop
 
 timeouts:
   status_ms: 50                     # no IIWA_STATUS for this long: stop commanding, re-latch on return

@@ -325,6 +325,22 @@ bool Controller::update(const RobotState& s, Command& out) {
       des = stop_.sample(now);
     }
   }
+  // The robot does not follow (a driver holding the arm with its own PD, a collision): fault, come to rest from
+  // where the arm really is instead of winding the PD up against it.
+  if (status_.mode == Mode::kTracking) {
+    const JointVector err = (des.q - s.q).cwiseAbs();
+    int j = 0;
+    if (err.maxCoeff(&j) > config_.tracking_error_fault_rad) {
+      std::snprintf(why, sizeof why, "joint %d tracking error %.1f mrad beyond %.1f: the robot does not follow; stopping",
+                    j + 1, 1e3 * err(j), 1e3 * config_.tracking_error_fault_rad);
+      raise_fault(why);
+      JointSample measured;
+      measured.q = s.q;
+      measured.qd = s.qd;
+      start_stop(now, measured);
+      des = stop_.sample(now);
+    }
+  }
   // Position beyond the ranges (with margin while moving): clamp, fault, hold there.
   if (const auto p = clamp_position_to_range(des.q, lower_, upper_, moving ? config_.range_margin_rad : 0.0)) {
     std::snprintf(why, sizeof why, "desired joint %d position %.4f rad beyond its range, clamped to %.4f", p.joint + 1,

@@ -50,7 +50,10 @@ ControllerConfig load_controller_config(const ConfigNode& root) {
   if (root.has("tolerances")) {
     const auto t = root["tolerances"];
     t.check_keys({"splice_position_rad", "splice_velocity_rad_s", "splice_acceleration_rad_s2", "range_margin_rad",
-                  "limit_tolerance"});
+                  "limit_tolerance", "tracking_error_fault_rad"});
+    c.tracking_error_fault_rad = positive(t, "tracking_error_fault_rad", c.tracking_error_fault_rad);
+    // a safety knob: above 0.2 rad (11 deg) a robot that does not follow is no longer caught in time
+    if (c.tracking_error_fault_rad > 0.2) t["tracking_error_fault_rad"].fail("must be in (0, 0.2] rad");
     c.splice_position_rad = positive(t, "splice_position_rad", c.splice_position_rad);
     c.splice_velocity_rad_s = positive(t, "splice_velocity_rad_s", c.splice_velocity_rad_s);
     c.splice_acceleration_rad_s2 = positive(t, "splice_acceleration_rad_s2", c.splice_acceleration_rad_s2);

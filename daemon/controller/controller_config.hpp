@@ -25,6 +25,9 @@ struct ControllerConfig {
   double splice_acceleration_rad_s2 = 0.5;
   double range_margin_rad = 0.035;          //!< [rad] margin inside the hard joint ranges
   double limit_tolerance = 0.0;             //!< fraction over the profile's speed / acceleration accepted
+  //! [rad] |desired - measured| beyond this on any joint while tracking: the robot is not following (a driver
+  //! holding the arm on its own, a collision): fault, smooth stop from the measured state
+  double tracking_error_fault_rad = 0.02;
   double status_timeout_ms = 50;            //!< [ms] stale status
   //! [s] of statuses (counted at the period) before the first command: drake-iiwa-driver exits on a command
   //! within 0.25 s of its first status

@@ -137,3 +137,15 @@ TEST(RunSummary, ARestartedProcessCountsOnFromWhatItsPredecessorCounted) {
   EXPECT_EQ(s.end.planner_restarts, 1);
   EXPECT_EQ(s.catch_utimes, (std::vector<int64_t>{150'000, 450'000}));
 }
+
+TEST(RunSummary, ALogThatCannotBeReadStillGivesEveryCountAndEveryMark) {
+  // a run whose processes died before the logger wrote anything: the summary says so, with zero counts, and a
+  // reader may look up every violation kind and every fault mark
+  const auto s = juggler::run::summarize_log("/nonexistent/juggler_no_such_log.lcmlog",
+                                             juggler::load_robot("iiwa7", "manufacturer"), {1000, 2000});
+  EXPECT_FALSE(s.log_error.empty());
+  EXPECT_EQ(s.limit_violations.at("velocity"), 0);
+  EXPECT_EQ(s.limit_violations.at("torque"), 0);
+  EXPECT_EQ(s.limit_violations.at("position"), 0);
+  EXPECT_EQ(s.at_marks.size(), 2u);
+}

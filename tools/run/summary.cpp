@@ -118,6 +118,9 @@ class RunTotals {
 
 Summary summarize_log(const std::string& path, const RobotDescription& robot, const std::vector<int64_t>& marks) {
   Summary s;
+  // what every reader of a summary looks up, also when the log cannot be read at all
+  for (const char* k : {"velocity", "torque", "position"}) s.limit_violations.emplace(k, 0);
+  s.at_marks.resize(marks.size());
   std::unique_ptr<lcmtypes::LogReader> log;
   try {
     log = std::make_unique<lcmtypes::LogReader>(path);
@@ -376,7 +379,6 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
   s.perception = perception.finish();
   s.perception_samples = s.perception.flight_matched;
   if (s.perception_samples) s.perception_position_rms_mm = s.perception.flight_rms_mm();
-  for (const char* k : {"velocity", "torque", "position"}) s.limit_violations.emplace(k, 0);
   return s;
 }
 
