@@ -1,8 +1,8 @@
 # Cell: the iiwa under drake-iiwa-driver with KUKA's Torque app (FRI TORQUE mode at 5 ms, joint stiffness
 # [1000, 1000, 1000, 500, 500, 500, 500] Nm/rad with a damping ratio of 1.0 on the robot), the controller's
 # configuration for that cell (docs/hardware.md). The robot's impedance carries most of the stiffness, the
-# overlay adds inverse dynamics and a PD on top; the robot's damping (2 zeta sqrt(K M_ii), which depends on
-# the pose) is compensated at its value at the start pose.
+# overlay adds inverse dynamics and a PD on top and compensates the robot's damping (2 zeta sqrt(K M_ii(q)),
+# which depends on the pose) at the measured pose.
 # Flags override: --config, --robot, --profile, --lcm-url, --rt.
 robot: iiwa7                 # configs/robots/<robot>.yaml
 profile: manufacturer        # limit profile of the robot file: manufacturer | seed
@@ -22,7 +22,9 @@ dynamics:
   held_radius_m: 0.02               # [m]
   # The robot side's joint-impedance damping (as configured on the robot / in sim.yaml fri.damping_nms_rad):
   # it damps the measured velocity, so the overlay adds D qd_des to keep a moving arm on its plan.
-  robot_damping_nms_per_rad: [30.6, 117.6, 50.2, 42.2, 6.5, 9.3, 2.7]   # 2 sqrt(K M_ii) at the start pose
+  # KUKA's joint impedance damps with a ratio: D_i = 2 ratio sqrt(K_i M_ii(q)), compensated at the measured pose
+  robot_damping_ratio: 1.0
+  robot_stiffness_nm_per_rad: [1000, 1000, 1000, 500, 500, 500, 500]
 
 tolerances:
   splice_position_rad: 0.002        # a splice may not jump more than this in q ...

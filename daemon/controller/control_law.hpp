@@ -5,6 +5,8 @@
 #pragma once
 
 #include <kdl/chain.hpp>
+#include <kdl/chaindynparam.hpp>
+#include <kdl/jntspaceinertiamatrix.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <memory>
 
@@ -29,7 +31,12 @@ class ControlLaw {
   std::unique_ptr<KDL::ChainIdSolver_RNE> id_empty_, id_held_;
   KDL::JntArray q_, qd_, qdd_, tau_;
   KDL::Wrenches f_ext_;
-  JointVector kp_, kd_, robot_damping_;
+  //! The robot's damping at q: constant, or damping ratio x 2 sqrt(K M_ii(q)) (M from KDL, without the ball).
+  JointVector robot_damping(const KDL::JntArray& q);
+  JointVector kp_, kd_, robot_damping_, robot_stiffness_;
+  double damping_ratio_;
+  std::unique_ptr<KDL::ChainDynParam> dyn_;
+  KDL::JntSpaceInertiaMatrix mass_;
   bool at_measured_;
 };
 

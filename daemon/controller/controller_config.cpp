@@ -38,8 +38,18 @@ ControllerConfig load_controller_config(const ConfigNode& root) {
   }
   if (root.has("dynamics")) {
     const auto d = root["dynamics"];
-    d.check_keys({"robot_compensates_gravity", "evaluate_at", "held_mass_kg", "held_radius_m", "robot_damping_nms_per_rad"});
+    d.check_keys({"robot_compensates_gravity", "evaluate_at", "held_mass_kg", "held_radius_m", "robot_damping_nms_per_rad",
+                  "robot_damping_ratio", "robot_stiffness_nm_per_rad"});
     if (d.has("robot_damping_nms_per_rad")) c.robot_damping = joints(d["robot_damping_nms_per_rad"]);
+    if (d.has("robot_damping_ratio") != d.has("robot_stiffness_nm_per_rad"))
+      d.fail("robot_damping_ratio and robot_stiffness_nm_per_rad go together");
+    if (d.has("robot_damping_ratio")) {
+      if (d.has("robot_damping_nms_per_rad"))
+        d.fail("robot_damping_nms_per_rad or robot_damping_ratio with robot_stiffness_nm_per_rad, not both");
+      c.robot_damping_ratio = positive(d, "robot_damping_ratio", 0.0);
+      if (c.robot_damping_ratio > 2) d["robot_damping_ratio"].fail("must be in (0, 2]");
+      c.robot_stiffness = joints(d["robot_stiffness_nm_per_rad"]);
+    }
     c.robot_compensates_gravity = d.get("robot_compensates_gravity", c.robot_compensates_gravity);
     const auto at = d.get("evaluate_at", "measured");
     if (at != "measured" && at != "desired") d["evaluate_at"].fail("expected 'measured' or 'desired', found '" + at + "'");

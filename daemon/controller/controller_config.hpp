@@ -18,6 +18,10 @@ struct ControllerConfig {
   bool robot_compensates_gravity = true;    //!< true: the overlay excludes g(q) (FRI torque mode)
   bool dynamics_at_measured = true;         //!< true: M(q), C(q, qd) at the measured state
   JointVector robot_damping = JointVector::Zero();  //!< [Nm s/rad] robot-side impedance damping on qd, compensated
+  //! > 0: the robot's damping is a ratio (KUKA's joint impedance: D_i = 2 ratio sqrt(K_i M_ii(q))) of the
+  //! stiffness below, evaluated every cycle at the measured pose instead of the constant robot_damping
+  double robot_damping_ratio = 0;
+  JointVector robot_stiffness = JointVector::Zero();  //!< [Nm/rad] the robot's joint stiffness (with the ratio)
   double held_mass_kg = 0.024;              //!< [kg] ball model while holding
   double held_radius_m = 0.02;              //!< [m]
   double splice_position_rad = 2e-3;        //!< splice tolerances

@@ -9,6 +9,7 @@
 #include <thread>
 #include <chrono>
 
+#include "control_law.hpp"
 #include "controller_node.hpp"
 #include "helpers.hpp"
 #include "translate.hpp"
@@ -245,6 +246,30 @@ TEST(Allocations, NoneInTheRealLoopOverLcm) {
   EXPECT_GE(node.controller().status().cycles, answered);
   EXPECT_EQ(node.controller().status().activations, 1);  // never went stale while fed
   g_counting_on = true;
+}
+
+TEST(Allocations, NoneInTheControlLawWithTheRobotsDampingRatio) {
+  // The Torque cell compensates the robot's pose-dependent damping: KDL's joint-space inertia every cycle.
+  const auto cfg = load_controller_config_file(JUGGLER_SOURCE_DIR "/configs/cells/torque.yaml");
+  ASSERT_GT(cfg.robot_damping_ratio, 0);
+  ControlLaw law(robot7(), cfg);
+  JointSample des;
+  des.q = home();
+  des.qd = JointVector::Constant(0.3);
+  RobotState meas;
+  meas.q = home();
+  JointVector sum = JointVector::Zero();
+  law.torque(des, meas, false);  // warm-up
+  g_allocations = 0;
+  g_counting_on = true;
+  t_counting = true;
+  for (int i = 0; i < 2000; ++i) {
+    meas.q(1) = home()(1) + 1e-4 * i;
+    sum += law.torque(des, meas, i % 2 == 0);
+  }
+  t_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_TRUE(sum.allFinite());
 }
 
 TEST(Allocations, CounterSeesAllocations) {

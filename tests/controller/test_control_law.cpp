@@ -127,3 +127,31 @@ TEST(ControlLaw, PdActsOnTheTrackingError) {
   EXPECT_NEAR(tau(0), cfg.kp(0) * 0.01, 1e-6 * cfg.kp(0));
   EXPECT_GT(tau(2), 0.0);
 }
+
+TEST(ControlLaw, TheRobotsDampingRatioIsCompensatedAtTheMeasuredPose) {
+  // KUKA's joint impedance damps qd with D_i = 2 ratio sqrt(K_i M_ii(q)): the overlay adds D(q) qd_des, from the
+  // arm's inertia where it is measured (a stretched arm's joint 1 is damped more than a folded one's).
+  const auto rob = robot7();
+  auto with = load_controller_config_file(JUGGLER_SOURCE_DIR "/configs/cells/torque.yaml");
+  auto without = with;
+  without.robot_damping_ratio = 0;
+  without.robot_damping.setZero();
+  ControlLaw a(rob, with), b(rob, without);
+  RobotKinematics kin(rob);
+  JointSample des;
+  des.qd = JointVector::Constant(0.5);
+  JointVector folded = home(), stretched = home();
+  stretched(1) = 1.4;
+  stretched(3) = -0.2;
+  double d1[2] = {0, 0};
+  int k = 0;
+  for (const JointVector& q : {folded, stretched}) {
+    des.q = q;
+    const JointVector diff = a.torque(des, state(0, q), false) - b.torque(des, state(0, q), false);
+    const Eigen::MatrixXd m = kin.mass_matrix(q);
+    for (int i = 0; i < kNumJoints; ++i)
+      EXPECT_NEAR(diff(i), 2 * with.robot_damping_ratio * std::sqrt(with.robot_stiffness(i) * m(i, i)) * 0.5, 1e-9) << i;
+    d1[k++] = diff(0);
+  }
+  EXPECT_GT(d1[1], 1.5 * d1[0]);
+}

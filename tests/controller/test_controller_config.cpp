@@ -51,3 +51,20 @@ TEST(ControllerConfig, SafetyKnobsHaveUpperBoundsAndTheFileMustBeComplete) {
     EXPECT_NE(std::string(x.what()).find("missing required key"), std::string::npos) << x.what();
   }
 }
+
+TEST(ControllerConfig, TheCellsLoadAndTheDriverKnobsAreChecked) {
+  for (const char* cell : {"torque_only", "torque"}) {
+    const auto c = load_controller_config_file(std::string(JUGGLER_SOURCE_DIR "/configs/cells/") + cell + ".yaml");
+    EXPECT_GE(c.first_command_after_s, 0.3) << cell;
+    EXPECT_GT(c.tracking_error_fault_rad, 0) << cell;
+  }
+  EXPECT_EQ(load_controller_config_file(JUGGLER_SOURCE_DIR "/configs/cells/torque.yaml").period_us, 5000);
+  // the driver's start guard is 0.25 s: a first command sooner makes it exit
+  EXPECT_NE(error_of("timeouts: {first_command_after_s: 0.1}").find("timeouts.first_command_after_s"), std::string::npos);
+  EXPECT_NE(error_of("tolerances: {tracking_error_fault_rad: 1}").find("tolerances.tracking_error_fault_rad"),
+            std::string::npos);
+  EXPECT_NE(error_of("dynamics: {robot_damping_ratio: 1}").find("robot_stiffness_nm_per_rad"), std::string::npos);
+  EXPECT_NE(error_of("dynamics: {robot_damping_ratio: 3, robot_stiffness_nm_per_rad: [1, 1, 1, 1, 1, 1, 1]}")
+                .find("dynamics.robot_damping_ratio"),
+            std::string::npos);
+}
