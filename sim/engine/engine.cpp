@@ -26,18 +26,6 @@ FriConfig session_config(const SimConfig& cfg) {
   return f;
 }
 
-JointVector lower_limits(const RobotDescription& r) {
-  JointVector v;
-  for (int i = 0; i < kNumJoints; ++i) v(i) = r.joints[i].lower_rad;
-  return v;
-}
-
-JointVector upper_limits(const RobotDescription& r) {
-  JointVector v;
-  for (int i = 0; i < kNumJoints; ++i) v(i) = r.joints[i].upper_rad;
-  return v;
-}
-
 }  // namespace
 
 Engine::Engine(const SimConfig& cfg)
@@ -46,7 +34,7 @@ Engine::Engine(const SimConfig& cfg)
       d_(mj_makeData(m_.get())),
       ix_(index_model(m_.get(), cfg.model.balls.count, cfg.model.cameras)),
       session_(session_config(cfg), cfg.clock.period_us),
-      driver_(cfg.driver, lower_limits(cfg.robot), upper_limits(cfg.robot)) {
+      driver_(cfg.driver, cfg.robot.lower(), cfg.robot.upper()) {
   substeps_ = static_cast<int>(std::lround(cfg_.clock.period_us * 1e-6 / m_->opt.timestep));
   if (substeps_ < 1) throw std::invalid_argument("sim: the FRI period is shorter than the timestep");
   const int nb = cfg_.model.balls.count;
