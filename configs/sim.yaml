@@ -53,6 +53,22 @@ wsg:
   initial_opening_mm: 110
   initial_force_n: 40
 
+wsg_driver:                   # optional: the WSG's LCM client (docs/sim.md "drake-schunk-driver emulated"); --wsg-driver / --wsg-loop-ms override
+  model: ideal                # ideal (every command at once, the finger gap published) | drake_schunk_driver (emulated)
+  loop_ms: 50                 # the driver's sleep after each pass (stock usleep(50000)): status rate, command pick-up
+  gripper_update_ms: 20       # the WSG pushes width, speed and force this often (the driver's kUpdatePeriodMs)
+  force_deadband_n: 5         # a command is sent on when its force is this far off the measured one (or it reverses a move)
+  base_offset_mm: 7           # base separation minus finger gap (~110 vs ~103 mm fully open, the WSG's hard fingers)
+  max_force_n: 120            # commanded force capped here (the WSG 50's overdrive force)
+  home_at_start: true         # home (close, then open) before listening to LCM
+  home_timeout_s: 4           # the driver waits this long for each homing reply
+  home_settle_ms: 100         # emulation: a homing leg replies after the fingers rested this long ...
+  home_rest_speed_mm_s: 1     # ... at or below this speed
+  home_force_n: 40            # emulation: the force of the homing moves
+  speed_from_pushes: true     # emulation: the speed the gripper pushes is its opening's change since the last push
+                              # (a squeezed ball's fingers vibrate at up to 150 mm/s over micrometres here) ...
+  speed_resolution_mm_s: 0.1  # ... rounded to this: the WSG at rest on a ball reports 0, so its force reads < 0
+
 balls:                        # squash balls
   count: 3
   radius_m: 0.02

@@ -34,7 +34,8 @@ Engine::Engine(const SimConfig& cfg)
       d_(mj_makeData(m_.get())),
       ix_(index_model(m_.get(), cfg.model.balls.count, cfg.model.cameras)),
       session_(session_config(cfg), cfg.clock.period_us),
-      driver_(cfg.driver, cfg.robot.lower(), cfg.robot.upper()) {
+      driver_(cfg.driver, cfg.robot.lower(), cfg.robot.upper()),
+      wsg_driver_(cfg.wsg_driver) {
   substeps_ = static_cast<int>(std::lround(cfg_.clock.period_us * 1e-6 / m_->opt.timestep));
   if (substeps_ < 1) throw std::invalid_argument("sim: the FRI period is shorter than the timestep");
   const int nb = cfg_.model.balls.count;
@@ -83,7 +84,8 @@ void Engine::reset_state() {
   for (int k = 0; k < 2; ++k) d_->qpos[ix_.finger_qpos[k]] = half;
   wsg_ref_half_m_ = half;
   wsg_ref_vel_ = 0;
-  wsg_cmd_ = WsgCommand{utime_, cfg_.wsg.initial_opening_mm, cfg_.wsg.initial_force_n};
+  wsg_move_ = WsgMove{cfg_.wsg.initial_opening_mm, cfg_.wsg.initial_force_n, cfg_.robot.gripper.speed_max_mm_s};
+  wsg_driver_.restart();  // the gripper's driver process starts with the cell (it homes first)
   finger_force_ = {0, 0};
   mj_forward(m_.get(), d_.get());
   grasp_prev_ = grasp_point();
@@ -199,12 +201,19 @@ std::string Engine::submit_arm_command(const ArmCommand& cmd) {
 std::string Engine::submit_wsg_command(const WsgCommand& cmd) {
   const auto& g = cfg_.robot.gripper;
   if (!std::isfinite(cmd.target_mm) || !std::isfinite(cmd.force_n)) return "non-finite target_position_mm or force";
+  if (emulates_wsg_driver()) {
+    // drake-schunk-driver checks nothing (it caps the target at the stroke and takes |force|, capped at the
+    // overdrive force); what it cannot pass on (a non-finite value) is refused above. A homing driver is not
+    // yet subscribed: the command is lost, not refused.
+    if (!wsg_driver_.on_command(cmd)) ++wsg_commands_lost_;
+    return "";
+  }
   if (cmd.target_mm < g.stroke_min_mm || cmd.target_mm > g.stroke_max_mm)
     return "target_position_mm " + fmt(cmd.target_mm, 1) + " outside [" + fmt(g.stroke_min_mm, 0) + ", " +
            fmt(g.stroke_max_mm, 0) + "]";
   if (cmd.force_n < 0 || cmd.force_n > g.force_max_n)
     return "force " + fmt(cmd.force_n, 1) + " N outside [0, " + fmt(g.force_max_n, 0) + "]";
-  wsg_cmd_ = cmd;
+  wsg_move_ = WsgMove{cmd.target_mm, cmd.force_n, g.speed_max_mm_s};
   return "";
 }
 
@@ -269,10 +278,11 @@ void Engine::apply_arm_control(const JointVector& g) {
 void Engine::apply_wsg_control(const std::array<double, 2>& finger_gravity) {
   const auto& g = cfg_.robot.gripper;
   const double dt = m_->opt.timestep;
-  const double target = std::clamp(0.5e-3 * wsg_cmd_.target_mm, 0.5e-3 * g.stroke_min_mm, 0.5e-3 * g.stroke_max_mm);
-  const double force = std::clamp(wsg_cmd_.force_n, g.force_min_n, g.force_max_n);
-  // Reference: trapezoidal profile, opening speed <= speed_max and acceleration <= accel_max (per finger half).
-  const double vmax = 0.5e-3 * g.speed_max_mm_s, amax = 0.5e-3 * g.accel_max_mm_s2;
+  const double target = std::clamp(0.5e-3 * wsg_move_.target_gap_mm, 0.5e-3 * g.stroke_min_mm, 0.5e-3 * g.stroke_max_mm);
+  const double force = std::clamp(wsg_move_.force_n, g.force_min_n, g.force_max_n);
+  // Reference: trapezoidal profile, speed <= the move's (at most speed_max), acceleration <= accel_max (per finger half).
+  const double vmax = 0.5e-3 * std::clamp(wsg_move_.speed_mm_s, g.speed_min_mm_s, g.speed_max_mm_s);
+  const double amax = 0.5e-3 * g.accel_max_mm_s2;
   const double err = target - wsg_ref_half_m_;
   const double v_des = std::copysign(std::min(vmax, std::sqrt(2 * amax * std::abs(err))), err);
   wsg_ref_vel_ += std::clamp(v_des - wsg_ref_vel_, -amax * dt, amax * dt);
@@ -389,11 +399,26 @@ void Engine::update_status() {
     if (!safe) driver_exited();
   }
 
+  update_wsg_status();
+}
+
+void Engine::update_wsg_status() {
   const double hl = d_->qpos[ix_.finger_qpos[0]], hr = d_->qpos[ix_.finger_qpos[1]];
-  wsg_status_.utime = utime_;
-  wsg_status_.position_mm = 1e3 * (hl + hr);
-  wsg_status_.speed_mm_s = 1e3 * (d_->qvel[ix_.finger_dof[0]] + d_->qvel[ix_.finger_dof[1]]);
-  wsg_status_.force_n = std::max(0.0, -0.5 * (finger_force_[0] + finger_force_[1]));
+  GripperState g;
+  g.gap_mm = 1e3 * (hl + hr);
+  g.speed_mm_s = 1e3 * (d_->qvel[ix_.finger_dof[0]] + d_->qvel[ix_.finger_dof[1]]);
+  g.force_n = std::max(0.0, -0.5 * (finger_force_[0] + finger_force_[1]));
+  if (!emulates_wsg_driver()) {
+    wsg_status_ = WsgStatus{utime_, g.gap_mm, g.force_n, g.speed_mm_s};
+    wsg_status_due_ = utime_ % cfg_.clock.wsg_status_period_us < cfg_.clock.period_us;
+    return;
+  }
+  // The driver's pass at this instant: it has heard every command that arrived before it, sends the gripper a
+  // move (applied from this period on) and publishes what the gripper last pushed.
+  const WsgDriver::Pass p = wsg_driver_.step(utime_, g);
+  if (p.moved) wsg_move_ = p.move;
+  wsg_status_due_ = p.ran;
+  if (p.ran) wsg_status_ = p.status;
 }
 
 std::vector<SimEvent> Engine::take_events() {

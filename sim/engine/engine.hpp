@@ -13,6 +13,7 @@
 #include "sim_config.hpp"
 #include "sim_model.hpp"
 #include "sim_types.hpp"
+#include "wsg_driver.hpp"
 
 namespace juggler::sim {
 
@@ -32,7 +33,8 @@ class Engine {
   enum class Ignored { kNo, kStartGuard, kLate };
   //! kStartGuard: refused only by the start guard; kLate: it answers a status older than fri.command_max_age_ms.
   Ignored last_ignored() const { return last_ignored_; }
-  //! Offers a SCHUNK_WSG_COMMAND; returns "" if accepted, else the reason.
+  //! Offers a SCHUNK_WSG_COMMAND; returns "" if accepted, else the reason. Through the emulated
+  //! drake-schunk-driver a well-formed command is "" even when the homing driver does not hear it (counted).
   std::string submit_wsg_command(const WsgCommand& cmd);
   //! Applies a SIM_CONTROL request (RESET, LAUNCH, PERTURB, LAUNCH_TO_GRIPPER); "" or the reason.
   std::string control(const ControlRequest& req);
@@ -45,6 +47,14 @@ class Engine {
 
   const ArmStatus& arm_status() const { return arm_status_; }
   const WsgStatus& wsg_status() const { return wsg_status_; }
+  //! SCHUNK_WSG_STATUS goes out for the current instant: every clock.wsg_status_period_us (ideal), or when the
+  //! emulated drake-schunk-driver ran a pass (its loop; none while it homes).
+  bool wsg_status_due() const { return wsg_status_due_; }
+  //! The WSG's LCM client is drake-schunk-driver emulated (wsg_driver.model drake_schunk_driver).
+  bool emulates_wsg_driver() const { return cfg_.wsg_driver.model == WsgDriverModel::kDrake; }
+  const WsgDriver& wsg_driver() const { return wsg_driver_; }
+  //! SCHUNK_WSG_COMMANDs the emulated driver did not hear (it was homing, not yet subscribed).
+  int64_t wsg_commands_lost() const { return wsg_commands_lost_; }
   const FriState& fri_state() const { return session_.state(); }
   //! The FRI client: drake-iiwa-driver emulated (driver.model drake_iiwa_driver) or the simulator's ideal one.
   bool emulates_driver() const { return cfg_.driver.model == DriverModel::kDrake; }
@@ -77,6 +87,8 @@ class Engine {
   JointVector gravity_torque(std::array<double, 2>& finger_gravity);
   void apply_arm_control(const JointVector& g);
   void apply_wsg_control(const std::array<double, 2>& finger_gravity);
+  //! The WSG's true state and what its LCM client publishes for it at the current instant.
+  void update_wsg_status();
   void lock_arm();
   //! The emulated driver exited: brakes on (the robot's app ends with the FRI connection), a FAULT event.
   void driver_exited();
@@ -121,7 +133,10 @@ class Engine {
   Ignored last_ignored_ = Ignored::kNo;
   int64_t last_answered_utime_ = -1;  //!< [us] the status the newest accepted command answered
 
-  WsgCommand wsg_cmd_;
+  WsgDriver wsg_driver_;
+  WsgMove wsg_move_;                 // what the gripper servos to: the command (ideal) or the driver's last move
+  bool wsg_status_due_ = false;
+  int64_t wsg_commands_lost_ = 0;
   double wsg_ref_half_m_ = 0.055;    // servo reference per finger [m] (speed and acceleration limited)
   double wsg_ref_vel_ = 0;           // [m/s]
   std::array<double, 2> finger_force_{};  // [N] servo force per finger (without gravity compensation)

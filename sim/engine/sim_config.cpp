@@ -73,6 +73,40 @@ void load_driver(const ConfigNode& n, IiwaDriverConfig& c) {
   if (!(c.velocity_cutoff_hz > 0 && c.velocity_cutoff_hz <= 1000)) n["velocity_cutoff_hz"].fail("must be in (0, 1000] Hz");
 }
 
+void load_wsg_driver(const ConfigNode& n, WsgDriverConfig& c) {
+  n.check_keys({"model", "loop_ms", "gripper_update_ms", "force_deadband_n", "base_offset_mm", "max_force_n",
+                "home_at_start", "home_timeout_s", "home_settle_ms", "home_rest_speed_mm_s", "home_force_n",
+                "speed_from_pushes", "speed_resolution_mm_s"});
+  const std::string model = n["model"].as_string();
+  if (!parse_wsg_driver_model(model, c.model))
+    n["model"].fail("expected 'ideal' or 'drake_schunk_driver', found '" + model + "'");
+  auto ms = [&](const char* key, int64_t def_us, double lo, double hi) {
+    const double v = n.get(key, def_us * 1e-3);
+    if (!(v >= lo && v <= hi)) n[key].fail("must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] ms");
+    return static_cast<int64_t>(std::llround(v * 1e3));
+  };
+  c.loop_period_us = ms("loop_ms", c.loop_period_us, 1, 1000);  // usleep(50000) stock; a pass needs a period
+  c.gripper_update_period_us = ms("gripper_update_ms", c.gripper_update_period_us, 0, 1000);  // 0: every step
+  c.home_settle_us = ms("home_settle_ms", c.home_settle_us, 0, 10000);
+  c.force_deadband_n = n.get("force_deadband_n", c.force_deadband_n);
+  if (!(c.force_deadband_n >= 0 && c.force_deadband_n <= 80)) n["force_deadband_n"].fail("must be in [0, 80] N");
+  c.base_offset_mm = n.get("base_offset_mm", c.base_offset_mm);
+  if (!(c.base_offset_mm >= 0 && c.base_offset_mm <= 50)) n["base_offset_mm"].fail("must be in [0, 50] mm");
+  c.max_force_n = n.get("max_force_n", c.max_force_n);
+  if (!(c.max_force_n >= 5 && c.max_force_n <= 200)) n["max_force_n"].fail("must be in [5, 200] N");
+  c.home_at_start = n.get("home_at_start", c.home_at_start);
+  const double timeout_s = n.get("home_timeout_s", c.home_timeout_us * 1e-6);
+  if (!(timeout_s > 0 && timeout_s <= 60)) n["home_timeout_s"].fail("must be in (0, 60] s");
+  c.home_timeout_us = static_cast<int64_t>(std::llround(timeout_s * 1e6));
+  c.home_rest_speed_mm_s = n.get("home_rest_speed_mm_s", c.home_rest_speed_mm_s);
+  if (!(c.home_rest_speed_mm_s > 0 && c.home_rest_speed_mm_s <= 100)) n["home_rest_speed_mm_s"].fail("must be in (0, 100] mm/s");
+  c.home_force_n = n.get("home_force_n", c.home_force_n);
+  if (!(c.home_force_n >= 5 && c.home_force_n <= 80)) n["home_force_n"].fail("must be in [5, 80] N (the WSG 50's grip force)");
+  c.speed_from_pushes = n.get("speed_from_pushes", c.speed_from_pushes);
+  c.speed_resolution_mm_s = n.get("speed_resolution_mm_s", c.speed_resolution_mm_s);
+  if (!(c.speed_resolution_mm_s >= 0 && c.speed_resolution_mm_s <= 10)) n["speed_resolution_mm_s"].fail("must be in [0, 10] mm/s");
+}
+
 void load_clock(const ConfigNode& n, ClockConfig& c) {
   n.check_keys({"mode", "period_us", "wsg_status_period_us", "lockstep_timeout_s", "lockstep_drop_after", "participants", "duration_s"});
   const std::string mode = n["mode"].as_string();
@@ -109,7 +143,7 @@ CameraSpec load_camera(const ConfigNode& n) {
 
 SimConfig load_sim_config(const ConfigNode& root) {
   root.check_keys({"robot", "profile", "initial_q_deg", "seed", "lcm_url", "timestep_s", "contact_timeconst_s",
-                   "floor", "clock", "fri", "driver", "wsg", "balls", "launcher", "events", "cameras", "faults"});
+                   "floor", "clock", "fri", "driver", "wsg", "wsg_driver", "balls", "launcher", "events", "cameras", "faults"});
   SimConfig c;
   c.robot_name = root["robot"].as_string();
   c.profile = root["profile"].as_string();
@@ -124,6 +158,7 @@ SimConfig load_sim_config(const ConfigNode& root) {
   load_clock(root["clock"], c.clock);
   load_fri(root["fri"], c.fri);
   if (root.has("driver")) load_driver(root["driver"], c.driver);
+  if (root.has("wsg_driver")) load_wsg_driver(root["wsg_driver"], c.wsg_driver);
 
   auto w = root["wsg"];
   w.check_keys({"kp_n_m", "kd_ns_m", "initial_opening_mm", "initial_force_n"});
@@ -207,6 +242,12 @@ void finish_sim_config(SimConfig& c) {
   const auto& g = c.robot.gripper;
   if (c.wsg.initial_opening_mm < g.stroke_min_mm || c.wsg.initial_opening_mm > g.stroke_max_mm)
     throw ConfigError(where + "wsg.initial_opening_mm: outside the stroke");
+  c.wsg_driver.stroke_mm = g.stroke_max_mm;        // the driver reads the gripper's limits from the gripper
+  c.wsg_driver.max_speed_mm_s = g.speed_max_mm_s;
+  c.wsg_driver.host_clock_offset_us = c.driver.model == DriverModel::kDrake ? c.driver.host_clock_offset_us : 0;
+  if (c.wsg_driver.model == WsgDriverModel::kDrake && c.wsg_driver.loop_period_us < c.clock.period_us)
+    throw ConfigError(where + "wsg_driver.loop_ms: shorter than the simulator's period (" +
+                      std::to_string(c.clock.period_us) + " us): a pass runs at most once per period");
   try {
     make_mjcf(c.robot, c.model);  // validates the model options
   } catch (const std::invalid_argument& e) {

@@ -10,6 +10,7 @@
 #include "iiwa_driver.hpp"
 #include "robot_description.hpp"
 #include "sim_model.hpp"
+#include "wsg_driver.hpp"
 
 namespace juggler::sim {
 
@@ -73,6 +74,9 @@ struct SimConfig {
   FriConfig fri;
   IiwaDriverConfig driver;            //!< the FRI client: the simulator's ideal one or drake-iiwa-driver emulated
   WsgConfig wsg;
+  //! The WSG's LCM client: the simulator's ideal one or drake-schunk-driver emulated (its stroke and speed are
+  //! the robot description's gripper's, its host clock drake-iiwa-driver's when that is emulated: one host)
+  WsgDriverConfig wsg_driver;
   ClockConfig clock;
   LauncherConfig launcher;
   EventConfig events;

@@ -6,6 +6,13 @@
 
 namespace juggler::sim {
 
+bool parse_wsg_driver_model(const std::string& name, WsgDriverModel& out) {
+  if (name == "ideal") out = WsgDriverModel::kIdeal;
+  else if (name == "drake_schunk_driver") out = WsgDriverModel::kDrake;
+  else return false;
+  return true;
+}
+
 WsgDriver::WsgDriver(const WsgDriverConfig& cfg) : cfg_(cfg) { restart(); }
 
 void WsgDriver::restart() {
@@ -15,6 +22,7 @@ void WsgDriver::restart() {
   executing_target_mm_ = 0;        // it believes the gripper executes a move to 0 mm until it sends one
   seen_ = GripperState();
   next_update_us_ = -1;
+  pushed_us_ = -1;
   next_pass_us_ = std::numeric_limits<int64_t>::min();
   leg_start_us_ = 0;
   rest_since_us_ = -1;
@@ -39,7 +47,13 @@ WsgDriver::Pass WsgDriver::step(int64_t now_us, const GripperState& g) {
   // The gripper pushes its width, speed and force at a fixed interval; the driver only knows the last push.
   const int64_t up = cfg_.gripper_update_period_us;
   if (up <= 0 || next_update_us_ < 0 || now_us >= next_update_us_) {
+    const GripperState before = seen_;
     seen_ = g;
+    if (cfg_.speed_from_pushes && pushed_us_ >= 0 && now_us > pushed_us_)  // the encoder's change since the last push
+      seen_.speed_mm_s = (g.gap_mm - before.gap_mm) / (1e-6 * static_cast<double>(now_us - pushed_us_));
+    pushed_us_ = now_us;
+    const double res = cfg_.speed_resolution_mm_s;
+    if (res > 0) seen_.speed_mm_s = res * std::round(seen_.speed_mm_s / res);
     if (next_update_us_ < 0) next_update_us_ = now_us;
     while (up > 0 && next_update_us_ <= now_us) next_update_us_ += up;
   }

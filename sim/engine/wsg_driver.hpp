@@ -7,10 +7,19 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "sim_types.hpp"
 
 namespace juggler::sim {
+
+//! Who stands between SCHUNK_WSG_COMMAND / SCHUNK_WSG_STATUS and the simulated WSG.
+enum class WsgDriverModel : int8_t {
+  kIdeal = 0,  //!< the simulator's own: every command taken at once, the true finger gap published
+  kDrake = 1,  //!< drake-schunk-driver's behaviour, as emulated by WsgDriver
+};
+//! "ideal" | "drake_schunk_driver"; false for anything else.
+bool parse_wsg_driver_model(const std::string& name, WsgDriverModel& out);
 
 //! The simulated gripper's true state, in the simulator's convention.
 struct GripperState {
@@ -21,6 +30,7 @@ struct GripperState {
 
 //! drake-schunk-driver's constants, the WSG 50's limits as it reads them, and the emulation's own knobs.
 struct WsgDriverConfig {
+  WsgDriverModel model = WsgDriverModel::kIdeal;  //!< whether the engine puts this driver in the loop
   int64_t loop_period_us = 50000;         //!< [us] sleep after each pass (stock usleep(50000))
   int64_t gripper_update_period_us = 20000;  //!< [us] the WSG pushes width/speed/force this often; 0: every step
   double force_deadband_n = 5;            //!< [N] resend when |commanded - measured force| exceeds this
@@ -35,6 +45,12 @@ struct WsgDriverConfig {
   int64_t home_settle_us = 100000;        //!< [us] a homing leg is done after the fingers rested this long
   double home_rest_speed_mm_s = 1;        //!< [mm/s] |speed| at or below this is at rest
   double home_force_n = 40;               //!< [N] force of the homing moves (the gripper's own default)
+  //! The gripper's pushed speed is its opening's change since the previous push over that interval (an encoder
+  //! difference), not the instantaneous rate: the simulated fingers squeezing a ball vibrate in the soft contacts
+  //! at up to 150 mm/s over micrometres, which the WSG's speed at rest on a ball (0) does not show.
+  bool speed_from_pushes = true;
+  //! [mm/s] ... rounded to this (0: unrounded): a squeezed ball's fingers creep, and a WSG at rest reports 0.
+  double speed_resolution_mm_s = 0.1;
 };
 
 //! A move the gripper must now servo to (a WSG pre-position, clamp on block).
@@ -85,6 +101,7 @@ class WsgDriver {
   double executing_target_mm_ = 0;
   GripperState seen_;                 // the gripper's last pushed update
   int64_t next_update_us_ = -1;
+  int64_t pushed_us_ = -1;            // when seen_ was pushed
   int64_t next_pass_us_ = 0;
   int64_t leg_start_us_ = 0, rest_since_us_ = -1;
 };

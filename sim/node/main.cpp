@@ -64,6 +64,10 @@ int main(int argc, char** argv) {
   std::string driver, kuka_app;
   app.add_option("--driver", driver, "FRI client: ideal (the simulator's own) | drake_iiwa_driver (emulated; docs/sim.md)");
   app.add_option("--app", kuka_app, "with drake_iiwa_driver: the KUKA app, torque_only (1 ms) | torque | position (5 ms)");
+  std::string wsg_driver;
+  double wsg_loop_ms = -1;
+  app.add_option("--wsg-driver", wsg_driver, "WSG client: ideal (the simulator's own) | drake_schunk_driver (emulated; docs/sim.md)");
+  app.add_option("--wsg-loop-ms", wsg_loop_ms, "with drake_schunk_driver: its loop period in ms (stock 50)")->check(CLI::Range(1.0, 1000.0));
   CLI11_PARSE(app, argc, argv);
 
   juggler::sim::SimConfig cfg;
@@ -83,6 +87,9 @@ int main(int argc, char** argv) {
       cfg.clock.period_us = juggler::sim::app_period_us(cfg.driver.app);  // the app sets the FRI period
     }
     if (period_us > 0) cfg.clock.period_us = period_us;
+    if (!wsg_driver.empty() && !juggler::sim::parse_wsg_driver_model(wsg_driver, cfg.wsg_driver.model))
+      throw juggler::ConfigError("--wsg-driver: expected ideal or drake_schunk_driver, found '" + wsg_driver + "'");
+    if (wsg_loop_ms > 0) cfg.wsg_driver.loop_period_us = std::llround(wsg_loop_ms * 1e3);
     if (balls >= 0) cfg.model.balls.count = balls;
     if (duration >= 0) cfg.clock.duration_s = duration;
     if (!lcm_url.empty()) cfg.lcm_url = lcm_url;

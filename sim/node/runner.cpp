@@ -189,7 +189,7 @@ void Runner::publish_outputs() {
       out_.publish("IIWA_STATUS_TELEMETRY", &telemetry_msg_);
     }
   }
-  if (engine_.utime() % clock_.wsg_status_period_us < engine_.period_us()) out_.publish("SCHUNK_WSG_STATUS", &wsg_msg_);
+  if (engine_.wsg_status_due()) out_.publish("SCHUNK_WSG_STATUS", &wsg_msg_);
   if (publish_truth_) {
     to_lcm(engine_.utime(), engine_.balls(), truth_msg_);
     out_.publish("BALL_TRUTH", &truth_msg_);

@@ -15,6 +15,8 @@ WsgDriverConfig bare() {
   WsgDriverConfig c;
   c.home_at_start = false;
   c.gripper_update_period_us = 0;
+  c.speed_from_pushes = false;
+  c.speed_resolution_mm_s = 0;
   return c;
 }
 
@@ -124,6 +126,46 @@ TEST(WsgDriver, ForceIsNegativeUnlessTheFingersOpen) {
     EXPECT_DOUBLE_EQ(p.status.force_n, v > 0 ? 25 : -25) << "speed " << v;
     EXPECT_DOUBLE_EQ(p.status.speed_mm_s, v);
   }
+}
+
+TEST(WsgDriver, TheGrippersSpeedIsRoundedSoFingersAtRestOnABallReadANegativeForce) {
+  WsgDriverConfig c = bare();
+  c.speed_resolution_mm_s = 0.1;
+  for (double v : {1e-9, -1e-9, 0.04}) {  // a squeezed ball's creep: at rest for the WSG
+    WsgDriver d(c);
+    const auto p = d.step(0, at(40, 10, v));
+    EXPECT_EQ(p.status.speed_mm_s, 0.0) << v;
+    EXPECT_DOUBLE_EQ(p.status.force_n, -10) << v;
+  }
+  WsgDriver d(c);
+  const auto p = d.step(0, at(40, 10, 0.26));
+  EXPECT_NEAR(p.status.speed_mm_s, 0.3, 1e-12);
+  EXPECT_DOUBLE_EQ(p.status.force_n, 10);
+}
+
+TEST(WsgDriver, TheGrippersSpeedIsItsOpeningsChangeBetweenPushes) {
+  WsgDriverConfig c = bare();
+  c.gripper_update_period_us = 20000;
+  c.loop_period_us = 20000;  // a pass at every push
+  c.speed_from_pushes = true;
+  c.speed_resolution_mm_s = 0.1;
+  WsgDriver d(c);
+  // fingers on a ball, vibrating: +-150 mm/s at every instant, the opening within half a micrometre
+  int passes = 0;
+  for (int64_t now = 0; now <= 100000; now += 1000) {
+    const bool odd = (now / 1000) % 2;
+    const auto p = d.step(now, at(40 - (odd ? 0 : 0.5e-3), 10, odd ? 150.0 : -150.0));
+    if (!p.ran || now == 0) continue;  // the first push has no previous one: the rate at that instant
+    ++passes;
+    EXPECT_EQ(p.status.speed_mm_s, 0.0) << "t = " << now;  // at rest for the WSG ...
+    EXPECT_DOUBLE_EQ(p.status.force_n, -10) << "t = " << now;  // ... so the force reads negative
+  }
+  EXPECT_EQ(passes, 5);
+  // opening 10 mm over one 20 ms push interval: 500 mm/s, whatever the rate at that instant
+  for (int64_t now = 101000; now < 120000; now += 1000) d.step(now, at(40, 0, 0));
+  const auto p = d.step(120000, at(50, 0, 3));
+  ASSERT_TRUE(p.ran);
+  EXPECT_NEAR(p.status.speed_mm_s, 500, 1e-9);
 }
 
 TEST(WsgDriver, CommandedForceIsAbsoluteAndCappedAndPositionCappedAtTheStroke) {
