@@ -55,3 +55,7 @@ realtime:
 
 lcm:
   url: ""                           # empty: $LCM_DEFAULT_URL, else LCM's default (udpm://239.255.76.67:7667?ttl=0)
+
+gripper:                            # the cell's WSG driver: how it speaks of the opening, when commands go (perception reads it too)
+  base_offset_mm: 0                 # the simulator's ideal WSG: targets and status in finger gap
+  command_lead_ms: 0                # the ideal WSG takes a command at once

@@ -59,3 +59,7 @@ realtime:
 
 lcm:
   url: ""                           # empty: $LCM_DEFAULT_URL, else LCM's default (udpm://239.255.76.67:7667?ttl=0)
+
+gripper:                            # the cell's WSG driver: how it speaks of the opening, when commands go (perception reads it too)
+  base_offset_mm: 7                 # drake-schunk-driver: base separation = finger gap + 7 mm (110 vs 103 mm fully open)
+  command_lead_ms: 25               # half of drake-schunk-driver's 50 ms loop: a command acts within +-25 ms of its time

@@ -178,9 +178,11 @@ JointSample Controller::advance(std::int64_t now) {
 
 void Controller::fire_events(std::int64_t now) {
   int fired = 0;
-  while (fired < num_events_ && events_[fired].utime <= now) {
+  const auto lead_us = static_cast<std::int64_t>(config_.gripper.command_lead_ms * 1e3);
+  while (fired < num_events_ && events_[fired].utime - lead_us <= now) {
     const auto& e = events_[fired];
-    if (num_due_ < kMaxQueuedEvents) due_[num_due_++] = GripperCommand{now, e.width_mm, e.force_n};
+    if (num_due_ < kMaxQueuedEvents)
+      due_[num_due_++] = GripperCommand{now, config_.gripper.to_driver_mm(e.width_mm), e.force_n};
     holding_ = e.close && e.holds_mass;
     ++fired;
   }

@@ -24,7 +24,7 @@ double positive(const ConfigNode& parent, const std::string& key, double def, bo
 ControllerConfig load_controller_config(const ConfigNode& root) {
   ControllerConfig c;
   const std::vector<std::string> sections = {"robot", "profile", "period_us", "gains", "dynamics", "tolerances", "timeouts", "stop", "faults",
-                   "status", "realtime", "lcm"};
+                   "status", "realtime", "lcm", "gripper"};
   root.check_keys(sections);
   root.check_complete(sections);
   c.robot = root.get("robot", c.robot);
@@ -115,6 +115,7 @@ ControllerConfig load_controller_config(const ConfigNode& root) {
     c.rt_cpu = r.get("cpu", c.rt_cpu);
     c.rt_lock_memory = r.get("lock_memory", c.rt_lock_memory);
   }
+  if (root.has("gripper")) c.gripper = load_gripper_driver_config(root["gripper"]);
   if (root.has("lcm")) {
     const auto l = root["lcm"];
     l.check_keys({"url"});

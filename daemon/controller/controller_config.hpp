@@ -4,6 +4,7 @@
 #include <string>
 
 #include "config.hpp"
+#include "gripper_driver.hpp"
 #include "robot_description.hpp"
 
 namespace juggler {
@@ -24,6 +25,8 @@ struct ControllerConfig {
   JointVector robot_stiffness = JointVector::Zero();  //!< [Nm/rad] the robot's joint stiffness (with the ratio)
   double held_mass_kg = 0.024;              //!< [kg] ball model while holding
   double held_radius_m = 0.02;              //!< [m]
+  //! The cell's WSG driver: gripper targets go out as it takes them (drake-schunk-driver: base separation)
+  GripperDriverConfig gripper;
   double splice_position_rad = 2e-3;        //!< splice tolerances
   double splice_velocity_rad_s = 2e-2;
   double splice_acceleration_rad_s2 = 0.5;

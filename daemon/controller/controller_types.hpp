@@ -37,14 +37,14 @@ struct Command {
 //! A timed gripper command (SCHUNK_WSG_COMMAND).
 struct GripperCommand {
   std::int64_t utime = 0;     //!< [us] robot clock at which it was due
-  double width_mm = 0;        //!< [mm] target opening
+  double width_mm = 0;        //!< [mm] target as the cell's WSG driver takes it (finger gap + gripper.base_offset_mm)
   double force_n = 0;         //!< [N] grip force
 };
 
 //! A gripper event of a plan, as queued in the controller.
 struct GripperEvent {
   std::int64_t utime = 0;     //!< [us] when to send it
-  double width_mm = 0;        //!< [mm]
+  double width_mm = 0;        //!< [mm] finger gap
   double force_n = 0;         //!< [N]
   std::int32_t ball_id = -1;  //!< ball concerned, -1 none
   bool close = false;         //!< true: CLOSE (start holding), false: OPEN (release)

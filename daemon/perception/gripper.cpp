@@ -28,7 +28,7 @@ GripperState gripper_state(const Eigen::Isometry3d& world_from_grasp, const Eige
                            double min_force_n) {
   GripperState s;
   s.valid = true;
-  s.holding = std::abs(opening_mm - 2000.0 * ball_radius_m) < tol_mm && force_n >= min_force_n;
+  s.holding = std::abs(opening_mm - 2000.0 * ball_radius_m) < tol_mm && std::abs(force_n) >= min_force_n;
   s.grasp_point_m = world_from_grasp.translation();
   s.rotation = world_from_grasp.linear();
   s.velocity_mps = grasp_twist.head<3>();

@@ -15,9 +15,11 @@ namespace juggler::perception {
 std::vector<ExclusionBox> gripper_boxes(const GripperDescription& g, const Eigen::Isometry3d& world_from_grasp,
                                         double opening_mm, double margin_m = 0.004);
 
-//! Gripper state for the tracker: holding when the opening is within `tol_mm` of the ball's diameter and the
-//! fingers squeeze with at least `min_force_n` (a gripper closed on nothing stops at its target with no force,
-//! which may be a ball's width too). `grasp_twist` is (linear [m/s], angular [rad/s]) of the grasp frame, world.
+//! Gripper state for the tracker: holding when the opening (finger gap) is within `tol_mm` of the ball's diameter
+//! and the fingers squeeze with at least `min_force_n` (a gripper closed on nothing stops at its target with no
+//! force, which may be a ball's width too). `force_n` as the driver reports it: drake-schunk-driver gives the WSG's
+//! unsigned force negated unless the fingers open, so a held ball reads negative; its size is the squeeze.
+//! `grasp_twist` is (linear [m/s], angular [rad/s]) of the grasp frame, world.
 GripperState gripper_state(const Eigen::Isometry3d& world_from_grasp, const Eigen::Matrix<double, 6, 1>& grasp_twist,
                            double opening_mm, double force_n, double ball_radius_m, double tol_mm,
                            double min_force_n);

@@ -19,6 +19,7 @@
 #include <optional>
 
 #include "gripper.hpp"
+#include "gripper_driver.hpp"
 #include "perception.hpp"
 #include "robot_kdl.hpp"
 #include "translate.hpp"
@@ -34,9 +35,11 @@ void on_signal(int) { g_stop = 1; }
 
 class Node {
  public:
-  Node(lcm::LCM& lcm, PerceptionConfig cfg, std::optional<RobotDescription> robot, std::string participant)
+  Node(lcm::LCM& lcm, PerceptionConfig cfg, std::optional<RobotDescription> robot, std::string participant,
+       GripperDriverConfig wsg)
       : lcm_(lcm),
         participant_(std::move(participant)),
+        wsg_(wsg),
         pipe_(cfg),
         frames_(static_cast<int>(cfg.cameras.size()), static_cast<std::int64_t>(cfg.camera_timeout_s * 1e6)),
         robot_(std::move(robot)) {
@@ -98,7 +101,8 @@ class Node {
   }
 
   void on_wsg(const lcm::ReceiveBuffer*, const std::string&, const juggler::schunk_wsg_status_t* s) {
-    opening_mm_ = s->actual_position_mm;
+    // The cell's driver may report base separation (drake-schunk-driver): the finger gap is what counts.
+    opening_mm_ = wsg_.to_gap_mm(s->actual_position_mm);
     force_n_ = s->actual_force;
     have_wsg_ = true;
   }
@@ -149,6 +153,7 @@ class Node {
 
   lcm::LCM& lcm_;
   std::string participant_;
+  GripperDriverConfig wsg_;
   Pipeline pipe_;
   FrameSetAssembler frames_;
   std::optional<RobotDescription> robot_;
@@ -174,7 +179,11 @@ int main(int argc, char** argv) {
   double status_hz = 10;
   std::string participant;
   double noise = -1;
+  std::string cell_config;
   app.add_option("--config", config, "cameras + perception config (YAML)");
+  app.add_option("--cell-config", cell_config,
+                 "the cell's configuration (configs/controller.yaml or configs/cells/<cell>.yaml): its section "
+                 "gripper says how SCHUNK_WSG_STATUS reports the opening (default: finger gap)");
   app.add_option("--robot", robot, "robot description for the gripper (iiwa7, iiwa14, a .yaml path, or none)");
   app.add_option("--lcm-url", url, "LCM URL (default: $LCM_DEFAULT_URL or LCM's default group; udpm gets a 4 MB receive buffer)");
   app.add_option("--segmentation", segmentation, "override perception.segmentation: label or color")
@@ -189,7 +198,9 @@ int main(int argc, char** argv) {
 
   PerceptionConfig cfg;
   std::optional<RobotDescription> desc;
+  GripperDriverConfig wsg;
   try {
+    if (!cell_config.empty()) wsg = load_gripper_driver_config(ConfigNode::load_file(cell_config)["gripper"]);
     cfg = load_perception_config(ConfigNode::load_file(config));
     if (segmentation == "label") cfg.segmentation = Segmentation::kLabel;
     if (segmentation == "color") cfg.segmentation = Segmentation::kColor;
@@ -210,7 +221,7 @@ int main(int argc, char** argv) {
     spdlog::error("juggler-perception: LCM is not good (url '{}'); a multicast route may be missing", url);
     return 3;
   }
-  Node node(lcm, cfg, desc, participant);
+  Node node(lcm, cfg, desc, participant, wsg);
   lcm.subscribe("CAMERA_.*", &Node::on_camera, &node);
   // Malformed robot status is counted and dropped, never decoded into the pipeline (daemon/bus).
   juggler::bus::CheckedSubscriptions subs(lcm);

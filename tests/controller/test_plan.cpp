@@ -279,6 +279,32 @@ TEST(Gripper, EventsAreSentAtTheirTimeAndSwitchTheHeldMass) {
   EXPECT_FALSE(r.c.status().holding_ball);
 }
 
+TEST(Gripper, TargetsGoOutAsTheCellsDriverTakesThemAndLeadTheirTime) {
+  // drake-schunk-driver takes base separation: the finger gap of the plan plus the cell's gripper.base_offset_mm;
+  // it picks a command up at its next loop pass, so the cell sends each one gripper.command_lead_ms early
+  auto cfg = config();
+  cfg.gripper.base_offset_mm = 7;
+  cfg.gripper.command_lead_ms = 5;
+  Controller c(cfg, robot7());
+  Command cmd;
+  c.update(state(1000, home()), cmd);
+  PlanInput p = one_segment_plan(1, rest_to_rest(1, 10'000, home(), home(), 2.0));
+  p.events.push_back(GripperEvent{20'000, 34, 10, 0, true, false});
+  PreparedPlan* raw = prepare_plan(p, c.config(), c.robot()).release();
+  ASSERT_TRUE(c.submit(raw));
+  GripperCommand g[4];
+  for (std::int64_t t = 2000; t < 15'000; t += 1000) c.update(state(t, cmd.q_rad), cmd);
+  EXPECT_EQ(c.take_gripper_commands(g, 4), 0);
+  c.update(state(15'000, cmd.q_rad), cmd);
+  ASSERT_EQ(c.take_gripper_commands(g, 4), 1);
+  EXPECT_EQ(g[0].utime, 15'000);
+  EXPECT_DOUBLE_EQ(g[0].width_mm, 41);
+  EXPECT_DOUBLE_EQ(g[0].force_n, 10);
+  c.deactivate(Mode::kHold);
+  PreparedPlan* r = nullptr;
+  while (c.take_retired(r)) delete r;
+}
+
 TEST(Gripper, HeldBallMassEntersTheOverlayWhileHolding) {
   auto cfg = config();
   cfg.robot_compensates_gravity = false;  // gravity in the overlay: the ball's weight shows at rest

@@ -44,5 +44,8 @@ TEST(Gripper, HoldingOnlyWhenSqueezingAtTheBallsWidth) {
   EXPECT_FALSE(holding(2.0, 40));   // closed on nothing, target 0
   EXPECT_FALSE(holding(34.0, 0));   // closed on nothing at a target near the ball's width: no grip force
   EXPECT_FALSE(holding(44.0, 0.1)); // closing, passing the ball's width
+  // drake-schunk-driver: the force negated unless the fingers open, so a ball held still reads negative
+  EXPECT_TRUE(holding(39.0, -15));
+  EXPECT_FALSE(holding(44.0, -0.1));
   EXPECT_EQ(gripper_state(pose, still, 40.0, 15, 0.02, 8, 2).grasp_point_m, pose.translation());
 }
