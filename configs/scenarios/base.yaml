@@ -1,6 +1,6 @@
 # The process graph every scenario runs (included by the scenario files; their keys win).
 # Arguments may use ${robot} ${profile} ${mode} ${balls} ${height_m} ${duration_s} ${seed} ${ball_source}
-# ${noise} ${out} ${driver} ${app} ${controller_config} (from `cell`) ${config_dir} (the configs/ folder) ${bin_dir} (the folder of the juggler binaries) ${lcm_url} (every process gets it explicitly; `run` and
+# ${noise} ${out} ${driver} ${app} ${controller_config} ${wsg_driver} (from `cell`) ${wsg_loop_ms} ${config_dir} (the configs/ folder) ${bin_dir} (the folder of the juggler binaries) ${lcm_url} (every process gets it explicitly; `run` and
 # `launch` give each run a private UDP port of its own unless --lcm-url or $LCM_DEFAULT_URL names one; isolation
 # is by port, since udpm binds the port: two multicast groups on the same port hear each other).
 # The simulator is the lab: besides the robot's drivers and cameras, it relays the true balls as BALL_STATE (source
@@ -17,19 +17,21 @@ duration_s: 20
 seed: 1
 noise: 0
 cell: sim                     # sim (ideal FRI client) | torque_only | torque (drake-iiwa-driver emulated; docs/hardware.md)
+# wsg_loop_ms: 50             # the driver cells: drake-schunk-driver's loop period (stock 50); the sim cell's WSG is ideal
 processes:
   - name: sim
     when: {ball_source: truth}
     cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner",
-          --truth-ball-states, --feeder, --driver, "${driver}", --app, "${app}", --lcm-url, "${lcm_url}"]
+          --truth-ball-states, --feeder, --driver, "${driver}", --app, "${app}", --wsg-driver, "${wsg_driver}",
+          --wsg-loop-ms, "${wsg_loop_ms}", --lcm-url, "${lcm_url}"]
     ends_run: true
   - name: sim
     when: {ball_source: perception}
     cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner,perception",
           --cameras, --camera-noise, "${noise}", --feeder, --driver, "${driver}", --app, "${app}",
-          --lcm-url, "${lcm_url}"]
+          --wsg-driver, "${wsg_driver}", --wsg-loop-ms, "${wsg_loop_ms}", --lcm-url, "${lcm_url}"]
     ends_run: true
   - name: controller
     cmd: [juggler-controller, --config, "${controller_config}", --robot, "${robot}", --profile, "${profile}",
@@ -43,5 +45,5 @@ processes:
   - name: perception
     when: {ball_source: perception}
     cmd: [juggler-perception, --noise, "${noise}", --lockstep-participant, perception,
-          --lcm-url, "${lcm_url}"]
+          --cell-config, "${controller_config}", --lcm-url, "${lcm_url}"]
     restart: on-failure

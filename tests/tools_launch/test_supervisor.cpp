@@ -103,6 +103,27 @@ TEST(Scenario, SubstitutesVariablesAndIncludes) {
   EXPECT_TRUE(s.processes[0].ends_run);
 }
 
+TEST(Scenario, TheDriverCellsRunTheWsgDriverAtTheirLoopAndTheSimCellTheIdealWsg) {
+  const std::string f = "/tmp/juggler_wsg_scenario.yaml";
+  auto argv = [&](const std::string& keys) {
+    std::ofstream(f) << "name: w\n" << keys << "processes:\n  - {name: sim, cmd: [juggler-sim, --wsg-driver, "
+                                                 "'${wsg_driver}', --wsg-loop-ms, '${wsg_loop_ms}']}\n";
+    const auto s = load_scenario(f);
+    return s.processes.at(0).argv[2] + " " + s.processes.at(0).argv[4];
+  };
+  EXPECT_EQ(argv("cell: torque_only\n"), "drake_schunk_driver 50");  // the stock loop
+  EXPECT_EQ(argv("cell: torque\nwsg_loop_ms: 20\n"), "drake_schunk_driver 20");
+  EXPECT_EQ(argv("cell: sim\n").substr(0, 5), "ideal");
+  for (const char* bad : {"cell: sim\nwsg_loop_ms: 20\n", "cell: torque_only\nwsg_loop_ms: 0\n"}) {
+    try {
+      argv(bad);
+      ADD_FAILURE() << bad;
+    } catch (const juggler::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("wsg_loop_ms"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Supervisor, KillWithoutRestartStaysDownAndTheRunGoesOn) {
   FaultSpec f;
   f.kind = "kill";

@@ -150,7 +150,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
   ConfigNode root(load_with_includes(s.file, 0), s.file, "");
   root.check_keys({"name", "description", "robot", "profile", "mode", "ball_source", "balls", "height_m",
                    "duration_s", "seed", "noise", "processes", "faults", "targets", "planner", "sim", "perception",
-                   "memory", "max_drops", "cell"});
+                   "memory", "max_drops", "cell", "wsg_loop_ms"});
   // The name names the run's folder (runs/NAME-TIME): a plain word, never a path or something a shell would read.
   s.name = root.get("name", std::filesystem::path(s.file).stem().string());
   if (s.name.empty() || s.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") !=
@@ -172,6 +172,10 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
   s.cell = root.get("cell", s.cell);
   if (s.cell != "sim" && s.cell != "torque_only" && s.cell != "torque")
     root["cell"].fail("expected sim, torque_only or torque, found '" + s.cell + "'");
+  // The driver cells run drake-schunk-driver (emulated) with this loop period; the sim cell the ideal WSG.
+  const double wsg_loop_ms = root.get("wsg_loop_ms", 50.0);
+  if (s.cell == "sim" && root.has("wsg_loop_ms")) root["wsg_loop_ms"].fail("the sim cell has the ideal WSG, no driver loop");
+  if (!(wsg_loop_ms >= 1 && wsg_loop_ms <= 1000)) root["wsg_loop_ms"].fail("expected 1..1000 ms");
   if (root.has("memory")) {
     const auto m = root["memory"];
     m.check_keys({"max_growth_mb", "warmup_s"});
@@ -200,6 +204,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
         {"${lcm_url}", s.lcm_url},       {"${bin_dir}", self_dir()},
         {"${driver}", s.cell == "sim" ? "ideal" : "drake_iiwa_driver"},
         {"${app}", s.cell == "sim" ? "torque_only" : s.cell},
+        {"${wsg_driver}", s.cell == "sim" ? "ideal" : "drake_schunk_driver"}, {"${wsg_loop_ms}", fmt(wsg_loop_ms)},
         {"${controller_config}", s.cell == "sim" ? config_dir() + "/controller.yaml" : config_dir() + "/cells/" + s.cell + ".yaml"}};
     for (const auto& [k, v] : vars)
       for (std::size_t p; (p = a.find(k)) != std::string::npos;) a.replace(p, std::string(k).size(), v);
