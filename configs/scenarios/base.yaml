@@ -2,7 +2,12 @@
 # Arguments may use ${robot} ${profile} ${mode} ${balls} ${height_m} ${duration_s} ${seed} ${ball_source}
 # ${noise} ${out} ${driver} ${app} ${controller_config} ${wsg_driver} (from `cell`) ${wsg_loop_ms} ${config_dir} (the configs/ folder) ${bin_dir} (the folder of the juggler binaries) ${lcm_url} (every process gets it explicitly; `run` and
 # `launch` give each run a private UDP port of its own unless --lcm-url or $LCM_DEFAULT_URL names one; isolation
-# is by port, since udpm binds the port: two multicast groups on the same port hear each other).
+# is by port, since udpm binds the port: two multicast groups on the same port hear each other) ${lab_url} (the lab
+# bus: the next port unless --lab-lcm-url or $JUGGLER_LAB_LCM_URL names one; docs/tools.md "Two buses").
+# Two buses: the robot bus carries what a real cell has (the drivers' channels, the cameras, the robot side's own
+# channels); the lab bus what exists only because the world is simulated (SIM_*, BALL_TRUTH, IIWA_FRI_STATE and the
+# lockstep handshakes, LOCKSTEP_ACK). The robot side subscribes on the robot bus only; it publishes LOCKSTEP_ACK to
+# the lab bus (--lockstep-lcm-url) only when started for lockstep.
 # The simulator is the lab: besides the robot's drivers and cameras, it relays the true balls as BALL_STATE (source
 # truth) and feeds the balls the planner asks for (BALL_FEED_REQUEST); the robot side (controller, planner,
 # perception) reads no simulator channel. The simulator's clean exit after duration_s ends the run. In lockstep every process that must see each instant
@@ -24,26 +29,27 @@ processes:
     cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner",
           --truth-ball-states, --feeder, --driver, "${driver}", --app, "${app}", --wsg-driver, "${wsg_driver}",
-          --wsg-loop-ms, "${wsg_loop_ms}", --lcm-url, "${lcm_url}"]
+          --wsg-loop-ms, "${wsg_loop_ms}", --lcm-url, "${lcm_url}", --lab-lcm-url, "${lab_url}"]
     ends_run: true
   - name: sim
     when: {ball_source: perception}
     cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner,perception",
           --cameras, --camera-noise, "${noise}", --feeder, --driver, "${driver}", --app, "${app}",
-          --wsg-driver, "${wsg_driver}", --wsg-loop-ms, "${wsg_loop_ms}", --lcm-url, "${lcm_url}"]
+          --wsg-driver, "${wsg_driver}", --wsg-loop-ms, "${wsg_loop_ms}", --lcm-url, "${lcm_url}",
+          --lab-lcm-url, "${lab_url}"]
     ends_run: true
   - name: controller
     cmd: [juggler-controller, --config, "${controller_config}", --robot, "${robot}", --profile, "${profile}",
-          "--${mode}", --rt, ignore, --lcm-url, "${lcm_url}"]
+          "--${mode}", --rt, ignore, --lcm-url, "${lcm_url}", --lockstep-lcm-url, "${lab_url}"]
     restart: on-failure
   - name: planner              # height_m is the apex above the throw point; --launch asks for the balls
     cmd: [juggler-planner, --robot, "${robot}", --profile, "${profile}", --balls, "${balls}",
           --apex, "${height_m}", --ball-source, "${ball_source}", --lockstep-ack, --launch,
-          --lcm-url, "${lcm_url}"]
+          --lcm-url, "${lcm_url}", --lockstep-lcm-url, "${lab_url}"]
     restart: on-failure
   - name: perception
     when: {ball_source: perception}
     cmd: [juggler-perception, --noise, "${noise}", --lockstep-participant, perception,
-          --cell-config, "${controller_config}", --lcm-url, "${lcm_url}"]
+          --cell-config, "${controller_config}", --lcm-url, "${lcm_url}", --lockstep-lcm-url, "${lab_url}"]
     restart: on-failure

@@ -18,14 +18,14 @@ processes:
   - name: sim
     cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner",
-          --truth-ball-states, --feeder, --lcm-url, "${lcm_url}"]
+          --truth-ball-states, --feeder, --lcm-url, "${lcm_url}", --lab-lcm-url, "${lab_url}"]
     ends_run: true
   - name: controller
     cmd: [juggler-controller, --robot, "${robot}", --profile, "${profile}", "--${mode}", --rt, ignore,
-          --lcm-url, "${lcm_url}"]
+          --lcm-url, "${lcm_url}", --lockstep-lcm-url, "${lab_url}"]
     restart: on-failure
   - name: planner              # on the other computer
     cmd: [ip, netns, exec, juggler_cell_b, "${bin_dir}/juggler-planner", --robot, "${robot}", --profile,
           "${profile}", --balls, "${balls}", --apex, "${height_m}", --ball-source, "${ball_source}",
-          --lockstep-ack, --launch, --lcm-url, "${lcm_url}"]
+          --lockstep-ack, --launch, --lcm-url, "${lcm_url}", --lockstep-lcm-url, "${lab_url}"]
     restart: on-failure

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 
 namespace juggler {
 
@@ -144,6 +145,13 @@ void ConfigNode::check_keys(const std::vector<std::string>& known) const {
 
 std::string config_dir() {
   if (const char* d = std::getenv("JUGGLER_CONFIG_DIR")) return d;
+  // an installed binary (cmake --install): PREFIX/bin/juggler-X reads PREFIX/share/juggler/configs
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed = exe.parent_path().parent_path() / "share" / "juggler" / "configs";
+    if (std::filesystem::is_directory(installed / "scenarios", ec)) return installed.string();
+  }
   return std::string(JUGGLER_SOURCE_DIR) + "/configs";
 }
 

@@ -69,7 +69,8 @@ class ConfigNode {
   bool complete_ = false;
 };
 
-//! Directory holding configs/ (JUGGLER_CONFIG_DIR, else the source tree's configs/).
+//! Directory holding configs/: $JUGGLER_CONFIG_DIR, else PREFIX/share/juggler/configs beside an installed binary
+//! (PREFIX/bin), else the source tree's configs/.
 std::string config_dir();
 
 }  // namespace juggler

@@ -17,4 +17,40 @@ std::string with_receive_buffer(const std::string& url, int bytes) {
   return u + (u.find('?') == std::string::npos ? "?" : "&") + "recv_buf_size=" + std::to_string(bytes);
 }
 
+int udpm_port(const std::string& url) {
+  if (url.rfind("udpm://", 0) != 0) return -1;
+  const auto colon = url.find(':', 7);
+  if (colon == std::string::npos) return kDefaultPort;  // udpm://GROUP: LCM's default port
+  const auto end = url.find_first_not_of("0123456789", colon + 1);
+  const std::string digits = url.substr(colon + 1, end == std::string::npos ? std::string::npos : end - colon - 1);
+  if (digits.empty() || digits.size() > 5) return -1;
+  return std::stoi(digits);
+}
+
+std::string lab_beside(const std::string& robot_url) {
+  const std::string u = robot_url.empty() ? default_url() : robot_url;
+  const int port = udpm_port(u);
+  if (port < 0 || port >= 65535) return u;
+  const auto colon = u.find(':', 7);
+  if (colon == std::string::npos) {
+    const auto q = u.find('?');
+    const std::string group = u.substr(0, q);
+    return group + ":" + std::to_string(port + 1) + (q == std::string::npos ? "" : u.substr(q));
+  }
+  const auto end = u.find_first_not_of("0123456789", colon + 1);
+  return u.substr(0, colon + 1) + std::to_string(port + 1) + (end == std::string::npos ? "" : u.substr(end));
+}
+
+const std::vector<std::string>& lab_channels() {
+  static const std::vector<std::string> kLab = {"SIM_STATUS",     "SIM_EVENT",    "SIM_CONTROL",
+                                                "BALL_TRUTH",     "IIWA_FRI_STATE", "LOCKSTEP_ACK"};
+  return kLab;
+}
+
+bool is_lab_channel(const std::string& channel) {
+  for (const auto& c : lab_channels())
+    if (c == channel) return true;
+  return false;
+}
+
 }  // namespace juggler::lcm_url

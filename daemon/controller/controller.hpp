@@ -55,6 +55,8 @@ class Controller {
   void set_robot_commanding(bool commanding);
   //! Real-time: counts a watchdog period that passed without a status (while active).
   void count_missed_cycle();
+  //! Real-time: counts a status superseded by a newer one before it was answered (a backlog after a stall).
+  void count_backlog_status() { ++status_.backlog_statuses; }
   //! Real-time: counts a malformed message and keeps its reason.
   void reject_message(const char* why);
   //! Real-time: gripper commands that fell due in the last update(); returns how many were written.

@@ -57,6 +57,8 @@ struct ControllerConfig {
   int rt_cpu = -1;                          //!< CPU affinity, -1 none
   bool rt_lock_memory = true;               //!< mlockall
   std::string lcm_url;                      //!< empty: $LCM_DEFAULT_URL, else LCM's default
+  //! Lockstep: the lab bus on which LOCKSTEP_ACK goes (empty: the robot bus); the robot side joins it only then
+  std::string lockstep_lcm_url;
 };
 
 //! Reads a controller config; throws ConfigError naming the file and key of anything wrong.

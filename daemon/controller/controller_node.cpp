@@ -72,6 +72,10 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const RobotDescri
                   &status_msg_.joint_position_commanded, &status_msg_.joint_position_ipo, &status_msg_.joint_torque_measured,
                   &status_msg_.joint_torque_commanded, &status_msg_.joint_torque_external})
     v->assign(kNumJoints, 0.0);
+  if (config.lockstep && !config.lockstep_lcm_url.empty() && config.lockstep_lcm_url != config.lcm_url) {
+    ack_lcm_ = std::make_unique<lcm::LCM>(config.lockstep_lcm_url);
+    if (!ack_lcm_->good()) throw std::runtime_error("LCM failed to start on the lockstep bus '" + config.lockstep_lcm_url + "'");
+  }
   lockstep_ack_t ack;
   ack.utime = 0;
   ack.participant = "controller";
@@ -115,6 +119,10 @@ void ControllerNode::on_status(const lcm_recv_buf_t* rbuf, const char*, void* se
   const int size = static_cast<int>(rbuf->data_size);
   if (rbuf->data_size > n->status_in_.size() || !check_status_bytes(rbuf->data, size, why, sizeof why))
     return n->handle_status(rbuf);
+  // The first status after a wall-clock gap longer than timeouts.status_ms: this process stalled (stopped,
+  // starved) and what queued up meanwhile is history. run() then drains until the stream is live.
+  if (n->last_status_wall_us_ && monotonic_us() - n->last_status_wall_us_ > 1000 * n->config_.status_timeout_ms)
+    n->catching_up_ = true;
   const std::int64_t t = status_utime(rbuf->data);
   if (n->status_in_size_ >= 0) {
     // only a status that is a robot state supersedes the one waiting (garbage would leave it unanswered)
@@ -122,6 +130,7 @@ void ControllerNode::on_status(const lcm_recv_buf_t* rbuf, const char*, void* se
     if (ahead <= 0 || ahead > kSupersedeUs || n->status_msg_.decode(rbuf->data, 0, size) != size ||
         !from_lcm(n->status_msg_, n->state_, why, sizeof why) || !n->controller_.plausible(n->state_, why, sizeof why))
       return n->handle_status(rbuf);
+    n->controller_.count_backlog_status();  // the one waiting is superseded: never answered
   }
   std::memcpy(n->status_in_.data(), rbuf->data, rbuf->data_size);
   n->status_in_size_ = size;
@@ -211,7 +220,8 @@ void ControllerNode::ack_lockstep(std::int64_t utime) {
   if (!config_.lockstep) return;
   // utime is the first member after the 8-byte fingerprint: big-endian in place, no re-encoding
   for (int i = 0; i < 8; ++i) ack_bytes_[8 + i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(utime) >> (56 - 8 * i));
-  lcm_publish(lcm_.getUnderlyingLCM(), "LOCKSTEP_ACK", ack_bytes_.data(), static_cast<unsigned>(ack_bytes_.size()));
+  lcm_publish((ack_lcm_ ? *ack_lcm_ : lcm_).getUnderlyingLCM(), "LOCKSTEP_ACK", ack_bytes_.data(),
+              static_cast<unsigned>(ack_bytes_.size()));
 }
 
 void ControllerNode::publish_status() {
@@ -254,6 +264,7 @@ int ControllerNode::run(const std::atomic<bool>& stop) {
       lcm_handle(lcm_.getUnderlyingLCM());
       pollfd more{fds[0].fd, POLLIN, 0};
       for (int k = 0; k < 100000 && poll(&more, 1, 0) > 0 && (more.revents & POLLIN); ++k) lcm_handle(lcm_.getUnderlyingLCM());
+      if (catching_up_) catch_up(fds[0].fd);
       if (status_in_size_ >= 0) {
         lcm_recv_buf_t rb{};
         rb.data = status_in_.data();
@@ -270,6 +281,23 @@ int ControllerNode::run(const std::atomic<bool>& stop) {
   }
   close(tfd);
   return 0;
+}
+
+void ControllerNode::catch_up(int fd) {
+  // Back from a stall, the statuses that queued up reach this thread as fast as LCM's receive thread reads them
+  // from the socket, so an empty socket for a moment is no sign of the live stream. A real driver applies any
+  // command that comes, however old the status it answers (drake-iiwa-driver has no expiry), so none may go out
+  // for the backlog: keep only the newest until no status has come for half a period (the live stream comes one
+  // a period; in lockstep the simulator waits for this answer), for at most timeouts.status_ms.
+  catching_up_ = false;
+  const std::int64_t end = monotonic_us() + static_cast<std::int64_t>(1000 * config_.status_timeout_ms);
+  const long quiet_ns = static_cast<long>(config_.period_us * 500);
+  pollfd more{fd, POLLIN, 0};
+  while (monotonic_us() < end) {
+    const timespec ts{quiet_ns / 1000000000, quiet_ns % 1000000000};
+    if (ppoll(&more, 1, &ts, nullptr) <= 0 || !(more.revents & POLLIN)) break;
+    lcm_handle(lcm_.getUnderlyingLCM());
+  }
 }
 
 void ControllerNode::intake_loop() {

@@ -54,6 +54,8 @@ class ControllerNode {
   void handle_status(const lcm_recv_buf_t* rbuf);
   void on_timer(std::int64_t now_us);
   void publish_status();
+  //! After a stall: drains the statuses that queued up, keeping the newest (see the definition).
+  void catch_up(int fd);
   //! Lockstep: answers a status it does not command on (the gate is closed) with LOCKSTEP_ACK.
   void ack_lockstep(std::int64_t utime);
   void intake_loop();
@@ -75,9 +77,11 @@ class ControllerNode {
   //! the newest IIWA_STATUS of a wake-up, answered once the socket is drained (older ones are history)
   std::array<std::uint8_t, 4096> status_in_{};
   int status_in_size_ = -1;
+  bool catching_up_ = false;  //!< a status came after a stall: drain the backlog before answering (catch_up)
   std::array<GripperCommand, 8> grip_{};
   LoopStats stats_;
   CommandGate gate_;
+  std::unique_ptr<lcm::LCM> ack_lcm_;    // lockstep on a lab bus of its own: LOCKSTEP_ACK goes there (publish only)
   std::vector<std::uint8_t> ack_bytes_;  // lockstep: LOCKSTEP_ACK from "controller", encoded once, utime patched
   std::int64_t last_status_wall_us_ = 0;
   std::int64_t last_status_utime_ = -1;  // [us] robot clock of the newest status answered

@@ -69,6 +69,7 @@ struct ControllerStatus {
   std::int64_t plans_accepted = 0;
   std::int64_t plans_rejected = 0;
   std::int64_t messages_rejected = 0;                   //!< malformed inputs on any channel
+  std::int64_t backlog_statuses = 0;                    //!< statuses superseded before they were answered (a backlog)
   std::int64_t faults = 0;
   std::int64_t activations = 0;                         //!< times the measured pose was latched
   bool robot_commanding = false;                        //!< the robot follows our commands (brakes off, no fault)

@@ -16,13 +16,14 @@ void on_signal(int) { g_stop = true; }
 
 int main(int argc, char** argv) {
   CLI::App app{"juggler-controller: streams IIWA_COMMAND (positions + torque overlay) from PLAN splines"};
-  std::string config_path, robot, profile, lcm_url, rt = "ignore";
+  std::string config_path, robot, profile, lcm_url, lockstep_url, rt = "ignore";
   app.add_option("--config", config_path, "controller config (default configs/controller.yaml)");
   app.add_option("--robot", robot, "robot: iiwa7 | iiwa14 | path to a robot .yaml (overrides the config)");
   app.add_option("--profile", profile, "limit profile: manufacturer | seed (overrides the config)");
   app.add_option("--lcm-url", lcm_url, "LCM URL (overrides the config)");
   bool lockstep = false, realtime = false;
   app.add_flag("--lockstep", lockstep, "the simulator runs in lockstep: no wall-clock stale-status watchdog");
+  app.add_option("--lockstep-lcm-url", lockstep_url, "the lab bus for LOCKSTEP_ACK, joined only with --lockstep (default: the robot bus)");
   app.add_flag("--realtime", realtime, "statuses at the robot's rate (the default): the stale-status watchdog is on");
   app.add_option("--rt", rt, "real-time settings: enforce (fail if not obtained) | ignore")
       ->check(CLI::IsMember({"enforce", "ignore"}));
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
     if (!lcm_url.empty()) config.lcm_url = lcm_url;
     if (lockstep && realtime) throw std::invalid_argument("--lockstep and --realtime exclude each other");
     config.lockstep = lockstep;
+    config.lockstep_lcm_url = lockstep_url;
     const auto description = juggler::load_robot(config.robot, config.profile);
     juggler::ControllerNode node(config, description);
     node.start_intake();  // before the loop thread's set-up: the intake runs SCHED_FIFO priority - 20 if permitted

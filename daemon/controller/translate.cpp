@@ -174,6 +174,7 @@ void to_lcm(const ControllerStatus& s, const LoopTiming& t, controller_status_t&
   m.rejected_plan_id = s.rejected_plan_id;
   m.rejection_reason = static_cast<int8_t>(s.rejection_reason);
   m.messages_rejected = s.messages_rejected;
+  m.backlog_statuses = s.backlog_statuses;
   m.last_message_rejection.assign(s.last_message_rejection, strnlen(s.last_message_rejection, kReasonLength));
   m.faults = s.faults;
   m.last_fault.assign(s.last_fault, strnlen(s.last_fault, kReasonLength));

@@ -77,6 +77,9 @@ class Node {
     }
   }
 
+  //! Lockstep on a lab bus of its own: LOCKSTEP_ACK goes there.
+  void set_ack_bus(lcm::LCM* bus) { ack_bus_ = bus; }
+
   void on_iiwa(const lcm::ReceiveBuffer*, const std::string&, const juggler::iiwa_status_t* s) {
     newest_utime_ = std::max(newest_utime_, s->utime);
     if (!participant_.empty()) {
@@ -86,7 +89,7 @@ class Node {
       juggler::lockstep_ack_t ack;
       ack.utime = s->utime;
       ack.participant = participant_;
-      lcm_.publish("LOCKSTEP_ACK", &ack);
+      (ack_bus_ ? *ack_bus_ : lcm_).publish("LOCKSTEP_ACK", &ack);
     }
     if (!kin_ || s->num_joints != kNumJoints) return;
     JointVector q, qd;
@@ -152,6 +155,7 @@ class Node {
   }
 
   lcm::LCM& lcm_;
+  lcm::LCM* ack_bus_ = nullptr;
   std::string participant_;
   GripperDriverConfig wsg_;
   Pipeline pipe_;
@@ -191,6 +195,9 @@ int main(int argc, char** argv) {
   app.add_option("--status-hz", status_hz, "PERCEPTION_STATUS rate [Hz]")->check(CLI::Range(0.1, 1000.0));
   app.add_option("--lockstep-participant", participant,
                  "answer each IIWA_STATUS with LOCKSTEP_ACK under this name (juggler-sim --participants NAME)");
+  std::string lockstep_url;
+  app.add_option("--lockstep-lcm-url", lockstep_url,
+                 "the lab bus for LOCKSTEP_ACK, joined only with --lockstep-participant (default: --lcm-url)");
   app.add_option("--noise", noise,
                  "depth noise scale the cameras carry (0: noiseless; 1: the default model); scales the sphere "
                  "fit's inlier threshold (not below 3 mm) and the depth noise assumed in the detections' covariance")->check(CLI::Range(0.0, 10.0));
@@ -221,7 +228,16 @@ int main(int argc, char** argv) {
     spdlog::error("juggler-perception: LCM is not good (url '{}'); a multicast route may be missing", url);
     return 3;
   }
+  std::unique_ptr<lcm::LCM> ack_bus;  // publish only
+  if (!participant.empty() && !lockstep_url.empty() && lockstep_url != url) {
+    ack_bus = std::make_unique<lcm::LCM>(lockstep_url);
+    if (!ack_bus->good()) {
+      spdlog::error("juggler-perception: LCM is not good on the lockstep bus '{}'", lockstep_url);
+      return 3;
+    }
+  }
   Node node(lcm, cfg, desc, participant, wsg);
+  node.set_ack_bus(ack_bus.get());
   lcm.subscribe("CAMERA_.*", &Node::on_camera, &node);
   // Malformed robot status is counted and dropped, never decoded into the pipeline (daemon/bus).
   juggler::bus::CheckedSubscriptions subs(lcm);

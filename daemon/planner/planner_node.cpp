@@ -66,9 +66,15 @@ planner_status_t to_lcm(const SupervisorStatus& st, int64_t utime) {
 }  // namespace
 
 struct NodeOnBus::Impl {
-  Impl(lcm::LCM& bus, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc, bool ack)
-      : lcm(bus), supervisor(robot, cfg, pc), ball_mass_kg(cfg.ball_mass_kg), ack(ack), source(pc.ball_source),
-        subs(bus) {}
+  Impl(lcm::LCM& bus, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc,
+       const NodeOptions& opt)
+      : lcm(bus), supervisor(robot, cfg, pc), ball_mass_kg(cfg.ball_mass_kg), ack(opt.lockstep_ack),
+        source(pc.ball_source), subs(bus) {
+    if (ack && !opt.lockstep_lcm_url.empty() && opt.lockstep_lcm_url != pc.lcm_url) {
+      ack_own = std::make_unique<lcm::LCM>(opt.lockstep_lcm_url);
+      if (!ack_own->good()) throw std::runtime_error("LCM not available on the lockstep bus " + opt.lockstep_lcm_url);
+    }
+  }
 
   // One input in, its outputs out on the bus: feed requests first, then plans.
   void step(const SupervisorInput& in) {
@@ -99,7 +105,7 @@ struct NodeOnBus::Impl {
     lockstep_ack_t a;
     a.utime = s.utime;
     a.participant = "planner";
-    lcm.publish("LOCKSTEP_ACK", &a);
+    (ack_own ? *ack_own : lcm).publish("LOCKSTEP_ACK", &a);
   }
 
   // Ball states of the configured source only (perception's and relayed truth may share the channel).
@@ -113,6 +119,7 @@ struct NodeOnBus::Impl {
   }
 
   lcm::LCM& lcm;
+  std::unique_ptr<lcm::LCM> ack_own;  // lockstep on a lab bus of its own: LOCKSTEP_ACK goes there (publish only)
   JuggleSupervisor supervisor;
   double ball_mass_kg;
   bool ack;
@@ -123,7 +130,7 @@ struct NodeOnBus::Impl {
 
 NodeOnBus::NodeOnBus(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc,
                      const NodeOptions& opt)
-    : impl_(std::make_unique<Impl>(lcm, robot, cfg, pc, opt.lockstep_ack)) {
+    : impl_(std::make_unique<Impl>(lcm, robot, cfg, pc, opt)) {
   // Checked subscriptions: a malformed message is counted and dropped, never decoded into the planner.
   auto& subs = impl_->subs;
   Impl* n = impl_.get();

@@ -17,6 +17,7 @@ namespace juggler::planner {
 struct NodeOptions {
   bool lockstep_ack = false;  //!< answer every IIWA_STATUS with LOCKSTEP_ACK (participant "planner")
   double duration_s = 0;      //!< [s] wall time to run (0: until killed)
+  std::string lockstep_lcm_url;  //!< the lab bus for LOCKSTEP_ACK (empty: the planner's bus)
 };
 
 //! The planner attached to `lcm`: its checked subscriptions and its state. Handling `lcm` drives it (PLAN,

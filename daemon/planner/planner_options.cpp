@@ -20,6 +20,7 @@ void add_planner_options(CLI::App& app, PlannerFlags* f) {
   app.add_option("--duration", f->duration, "[s] wall time to run (0: forever)")->check(juggler::cli::non_negative_finite());
   app.add_flag("--launch", f->launch, "ask the cell for balls on BALL_FEED_REQUEST (the first once at the catch configuration)");
   app.add_flag("--lockstep-ack", f->ack, "answer every IIWA_STATUS with LOCKSTEP_ACK (participant 'planner')");
+  app.add_option("--lockstep-lcm-url", f->lockstep_url, "the lab bus for LOCKSTEP_ACK, joined only with --lockstep-ack (default: --lcm-url)");
 }
 
 PlannerSetup resolve_planner_setup(const PlannerFlags& f) {
@@ -38,7 +39,7 @@ PlannerSetup resolve_planner_setup(const PlannerFlags& f) {
   if (f.dwell > 0) s.cfg.pattern.dwell_s = f.dwell;
   s.pc.launch_first_ball = s.pc.launch_first_ball || f.launch;
   s.robot = load_robot(s.pc.robot, s.pc.profile);
-  s.opt = {f.ack, f.duration};
+  s.opt = {f.ack, f.duration, f.lockstep_url};
   return s;
 }
 

@@ -102,7 +102,7 @@ Result run_inprocess(const std::string& url, double seconds) {
   cfg.clock.participants.clear();
   js::Engine engine(cfg);
   launch_balls(engine);
-  js::Runner runner(engine, url, cfg.clock);
+  js::Runner runner(engine, url, url, cfg.clock);
   juggler::JointVector q0 = engine.arm_status().q_rad;
   std::vector<uint8_t> buf(1024);
   runner.set_inprocess_responder([&](const js::ArmStatus& s) {
@@ -153,7 +153,7 @@ Result run_two_process(const std::string& self, const std::string& url, double s
   cfg.clock.participants = {"controller"};
   js::Engine engine(cfg);
   launch_balls(engine);
-  js::Runner runner(engine, url, cfg.clock);
+  js::Runner runner(engine, url, url, cfg.clock);
   runner.record_answer_times(static_cast<std::size_t>(seconds * 1000) + 10);
   if (getenv("NO_TRUTH")) runner.set_publish_ball_truth(false);
   const pid_t pid = fork();

@@ -28,7 +28,7 @@ std::vector<std::string> split(const std::string& s) {
 
 int main(int argc, char** argv) {
   CLI::App app{"juggler-sim: MuJoCo iiwa + WSG 50 + balls behind an FRI-like LCM interface (docs/sim.md)"};
-  std::string config, robot, profile, lcm_url, participants;
+  std::string config, robot, profile, lcm_url, lab_url, participants;
   bool lockstep = false, realtime = false;
   int64_t seed = -1, period_us = 0;
   int balls = -1;
@@ -42,7 +42,9 @@ int main(int argc, char** argv) {
   app.add_option("--period-us", period_us, "FRI period: 1000, 2000 or 5000");
   app.add_option("--balls", balls, "number of balls")->check(CLI::Range(0, 16));
   app.add_option("--duration", duration, "sim seconds to run (0 = forever)")->check(juggler::cli::non_negative_finite());
-  app.add_option("--lcm-url", lcm_url, "LCM provider URL");
+  app.add_option("--lcm-url", lcm_url, "LCM provider URL of the robot bus (the drivers' channels, cameras, ball states)");
+  app.add_option("--lab-lcm-url", lab_url,
+                 "LCM provider URL of the lab bus (SIM_*, BALL_TRUTH, IIWA_FRI_STATE, LOCKSTEP_ACK; default: the robot bus)");
   app.add_option("--participants", participants, "lockstep participants, comma separated ('none' for none)");
   bool cameras_on = false, truth_states = false, feeder = false;
   std::string camera_config = juggler::config_dir() + "/perception.yaml";
@@ -113,7 +115,7 @@ int main(int argc, char** argv) {
 
   try {
     juggler::sim::Engine engine(cfg);
-    juggler::sim::Runner runner(engine, cfg.lcm_url, cfg.clock);
+    juggler::sim::Runner runner(engine, cfg.lcm_url, lab_url, cfg.clock);
     runner.set_publish_truth_states(truth_states);
     if (feeder) runner.enable_feeder();
     g_runner = &runner;

@@ -20,15 +20,24 @@ double seconds(std::chrono::steady_clock::duration d) { return std::chrono::dura
 
 }  // namespace
 
-Runner::Runner(Engine& engine, const std::string& lcm_url, const ClockConfig& clock)
-    : engine_(engine), lcm_(lcm_url), out_(lcm_url), clock_(clock), iiwa_msg_(make_iiwa_status()) {
+Runner::Runner(Engine& engine, const std::string& lcm_url, const std::string& lab_url, const ClockConfig& clock)
+    : engine_(engine), lcm_(lcm_url), out_(lcm_url), lab_in_(&lcm_), lab_out_(&out_), clock_(clock),
+      iiwa_msg_(make_iiwa_status()) {
   if (!lcm_.good() || !out_.good())
     throw std::runtime_error("LCM is not available at '" + lcm_url +
                              "' (udpm needs a multicast route: ip route add 224.0.0.0/4 dev lo)");
+  if (!lab_url.empty() && lab_url != lcm_url) {
+    lab_own_in_ = std::make_unique<lcm::LCM>(lab_url);
+    lab_own_out_ = std::make_unique<lcm::LCM>(lab_url);
+    if (!lab_own_in_->good() || !lab_own_out_->good())
+      throw std::runtime_error("LCM is not available at the lab bus '" + lab_url + "'");
+    lab_in_ = lab_own_in_.get();
+    lab_out_ = lab_own_out_.get();
+  }
   lcm_.subscribe(kArmCommand, &Runner::on_arm_command, this);
   lcm_.subscribe(kWsgCommand, &Runner::on_wsg_command, this);
-  lcm_.subscribe(kControl, &Runner::on_control, this);
-  lcm_.subscribe(kAck, &Runner::on_ack, this);
+  lab_in_->subscribe(kControl, &Runner::on_control, this);
+  lab_in_->subscribe(kAck, &Runner::on_ack, this);
   if (clock_.lockstep)
     for (const auto& name : clock_.participants) participants_.push_back(Participant{name});
   for (const char* ch : {kArmCommand, kWsgCommand, kControl, kAck}) stats_.rejected[ch] = 0;
@@ -192,7 +201,7 @@ void Runner::publish_outputs() {
   if (engine_.wsg_status_due()) out_.publish("SCHUNK_WSG_STATUS", &wsg_msg_);
   if (publish_truth_) {
     to_lcm(engine_.utime(), engine_.balls(), truth_msg_);
-    out_.publish("BALL_TRUTH", &truth_msg_);
+    lab_out_->publish("BALL_TRUTH", &truth_msg_);
   }
   if (publish_truth_states_) {
     to_ball_states(engine_.utime(), engine_.balls(), truth_states_msg_);
@@ -208,7 +217,7 @@ void Runner::publish_outputs() {
 void Runner::publish_events() {
   for (const auto& e : engine_.take_events()) {
     to_lcm(e, event_msg_);
-    out_.publish("SIM_EVENT", &event_msg_);
+    lab_out_->publish("SIM_EVENT", &event_msg_);
   }
 }
 
@@ -219,7 +228,7 @@ void Runner::publish_fri_state(bool force) {
   if (!force && !changed && last_fri_utime_ >= 0 && engine_.utime() - last_fri_utime_ < 10000) return;
   to_lcm(s, fri_msg_);
   fri_msg_.utime = engine_.utime();
-  out_.publish("IIWA_FRI_STATE", &fri_msg_);
+  lab_out_->publish("IIWA_FRI_STATE", &fri_msg_);
   last_fri_ = s;
   last_fri_utime_ = engine_.utime();
 }
@@ -248,21 +257,29 @@ void Runner::publish_sim_status(bool force) {
   }
   m.num_rejected = static_cast<int32_t>(m.rejected_channel.size());
   m.last_rejection = stats_.last_rejection;
-  out_.publish("SIM_STATUS", &m);
+  lab_out_->publish("SIM_STATUS", &m);
   last_sim_status_wall_ = now;
   last_sim_status_utime_ = engine_.utime();
 }
 
+int Runner::handle_ready(const timespec* timeout) {
+  pollfd p[2] = {{lcm_.getFileno(), POLLIN, 0}, {lab_in_->getFileno(), POLLIN, 0}};
+  const nfds_t n = lab_in_ == &lcm_ ? 1 : 2;
+  if (ppoll(p, n, timeout, nullptr) <= 0) return 0;
+  int handled = 0;
+  if (p[0].revents & POLLIN) handled += lcm_.handle() == 0;
+  if (n == 2 && (p[1].revents & POLLIN)) handled += lab_in_->handle() == 0;
+  return handled;
+}
+
 bool Runner::serve_until(Clock::time_point deadline) {
-  const int fd = lcm_.getFileno();
   for (;;) {
     if (stop_) return false;
     const auto now = Clock::now();
     if (now >= deadline) return true;
     const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now).count();
-    timespec ts{static_cast<time_t>(left / 1000000000), static_cast<long>(left % 1000000000)};
-    pollfd p{fd, POLLIN, 0};
-    if (ppoll(&p, 1, &ts, nullptr) > 0 && (p.revents & POLLIN)) lcm_.handle();
+    const timespec ts{static_cast<time_t>(left / 1000000000), static_cast<long>(left % 1000000000)};
+    handle_ready(&ts);
   }
 }
 
@@ -274,19 +291,17 @@ bool Runner::all_answered() const {
 
 void Runner::wait_for_answers() {
   const auto timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(clock_.lockstep_timeout_s));
-  const int fd = lcm_.getFileno();
   if (status_dropped_now() || (all_answered() && engine_.utime() % (10 * engine_.period_us()) == 0)) {
     // A dropped status (fault knob) is answered by nobody: step on as if the answers were missing.
     // Nobody to wait for: still take SIM_CONTROL and commands, without blocking (every 10 periods).
-    pollfd p{fd, POLLIN, 0};
+    const timespec zero{0, 0};
     int budget = 256;
-    while (!stop_ && budget-- > 0 && poll(&p, 1, 0) > 0 && (p.revents & POLLIN)) lcm_.handle();
+    while (!stop_ && budget-- > 0 && handle_ready(&zero) > 0) {
+    }
     return;
   }
   auto deadline = Clock::now() + timeout;
   while (!stop_ && !all_answered()) {
-    // Drain what is already there without a system call per message.
-    pollfd p{fd, POLLIN, 0};
     const auto now = Clock::now();
     if (now >= deadline) {
       bool waiting_for_join = false;
@@ -300,8 +315,8 @@ void Runner::wait_for_answers() {
       break;
     }
     const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now).count();
-    timespec ts{static_cast<time_t>(left / 1000000000), static_cast<long>(left % 1000000000)};
-    if (ppoll(&p, 1, &ts, nullptr) > 0 && (p.revents & POLLIN)) lcm_.handle();
+    const timespec ts{static_cast<time_t>(left / 1000000000), static_cast<long>(left % 1000000000)};
+    handle_ready(&ts);
   }
   for (auto& p : participants_) {
     if (p.absent || p.answered_utime >= engine_.utime()) continue;

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -37,10 +38,14 @@ struct RunStats {
 //! Runs an Engine on an LCM bus.
 class Runner {
  public:
-  //! Opens LCM at `lcm_url` ("" = default) twice: one instance subscribes IIWA_COMMAND, SCHUNK_WSG_COMMAND,
-  //! SIM_CONTROL, LOCKSTEP_ACK; a publish-only one sends (measured: publishing through an instance with a
-  //! receive socket costs about twice as much). Throws std::runtime_error if LCM is not available.
-  Runner(Engine& engine, const std::string& lcm_url, const ClockConfig& clock);
+  //! Two buses. The robot bus (`lcm_url`, "" = default) carries what a real cell has: the drivers' channels
+  //! (IIWA_STATUS, IIWA_STATUS_TELEMETRY, SCHUNK_WSG_STATUS out; IIWA_COMMAND, SCHUNK_WSG_COMMAND in), the
+  //! cameras, the relayed true balls (BALL_STATE) and BALL_FEED_REQUEST. The lab bus (`lab_url`; "" or the same
+  //! URL: one bus for both) carries what exists only because the world is simulated: SIM_STATUS, SIM_EVENT,
+  //! BALL_TRUTH, IIWA_FRI_STATE out; SIM_CONTROL and LOCKSTEP_ACK in. Each bus has a subscribing instance and
+  //! a publish-only one (measured: publishing through an instance with a receive socket costs about twice as
+  //! much). Throws std::runtime_error if LCM is not available.
+  Runner(Engine& engine, const std::string& lcm_url, const std::string& lab_url, const ClockConfig& clock);
 
   //! Answers every status in-process instead of a controller over LCM (benchmarks).
   void set_inprocess_responder(std::function<ArmCommand(const ArmStatus&)> responder);
@@ -59,7 +64,7 @@ class Runner {
   //! Async-signal-safe stop request.
   void request_stop() { stop_ = true; }
   const RunStats& stats() const { return stats_; }
-  //! The publish-only LCM instance (thread-safe publishing; cameras publish through it).
+  //! The robot bus's publish-only LCM instance (thread-safe publishing; cameras publish through it).
   lcm::LCM& publisher() { return out_; }
 
  private:
@@ -89,14 +94,20 @@ class Runner {
   void publish_fri_state(bool force);
   void publish_sim_status(bool force);
   bool serve_until(Clock::time_point deadline);  // handles LCM until then; false if stop requested
+  //! Waits up to `timeout` (nullptr: none) for a message on either bus and handles what is ready, one message
+  //! per bus; returns how many it handled.
+  int handle_ready(const timespec* timeout);
   bool all_answered() const;
   bool status_dropped_now() const { return dropped_utime_ == engine_.utime(); }
   bool status_out_ = false;          // the IIWA_STATUS of this period went out (not dropped, the driver runs)
   void wait_for_answers();
 
   Engine& engine_;
-  lcm::LCM lcm_;      // subscriptions
-  lcm::LCM out_;      // publishing only
+  lcm::LCM lcm_;      // robot bus: subscriptions
+  lcm::LCM out_;      // robot bus: publishing only
+  std::unique_ptr<lcm::LCM> lab_own_in_, lab_own_out_;  // the lab bus when it has a URL of its own
+  lcm::LCM* lab_in_;  // lab bus: subscriptions (lcm_ when both buses are one)
+  lcm::LCM* lab_out_; // lab bus: publishing only (out_ when both buses are one)
   ClockConfig clock_;
   std::function<ArmCommand(const ArmStatus&)> responder_;
   std::function<void(int64_t)> camera_hook_;

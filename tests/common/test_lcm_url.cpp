@@ -19,3 +19,23 @@ TEST(LcmUrl, DefaultPrivatePortAndReceiveBuffer) {
   EXPECT_EQ(lcm_url::with_receive_buffer("udpm://g:1?recv_buf_size=5", 8), "udpm://g:1?recv_buf_size=5") << "kept";
   EXPECT_EQ(lcm_url::with_receive_buffer("memq://", 8), "memq://") << "not udpm";
 }
+
+TEST(LcmUrl, TheLabBusIsTheNextPortOnTheSameGroupWithTheSameOptions) {
+  EXPECT_EQ(lcm_url::lab_beside("udpm://239.255.76.67:24000?ttl=0"), "udpm://239.255.76.67:24001?ttl=0");
+  EXPECT_EQ(lcm_url::lab_beside("udpm://239.255.77.1:7667?ttl=1&recv_buf_size=9"),
+            "udpm://239.255.77.1:7668?ttl=1&recv_buf_size=9");
+  EXPECT_EQ(lcm_url::lab_beside("udpm://239.255.76.67:30000"), "udpm://239.255.76.67:30001");
+  EXPECT_EQ(lcm_url::lab_beside("udpm://239.255.76.67"), "udpm://239.255.76.67:7668") << "LCM's default port";
+  EXPECT_EQ(lcm_url::lab_beside("memq://"), "memq://") << "one bus for both";
+  EXPECT_EQ(lcm_url::udpm_port("udpm://239.255.76.67:24000?ttl=0"), 24000);
+  EXPECT_EQ(lcm_url::udpm_port("memq://"), -1);
+  EXPECT_EQ(lcm_url::udpm_port("udpm://g:x"), -1);
+}
+
+TEST(LcmUrl, LabChannelsAreTheSimulationsOwn) {
+  for (const char* c : {"SIM_STATUS", "SIM_EVENT", "SIM_CONTROL", "BALL_TRUTH", "IIWA_FRI_STATE", "LOCKSTEP_ACK"})
+    EXPECT_TRUE(lcm_url::is_lab_channel(c)) << c;
+  for (const char* c : {"IIWA_STATUS", "IIWA_COMMAND", "IIWA_STATUS_TELEMETRY", "SCHUNK_WSG_STATUS", "SCHUNK_WSG_COMMAND",
+                        "PLAN", "CONTROLLER_STATUS", "PLANNER_STATUS", "BALL_STATE", "BALL_FEED_REQUEST", "CAMERA_LEFT"})
+    EXPECT_FALSE(lcm_url::is_lab_channel(c)) << c;
+}

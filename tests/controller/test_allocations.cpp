@@ -210,8 +210,8 @@ TEST(Allocations, NoneInTheRealLoopOverLcm) {
   ASSERT_TRUE(pub.good());
   // The first statuses go out at the period without waiting: the controller holds its first command for
   // timeouts.first_command_after_s (0.5 s) and answers none of them. After that the feeder runs in step with
-  // the loop: status k goes out once the command answering status k-1 is back (or after 100 ms), so a
-  // descheduled thread on a loaded machine costs time, never cycles.
+  // the loop: status k goes out once the command answering status k-1 is back (or after 1 s: a lost datagram),
+  // so a descheduled thread on a loaded machine costs time, never cycles.
   std::int64_t answered_utime = -1;
   struct Answer {
     std::int64_t* utime;
@@ -233,7 +233,7 @@ TEST(Allocations, NoneInTheRealLoopOverLcm) {
       std::this_thread::sleep_for(std::chrono::microseconds(1000));
       continue;
     }
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(1000);
     while (answered_utime != utime && std::chrono::steady_clock::now() < deadline) pub.handleTimeout(10);
     if (answered_utime == utime) ++answered;
   }

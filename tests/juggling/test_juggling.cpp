@@ -10,11 +10,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "lcm_url.hpp"
+#include "log_reader.hpp"
 #include "subprocess.hpp"
 
 namespace {
@@ -152,4 +155,29 @@ TEST(Juggling, TorqueOnlyCellCatchesInARowAndTheRobotSideHearsNoLabChannel) {
   }
   EXPECT_GE(robot_side, 2) << "the controller and the planner each print the channels they subscribe to; see " << out << ".log";
   EXPECT_EQ(ss.str().find("iiwa driver exited"), std::string::npos) << "see " << out << ".log";
+  // Two buses: the robot bus's log holds no lab channel, the lab bus's (its own URL) holds the simulation's.
+  const std::string lab_url = j.at("lab_lcm_url");
+  EXPECT_NE(lab_url, url);
+  std::map<std::string, long> robot_bus, lab_bus;
+  for (auto [path, seen] : {std::pair{out + "/run.lcmlog", &robot_bus}, std::pair{out + "/run.lab.lcmlog", &lab_bus}}) {
+    juggler::lcmtypes::LogFileReader log(path);
+    while (const auto* e = log.next())
+      if (e->channel != "LCM_SELF_TEST") ++(*seen)[e->channel];  // liblcm's own, on every bus
+  }
+  for (const auto& [channel, n] : robot_bus)
+    EXPECT_FALSE(juggler::lcm_url::is_lab_channel(channel)) << channel << " x" << n << " on the robot bus";
+  for (const auto& [channel, n] : lab_bus)
+    EXPECT_TRUE(juggler::lcm_url::is_lab_channel(channel)) << channel << " x" << n << " on the lab bus";
+  for (const char* ch : {"IIWA_STATUS", "IIWA_COMMAND", "SCHUNK_WSG_STATUS", "PLAN", "BALL_STATE", "CONTROLLER_STATUS"})
+    EXPECT_GT(robot_bus[ch], 0) << ch << " not on the robot bus";
+  for (const char* ch : {"SIM_STATUS", "SIM_EVENT", "BALL_TRUTH", "LOCKSTEP_ACK"})
+    EXPECT_GT(lab_bus[ch], 0) << ch << " not on the lab bus";
+  // and the robot-side processes were given the robot bus, the lab bus only for their lockstep answers
+  nlohmann::json cmds;
+  std::ifstream(out + "/commands.json") >> cmds;
+  for (const char* p : {"controller", "planner"}) {
+    const auto argv = cmds.at(p).get<std::vector<std::string>>();
+    for (std::size_t i = 0; i + 1 < argv.size(); ++i)
+      if (argv[i + 1] == lab_url) EXPECT_EQ(argv[i], "--lockstep-lcm-url") << p;
+  }
 }

@@ -1,4 +1,5 @@
-// LogReader on intact, truncated, corrupted, empty and missing logs (written with lcm::LogFile).
+// LogReader on intact, truncated, corrupted, empty and missing logs (written with lcm::LogFile), and a run's
+// robot and lab logs read as one.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -19,13 +20,13 @@ std::string temp_log(const std::string& tag) {
 }
 
 //! Writes `n` events of 100 bytes on channel "CH<i%3>"; returns the file size.
-int64_t write_log(const std::string& path, int n) {
+int64_t write_log(const std::string& path, int n, int64_t t0 = 1000000, const std::string& prefix = "CH") {
   lcm::LogFile log(path, "w");
   std::vector<uint8_t> data(100);
   for (int i = 0; i < n; ++i) {
     lcm::LogEvent ev;
-    ev.timestamp = 1000000 + 1000 * i;
-    ev.channel = "CH" + std::to_string(i % 3);
+    ev.timestamp = t0 + 1000 * i;
+    ev.channel = prefix + std::to_string(i % 3);
     ev.datalen = static_cast<int32_t>(data.size());
     data[0] = static_cast<uint8_t>(i);
     ev.data = data.data();
@@ -34,7 +35,8 @@ int64_t write_log(const std::string& path, int n) {
   return 0;
 }
 
-int count(LogReader& r) {
+template <class Reader>
+int count(Reader& r) {
   int n = 0;
   while (r.next()) ++n;
   return n;
@@ -80,7 +82,7 @@ TEST(LogReader, CorruptBytesInTheMiddleAreSkippedAndReported) {
     f.seekp(3 * event_bytes);  // destroy the sync word of event 3
     f.write("\0\0\0\0", 4);
   }
-  LogReader r(path);
+  LogFileReader r(path);
   // only event 3 is lost: 0-2 and 4-9 read, the reader resynchronising on event 4's sync word
   EXPECT_EQ(count(r), 9);
   EXPECT_FALSE(r.truncated());
@@ -109,5 +111,33 @@ TEST(LogReader, MissingEmptyAndForeignFilesFailClearly) {
   } catch (const LogError& e) {
     EXPECT_NE(std::string(e.what()).find("no readable LCM event"), std::string::npos);
   }
+  fs::remove(path);
+}
+
+TEST(LogReader, TheLabLogBesideARunsLogIsReadWithItInTimeOrder) {
+  const auto path = temp_log("merged");
+  const auto lab = lab_log_path(path);
+  EXPECT_EQ(lab.substr(lab.size() - 11), ".lab.lcmlog");
+  write_log(path, 20);                  // robot bus: 1.000 s, 1.001 s, ...
+  write_log(lab, 10, 1000500, "LAB");  // lab bus: 1.0005 s, 1.0015 s, ...
+  LogReader r(path);
+  EXPECT_TRUE(r.has_lab_log());
+  std::vector<std::pair<int64_t, bool>> seen;  // timestamp, from the lab log
+  while (const auto* e = r.next()) {
+    EXPECT_EQ(e->channel.rfind("LAB", 0) == 0, r.bus() == Bus::kLab) << e->channel;
+    seen.push_back({e->timestamp, r.bus() == Bus::kLab});
+  }
+  ASSERT_EQ(seen.size(), 30u);
+  for (std::size_t i = 1; i < seen.size(); ++i) EXPECT_LE(seen[i - 1].first, seen[i].first) << i;
+  EXPECT_TRUE(seen[1].second);   // 1.0005 s: the lab's first, between the robot's first two
+  EXPECT_FALSE(seen.back().second);
+  EXPECT_EQ(r.events_read(), 30);
+  EXPECT_EQ(r.good_end(), r.file_size());
+  r.rewind();
+  EXPECT_EQ(count(r), 30);
+  fs::remove(lab);
+  LogReader alone(path);  // no lab log: the robot log alone
+  EXPECT_FALSE(alone.has_lab_log());
+  EXPECT_EQ(count(alone), 20);
   fs::remove(path);
 }

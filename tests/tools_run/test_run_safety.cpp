@@ -48,7 +48,7 @@ std::vector<pid_t> start_run(testproc::Proc* run, const fs::path& out, const std
   *run = testproc::spawn({JUGGLER_RUN_BIN, "one_ball_max", "--seconds", "60", "--no-plot", "--out", out.string()}, log,
                          log + ".err");
   std::vector<pid_t> pids;
-  for (int i = 0; i < 200 && pids.size() < 4; ++i) {
+  for (int i = 0; i < 200 && pids.size() < 5; ++i) {
     testproc::sleep_s(0.05);
     pids = started_pids(testproc::read_file(log));
   }
@@ -106,7 +106,7 @@ TEST(RunSafety, KillKillOfTheRunLeavesNoChildAliveAfterOneSecond) {
   testproc::Proc run;
   const std::string log = (out_root() / "killed.log").string();
   const auto pids = start_run(&run, out, log);
-  ASSERT_EQ(pids.size(), 4u) << testproc::read_file(log);  // lcm-logger, sim, controller, planner
+  ASSERT_EQ(pids.size(), 5u) << testproc::read_file(log);  // lcm-logger a bus, sim, controller, planner
   testproc::sleep_s(1.0);                                   // juggling under way
   kill(run.pid, SIGKILL);
   testproc::wait_for(run, 5);
@@ -119,7 +119,7 @@ TEST(RunSafety, HangupStopsTheRunLikeCtrlC) {
   testproc::Proc run;
   const std::string log = (out_root() / "hungup.log").string();
   const auto pids = start_run(&run, out, log);
-  ASSERT_EQ(pids.size(), 4u) << testproc::read_file(log);
+  ASSERT_EQ(pids.size(), 5u) << testproc::read_file(log);
   testproc::sleep_s(1.0);
   kill(run.pid, SIGHUP);
   ASSERT_TRUE(testproc::wait_for(run, 30)) << "the run did not end on SIGHUP";

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "garbage.hpp"
+#include "lcm_url.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -30,13 +31,14 @@ int main(int argc, char** argv) {
   CLI::App app{"juggler-inject: malformed messages on every project channel (random bytes, wrong fingerprints, "
                "truncated messages, NaN/Inf, out-of-range values, wrong array sizes)"};
   double seconds = 5, rate_hz = 2000;
-  std::string channels, lcm_url;
+  std::string channels, lcm_url, lab_url;
   std::uint64_t seed = 1;
   app.add_option("--seconds", seconds, "how long to inject [s]")->check(CLI::Range(0.0, 1e6));
   app.add_option("--rate", rate_hz, "messages per second, over all channels")->check(CLI::Range(1.0, 1e6));
   app.add_option("--channels", channels, "comma-separated channels (default: every project channel)");
   app.add_option("--seed", seed, "random seed (same seed, same messages)");
-  app.add_option("--lcm-url", lcm_url, "LCM URL (default: LCM's)");
+  app.add_option("--lcm-url", lcm_url, "LCM URL of the robot bus (default: LCM's)");
+  app.add_option("--lab-lcm-url", lab_url, "LCM URL of the lab bus, where the simulation's own channels go (default: the robot bus)");
   CLI11_PARSE(app, argc, argv);
 
   const auto list = channels.empty() ? juggler::inject::project_channels() : split(channels);
@@ -45,8 +47,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   lcm::LCM lcm(lcm_url);
-  if (!lcm.good()) {
-    std::fprintf(stderr, "juggler-inject: LCM is not available at '%s'\n", lcm_url.c_str());
+  lcm::LCM lab(lab_url.empty() ? lcm_url : lab_url);
+  if (!lcm.good() || !lab.good()) {
+    std::fprintf(stderr, "juggler-inject: LCM is not available at '%s' / '%s'\n", lcm_url.c_str(), lab_url.c_str());
     return 2;
   }
   std::signal(SIGINT, on_signal);
@@ -71,7 +74,8 @@ int main(int argc, char** argv) {
       const std::string& ch = list[pick() % list.size()];
       const auto flaw = maker.any_flaw();
       const auto bytes = maker.make(ch, flaw);
-      if (lcm.publish(ch, bytes.data(), static_cast<unsigned>(bytes.size())) == 0) {
+      auto& bus = juggler::lcm_url::is_lab_channel(ch) ? lab : lcm;
+      if (bus.publish(ch, bytes.data(), static_cast<unsigned>(bytes.size())) == 0) {
         ++sent;
         ++per_channel[ch];
         ++per_flaw[static_cast<int>(flaw)];

@@ -1,6 +1,6 @@
 add_library(juggler_launch STATIC supervisor.cpp scenario.cpp)
 target_include_directories(juggler_launch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(juggler_launch PUBLIC juggler_common juggler_subprocess)
+target_link_libraries(juggler_launch PUBLIC juggler_common juggler_subprocess juggler_bus_guard)
 find_package(Threads REQUIRED)
 add_library(juggler_sim_clock STATIC sim_clock.cpp)
 target_include_directories(juggler_sim_clock PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

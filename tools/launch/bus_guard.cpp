@@ -31,9 +31,9 @@ std::string private_lcm_url(unsigned salt) {
   const unsigned start = (salt * 2654435761u) % kCount;
   for (int i = 0; i < kCount; ++i) {
     const int port = kFirst + static_cast<int>((start + 7919u * static_cast<unsigned>(i)) % kCount);
-    if (udp_port_free(port)) return lcm_url::on_port(port);
+    if (udp_port_free(port) && udp_port_free(port + 1)) return lcm_url::on_port(port);  // the lab bus: port + 1
   }
-  throw std::runtime_error("no free UDP port in 20000-31999 for a private LCM bus");
+  throw std::runtime_error("no two free UDP ports side by side in 20000-32000 for a private robot and lab bus");
 }
 
 std::string choose_lcm_url(const std::string& explicit_url) {
@@ -48,6 +48,22 @@ std::string choose_lcm_url(const std::string& explicit_url) {
   }
   setenv("LCM_DEFAULT_URL", url.c_str(), 1);
   return url;
+}
+
+std::string choose_lab_url(const std::string& explicit_url, const std::string& robot_url) {
+  std::string url = explicit_url;
+  if (url.empty()) {
+    const char* env = std::getenv(kLabUrlVariable);
+    if (env && *env) url = env;
+  }
+  if (url.empty()) url = lcm_url::lab_beside(robot_url);
+  setenv(kLabUrlVariable, url.c_str(), 1);
+  return url;
+}
+
+std::string lab_url_from_environment(const std::string& robot_url) {
+  const char* env = std::getenv(kLabUrlVariable);
+  return env && *env ? std::string(env) : lcm_url::lab_beside(robot_url);
 }
 
 std::map<std::string, long> bus_traffic(const std::string& url, double listen_s) {

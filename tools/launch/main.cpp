@@ -13,17 +13,20 @@
 int main(int argc, char** argv) {
   CLI::App app{"Start the simulator, controller, planner and perception of a scenario as supervised processes.\n"
                "Output lines are prefixed with the process name; Ctrl-C stops them all."};
-  std::string scenario, lcm_url;
+  std::string scenario, lcm_url, lab_url;
   double max_wall_s = 0;
   bool dry_run = false;
   app.add_option("scenario", scenario, "scenario name (configs/scenarios/NAME.yaml) or path")->required();
   app.add_option("--max-wall-s", max_wall_s, "stop with a failure after this much wall time (0: none)");
   app.add_flag("--dry-run", dry_run, "print the command lines and exit");
   app.add_option("--lcm-url", lcm_url,
-                 "LCM URL of every process (default: $LCM_DEFAULT_URL, else a private port of its own)");
+                 "LCM URL of the robot bus (default: $LCM_DEFAULT_URL, else a private port of its own)");
+  app.add_option("--lab-lcm-url", lab_url,
+                 "LCM URL of the lab bus (default: $JUGGLER_LAB_LCM_URL, else the robot bus's port + 1)");
   CLI11_PARSE(app, argc, argv);
   try {
     lcm_url = juggler::launch::choose_lcm_url(lcm_url);
+    lab_url = juggler::launch::choose_lab_url(lab_url, lcm_url);
     auto s = juggler::launch::load_scenario(scenario);
     if (dry_run) {
       for (const auto& p : s.processes) {
@@ -34,9 +37,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     juggler::launch::require_quiet_bus(lcm_url);
-    std::printf("launch: LCM %s (tools/juggler spy --lcm-url '%s')\n", lcm_url.c_str(), lcm_url.c_str());
+    if (lab_url != lcm_url) juggler::launch::require_quiet_bus(lab_url);
+    std::printf("launch: robot bus %s (tools/juggler spy --lcm-url '%s'), lab bus %s\n", lcm_url.c_str(),
+                lcm_url.c_str(), lab_url.c_str());
     std::fflush(stdout);
-    juggler::launch::SimClock clock(s.lcm_url);  // for faults scheduled in simulated time
+    juggler::launch::SimClock clock(s.lcm_url);  // IIWA_STATUS, for faults scheduled in simulated time
     juggler::launch::Supervisor sup(s.processes, s.faults, juggler::launch::self_dir(),
                                     [&clock] { return clock.seconds(); });
     const auto out = sup.run(max_wall_s);

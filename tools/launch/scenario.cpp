@@ -1,6 +1,7 @@
 #include "scenario.hpp"
 
 #include "supervisor.hpp"  // self_dir
+#include "bus_guard.hpp"
 #include "lcm_url.hpp"
 
 #include <signal.h>
@@ -112,7 +113,7 @@ FaultSpec parse_fault(const ConfigNode& n, Scenario& s) {
     const double seconds = n.get("seconds", 5.0), rate = n.get("rate", 2000.0);
     if (seconds <= 0 || rate <= 0) n.fail("seconds and rate must be > 0");
     p.argv = {"juggler-inject", "--seconds", fmt(seconds), "--rate", fmt(rate), "--seed",
-              std::to_string(n.get("seed", 1)), "--lcm-url", s.lcm_url};
+              std::to_string(n.get("seed", 1)), "--lcm-url", s.lcm_url, "--lab-lcm-url", s.lab_url};
     if (n.has("channels")) {
       p.argv.push_back("--channels");
       p.argv.push_back(n["channels"].as_string());
@@ -147,6 +148,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
   Scenario s;
   s.file = scenario_file(name_or_path);
   s.lcm_url = default_lcm_url();
+  s.lab_url = lab_url_from_environment(s.lcm_url);
   ConfigNode root(load_with_includes(s.file, 0), s.file, "");
   root.check_keys({"name", "description", "robot", "profile", "mode", "ball_source", "balls", "height_m",
                    "duration_s", "seed", "noise", "processes", "faults", "targets", "planner", "sim", "perception",
@@ -201,7 +203,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
         {"${balls}", std::to_string(s.balls)}, {"${height_m}", fmt(s.height_m)}, {"${duration_s}", fmt(s.duration_s)},
         {"${seed}", std::to_string(s.seed)},   {"${ball_source}", s.ball_source}, {"${noise}", fmt(s.noise)},
         {"${out}", out_dir.empty() ? std::string(".") : out_dir}, {"${config_dir}", config_dir()},
-        {"${lcm_url}", s.lcm_url},       {"${bin_dir}", self_dir()},
+        {"${lcm_url}", s.lcm_url},       {"${lab_url}", s.lab_url},         {"${bin_dir}", self_dir()},
         {"${driver}", s.cell == "sim" ? "ideal" : "drake_iiwa_driver"},
         {"${app}", s.cell == "sim" ? "torque_only" : s.cell},
         {"${wsg_driver}", s.cell == "sim" ? "ideal" : "drake_schunk_driver"}, {"${wsg_loop_ms}", fmt(wsg_loop_ms)},

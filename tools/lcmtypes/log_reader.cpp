@@ -21,7 +21,7 @@ uint64_t big_endian(const uint8_t* p, int n) {
 }
 }  // namespace
 
-LogReader::LogReader(const std::string& path) : path_(path) {
+LogFileReader::LogFileReader(const std::string& path) : path_(path) {
   struct stat st {};
   if (stat(path.c_str(), &st) != 0) throw LogError("cannot open log " + path + ": " + std::strerror(errno));
   if (!S_ISREG(st.st_mode)) throw LogError("log " + path + " is not a regular file");
@@ -30,7 +30,7 @@ LogReader::LogReader(const std::string& path) : path_(path) {
   open();
 }
 
-void LogReader::open() {
+void LogFileReader::open() {
   file_.reset(std::fopen(path_.c_str(), "rb"));
   if (!file_) throw LogError("cannot open log " + path_ + ": " + std::strerror(errno));
   events_ = 0;
@@ -39,9 +39,9 @@ void LogReader::open() {
   gaps_.clear();
 }
 
-void LogReader::rewind() { open(); }
+void LogFileReader::rewind() { open(); }
 
-int64_t LogReader::find_sync(int64_t from) {
+int64_t LogFileReader::find_sync(int64_t from) {
   if (fseeko(file_.get(), from, SEEK_SET) != 0) return -1;
   uint32_t window = 0;
   int64_t pos = from;
@@ -54,7 +54,7 @@ int64_t LogReader::find_sync(int64_t from) {
   return -1;
 }
 
-bool LogReader::read_event_at(int64_t offset) {
+bool LogFileReader::read_event_at(int64_t offset) {
   if (file_size_ - offset < kEventHeaderBytes) return false;
   if (fseeko(file_.get(), offset, SEEK_SET) != 0) return false;
   uint8_t h[kEventHeaderBytes];
@@ -78,7 +78,7 @@ bool LogReader::read_event_at(int64_t offset) {
   return true;
 }
 
-const lcm::LogEvent* LogReader::next() {
+const lcm::LogEvent* LogFileReader::next() {
   while (!at_end_) {
     if (read_event_at(good_end_)) {
       good_end_ += kEventHeaderBytes + static_cast<int64_t>(event_.channel.size()) + event_.datalen;
@@ -102,7 +102,7 @@ const lcm::LogEvent* LogReader::next() {
   return nullptr;
 }
 
-std::string LogReader::damage_description() const {
+std::string LogFileReader::damage_description() const {
   std::string out;
   if (truncated()) {
     out = "log " + path_ + " breaks at byte " + std::to_string(good_end_) + " of " + std::to_string(file_size_) +
@@ -112,6 +112,88 @@ std::string LogReader::damage_description() const {
   for (const auto& g : gaps_) {
     if (!out.empty()) out += "; ";
     out += "skipped " + std::to_string(g.bytes) + " corrupt bytes at byte " + std::to_string(g.offset);
+  }
+  return out;
+}
+
+std::string lab_log_path(const std::string& robot_log) {
+  const std::string ext = ".lcmlog";
+  if (robot_log.size() > ext.size() && robot_log.compare(robot_log.size() - ext.size(), ext.size(), ext) == 0)
+    return robot_log.substr(0, robot_log.size() - ext.size()) + ".lab" + ext;
+  return robot_log + ".lab";
+}
+
+LogReader::LogReader(const std::string& path) {
+  files_.emplace_back(path);
+  struct stat st {};
+  const std::string lab = lab_log_path(path);
+  if (stat(lab.c_str(), &st) == 0 && st.st_size > 0) files_.emplace_back(lab);  // a quiet lab bus logs nothing
+}
+
+void LogReader::rewind() {
+  for (auto& f : files_) f.rewind();
+  heads_.clear();
+  last_ = -1;
+  started_ = false;
+}
+
+const lcm::LogEvent* LogReader::next() {
+  if (!started_) {
+    started_ = true;
+    for (auto& f : files_) heads_.push_back(f.next());
+  } else if (last_ >= 0) {
+    heads_[static_cast<std::size_t>(last_)] = files_[static_cast<std::size_t>(last_)].next();
+  }
+  last_ = -1;
+  for (std::size_t i = 0; i < heads_.size(); ++i)
+    if (heads_[i] && (last_ < 0 || heads_[i]->timestamp < heads_[static_cast<std::size_t>(last_)]->timestamp))
+      last_ = static_cast<int>(i);
+  return last_ < 0 ? nullptr : heads_[static_cast<std::size_t>(last_)];
+}
+
+int64_t LogReader::file_size() const {
+  int64_t n = 0;
+  for (const auto& f : files_) n += f.file_size();
+  return n;
+}
+
+int64_t LogReader::events_read() const {
+  int64_t n = 0;
+  for (const auto& f : files_) n += f.events_read();
+  return n;
+}
+
+int64_t LogReader::good_end() const {
+  int64_t n = 0;
+  for (const auto& f : files_) n += f.good_end();
+  return n;
+}
+
+bool LogReader::truncated() const {
+  for (const auto& f : files_)
+    if (f.truncated()) return true;
+  return false;
+}
+
+bool LogReader::at_end() const {
+  for (const auto& f : files_)
+    if (!f.at_end()) return false;
+  return true;
+}
+
+bool LogReader::damaged() const {
+  for (const auto& f : files_)
+    if (f.damaged()) return true;
+  return false;
+}
+
+std::string LogReader::damage_description() const {
+  std::string out;
+  for (const auto& f : files_) {
+    const std::string d = f.damage_description();
+    if (d.empty()) continue;
+    if (!out.empty()) out += "; ";
+    out += d;
   }
   return out;
 }

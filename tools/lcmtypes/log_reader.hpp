@@ -31,11 +31,11 @@ struct LogGap {
   int64_t bytes = 0;   //!< how many were skipped
 };
 
-//! Sequential reader of one LCM log (lcm-logger's format) that records damage instead of hiding it.
-class LogReader {
+//! Sequential reader of one LCM log file (lcm-logger's format) that records damage instead of hiding it.
+class LogFileReader {
  public:
   //! Opens the log; throws LogError if it does not exist, is not a regular file or is empty.
-  explicit LogReader(const std::string& path);
+  explicit LogFileReader(const std::string& path);
 
   //! Next event, or nullptr at the end (complete or broken). Valid until the next call.
   const lcm::LogEvent* next();
@@ -73,6 +73,44 @@ class LogReader {
   int64_t last_utime_ = 0;
   bool at_end_ = false;
   std::vector<LogGap> gaps_;
+};
+
+//! The lab bus's log of a run, recorded beside the robot bus's: "<stem>.lab.lcmlog" for "<stem>.lcmlog".
+std::string lab_log_path(const std::string& robot_log);
+
+//! Which bus an event was recorded on.
+enum class Bus { kRobot, kLab };
+
+//! A run's log: the robot bus's log and, when it exists beside it (lab_log_path), the lab bus's, read as one
+//! stream in receive-time order. Everything a LogFileReader reports is summed over both.
+class LogReader {
+ public:
+  //! Opens the log (and its lab log if present); throws LogError as LogFileReader does.
+  explicit LogReader(const std::string& path);
+
+  //! Next event of either log, the earlier timestamp first; nullptr at the end of both. Valid until the next call.
+  const lcm::LogEvent* next();
+  //! The bus of the event next() returned last.
+  Bus bus() const { return last_ == 1 ? Bus::kLab : Bus::kRobot; }
+  //! Starts again from the first event (for --loop).
+  void rewind();
+  //! Whether a lab log was found beside the robot log.
+  bool has_lab_log() const { return files_.size() > 1; }
+
+  const std::string& path() const { return files_.front().path(); }
+  int64_t file_size() const;     //!< [bytes] both logs
+  int64_t events_read() const;   //!< complete events returned so far
+  int64_t good_end() const;      //!< [bytes] read up to the last complete event, both logs
+  bool truncated() const;
+  bool at_end() const;
+  bool damaged() const;
+  std::string damage_description() const;
+
+ private:
+  std::vector<LogFileReader> files_;
+  std::vector<const lcm::LogEvent*> heads_;  //!< each log's next event, nullptr at its end
+  int last_ = -1;                            //!< the log whose head was returned last (advanced on the next call)
+  bool started_ = false;
 };
 
 }  // namespace juggler::lcmtypes

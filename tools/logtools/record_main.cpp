@@ -1,5 +1,6 @@
 // juggler-record: records the bus with Debian's lcm-logger and writes LOG.json beside the log (scenario,
-// configs, git revision, start/end time, what was recorded). The log stays a plain lcm-logger file.
+// configs, git revision, start/end time, what was recorded). The log stays a plain lcm-logger file; a lab bus, when
+// given, goes into a second one beside it (LOG.lab.lcmlog), which every log tool reads with it.
 #include <CLI/CLI.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -7,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +16,7 @@
 #include <map>
 #include <thread>
 
+#include "config.hpp"
 #include "log_reader.hpp"
 #include "metadata.hpp"
 
@@ -35,7 +38,7 @@ std::string default_log_name() {
 
 std::vector<std::string> source_configs() {
   std::vector<std::string> out;
-  const fs::path dir = fs::path(JUGGLER_SOURCE_DIR) / "configs";
+  const fs::path dir = juggler::config_dir();
   if (!fs::is_directory(dir)) return out;
   for (const auto& e : fs::recursive_directory_iterator(dir))
     if (e.is_regular_file() && e.path().extension() == ".yaml") out.push_back(e.path().string());
@@ -53,7 +56,7 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 
 int main(int argc, char** argv) {
   CLI::App app{"juggler-record: record the LCM bus with lcm-logger; writes LOG and LOG.json (metadata)"};
-  std::string out = default_log_name(), url, scenario, channels = ".*";
+  std::string out = default_log_name(), url, lab_url, scenario, channels = ".*";
   std::vector<std::string> configs;
   double seconds = 0;
   bool quiet = false;
@@ -63,11 +66,18 @@ int main(int argc, char** argv) {
   app.add_option("--config", configs, "config files to store (default: every configs/**/*.yaml)")
       ->check(CLI::ExistingFile);
   app.add_option("--channels", channels, "channel regex passed to lcm-logger -c");
-  app.add_option("--lcm-url", url, "LCM URL (default: $LCM_DEFAULT_URL or LCM's default)");
+  app.add_option("--lcm-url", url, "LCM URL of the robot bus (default: $LCM_DEFAULT_URL or LCM's default)");
+  app.add_option("--lab-lcm-url", lab_url,
+                 "also record this lab bus, into LOG's lab log (LOG.lab.lcmlog for LOG.lcmlog; default: "
+                 "$JUGGLER_LAB_LCM_URL, else none)");
   app.add_flag("--quiet,-q", quiet, "no progress line");
   CLI11_PARSE(app, argc, argv);
 
   if (configs.empty()) configs = source_configs();
+  if (lab_url.empty()) {
+    const char* env = std::getenv("JUGGLER_LAB_LCM_URL");
+    if (env && *env) lab_url = env;
+  }
   const fs::path out_path(out);
   if (out_path.has_parent_path() && !fs::is_directory(out_path.parent_path())) {
     std::cerr << "juggler-record: directory " << out_path.parent_path() << " does not exist\n";
@@ -80,30 +90,46 @@ int main(int argc, char** argv) {
     std::cerr << "juggler-record: " << e.what() << "\n";
     return 1;
   }
-  std::vector<std::string> args = {"lcm-logger", "-f", "-q", "-c", channels};
-  if (!url.empty()) args.push_back("--lcm-url=" + url);
-  args.push_back(out);
+  // One lcm-logger a bus: the robot bus into LOG, the lab bus (when it has a URL of its own) beside it.
+  std::vector<std::vector<std::string>> loggers;
+  loggers.push_back({"lcm-logger", "-f", "-q", "-c", channels});
+  if (!url.empty()) loggers.back().push_back("--lcm-url=" + url);
+  loggers.back().push_back(out);
+  const char* robot_env = std::getenv("LCM_DEFAULT_URL");
+  const std::string robot_url = !url.empty() ? url : robot_env ? robot_env : "";
+  if (!lab_url.empty() && lab_url != robot_url)
+    loggers.push_back({"lcm-logger", "-f", "-q", "-c", channels, "--lcm-url=" + lab_url,
+                       juggler::lcmtypes::lab_log_path(out)});
   std::string cmdline;
-  for (const auto& a : args) cmdline += (cmdline.empty() ? "" : " ") + a;
+  for (const auto& args : loggers) {
+    if (!cmdline.empty()) cmdline += " & ";
+    for (std::size_t i = 0; i < args.size(); ++i) cmdline += (i ? " " : "") + args[i];
+  }
   meta["command"] = cmdline;
+  if (loggers.size() > 1) meta["lab_lcm_url"] = lab_url;
   write_json(juggler::tools::metadata_path(out), meta);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  const pid_t pid = fork();
-  if (pid < 0) {
-    std::perror("juggler-record: fork");
-    return 1;
-  }
-  if (pid == 0) {
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
-    std::vector<char*> cargs;
-    for (auto& a : args) cargs.push_back(a.data());
-    cargs.push_back(nullptr);
-    execvp("lcm-logger", cargs.data());
-    std::perror("juggler-record: cannot run lcm-logger (is liblcm-bin installed?)");
-    _exit(127);
+  std::vector<pid_t> pids;
+  for (auto& args : loggers) {
+    const pid_t pid = fork();
+    if (pid < 0) {
+      std::perror("juggler-record: fork");
+      for (const pid_t p : pids) kill(p, SIGINT);
+      return 1;
+    }
+    if (pid == 0) {
+      std::signal(SIGINT, SIG_DFL);
+      std::signal(SIGTERM, SIG_DFL);
+      std::vector<char*> cargs;
+      for (auto& a : args) cargs.push_back(a.data());
+      cargs.push_back(nullptr);
+      execvp("lcm-logger", cargs.data());
+      std::perror("juggler-record: cannot run lcm-logger (is liblcm-bin installed?)");
+      _exit(127);
+    }
+    pids.push_back(pid);
   }
   if (!quiet) std::cerr << "juggler-record: " << cmdline << "\n";
   const auto start = std::chrono::steady_clock::now();
@@ -111,11 +137,9 @@ int main(int argc, char** argv) {
   bool exited = false;
   double elapsed = 0;
   while (true) {
-    const pid_t r = waitpid(pid, &status, WNOHANG);
-    if (r == pid) {
-      exited = true;
-      break;
-    }
+    for (const pid_t pid : pids)
+      if (waitpid(pid, &status, WNOHANG) == pid) exited = true;
+    if (exited) break;
     elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (g_stop || (seconds > 0 && elapsed >= seconds)) break;
     if (!quiet && isatty(STDERR_FILENO)) {
@@ -125,18 +149,24 @@ int main(int argc, char** argv) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  if (!exited) {
-    kill(pid, SIGINT);
-    for (int i = 0; i < 100 && waitpid(pid, &status, WNOHANG) != pid; ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (waitpid(pid, &status, WNOHANG) == 0) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
+  if (exited) {  // a logger that stops on its own failed (no LCM, bad arguments): stop the other one too
+    for (const pid_t pid : pids) {
+      kill(pid, SIGINT);
+      waitpid(pid, nullptr, 0);
     }
-  } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     std::cerr << "\njuggler-record: lcm-logger exited early (status " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1)
               << "); no LCM (multicast route?) or bad arguments\n";
     return 1;
+  }
+  for (const pid_t pid : pids) {
+    kill(pid, SIGINT);
+    int st = 0;
+    for (int i = 0; i < 100 && waitpid(pid, &st, WNOHANG) != pid; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (waitpid(pid, &st, WNOHANG) == 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &st, 0);
+    }
   }
   if (!quiet && isatty(STDERR_FILENO)) std::cerr << "\n";
 

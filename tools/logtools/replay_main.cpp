@@ -1,4 +1,5 @@
-// juggler-replay: republishes an LCM log (read with LogReader) at a speed factor, with a channel filter
+// juggler-replay: republishes an LCM log (read with LogReader, with its lab log if there is one: its events go
+// to --lab-lcm-url) at a speed factor, with a channel filter
 // and looping. A damaged log is replayed up to where it breaks, and the break is reported.
 #include <CLI/CLI.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -21,7 +22,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "juggler-replay: republish an LCM log at a speed factor.\n"
       "Exit status: 0 complete, 3 the log is damaged (replayed up to the break), 1 error."};
-  std::string log_path, url, channels = ".*";
+  std::string log_path, url, lab_url, channels = ".*";
   double speed = 1.0;
   bool loop = false, quiet = false;
   app.add_option("LOG", log_path, "lcm-logger file")->required();
@@ -29,7 +30,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--channels", channels, "replay only channels matching this regex (whole name)");
   app.add_flag("--loop", loop, "start again at the end, until Ctrl-C");
-  app.add_option("--lcm-url", url, "LCM URL (default: $LCM_DEFAULT_URL or LCM's default)");
+  app.add_option("--lcm-url", url, "LCM URL of the robot bus (default: $LCM_DEFAULT_URL or LCM's default)");
+  app.add_option("--lab-lcm-url", lab_url,
+                 "LCM URL for what was recorded on the lab bus (LOG's lab log; default: the robot bus)");
   app.add_flag("--quiet,-q", quiet, "no progress line");
   CLI11_PARSE(app, argc, argv);
 
@@ -41,7 +44,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   lcm::LCM lcm(url);
-  if (!lcm.good()) {
+  lcm::LCM lab(lab_url.empty() ? url : lab_url);
+  if (!lcm.good() || !lab.good()) {
     std::cerr << "juggler-replay: cannot open LCM (no multicast route? ip route add 224.0.0.0/4 dev lo)\n";
     return 1;
   }
@@ -66,7 +70,8 @@ int main(int argc, char** argv) {
                                             static_cast<double>(ev->timestamp - first_ts) / speed));
           std::this_thread::sleep_until(due);
         }
-        lcm.publish(ev->channel, ev->data, static_cast<unsigned>(ev->datalen));
+        (reader.bus() == juggler::lcmtypes::Bus::kLab ? lab : lcm)
+            .publish(ev->channel, ev->data, static_cast<unsigned>(ev->datalen));
         ++published;
         const auto now = std::chrono::steady_clock::now();
         if (!quiet && isatty(STDERR_FILENO) && now - last_progress > std::chrono::milliseconds(500)) {

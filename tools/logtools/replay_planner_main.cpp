@@ -92,6 +92,7 @@ int main(int argc, char** argv) {
     if (log_path.empty()) throw std::invalid_argument("give a LOG or --run RUN_DIR");
     auto setup = juggler::planner::resolve_planner_setup(flags);
     setup.opt.duration_s = 0;
+    setup.opt.lockstep_lcm_url.clear();  // acknowledgements stay on memq:// with everything else
     lcm::LCM lcm("memq://");
     if (!lcm.good()) throw std::runtime_error("memq:// LCM not available");
     juggler::planner::NodeOnBus node(lcm, setup.robot, setup.cfg, setup.pc, setup.opt);

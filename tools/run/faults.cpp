@@ -186,21 +186,31 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
              f.process + " exited after the pause: " + (victim ? victim->status : std::string()));
       v.need(alive_at_end(out, f.process), f.process + " alive at the end", f.process + " not alive at the end");
       if (f.process == "controller") {
-        // the robot went on without commands: the brakes (FRI command timeout), then the controller back on
-        // the braked pose (no pull toward the plan that ran on: no robot fault), the planner starting over
-        v.need(a.brakes_events > b.brakes_events, "the brakes engaged while it stood still",
-               "the brakes never engaged during the pause");
-        // back, it first answers the statuses that queued up meanwhile: the robot must not take those
-        v.need(a.commands_late > b.commands_late,
-               "the robot ignored " + std::to_string(a.commands_late - b.commands_late) +
-                   " late commands (answers to the statuses that queued up)",
-               "no late command seen: did the controller skip its backlog, or did the robot take it?");
+        // the robot went on without commands: the brakes (the ideal client's command timeout) or, under
+        // drake-iiwa-driver, no brakes (the TorqueOnly hold PD, the Torque app's last command and impedance);
+        // then the controller back on the measured pose (no pull toward the plan that ran on: no robot fault),
+        // the planner starting over
+        if (scen.cell == "sim")
+          v.need(a.brakes_events > b.brakes_events, "the brakes engaged while it stood still",
+                 "the brakes never engaged during the pause");
+        else
+          v.need(a.brakes_events == b.brakes_events, "no brakes: the driver held the arm (cell " + scen.cell + ")",
+                 "the brakes engaged (cell " + scen.cell + ")");
+        // back, the statuses that queued up meanwhile are history: the controller skips them (their age on
+        // arrival), and the ideal client ignores any late answer that gets through; the real driver would apply it
+        const long skipped = a.backlog_statuses - b.backlog_statuses, late = a.commands_late - b.commands_late;
+        v.need(skipped > 0 || (scen.cell == "sim" && late > 0),
+               "the controller skipped " + std::to_string(skipped) + " queued-up statuses" +
+                   (late > 0 ? ", the robot ignored " + std::to_string(late) + " late commands" : std::string()),
+               "the controller skipped no queued-up status (" + std::to_string(late) +
+                   " late commands): it answered its backlog");
         v.need(a.fri_fault == 0 && !a.brakes_engaged && a.session_state == 4,
                "the robot commands again at the end (brakes released, no fault)",
                "the robot is not commanding at the end (session " + std::to_string(a.session_state) + ", brakes " +
                    (a.brakes_engaged ? "engaged" : "released") + ", fault '" + a.fri_fault_detail + "')");
         v.need(a.activations > b.activations,
-               "the controller latched the braked pose (" + std::to_string(a.activations - b.activations) +
+               "the controller latched the " + std::string(scen.cell == "sim" ? "braked" : "measured") + " pose (" +
+                   std::to_string(a.activations - b.activations) +
                    " activations)",
                "the controller never latched the measured pose again");
       }

@@ -15,6 +15,7 @@
 #include "bus_guard.hpp"
 #include "cli_checks.hpp"
 #include "envelope.hpp"
+#include "log_reader.hpp"
 #include "faults.hpp"
 #include "scenario.hpp"
 #include "sim_clock.hpp"
@@ -63,7 +64,7 @@ void write_atomically(const std::string& path, const std::string& text) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Run a juggling scenario: launch the processes, record the bus, print and write a summary."};
-  std::string scenario_name, out_dir, lcm_url;
+  std::string scenario_name, out_dir, lcm_url, lab_url;
   bool lockstep = false, realtime = false, plot = true;
   double seconds = 0, max_wall_s = 0;
   int min_catches = -1;
@@ -77,7 +78,10 @@ int main(int argc, char** argv) {
   app.add_option("--min-catches", min_catches, "ok needs at least this many consecutive catches (default: scenario target)");
   app.add_flag("!--no-plot", plot, "do not make the PNG figures");
   app.add_option("--lcm-url", lcm_url,
-                 "LCM URL of every process of the run (default: $LCM_DEFAULT_URL, else a private port of its own)");
+                 "LCM URL of the robot bus (default: $LCM_DEFAULT_URL, else a private port of its own)");
+  app.add_option("--lab-lcm-url", lab_url,
+                 "LCM URL of the lab bus, the simulation's own channels (default: $JUGGLER_LAB_LCM_URL, else the "
+                 "robot bus's port + 1)");
   CLI11_PARSE(app, argc, argv);
   if (lockstep && realtime) {
     std::fprintf(stderr, "run: --lockstep and --realtime exclude each other\n");
@@ -86,6 +90,7 @@ int main(int argc, char** argv) {
   try {
     // ${lcm_url}, and what the children inherit
     lcm_url = juggler::launch::choose_lcm_url(lcm_url);
+    lab_url = juggler::launch::choose_lab_url(lab_url, lcm_url);
     auto scen0 = juggler::launch::load_scenario(scenario_name);
     if (out_dir.empty()) out_dir = "runs/" + scen0.name + "-" + timestamp();
     std::error_code ec;
@@ -93,7 +98,9 @@ int main(int argc, char** argv) {
     if (ec || !std::filesystem::is_directory(out_dir))
       throw std::runtime_error("cannot create the output folder " + out_dir + (ec ? ": " + ec.message() : ""));
     juggler::launch::require_quiet_bus(lcm_url);
+    if (lab_url != lcm_url) juggler::launch::require_quiet_bus(lab_url);
     write_atomically(out_dir + "/lcm_url", lcm_url + "\n");  // what spy, lcm-spy and record read from the folder
+    write_atomically(out_dir + "/lab_lcm_url", lab_url + "\n");
     auto scen = juggler::launch::load_scenario(scenario_name, out_dir);
     // Overrides: rebuild the scenario's variables through a small override file.
     if (lockstep || realtime || seconds > 0) {
@@ -115,6 +122,11 @@ int main(int argc, char** argv) {
     rec.name = "record";
     rec.argv = {"lcm-logger", "-q", "-f", "--lcm-url=" + scen.lcm_url, log};
     procs.insert(procs.begin(), rec);
+    if (scen.lab_url != scen.lcm_url) {  // the lab bus in a log of its own beside it; the log tools read both
+      rec.name = "record-lab";
+      rec.argv = {"lcm-logger", "-q", "-f", "--lcm-url=" + scen.lab_url, juggler::lcmtypes::lab_log_path(log)};
+      procs.insert(procs.begin() + 1, rec);
+    }
     {  // each process's command line as run: what a replay of one process reads (juggler-replay-planner --run)
       nlohmann::json cmds = nlohmann::json::object();
       for (const auto& p : procs) cmds[p.name] = p.argv;
@@ -124,11 +136,11 @@ int main(int argc, char** argv) {
     std::printf("run: %s (%s, %s profile, %d ball%s, %s, %.1f s simulated) -> %s\n", scen.name.c_str(),
                 scen.robot.c_str(), scen.profile.c_str(), scen.balls, scen.balls > 1 ? "s" : "", scen.mode.c_str(),
                 scen.duration_s, out_dir.c_str());
-    std::printf("run: LCM %s\n", scen.lcm_url.c_str());
+    std::printf("run: LCM robot bus %s, lab bus %s\n", scen.lcm_url.c_str(), scen.lab_url.c_str());
     const auto t0 = std::chrono::steady_clock::now();
     juggler::launch::Outcome outcome;
     {
-      juggler::launch::SimClock sim_clock(scen.lcm_url);
+      juggler::launch::SimClock sim_clock(scen.lcm_url);  // IIWA_STATUS
       juggler::launch::Supervisor sup(procs, scen.faults, juggler::launch::self_dir(),
                                       [&sim_clock] { return sim_clock.seconds(); });
       outcome = sup.run(max_wall_s, kMemoryPeriodS);
@@ -162,6 +174,7 @@ int main(int argc, char** argv) {
     j["seed"] = scen.seed;
     j["wall_s"] = wall_s;
     j["lcm_url"] = scen.lcm_url;
+    j["lab_lcm_url"] = scen.lab_url;
     j["min_catches"] = min_catches;
     j["max_drops"] = scen.max_drops >= 0 ? nlohmann::json(scen.max_drops) : nlohmann::json(nullptr);
     j["ok"] = ok;

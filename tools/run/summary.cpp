@@ -295,7 +295,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
       juggler::controller_status_t m;
       if (!take(m)) continue;
       const auto t = controller_totals.add({m.missed_cycles, m.faults, m.plans_rejected, m.messages_rejected,
-                                            m.plans_accepted, m.activations});
+                                            m.plans_accepted, m.activations, m.backlog_statuses});
       s.period_us_p50 = m.period_us_p50;
       s.period_us_p99 = std::max(s.period_us_p99, m.period_us_p99);
       s.period_us_max = std::max(s.period_us_max, m.period_us_max);
@@ -305,6 +305,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
       s.controller_messages_rejected = c.messages_rejected = t[3];
       c.plans_accepted = t[4];
       c.activations = t[5];
+      c.backlog_statuses = t[6];
       c.controller_restarts = controller_totals.restarts();
       ++c.controller_statuses;
       c.controller_utime = m.utime;
@@ -404,6 +405,7 @@ nlohmann::json to_json(const Counters& c) {
                           {"faults", c.controller_faults},
                           {"missed_cycles", c.missed_cycles},
                           {"activations", c.activations},
+                          {"backlog_statuses", c.backlog_statuses},
                           {"restarts", c.controller_restarts},
                           {"status_time_s", c.controller_utime * 1e-6}}},
           {"planner", {{"statuses", c.planner_statuses},

@@ -30,6 +30,7 @@ struct Counters {
   int lifecycle = -1;
   long messages_rejected = 0, plans_rejected = 0, plans_accepted = 0, controller_faults = 0, missed_cycles = 0,
        activations = 0;
+  long backlog_statuses = 0;  //!< IIWA_STATUS the controller read too late to answer (a stall's backlog)
   int controller_restarts = 0;
   // planner (PLANNER_STATUS, PLAN)
   long planner_statuses = 0, plan_messages = 0;
