@@ -177,7 +177,10 @@ TEST(Juggling, TorqueOnlyCellCatchesInARowAndTheRobotSideHearsNoLabChannel) {
   std::ifstream(out + "/commands.json") >> cmds;
   for (const char* p : {"controller", "planner"}) {
     const auto argv = cmds.at(p).get<std::vector<std::string>>();
-    for (std::size_t i = 0; i + 1 < argv.size(); ++i)
-      if (argv[i + 1] == lab_url) EXPECT_EQ(argv[i], "--lockstep-lcm-url") << p;
+    for (std::size_t i = 0; i + 1 < argv.size(); ++i) {
+      if (argv[i + 1] == lab_url) {
+        EXPECT_EQ(argv[i], "--lockstep-lcm-url") << p;
+      }
+    }
   }
 }

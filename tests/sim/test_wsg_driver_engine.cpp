@@ -119,7 +119,9 @@ TEST(WsgDriverEngine, AHeldBallReadsAsBaseSeparationWithANegativeForce) {
     e.step_period();
     if (!e.wsg_status_due()) continue;
     // the WSG's force has no sign: the driver negates it unless the fingers open
-    if (e.wsg_status().speed_mm_s <= 0) EXPECT_LE(e.wsg_status().force_n, 0.0) << "t = " << e.utime();
+    if (e.wsg_status().speed_mm_s <= 0) {
+      EXPECT_LE(e.wsg_status().force_n, 0.0) << "t = " << e.utime();
+    }
     closing_seen = closing_seen || e.wsg_status().speed_mm_s < -1;
   }
   EXPECT_TRUE(closing_seen);
