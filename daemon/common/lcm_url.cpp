@@ -41,16 +41,4 @@ std::string lab_beside(const std::string& robot_url) {
   return u.substr(0, colon + 1) + std::to_string(port + 1) + (end == std::string::npos ? "" : u.substr(end));
 }
 
-const std::vector<std::string>& lab_channels() {
-  static const std::vector<std::string> kLab = {"SIM_STATUS",     "SIM_EVENT",    "SIM_CONTROL",
-                                                "BALL_TRUTH",     "IIWA_FRI_STATE", "LOCKSTEP_ACK"};
-  return kLab;
-}
-
-bool is_lab_channel(const std::string& channel) {
-  for (const auto& c : lab_channels())
-    if (c == channel) return true;
-  return false;
-}
-
 }  // namespace juggler::lcm_url

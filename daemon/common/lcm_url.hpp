@@ -1,10 +1,8 @@
 // The LCM URLs every process and tool agree on: LCM's default group, a private port on it, and a udpm URL with
-// a bigger kernel receive buffer; the lab bus beside the robot bus, and which channels ride on it. Pure string
-// work (no LCM).
+// a bigger kernel receive buffer; the lab bus beside the robot bus. Pure string work (no LCM).
 #pragma once
 
 #include <string>
-#include <vector>
 
 namespace juggler::lcm_url {
 
@@ -23,10 +21,5 @@ std::string with_receive_buffer(const std::string& url, int bytes);
 std::string lab_beside(const std::string& robot_url);
 //! The port of a udpm URL, -1 for anything else.
 int udpm_port(const std::string& url);
-
-//! Channels that exist only because the world is simulated; they ride on the lab bus, never the robot bus.
-bool is_lab_channel(const std::string& channel);
-//! Those channels, in a fixed order.
-const std::vector<std::string>& lab_channels();
 
 }  // namespace juggler::lcm_url

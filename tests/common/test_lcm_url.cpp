@@ -31,11 +31,3 @@ TEST(LcmUrl, TheLabBusIsTheNextPortOnTheSameGroupWithTheSameOptions) {
   EXPECT_EQ(lcm_url::udpm_port("memq://"), -1);
   EXPECT_EQ(lcm_url::udpm_port("udpm://g:x"), -1);
 }
-
-TEST(LcmUrl, LabChannelsAreTheSimulationsOwn) {
-  for (const char* c : {"SIM_STATUS", "SIM_EVENT", "SIM_CONTROL", "BALL_TRUTH", "IIWA_FRI_STATE", "LOCKSTEP_ACK"})
-    EXPECT_TRUE(lcm_url::is_lab_channel(c)) << c;
-  for (const char* c : {"IIWA_STATUS", "IIWA_COMMAND", "IIWA_STATUS_TELEMETRY", "SCHUNK_WSG_STATUS", "SCHUNK_WSG_COMMAND",
-                        "PLAN", "CONTROLLER_STATUS", "PLANNER_STATUS", "BALL_STATE", "BALL_FEED_REQUEST", "CAMERA_LEFT"})
-    EXPECT_FALSE(lcm_url::is_lab_channel(c)) << c;
-}

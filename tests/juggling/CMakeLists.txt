@@ -2,7 +2,7 @@
 # processes on their own udpm LCM port and the test asserts on summary.json (docs/planner.md "Closed loop").
 if(TARGET juggler-run AND TARGET juggler-sim AND TARGET juggler-controller AND TARGET juggler-planner)
   add_executable(test_juggling test_juggling.cpp)
-  target_link_libraries(test_juggling PRIVATE juggler_subprocess juggler_lcmtypes juggler_common nlohmann_json::nlohmann_json
+  target_link_libraries(test_juggling PRIVATE juggler_subprocess juggler_lcmtypes juggler_bus_guard nlohmann_json::nlohmann_json
                                               GTest::gtest_main)
   target_compile_definitions(test_juggling PRIVATE JUGGLER_RUN_BIN="$<TARGET_FILE:juggler-run>"
                                                    JUGGLER_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/runs")

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "lcm_url.hpp"
+#include "bus_guard.hpp"
 #include "log_reader.hpp"
 #include "subprocess.hpp"
 
@@ -165,9 +165,9 @@ TEST(Juggling, TorqueOnlyCellCatchesInARowAndTheRobotSideHearsNoLabChannel) {
       if (e->channel != "LCM_SELF_TEST") ++(*seen)[e->channel];  // liblcm's own, on every bus
   }
   for (const auto& [channel, n] : robot_bus)
-    EXPECT_FALSE(juggler::lcm_url::is_lab_channel(channel)) << channel << " x" << n << " on the robot bus";
+    EXPECT_FALSE(juggler::launch::is_lab_channel(channel)) << channel << " x" << n << " on the robot bus";
   for (const auto& [channel, n] : lab_bus)
-    EXPECT_TRUE(juggler::lcm_url::is_lab_channel(channel)) << channel << " x" << n << " on the lab bus";
+    EXPECT_TRUE(juggler::launch::is_lab_channel(channel)) << channel << " x" << n << " on the lab bus";
   for (const char* ch : {"IIWA_STATUS", "IIWA_COMMAND", "SCHUNK_WSG_STATUS", "PLAN", "BALL_STATE", "CONTROLLER_STATUS"})
     EXPECT_GT(robot_bus[ch], 0) << ch << " not on the robot bus";
   for (const char* ch : {"SIM_STATUS", "SIM_EVENT", "BALL_TRUTH", "LOCKSTEP_ACK"})

@@ -97,3 +97,11 @@ TEST(BusGuard, ABusWithTrafficIsRefusedAndNamed) {
   stop = true;
   talker.join();
 }
+
+TEST(BusGuard, LabChannelsAreTheSimulationsOwn) {
+  for (const char* c : {"SIM_STATUS", "SIM_EVENT", "SIM_CONTROL", "BALL_TRUTH", "IIWA_FRI_STATE", "LOCKSTEP_ACK"})
+    EXPECT_TRUE(juggler::launch::is_lab_channel(c)) << c;
+  for (const char* c : {"IIWA_STATUS", "IIWA_COMMAND", "IIWA_STATUS_TELEMETRY", "SCHUNK_WSG_STATUS", "SCHUNK_WSG_COMMAND",
+                        "PLAN", "CONTROLLER_STATUS", "PLANNER_STATUS", "BALL_STATE", "BALL_FEED_REQUEST", "CAMERA_LEFT"})
+    EXPECT_FALSE(juggler::launch::is_lab_channel(c)) << c;
+}

@@ -4,4 +4,4 @@ target_include_directories(juggler_inject_garbage PUBLIC ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(juggler_inject_garbage PUBLIC juggler_msgs)
 
 add_executable(juggler-inject main.cpp)
-target_link_libraries(juggler-inject PRIVATE juggler_inject_garbage juggler_common PkgConfig::LCM)
+target_link_libraries(juggler-inject PRIVATE juggler_inject_garbage juggler_bus_guard PkgConfig::LCM)

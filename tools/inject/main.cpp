@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "garbage.hpp"
-#include "lcm_url.hpp"
+#include "bus_guard.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
       const std::string& ch = list[pick() % list.size()];
       const auto flaw = maker.any_flaw();
       const auto bytes = maker.make(ch, flaw);
-      auto& bus = juggler::lcm_url::is_lab_channel(ch) ? lab : lcm;
+      auto& bus = juggler::launch::is_lab_channel(ch) ? lab : lcm;
       if (bus.publish(ch, bytes.data(), static_cast<unsigned>(bytes.size())) == 0) {
         ++sent;
         ++per_channel[ch];

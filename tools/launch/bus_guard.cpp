@@ -66,6 +66,12 @@ std::string lab_url_from_environment(const std::string& robot_url) {
   return env && *env ? std::string(env) : lcm_url::lab_beside(robot_url);
 }
 
+bool is_lab_channel(const std::string& channel) {
+  for (const char* c : {"SIM_STATUS", "SIM_EVENT", "SIM_CONTROL", "BALL_TRUTH", "IIWA_FRI_STATE", "LOCKSTEP_ACK"})
+    if (channel == c) return true;
+  return false;
+}
+
 std::map<std::string, long> bus_traffic(const std::string& url, double listen_s) {
   lcm::LCM lcm(url);
   if (!lcm.good()) throw std::runtime_error("cannot open LCM URL " + url);

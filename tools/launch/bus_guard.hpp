@@ -29,6 +29,11 @@ std::string choose_lab_url(const std::string& explicit_url, const std::string& r
 //! $JUGGLER_LAB_LCM_URL when set, else the port beside `robot_url`.
 std::string lab_url_from_environment(const std::string& robot_url);
 
+//! The channels that exist only because the world is simulated (SIM_STATUS, SIM_EVENT, SIM_CONTROL, BALL_TRUTH,
+//! IIWA_FRI_STATE, LOCKSTEP_ACK): they ride on the lab bus, never the robot bus. The lab's knowledge, kept on the
+//! lab's side: no robot-side process names them.
+bool is_lab_channel(const std::string& channel);
+
 //! Messages per channel heard on `url` within `listen_s` seconds (empty: a quiet bus).
 std::map<std::string, long> bus_traffic(const std::string& url, double listen_s);
 
