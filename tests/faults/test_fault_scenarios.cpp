@@ -150,10 +150,14 @@ TEST(FaultScenarios, StalledControllerIsBrakedAndResumesWithoutTheBacklog) {
   for (const auto& e : f.at("observed").at("exits")) EXPECT_TRUE(e.at("at_stop").get<bool>()) << e.dump();
   const auto& b = f.at("observed").at("before");
   const auto& a = f.at("observed").at("after");
-  // The robot braked on the command timeout, ignored the answers to the statuses that had queued up (hundreds in
-  // a 1 s stall), and commands again at the end without a fault; the controller came back on the braked pose.
+  // The robot braked on the command timeout; the statuses that had queued up (hundreds in a 1 s stall) were not
+  // acted on: the controller skipped them (its catch-up), and the robot ignored any late answer that got through;
+  // it commands again at the end without a fault; the controller came back on the braked pose.
   EXPECT_GT(j.at("sim").at("brakes_events").get<long>(), 0);
-  EXPECT_GT(a.at("sim").at("commands_late").get<long>(), b.at("sim").at("commands_late").get<long>() + 100);
+  const long skipped = a.at("controller").at("backlog_statuses").get<long>() -
+                       b.at("controller").at("backlog_statuses").get<long>();
+  const long late = a.at("sim").at("commands_late").get<long>() - b.at("sim").at("commands_late").get<long>();
+  EXPECT_GT(skipped + late, 100) << "skipped " << skipped << ", late " << late;
   EXPECT_FALSE(a.at("fri").at("brakes_engaged").get<bool>());
   EXPECT_EQ(a.at("fri").at("fault").get<int>(), 0) << a.at("fri").at("fault_detail");
   EXPECT_GT(a.at("controller").at("activations").get<long>(), b.at("controller").at("activations").get<long>());
