@@ -58,4 +58,4 @@ lcm:
 
 gripper:                            # the cell's WSG driver: how it speaks of the opening, when commands go (perception reads it too)
   base_offset_mm: 0                 # the simulator's ideal WSG: targets and status in finger gap
-  command_lead_ms: 0                # the ideal WSG takes a command at once
+  driver_loop_ms: 0                 # the ideal WSG takes a command at once: no lead

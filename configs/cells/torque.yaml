@@ -64,4 +64,5 @@ lcm:
 
 gripper:                            # the cell's WSG driver: how it speaks of the opening, when commands go (perception reads it too)
   base_offset_mm: 7                 # drake-schunk-driver: base separation = finger gap + 7 mm (110 vs 103 mm fully open)
-  command_lead_ms: 25               # half of drake-schunk-driver's 50 ms loop: a command acts within +-25 ms of its time
+  driver_loop_ms: 50                # drake-schunk-driver's loop (stock 50 ms); commands go out half a loop early,
+                                    # so each acts within +-25 ms of its time (juggler-controller --gripper-loop-ms overrides)

@@ -1,6 +1,9 @@
 # The process graph every scenario runs (included by the scenario files; their keys win).
 # Arguments may use ${robot} ${profile} ${mode} ${balls} ${height_m} ${duration_s} ${seed} ${ball_source}
-# ${noise} ${out} ${driver} ${app} ${controller_config} ${wsg_driver} (from `cell`) ${wsg_loop_ms} ${config_dir} (the configs/ folder) ${bin_dir} (the folder of the juggler binaries) ${lcm_url} (every process gets it explicitly; `run` and
+# ${noise} ${out} ${driver} ${app} ${controller_config} ${wsg_driver} (from `cell`) ${wsg_loop_ms}
+# ${gripper_loop_ms} (the WSG driver loop as the controller is told it: ${wsg_loop_ms} in the driver cells, 0 in
+# the sim cell) ${config_dir} (the configs/ folder) ${bin_dir} (the folder of the juggler binaries) ${lcm_url}
+# (every process gets it explicitly; `run` and
 # `launch` give each run a private UDP port of its own unless --lcm-url or $LCM_DEFAULT_URL names one; isolation
 # is by port, since udpm binds the port: two multicast groups on the same port hear each other) ${lab_url} (the lab
 # bus: the next port unless --lab-lcm-url or $JUGGLER_LAB_LCM_URL names one; docs/tools.md "Two buses").
@@ -41,7 +44,8 @@ processes:
     ends_run: true
   - name: controller
     cmd: [juggler-controller, --config, "${controller_config}", --robot, "${robot}", --profile, "${profile}",
-          "--${mode}", --rt, ignore, --lcm-url, "${lcm_url}", --lockstep-lcm-url, "${lab_url}"]
+          "--${mode}", --rt, ignore, --gripper-loop-ms, "${gripper_loop_ms}", --lcm-url, "${lcm_url}",
+          --lockstep-lcm-url, "${lab_url}"]
     restart: on-failure
   - name: planner              # height_m is the apex above the throw point; --launch asks for the balls
     cmd: [juggler-planner, --robot, "${robot}", --profile, "${profile}", --balls, "${balls}",

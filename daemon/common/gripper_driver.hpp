@@ -11,22 +11,29 @@ namespace juggler {
 //! Section `gripper` of a cell's configuration (configs/controller.yaml, configs/cells/<cell>.yaml).
 struct GripperDriverConfig {
   double base_offset_mm = 0;  //!< [mm] driver position minus finger gap
-  //! [ms] gripper commands go out this long before their time: a driver that picks a command up at its next
-  //! loop pass (drake-schunk-driver: 0-50 ms late) then acts within +-lead of it when lead is half its loop
-  double command_lead_ms = 0;
+  //! [ms] the driver's loop period: it picks a command up at its next pass (drake-schunk-driver: 0-50 ms late
+  //! at its stock 50 ms); 0 for a driver that takes a command at once
+  double driver_loop_ms = 0;
+
+  //! [ms] gripper commands go out this long before their time: half the driver's loop, so that a command
+  //! acts within +-lead of its time, centred on it
+  double command_lead_ms() const { return 0.5 * driver_loop_ms; }
 
   double to_driver_mm(double gap_mm) const { return gap_mm + base_offset_mm; }
   double to_gap_mm(double driver_mm) const { return driver_mm - base_offset_mm; }
 };
 
-//! Reads section `gripper` ({base_offset_mm, command_lead_ms}); throws ConfigError naming the key.
+//! Accepted loop periods [ms]: 0 (no loop) up to a second.
+inline bool valid_driver_loop_ms(double ms) { return ms >= 0 && ms <= 1000; }
+
+//! Reads section `gripper` ({base_offset_mm, driver_loop_ms}); throws ConfigError naming the key.
 inline GripperDriverConfig load_gripper_driver_config(const ConfigNode& n) {
-  n.check_keys({"base_offset_mm", "command_lead_ms"});
+  n.check_keys({"base_offset_mm", "driver_loop_ms"});
   GripperDriverConfig c;
   c.base_offset_mm = n["base_offset_mm"].as_double();
   if (!(c.base_offset_mm >= 0 && c.base_offset_mm <= 50)) n["base_offset_mm"].fail("must be in [0, 50] mm");
-  c.command_lead_ms = n["command_lead_ms"].as_double();
-  if (!(c.command_lead_ms >= 0 && c.command_lead_ms <= 100)) n["command_lead_ms"].fail("must be in [0, 100] ms");
+  c.driver_loop_ms = n["driver_loop_ms"].as_double();
+  if (!valid_driver_loop_ms(c.driver_loop_ms)) n["driver_loop_ms"].fail("must be in [0, 1000] ms (0: no loop)");
   return c;
 }
 

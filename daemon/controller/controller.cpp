@@ -178,7 +178,7 @@ JointSample Controller::advance(std::int64_t now) {
 
 void Controller::fire_events(std::int64_t now) {
   int fired = 0;
-  const auto lead_us = static_cast<std::int64_t>(config_.gripper.command_lead_ms * 1e3);
+  const auto lead_us = static_cast<std::int64_t>(config_.gripper.command_lead_ms() * 1e3);
   while (fired < num_events_ && events_[fired].utime - lead_us <= now) {
     const auto& e = events_[fired];
     if (num_due_ < kMaxQueuedEvents)

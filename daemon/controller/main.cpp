@@ -21,6 +21,10 @@ int main(int argc, char** argv) {
   app.add_option("--robot", robot, "robot: iiwa7 | iiwa14 | path to a robot .yaml (overrides the config)");
   app.add_option("--profile", profile, "limit profile: manufacturer | seed (overrides the config)");
   app.add_option("--lcm-url", lcm_url, "LCM URL (overrides the config)");
+  double gripper_loop_ms = -1;
+  app.add_option("--gripper-loop-ms", gripper_loop_ms,
+                 "the cell's WSG driver loop period in ms, 0: none (overrides gripper.driver_loop_ms; commands go out half of it early)")
+      ->check(CLI::Range(0.0, 1000.0));
   bool lockstep = false, realtime = false;
   app.add_flag("--lockstep", lockstep, "the simulator runs in lockstep: no wall-clock stale-status watchdog");
   app.add_option("--lockstep-lcm-url", lockstep_url, "the lab bus for LOCKSTEP_ACK, joined only with --lockstep (default: the robot bus)");
@@ -33,6 +37,7 @@ int main(int argc, char** argv) {
     if (!robot.empty()) config.robot = robot;
     if (!profile.empty()) config.profile = profile;
     if (!lcm_url.empty()) config.lcm_url = lcm_url;
+    if (gripper_loop_ms >= 0) config.gripper.driver_loop_ms = gripper_loop_ms;
     if (lockstep && realtime) throw std::invalid_argument("--lockstep and --realtime exclude each other");
     config.lockstep = lockstep;
     config.lockstep_lcm_url = lockstep_url;
@@ -48,7 +53,8 @@ int main(int argc, char** argv) {
     std::cout << "juggler-controller: " << got.line << std::endl;
     std::cout << "juggler-controller: " << description.model << ", profile " << description.profile.name
               << ", gravity " << (config.robot_compensates_gravity ? "compensated by the robot" : "in the overlay")
-              << ", period " << config.period_us << " us; waiting for IIWA_STATUS" << std::endl;
+              << ", period " << config.period_us << " us, gripper commands " << config.gripper.command_lead_ms()
+              << " ms early; waiting for IIWA_STATUS" << std::endl;
     std::cout << "juggler-controller: subscribes";
     for (const auto& c : node.channels()) std::cout << ' ' << c;
     std::cout << std::endl;

@@ -14,8 +14,6 @@ add_library(juggler_perception_translate STATIC translate.cpp)
 target_link_libraries(juggler_perception_translate PUBLIC juggler_perception_core juggler_msgs)
 
 # BALL_STATE scored against BALL_TRUTH (run summaries and tests): messages and Eigen only, no OpenCV.
-add_library(juggler_perception_score STATIC score.cpp)
-target_link_libraries(juggler_perception_score PUBLIC juggler_perception_cameras juggler_msgs nlohmann_json::nlohmann_json)
 
 # The in-process rendered run (benchmark and tests); uses the simulator's camera rig (sim/cameras).
 add_library(juggler_perception_run STATIC ballistic_run.cpp)

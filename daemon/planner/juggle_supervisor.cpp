@@ -67,6 +67,7 @@ SupervisorStatus JuggleSupervisor::status() const {
   s.balls = pattern_.balls;
   s.plans = plans_;
   s.failures = failures_;
+  s.drops_seen = drops_seen_;
   s.ball_states_rejected = book_.rejected();
   s.solve_ms.assign(solve_ms_.begin(), solve_ms_.end());
   s.next_catch_s = next_catch_s_;
@@ -151,7 +152,10 @@ void JuggleSupervisor::dropped(int id, const std::string& detail) {
   const bool ours = id == expected_ball_ || pc_.ball_source == "perception";
   in_play_ = std::max(0, in_play_ - 1);
   launch_at_s_ = -1;
-  if (phase_ == Phase::Juggling && ours) stop_here("ball dropped");
+  if (phase_ == Phase::Juggling && ours) {
+    ++drops_seen_;
+    stop_here("ball dropped");
+  }
   // a dropped ball is launched again once the arm has stopped (the launcher's runs go on)
   if (pc_.launch_first_ball && (phase_ == Phase::Stopped || phase_ == Phase::Waiting)) {
     relaunch_at_s_ = now() + pc_.relaunch_delay_s;

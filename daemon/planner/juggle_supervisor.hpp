@@ -68,6 +68,7 @@ struct SupervisorStatus {
   std::string pattern;  //!< "<balls> ball(s), <apex> m (<phase>)"
   int balls = 0;
   int64_t plans = 0, failures = 0, ball_states_rejected = 0;
+  int64_t drops_seen = 0;  //!< balls seen to fall past the hand while juggling
   std::vector<double> solve_ms;  //!< the newest (up to 1000), oldest first
   double next_catch_s = 0;
   int next_catch_ball = -1;
@@ -139,7 +140,7 @@ class JuggleSupervisor {
   bool resplice_ = false;
   double rethrow_after_s_ = 0;  //!< [s] a throw from the hand that failed is tried again after this
   int aim_pending_ = -1;        //!< ball whose measured flight corrects the aim just before its catch
-  int64_t plans_ = 0, failures_ = 0;
+  int64_t plans_ = 0, failures_ = 0, drops_seen_ = 0;
   std::deque<double> solve_ms_;
   std::string last_message_, pattern_name_;
   int expected_ball_ = -1, released_ball_ = -1, attempted_ball_ = -1;

@@ -46,6 +46,7 @@ planner_status_t to_lcm(const SupervisorStatus& st, int64_t utime) {
   s.num_balls = st.balls;
   s.plans = st.plans;
   s.failures = st.failures;
+  s.drops_seen = st.drops_seen;
   s.solve_ms_last = st.solve_ms.empty() ? 0 : st.solve_ms.back();
   s.solve_ms_p50 = stats::percentile(st.solve_ms, 0.5);
   s.solve_ms_p99 = stats::percentile(st.solve_ms, 0.99);

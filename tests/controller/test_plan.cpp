@@ -281,10 +281,10 @@ TEST(Gripper, EventsAreSentAtTheirTimeAndSwitchTheHeldMass) {
 
 TEST(Gripper, TargetsGoOutAsTheCellsDriverTakesThemAndLeadTheirTime) {
   // drake-schunk-driver takes base separation: the finger gap of the plan plus the cell's gripper.base_offset_mm;
-  // it picks a command up at its next loop pass, so the cell sends each one gripper.command_lead_ms early
+  // it picks a command up at its next loop pass, so the cell sends each one half of gripper.driver_loop_ms early
   auto cfg = config();
   cfg.gripper.base_offset_mm = 7;
-  cfg.gripper.command_lead_ms = 5;
+  cfg.gripper.driver_loop_ms = 10;
   Controller c(cfg, robot7());
   Command cmd;
   c.update(state(1000, home()), cmd);

@@ -68,6 +68,13 @@ TEST(Juggling, OneBallLockstepCatchesInARow) {
   // a dropped ball is launched again once the arm has stopped (all but a drop at the very end)
   EXPECT_GE(j.at("launches").get<int>(), j.at("drops").get<int>()) << j.dump(2);
   expect_clean_run(j, rc, out);
+  // the recorded run scored again from its logs (juggler-run --score) gives the figures the run gave
+  ASSERT_EQ(juggler::proc::run({JUGGLER_RUN_BIN, "--score", out}, {out + "/rescored.json"}, {}, true), 0);
+  std::ifstream in(out + "/rescored.json");
+  const auto again = nlohmann::json::parse(in);
+  for (const char* k : {"catches", "max_consecutive_catches", "planner_drops", "releases", "drops", "limit_violations",
+                        "release_late_ms", "catch_position_error_rms_mm", "controller", "planner", "scenario"})
+    EXPECT_EQ(again.at(k), j.at(k)) << k;
 }
 
 // Perception in the loop, lockstep, on its own udpm group (a port from the pid; the 4 MB receive buffer keeps the

@@ -29,7 +29,7 @@
 #include "camera_rig.hpp"
 #include "image_translate.hpp"
 #include "robot_kdl.hpp"
-#include "score.hpp"
+#include "perception_score.hpp"
 #include "sim_process.hpp"
 #include "test_scene.hpp"
 #include "translate.hpp"
@@ -252,7 +252,7 @@ struct ClosedLoopBus {
 
   lcm::LCM lcm;
   std::vector<perception::CameraModel> cams;
-  perception::StateScorer scorer;
+  run::StateScorer scorer;
   std::map<std::int64_t, std::array<std::vector<cv::Point>, 3>> frames;  // frame set utime -> ball pixels
   std::map<std::int64_t, ball_state_t> states;
   std::map<std::int64_t, ball_truth_t> truth;
@@ -266,7 +266,7 @@ struct ClosedLoopBus {
 
 //! What one closed-loop run gave.
 struct ClosedLoopResult {
-  perception::StateScore score;  //!< every BALL_STATE against BALL_TRUTH at its utime
+  run::StateScore score;  //!< every BALL_STATE against BALL_TRUTH at its utime
   int frame_sets = 0;            //!< camera frame sets (utimes of the image arrays)
   int sets_without_state = 0;    //!< frame sets for which no BALL_STATE of that utime came
   int visible = 0;               //!< ball-frames with the ball visible (from its third visible set on) or held

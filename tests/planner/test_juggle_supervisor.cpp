@@ -132,6 +132,7 @@ TEST(JuggleSupervisor, AtTheCatchPoseItAsksForABallAndPlansTheCatchOfOneFallingT
   ASSERT_EQ(dropped.plans.size(), 1u);
   EXPECT_EQ(dropped.plans[0].what, "stop: ball dropped");
   EXPECT_EQ(r.sup->phase(), Phase::Stopped);
+  EXPECT_EQ(r.sup->status().drops_seen, 1) << "counted on PLANNER_STATUS (the run summary's runs of catches)";
   for (int i = 0; i < 2000 && r.sup->phase() == Phase::Stopped; ++i) r.tick(0.005);
   EXPECT_EQ(r.sup->phase(), Phase::WaitStatus) << "starts over after the relaunch delay";
 }
@@ -175,4 +176,5 @@ TEST(JuggleSupervisor, ABallOnTheFloorOrRisingBelowTheHandIsNoDrop) {
   const auto out = r.sup->step(BallsSeen{{rising, lying}});
   EXPECT_TRUE(out.plans.empty());
   EXPECT_EQ(r.sup->phase(), Phase::Waiting) << r.sup->status().last_message;
+  EXPECT_EQ(r.sup->status().drops_seen, 0);
 }

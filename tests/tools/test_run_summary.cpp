@@ -104,6 +104,42 @@ TEST(RunSummary, CatchPointAtItsInstantAndReleaseAtTheEvent) {
   EXPECT_EQ(s.catches_scored, 1);
   EXPECT_EQ(s.releases_scored, 1);
   EXPECT_NEAR(s.release_velocity_error_rms_pct, 1.0, 1e-6);
+  EXPECT_NEAR(s.release_timing.mean_ms, 2.0, 1e-9);  // the event 2 ms after the planned throw
+  EXPECT_NEAR(s.release_timing.max_ms, 2.0, 1e-9);
+  EXPECT_NEAR(s.release_timing.sd_ms, 0.0, 1e-9);
+}
+
+TEST(RunSummary, ABallThePlannerSawFallPastTheHandBreaksTheRunOfCatches) {
+  // three catches, the planner declares a drop (the ball fell past the fingers onto the palm, which the
+  // simulator counts as a catch), two catches more: at most three in a row, not six
+  const std::string path = "/tmp/juggler_test_run_summary_drop_" + std::to_string(getpid()) + ".lcmlog";
+  {
+    Log log(path);
+    const double pc[3] = {0.8, 0.0, 0.5};
+    juggler::sim_event_t ev{};
+    ev.type = juggler::sim_event_t::TYPE_CATCH;
+    ev.other_id = -1;
+    auto catch_at = [&](int64_t u) {
+      ev.utime = u;
+      log.put("SIM_EVENT", u, ev);
+    };
+    auto st = [&](int64_t utime, int64_t drops) {
+      auto s = status(utime, 0, pc);
+      s.drops_seen = drops;
+      log.put("PLANNER_STATUS", utime, s);
+    };
+    st(50'000, 0);
+    for (const int64_t u : {100'000, 200'000, 300'000}) catch_at(u);
+    st(350'000, 1);
+    for (const int64_t u : {400'000, 500'000, 600'000}) catch_at(u);  // the first: onto the palm
+    st(650'000, 1);
+  }
+  const auto s = juggler::run::summarize_log(path, juggler::load_robot("iiwa7", "manufacturer"));
+  unlink(path.c_str());
+  EXPECT_EQ(s.catches, 6);
+  EXPECT_EQ(s.drops, 0);  // no ball reached the floor
+  EXPECT_EQ(s.planner_drops, 1);
+  EXPECT_EQ(s.max_consecutive_catches, 3);
 }
 
 TEST(RunSummary, ARestartedProcessCountsOnFromWhatItsPredecessorCounted) {

@@ -104,16 +104,20 @@ TEST(Scenario, SubstitutesVariablesAndIncludes) {
 }
 
 TEST(Scenario, TheDriverCellsRunTheWsgDriverAtTheirLoopAndTheSimCellTheIdealWsg) {
+  // the controller is told the same loop (it sends gripper commands half of it early), 0 for the ideal WSG
   const std::string f = "/tmp/juggler_wsg_scenario.yaml";
   auto argv = [&](const std::string& keys) {
     std::ofstream(f) << "name: w\n" << keys << "processes:\n  - {name: sim, cmd: [juggler-sim, --wsg-driver, "
-                                                 "'${wsg_driver}', --wsg-loop-ms, '${wsg_loop_ms}']}\n";
+                                                 "'${wsg_driver}', --wsg-loop-ms, '${wsg_loop_ms}', "
+                                                 "--gripper-loop-ms, '${gripper_loop_ms}']}\n";
     const auto s = load_scenario(f);
-    return s.processes.at(0).argv[2] + " " + s.processes.at(0).argv[4];
+    return s.processes.at(0).argv[2] + " " + s.processes.at(0).argv[4] + " " + s.processes.at(0).argv[6];
   };
-  EXPECT_EQ(argv("cell: torque_only\n"), "drake_schunk_driver 50");  // the stock loop
-  EXPECT_EQ(argv("cell: torque\nwsg_loop_ms: 20\n"), "drake_schunk_driver 20");
-  EXPECT_EQ(argv("cell: sim\n").substr(0, 5), "ideal");
+  EXPECT_EQ(argv("cell: torque_only\n"), "drake_schunk_driver 50 50");  // the stock loop
+  EXPECT_EQ(argv("cell: torque\nwsg_loop_ms: 5\n"), "drake_schunk_driver 5 5");
+  const std::string ideal = argv("cell: sim\n");
+  EXPECT_EQ(ideal.substr(0, 5), "ideal");
+  EXPECT_EQ(ideal.substr(ideal.rfind(' ') + 1), "0");
   for (const char* bad : {"cell: sim\nwsg_loop_ms: 20\n", "cell: torque_only\nwsg_loop_ms: 0\n"}) {
     try {
       argv(bad);

@@ -207,6 +207,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
         {"${driver}", s.cell == "sim" ? "ideal" : "drake_iiwa_driver"},
         {"${app}", s.cell == "sim" ? "torque_only" : s.cell},
         {"${wsg_driver}", s.cell == "sim" ? "ideal" : "drake_schunk_driver"}, {"${wsg_loop_ms}", fmt(wsg_loop_ms)},
+        {"${gripper_loop_ms}", s.cell == "sim" ? "0" : fmt(wsg_loop_ms)},
         {"${controller_config}", s.cell == "sim" ? config_dir() + "/controller.yaml" : config_dir() + "/cells/" + s.cell + ".yaml"}};
     for (const auto& [k, v] : vars)
       for (std::size_t p; (p = a.find(k)) != std::string::npos;) a.replace(p, std::string(k).size(), v);

@@ -1,4 +1,8 @@
-add_library(juggler_run_summary STATIC summary.cpp faults.cpp)
+# BALL_STATE against BALL_TRUTH: the lab's view of perception (ground truth exists only in simulation)
+add_library(juggler_perception_score STATIC perception_score.cpp)
+target_include_directories(juggler_perception_score PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(juggler_perception_score PUBLIC juggler_perception_cameras juggler_msgs nlohmann_json::nlohmann_json)
+add_library(juggler_run_summary STATIC summary.cpp scorers.cpp faults.cpp)
 target_include_directories(juggler_run_summary PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_run_summary PUBLIC juggler_common juggler_msgs juggler_bus juggler_lcmtypes juggler_launch juggler_sim_clock
                       juggler_perception_score nlohmann_json::nlohmann_json)

@@ -43,7 +43,9 @@ int main(int argc, char** argv) {
       {"one_ball_0p2", 500, 460},        {"one_ball_0p5", 500},      {"one_ball_max", 500, 460},
       {"seed_one_ball_0p75", 100},       {"seed_one_ball_2m", 100},  {"two_balls", 300, 180},
       {"three_balls", 200},              {"four_balls", 100},        {"perception_one_ball", 200, 190},
-      {"perception_two_balls", 100, 50}, {"perception_three_balls", 100},   {"realtime_one_ball", 100, 100}};
+      {"perception_two_balls", 100, 50}, {"perception_three_balls", 100},   {"realtime_one_ball", 100, 100},
+      // the robot side against the emulated drake-iiwa-driver (TorqueOnly 1 ms, Torque 5 ms) and drake-schunk-driver
+      {"cell_torque_only", 200, 200},    {"cell_torque_only_two_balls_wsg5", 200, 130}, {"cell_torque", 100, 100}};
   std::vector<Row> all_rows = rows;
   if (faults)
     for (const char* f : {"fault_release_perturbed", "fault_ball_noise", "fault_packet_drops", "fault_planner_kill",

@@ -60,6 +60,28 @@ void write_atomically(const std::string& path, const std::string& text) {
   if (ec) throw std::runtime_error("cannot write " + path + ": " + ec.message());
 }
 
+// juggler-run --score RUN_DIR: the run's logs scored again with today's scorers (no fault marks: the
+// supervisor's outcome is not in the logs), with the robot and profile the run's summary.json names.
+int score_recorded_run(const std::string& dir) {
+  try {
+    std::ifstream in(dir + "/summary.json");
+    if (!in) throw std::runtime_error("no " + dir + "/summary.json (the robot and profile of the run)");
+    const auto was = nlohmann::json::parse(in);
+    for (const char* k : {"robot", "profile"})
+      if (!was.contains(k) || !was[k].is_string()) throw std::runtime_error(dir + "/summary.json: no " + k);
+    const auto robot = juggler::load_robot(was["robot"].get<std::string>(), was["profile"].get<std::string>());
+    const auto sum = juggler::run::summarize_log(dir + "/run.lcmlog", robot);
+    auto j = juggler::run::to_json(sum);
+    for (const char* k : {"scenario", "robot", "profile", "balls", "mode", "ball_source", "seed"})
+      if (was.contains(k)) j[k] = was[k];
+    std::printf("%s\n", j.dump(2).c_str());
+    return sum.log_error.empty() ? 0 : 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "run --score: %s\n", e.what());
+    return 2;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -68,7 +90,12 @@ int main(int argc, char** argv) {
   bool lockstep = false, realtime = false, plot = true;
   double seconds = 0, max_wall_s = 0;
   int min_catches = -1;
-  app.add_option("scenario", scenario_name, "scenario name (configs/scenarios/NAME.yaml) or path")->required();
+  std::string score_dir;
+  auto* scenario_opt = app.add_option("scenario", scenario_name, "scenario name (configs/scenarios/NAME.yaml) or path");
+  app.add_option("--score", score_dir,
+                 "run nothing: score the recorded run in this folder again (its logs and summary.json's robot and "
+                 "profile) and print the summary as JSON")
+      ->excludes(scenario_opt);
   app.add_flag("--lockstep", lockstep, "advance simulated time only as the processes answer (reproducible)");
   app.add_flag("--realtime", realtime, "pace the simulator to the wall clock");
   app.add_option("--seconds", seconds, "simulated duration [s] (default: the scenario's)")->check(juggler::cli::non_negative_finite());
@@ -83,6 +110,11 @@ int main(int argc, char** argv) {
                  "LCM URL of the lab bus, the simulation's own channels (default: $JUGGLER_LAB_LCM_URL, else the "
                  "robot bus's port + 1)");
   CLI11_PARSE(app, argc, argv);
+  if (!score_dir.empty()) return score_recorded_run(score_dir);
+  if (scenario_name.empty()) {
+    std::fprintf(stderr, "run: a scenario is required (or --score RUN_DIR)\n");
+    return 2;
+  }
   if (lockstep && realtime) {
     std::fprintf(stderr, "run: --lockstep and --realtime exclude each other\n");
     return 2;

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "robot_description.hpp"
-#include "score.hpp"  // daemon/perception: BALL_STATE scored against BALL_TRUTH
+#include "perception_score.hpp"  // BALL_STATE scored against BALL_TRUTH
 
 namespace juggler::run {
 
@@ -49,6 +49,11 @@ struct Counters {
   std::string fri_fault_detail;
 };
 
+//! [ms] RELEASE events after the planned throw instants they were matched to.
+struct ReleaseTiming {
+  double mean_ms = 0, sd_ms = 0, p95_ms = 0, max_ms = 0;
+};
+
 //! Juggling metrics of a run.
 struct Summary {
   int catches = 0;
@@ -57,7 +62,10 @@ struct Summary {
   int ball_contacts = 0;
   int arm_collisions = 0;
   int launches = 0;
+  //! catches (SIM_EVENT) in a row, broken by a DROP and by a ball the planner saw fall past the hand
   int max_consecutive_catches = 0;
+  long planner_drops = 0;                    //!< balls the planner saw fall past the hand (PLANNER_STATUS)
+  ReleaseTiming release_timing;              //!< of the releases_scored
   std::vector<int64_t> catch_utimes;         //!< [us] simulated clock of each catch (SIM_EVENT), in log order
   double catch_position_error_rms_mm = 0;    //!< [mm] planner's predicted catch point vs the true ball at that instant
   double release_velocity_error_rms_pct = 0; //!< [%] release velocity vs the planned one
@@ -74,7 +82,7 @@ struct Summary {
   // perception
   double perception_position_rms_mm = -1;    //!< [mm] BALL_STATE vs BALL_TRUTH; -1 when no perception
   long perception_samples = 0;
-  juggler::perception::StateScore perception;  //!< every BALL_STATE against BALL_TRUTH at its utime
+  StateScore perception;  //!< every BALL_STATE against BALL_TRUTH at its utime
   // simulator
   long sim_rejected = 0;
   long commands_late = 0;                    //!< IIWA_COMMAND the robot ignored as late (fri.command_max_age_ms)

@@ -1,10 +1,10 @@
-#include "score.hpp"
+#include "perception_score.hpp"
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 
-namespace juggler::perception {
+namespace juggler::run {
 
 namespace {
 
@@ -24,7 +24,7 @@ double StateScore::flight_vel_rms_mps() const {
 }
 double StateScore::held_rms_mm() const { return rms_mm(held_pos_sq, held_matched); }
 
-StateScorer::StateScorer(std::vector<CameraModel> cameras, double match_m, double spurious_m, double spurious_range_m)
+StateScorer::StateScorer(std::vector<perception::CameraModel> cameras, double match_m, double spurious_m, double spurious_range_m)
     : cams_(std::move(cameras)), match_m_(match_m), spurious_m_(spurious_m), range_m_(spurious_range_m) {}
 
 void StateScorer::add_truth(const juggler::ball_truth_t& t) {
@@ -136,9 +136,9 @@ nlohmann::json to_json(const StateScore& s) {
           {"latency_ms", {{"p50", pct(0.5)}, {"p99", pct(0.99)}, {"sets", s.latency_ms.size()}}}};
 }
 
-std::vector<CameraModel> configured_cameras() {
+std::vector<perception::CameraModel> configured_cameras() {
   try {
-    return load_camera_models(ConfigNode::load_file(config_dir() + "/perception.yaml")["cameras"]);
+    return perception::load_camera_models(ConfigNode::load_file(config_dir() + "/perception.yaml")["cameras"]);
   } catch (const std::exception&) {
     return {};
   }
@@ -155,4 +155,4 @@ bool image_array_utime(const void* data, int size, std::int64_t& utime) {
   return true;
 }
 
-}  // namespace juggler::perception
+}  // namespace juggler::run

@@ -15,7 +15,7 @@
 
 #include "camera_model.hpp"
 
-namespace juggler::perception {
+namespace juggler::run {
 
 //! What the scorer found.
 struct StateScore {
@@ -44,7 +44,7 @@ class StateScorer {
  public:
   //! `cameras` (may be empty: every estimate is checked for being spurious) decide which estimates are
   //! seen from within `spurious_range_m`.
-  explicit StateScorer(std::vector<CameraModel> cameras = {}, double match_m = 0.05, double spurious_m = 0.05,
+  explicit StateScorer(std::vector<perception::CameraModel> cameras = {}, double match_m = 0.05, double spurious_m = 0.05,
                        double spurious_range_m = 2.5);
 
   void add_truth(const juggler::ball_truth_t& t);
@@ -58,7 +58,7 @@ class StateScorer {
 
  private:
   void evaluate(const juggler::ball_state_t& s);
-  std::vector<CameraModel> cams_;
+  std::vector<perception::CameraModel> cams_;
   double match_m_, spurious_m_, range_m_;
   std::deque<juggler::ball_truth_t> truth_;  // the last second
   std::deque<juggler::ball_state_t> pending_;
@@ -68,7 +68,7 @@ class StateScorer {
 };
 
 //! The camera models of configs/perception.yaml (config_dir()); empty if it cannot be read.
-std::vector<CameraModel> configured_cameras();
+std::vector<perception::CameraModel> configured_cameras();
 
 //! The perception section of a run summary.
 nlohmann::json to_json(const StateScore& s);
@@ -77,4 +77,4 @@ nlohmann::json to_json(const StateScore& s);
 //! decoded); false if the bytes are not an image_array_t.
 bool image_array_utime(const void* data, int size, std::int64_t& utime);
 
-}  // namespace juggler::perception
+}  // namespace juggler::run
