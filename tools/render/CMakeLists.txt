@@ -6,6 +6,6 @@ if(TARGET juggler_sim_model)
   target_include_directories(juggler_render SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
   target_link_libraries(juggler_render PUBLIC mujoco::mujoco PkgConfig::OSMESA ${OpenCV_LIBS})
   add_executable(juggler-render render_main.cpp)
-  target_link_libraries(juggler-render PRIVATE juggler_render juggler_sim_model juggler_lcmtypes juggler_msgs)
+  target_link_libraries(juggler-render PRIVATE juggler_render juggler_sim_model juggler_lcmtypes juggler_msgs juggler_common nlohmann_json::nlohmann_json)
   target_compile_options(juggler-render PRIVATE -Wno-maybe-uninitialized)  # lcm-gen decode() inlined
 endif()

@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <iostream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -17,6 +19,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "lcm_decode.hpp"
+#include "gripper_driver.hpp"
 #include "log_reader.hpp"
 #include "offscreen.hpp"
 #include "sim_model.hpp"
@@ -81,6 +84,23 @@ Run read_run(const std::string& path) {
   return run;
 }
 
+// The controller's --config in a run folder's commands.json (what the cell's gripper section says), "" when
+// there is none (a log outside a run folder, or the sim cell's default).
+std::string controller_config_of_run(const fs::path& dir) {
+  std::ifstream in(dir / "commands.json");
+  if (!in) return "";
+  try {
+    const auto cmds = nlohmann::json::parse(in);
+    if (!cmds.contains("controller")) return "";
+    const auto argv = cmds["controller"].get<std::vector<std::string>>();
+    for (std::size_t i = 0; i + 1 < argv.size(); ++i)
+      if (argv[i] == "--config") return argv[i + 1];
+  } catch (const std::exception& e) {
+    std::cerr << "juggler-render: " << (dir / "commands.json").string() << " unreadable (" << e.what() << ")\n";
+  }
+  return "";
+}
+
 int count_events(const Run& run, int8_t type, int64_t until) {
   int n = 0;
   for (const auto& [u, t] : run.events) n += (t == type && u <= until);
@@ -108,9 +128,17 @@ int main(int argc, char** argv) {
   app.add_option("--speed", speed, "robot seconds per video second")->check(CLI::PositiveNumber);
   app.add_option("--width", width, "frame width [px] (<= 640)")->check(CLI::Range(64, 640));
   app.add_option("--height", height, "frame height [px] (<= 480)")->check(CLI::Range(48, 480));
+  std::string cell_config;
+  app.add_option("--cell-config", cell_config,
+                 "the cell file whose gripper section says how SCHUNK_WSG_STATUS reports the opening (default: the "
+                 "controller's --config in commands.json beside the log, else finger gap)");
   CLI11_PARSE(app, argc, argv);
   try {
-    const Run run = read_run(log_path);
+    if (cell_config.empty()) cell_config = controller_config_of_run(fs::path(log_path).parent_path());
+    juggler::GripperDriverConfig wsg;  // finger gap unless the cell's driver reports base separation
+    if (!cell_config.empty()) wsg = juggler::load_gripper_driver_config(juggler::ConfigNode::load_file(cell_config)["gripper"]);
+    Run run = read_run(log_path);
+    for (double& mm : run.opening_mm.value) mm = wsg.to_gap_mm(mm);
     if (!run.damage.empty()) std::cerr << "juggler-render: WARNING: " << run.damage << "; rendering the readable part\n";
     if (run.q.utime.empty()) throw std::runtime_error("log " + log_path + " has no IIWA_STATUS to render");
     const auto description = juggler::load_robot(robot, "manufacturer");
