@@ -40,6 +40,11 @@ set(JUGGLER_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_compile_definitions(JUGGLER_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
+# The project's headers are included by their path from the top of the tree ("daemon/controller/plan.hpp"),
+# so that two parts' headers of one name (plan.hpp, translate.hpp, faults.hpp) are never told apart by which
+# folders a target happens to search.
+include_directories(${PROJECT_SOURCE_DIR})
+
 enable_testing()
 add_subdirectory(msgs)
 add_subdirectory(daemon)

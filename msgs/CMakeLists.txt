@@ -40,4 +40,3 @@ add_custom_command(OUTPUT ${EMBEDDED}
 # With it, the parser of the LCM type grammar (fingerprints as lcm-gen computes them) and the length check every
 # process runs on every message before a generated decoder sees it: the bus contract, below every process.
 add_library(juggler_msgs_schema STATIC ${EMBEDDED} lcm_schema.cpp lcm_check.cpp)
-target_include_directories(juggler_msgs_schema PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,4 +1,4 @@
-#include "lcm_check.hpp"
+#include "msgs/lcm_check.hpp"
 
 #include <cstdio>
 #include <memory>

@@ -1,7 +1,7 @@
 // Parser for the LCM type grammar and lcm-gen's fingerprint.
-#include "lcm_schema.hpp"
+#include "msgs/lcm_schema.hpp"
 
-#include "embedded_msgs.hpp"
+#include "msgs/embedded_msgs.hpp"
 
 #include <algorithm>
 #include <cctype>

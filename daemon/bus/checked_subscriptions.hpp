@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "lcm_check.hpp"  // msgs/: the schema built in
+#include "msgs/lcm_check.hpp"  // the schema built in
 
 namespace juggler::bus {
 

@@ -1,4 +1,4 @@
-#include "bspline.hpp"
+#include "daemon/common/bspline.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "config.hpp"
+#include "daemon/common/config.hpp"
 
 #include <cmath>
 #include <cstdlib>

@@ -4,7 +4,7 @@
 // negated unless the fingers are opening. The simulator's ideal WSG speaks in finger gap (offset 0).
 #pragma once
 
-#include "config.hpp"
+#include "daemon/common/config.hpp"
 
 namespace juggler {
 

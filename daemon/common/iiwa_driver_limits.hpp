@@ -3,7 +3,7 @@
 // and run summaries report how close a run came to it.
 #pragma once
 
-#include "robot_description.hpp"
+#include "daemon/common/robot_description.hpp"
 
 namespace juggler {
 

@@ -1,10 +1,10 @@
-#include "robot_description.hpp"
+#include "daemon/common/robot_description.hpp"
 
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
 
-#include "config.hpp"
+#include "daemon/common/config.hpp"
 
 namespace juggler {
 namespace {

@@ -1,4 +1,4 @@
-#include "robot_kdl.hpp"
+#include "daemon/common/robot_kdl.hpp"
 
 namespace juggler {
 namespace {

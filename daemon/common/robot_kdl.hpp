@@ -12,8 +12,8 @@
 #include <memory>
 #include <vector>
 
-#include "physics.hpp"
-#include "robot_description.hpp"
+#include "daemon/common/physics.hpp"
+#include "daemon/common/robot_description.hpp"
 
 namespace juggler {
 

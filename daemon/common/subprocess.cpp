@@ -1,4 +1,4 @@
-#include "subprocess.hpp"
+#include "daemon/common/subprocess.hpp"
 
 #include <fcntl.h>
 #include <spawn.h>

@@ -3,12 +3,10 @@
 add_library(juggler_controller_core STATIC
   controller.cpp controller_config.cpp control_law.cpp fault_recorder.cpp plan.cpp plan_queue.cpp safety.cpp
   stop_trajectory.cpp)
-target_include_directories(juggler_controller_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_controller_core PUBLIC juggler_common)
 
 # The process: LCM edges (translate.*), the loop (controller_node.*), real-time set-up.
 add_library(juggler_controller_node STATIC translate.cpp controller_node.cpp realtime.cpp)
-target_include_directories(juggler_controller_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_controller_node PUBLIC juggler_controller_core juggler_msgs spdlog::spdlog Threads::Threads)
 
 add_executable(juggler-controller main.cpp)

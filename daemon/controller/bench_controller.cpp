@@ -13,13 +13,14 @@
 #include <string>
 #include <vector>
 
-#include "controller.hpp"
-#include "realtime.hpp"
-#include "translate.hpp"
+#include "daemon/controller/controller.hpp"
+#include "daemon/controller/realtime.hpp"
+#include "daemon/controller/translate.hpp"
 
 namespace {
 
 using namespace juggler;
+using namespace juggler::controller;
 
 // One plan tracked for minutes: the stale-plan stop (no re-plan for plan_stale_s) is off here.
 ControllerConfig with_no_stale_plan(ControllerConfig c) {

@@ -8,7 +8,7 @@
 
 #include <cstdint>
 
-namespace juggler {
+namespace juggler::controller {
 
 class CommandGate {
  public:
@@ -45,4 +45,4 @@ class CommandGate {
   bool open_ = false;
 };
 
-}  // namespace juggler
+}  // namespace juggler::controller

@@ -1,10 +1,10 @@
-#include "control_law.hpp"
+#include "daemon/controller/control_law.hpp"
 
 #include <cmath>
 
-#include "robot_kdl.hpp"
+#include "daemon/common/robot_kdl.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 
 ControlLaw::ControlLaw(const RobotDescription& robot, const ControllerConfig& config)
     : chain_empty_(build_chain(robot, 0.0)),
@@ -52,4 +52,4 @@ JointVector ControlLaw::torque(const JointSample& des, const RobotState& meas, b
   return ff + kp_.cwiseProduct(des.q - meas.q) + kd_.cwiseProduct(des.qd - meas.qd) + robot_damping(q_).cwiseProduct(des.qd);
 }
 
-}  // namespace juggler
+}  // namespace juggler::controller

@@ -10,11 +10,11 @@
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <memory>
 
-#include "bspline.hpp"
-#include "controller_config.hpp"
-#include "controller_types.hpp"
+#include "daemon/common/bspline.hpp"
+#include "daemon/controller/controller_config.hpp"
+#include "daemon/controller/controller_types.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 
 //! Inverse dynamics + PD; buffers sized at construction, torque() is allocation-free.
 class ControlLaw {
@@ -40,4 +40,4 @@ class ControlLaw {
   bool at_measured_;
 };
 
-}  // namespace juggler
+}  // namespace juggler::controller

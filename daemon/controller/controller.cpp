@@ -1,9 +1,9 @@
-#include "controller.hpp"
+#include "daemon/controller/controller.hpp"
 
 #include <cmath>
 #include <cstdio>
 
-namespace juggler {
+namespace juggler::controller {
 
 const char* to_string(Lifecycle l) {
   switch (l) {
@@ -402,4 +402,4 @@ bool Controller::update(const RobotState& s, Command& out) {
   return true;
 }
 
-}  // namespace juggler
+}  // namespace juggler::controller

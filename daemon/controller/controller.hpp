@@ -6,15 +6,15 @@
 
 #include <array>
 
-#include "control_law.hpp"
-#include "controller_config.hpp"
-#include "controller_types.hpp"
-#include "fault_recorder.hpp"
-#include "plan_queue.hpp"
-#include "safety.hpp"
-#include "stop_trajectory.hpp"
+#include "daemon/controller/control_law.hpp"
+#include "daemon/controller/controller_config.hpp"
+#include "daemon/controller/controller_types.hpp"
+#include "daemon/controller/fault_recorder.hpp"
+#include "daemon/controller/plan_queue.hpp"
+#include "daemon/controller/safety.hpp"
+#include "daemon/controller/stop_trajectory.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 
 constexpr int kMaxQueuedEvents = 64;  //!< gripper events waiting for their time
 constexpr double kImplausibleRangeExcessRad = 0.1;  //!< [rad] a measured position this far beyond a hard stop is corrupt
@@ -113,4 +113,4 @@ class Controller {
 const char* to_string(Lifecycle l);
 const char* to_string(Mode m);
 
-}  // namespace juggler
+}  // namespace juggler::controller

@@ -1,6 +1,6 @@
-#include "controller_config.hpp"
+#include "daemon/controller/controller_config.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 namespace {
 
 JointVector joints(const ConfigNode& n) {
@@ -129,4 +129,4 @@ ControllerConfig load_controller_config_file(const std::string& path) {
   return load_controller_config(ConfigNode::load_file(file).complete());
 }
 
-}  // namespace juggler
+}  // namespace juggler::controller

@@ -3,11 +3,11 @@
 
 #include <string>
 
-#include "config.hpp"
-#include "gripper_driver.hpp"
-#include "robot_description.hpp"
+#include "daemon/common/config.hpp"
+#include "daemon/common/gripper_driver.hpp"
+#include "daemon/common/robot_description.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 
 //! Everything the controller core and process read from configs/controller.yaml.
 struct ControllerConfig {
@@ -67,4 +67,4 @@ ControllerConfig load_controller_config(const ConfigNode& root);
 //! Reads configs/controller.yaml (or `path` when not empty).
 ControllerConfig load_controller_config_file(const std::string& path = "");
 
-}  // namespace juggler
+}  // namespace juggler::controller

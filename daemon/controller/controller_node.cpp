@@ -1,6 +1,6 @@
-#include "controller_node.hpp"
-#include "stats.hpp"
-#include "lcm_url.hpp"
+#include "daemon/controller/controller_node.hpp"
+#include "daemon/common/stats.hpp"
+#include "daemon/common/lcm_url.hpp"
 
 #include <poll.h>
 #include <pthread.h>
@@ -18,7 +18,7 @@
 #include <cstring>
 #include <stdexcept>
 
-namespace juggler {
+namespace juggler::controller {
 
 std::int64_t monotonic_us() {
   timespec ts;
@@ -352,4 +352,4 @@ void ControllerNode::intake_loop() {
   }
 }
 
-}  // namespace juggler
+}  // namespace juggler::controller

@@ -14,12 +14,12 @@
 #include <thread>
 #include <vector>
 
-#include "command_gate.hpp"
-#include "controller.hpp"
-#include "spsc_queue.hpp"
-#include "translate.hpp"
+#include "daemon/controller/command_gate.hpp"
+#include "daemon/controller/controller.hpp"
+#include "daemon/controller/spsc_queue.hpp"
+#include "daemon/controller/translate.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 
 //! Wall-clock statistics over fixed rings (real-time safe).
 class LoopStats {
@@ -98,4 +98,4 @@ std::string with_receive_buffer(const std::string& url);
 //! Monotonic wall clock [us] (CLOCK_MONOTONIC).
 std::int64_t monotonic_us();
 
-}  // namespace juggler
+}  // namespace juggler::controller

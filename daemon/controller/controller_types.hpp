@@ -3,9 +3,9 @@
 
 #include <cstdint>
 
-#include "robot_description.hpp"
+#include "daemon/common/robot_description.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 
 //! Lifecycle of the controller (values as controller_status_t's LIFECYCLE_*).
 enum class Lifecycle : std::int8_t { kUnconfigured = 0, kInactive = 1, kActive = 2, kFault = 3 };
@@ -81,4 +81,4 @@ struct ControllerStatus {
   bool holding_ball = false;
 };
 
-}  // namespace juggler
+}  // namespace juggler::controller

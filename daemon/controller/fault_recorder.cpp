@@ -1,9 +1,9 @@
-#include "fault_recorder.hpp"
+#include "daemon/controller/fault_recorder.hpp"
 
 #include <cstdio>
 #include <cstring>
 
-namespace juggler {
+namespace juggler::controller {
 
 FaultRecorder::FaultRecorder(int capacity) : ring_(capacity > 0 ? capacity : 1), frozen_(ring_.size()) {}
 
@@ -48,4 +48,4 @@ std::string FaultRecorder::write_pending(const std::string& dir) {
   return path;
 }
 
-}  // namespace juggler
+}  // namespace juggler::controller

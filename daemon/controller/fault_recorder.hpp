@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "controller_types.hpp"
+#include "daemon/controller/controller_types.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 
 //! One control cycle as recorded for diagnosis.
 struct CycleRecord {
@@ -42,4 +42,4 @@ class FaultRecorder {
   std::atomic<bool> pending_{false};
 };
 
-}  // namespace juggler
+}  // namespace juggler::controller

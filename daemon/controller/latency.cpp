@@ -23,15 +23,15 @@
 
 #include <juggler/controller_status_t.hpp>
 
-#include "controller_node.hpp"
-#include "realtime.hpp"
-#include "subprocess.hpp"
-#include "stats.hpp"
-#include "lcm_url.hpp"
+#include "daemon/controller/controller_node.hpp"
+#include "daemon/controller/realtime.hpp"
+#include "daemon/common/subprocess.hpp"
+#include "daemon/common/stats.hpp"
+#include "daemon/common/lcm_url.hpp"
 
 namespace {
 
-using juggler::monotonic_us;
+using juggler::controller::monotonic_us;
 
 std::string self_dir() {
   char buf[4096];
@@ -127,10 +127,10 @@ void pump(lcm::LCM& lcm, double seconds) {
 
 // --- part 2: the bus's own ping-pong -------------------------------------------------------------------
 int echo_main(const std::string& url, int priority) {
-  juggler::RealtimeRequest r;
+  juggler::controller::RealtimeRequest r;
   r.priority = priority;
   r.cpu = -1;
-  juggler::apply_realtime(r);
+  juggler::controller::apply_realtime(r);
   lcm::LCM lcm(url);
   struct E {
     lcm::LCM* l;
@@ -270,10 +270,10 @@ int main(int argc, char** argv) {
     return 0;
   }
 
-  juggler::RealtimeRequest rq;
+  juggler::controller::RealtimeRequest rq;
   rq.priority = std::max(1, priority - 10);  // the observer below the controller
   rq.cpu = -1;
-  const auto rt = juggler::apply_realtime(rq);
+  const auto rt = juggler::controller::apply_realtime(rq);
   const std::string bin = self_dir();
   const std::string logdir = "/tmp";
   const pid_t sim = spawn({bin + "/juggler-sim", "--realtime", "--period-us", std::to_string(period_us), "--lcm-url", url,

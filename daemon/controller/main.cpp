@@ -6,8 +6,8 @@
 #include <csignal>
 #include <iostream>
 
-#include "controller_node.hpp"
-#include "realtime.hpp"
+#include "daemon/controller/controller_node.hpp"
+#include "daemon/controller/realtime.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"enforce", "ignore"}));
   CLI11_PARSE(app, argc, argv);
   try {
-    auto config = juggler::load_controller_config_file(config_path);
+    auto config = juggler::controller::load_controller_config_file(config_path);
     if (!robot.empty()) config.robot = robot;
     if (!profile.empty()) config.profile = profile;
     if (!lcm_url.empty()) config.lcm_url = lcm_url;
@@ -42,14 +42,14 @@ int main(int argc, char** argv) {
     config.lockstep = lockstep;
     config.lockstep_lcm_url = lockstep_url;
     const auto description = juggler::load_robot(config.robot, config.profile);
-    juggler::ControllerNode node(config, description);
+    juggler::controller::ControllerNode node(config, description);
     node.start_intake();  // before the loop thread's set-up: the intake runs SCHED_FIFO priority - 20 if permitted
-    juggler::RealtimeRequest req;
+    juggler::controller::RealtimeRequest req;
     req.priority = config.rt_priority;
     req.cpu = config.rt_cpu;
     req.lock_memory = config.rt_lock_memory;
     req.enforce = rt == "enforce";
-    const auto got = juggler::apply_realtime(req);
+    const auto got = juggler::controller::apply_realtime(req);
     std::cout << "juggler-controller: " << got.line << std::endl;
     std::cout << "juggler-controller: " << description.model << ", profile " << description.profile.name
               << ", gravity " << (config.robot_compensates_gravity ? "compensated by the robot" : "in the overlay")

@@ -1,10 +1,10 @@
-#include "plan.hpp"
+#include "daemon/controller/plan.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-namespace juggler {
+namespace juggler::controller {
 namespace {
 
 std::string fmt(const char* format, double a, double b = 0, double c = 0, double d = 0) {
@@ -134,4 +134,4 @@ std::unique_ptr<PreparedPlan> prepare_plan(const PlanInput& in, const Controller
   return out;
 }
 
-}  // namespace juggler
+}  // namespace juggler::controller

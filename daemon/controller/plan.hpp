@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "bspline.hpp"
-#include "controller_config.hpp"
-#include "controller_types.hpp"
+#include "daemon/common/bspline.hpp"
+#include "daemon/controller/controller_config.hpp"
+#include "daemon/controller/controller_types.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 
 constexpr int kMaxSegmentsPerPlan = 16;   //!< segments in one PLAN
 constexpr int kMaxEventsPerPlan = 16;     //!< gripper events in one PLAN
@@ -72,4 +72,4 @@ std::string splice_mismatch(const JointSample& from, const JointSample& to, cons
 bool splice_continuous(const JointSample& from, const JointSample& to, const ControllerConfig& config, char* why,
                        int why_len);
 
-}  // namespace juggler
+}  // namespace juggler::controller

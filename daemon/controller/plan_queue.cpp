@@ -1,6 +1,6 @@
-#include "plan_queue.hpp"
+#include "daemon/controller/plan_queue.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 
 const PlanQueue::Entry* PlanQueue::find(std::int64_t utime) const {
   for (int i = 0; i < size_; ++i)
@@ -77,4 +77,4 @@ bool PlanQueue::take_retired(PreparedPlan*& out) {
   return true;
 }
 
-}  // namespace juggler
+}  // namespace juggler::controller

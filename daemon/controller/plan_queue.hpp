@@ -5,9 +5,9 @@
 #include <array>
 #include <cstdint>
 
-#include "plan.hpp"
+#include "daemon/controller/plan.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 
 constexpr int kMaxQueuedSegments = 64;  //!< segments in the queue
 constexpr int kMaxLivePlans = 8;        //!< plans with segments still queued
@@ -51,4 +51,4 @@ class PlanQueue {
   int retired_count_ = 0;
 };
 
-}  // namespace juggler
+}  // namespace juggler::controller

@@ -1,4 +1,4 @@
-#include "realtime.hpp"
+#include "daemon/controller/realtime.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -8,7 +8,7 @@
 #include <cstring>
 #include <stdexcept>
 
-namespace juggler {
+namespace juggler::controller {
 
 RealtimeResult apply_realtime(const RealtimeRequest& r) {
   RealtimeResult out;
@@ -41,4 +41,4 @@ RealtimeResult apply_realtime(const RealtimeRequest& r) {
   return out;
 }
 
-}  // namespace juggler
+}  // namespace juggler::controller

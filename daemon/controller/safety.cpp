@@ -1,8 +1,8 @@
-#include "safety.hpp"
+#include "daemon/controller/safety.hpp"
 
 #include <cmath>
 
-namespace juggler {
+namespace juggler::controller {
 
 bool status_is_stale(std::int64_t now_wall_us, std::int64_t last_status_wall_us, std::int64_t timeout_us) {
   return now_wall_us - last_status_wall_us > timeout_us;
@@ -68,4 +68,4 @@ SafetyViolation clamp_torque(JointVector& tau, const JointVector& limit) {
   return out;
 }
 
-}  // namespace juggler
+}  // namespace juggler::controller

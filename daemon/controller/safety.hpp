@@ -4,9 +4,9 @@
 
 #include <cstdint>
 
-#include "robot_description.hpp"
+#include "daemon/common/robot_description.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 
 //! What a check found: joint < 0 means all good.
 struct SafetyViolation {
@@ -35,4 +35,4 @@ SafetyViolation check_speed(const JointVector& qd, const JointVector& limit, dou
 //! Torque: clamps |tau| to the limit; reports the first joint clamped.
 SafetyViolation clamp_torque(JointVector& tau, const JointVector& limit);
 
-}  // namespace juggler
+}  // namespace juggler::controller

@@ -5,7 +5,7 @@
 #include <atomic>
 #include <cstddef>
 
-namespace juggler {
+namespace juggler::controller {
 
 //! Lock-free SPSC queue of N - 1 elements: one thread push()es, one other thread pop()s.
 template <class T, std::size_t N>
@@ -34,4 +34,4 @@ class SpscQueue {
   alignas(64) std::atomic<std::size_t> tail_{0};
 };
 
-}  // namespace juggler
+}  // namespace juggler::controller

@@ -1,9 +1,9 @@
-#include "stop_trajectory.hpp"
+#include "daemon/controller/stop_trajectory.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace juggler {
+namespace juggler::controller {
 namespace {
 
 // Quintic coefficients from (q0, v0, a0) at 0 to (q1, 0, 0) at T.
@@ -66,4 +66,4 @@ JointSample StopTrajectory::sample(std::int64_t utime) const {
   return s;
 }
 
-}  // namespace juggler
+}  // namespace juggler::controller

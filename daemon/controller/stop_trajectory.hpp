@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "bspline.hpp"
+#include "daemon/common/bspline.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 
 //! A fixed-size quintic stop trajectory; computing and sampling it never allocate.
 class StopTrajectory {
@@ -30,4 +30,4 @@ class StopTrajectory {
   JointVector final_ = JointVector::Zero();
 };
 
-}  // namespace juggler
+}  // namespace juggler::controller

@@ -1,4 +1,4 @@
-#include "translate.hpp"
+#include "daemon/controller/translate.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -6,7 +6,7 @@
 #include <cstring>
 #include <vector>
 
-namespace juggler {
+namespace juggler::controller {
 
 namespace {
 // LCM encodes integers big-endian.
@@ -245,4 +245,4 @@ plan_t to_lcm(const PlanInput& in) {
   return m;
 }
 
-}  // namespace juggler
+}  // namespace juggler::controller

@@ -10,10 +10,10 @@
 #include <juggler/schunk_wsg_command_t.hpp>
 #include <juggler/schunk_wsg_status_t.hpp>
 
-#include "controller_types.hpp"
-#include "plan.hpp"
+#include "daemon/controller/controller_types.hpp"
+#include "daemon/controller/plan.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 
 //! Loop timing over one report interval (wall clock), filled by the process.
 struct LoopTiming {
@@ -47,4 +47,4 @@ std::string from_lcm(const plan_t& m, PlanInput& out);
 //! Not real-time: PlanInput -> PLAN (test programs and tools publish plans with it).
 plan_t to_lcm(const PlanInput& in);
 
-}  // namespace juggler
+}  // namespace juggler::controller

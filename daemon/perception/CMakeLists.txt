@@ -1,7 +1,6 @@
 # Perception: depth images to ball states. The core knows nothing of LCM; translate.* and main.cpp do.
 # The camera models alone (Eigen, no OpenCV): also used by the scoring of logs.
 add_library(juggler_perception_cameras STATIC camera_model.cpp)
-target_include_directories(juggler_perception_cameras PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_perception_cameras PUBLIC juggler_common Eigen3::Eigen)
 
 add_library(juggler_perception_core STATIC

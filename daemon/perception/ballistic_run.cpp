@@ -1,4 +1,4 @@
-#include "ballistic_run.hpp"
+#include "daemon/perception/ballistic_run.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -8,11 +8,11 @@
 #include <time.h>
 #include <stdexcept>
 
-#include "camera_rig.hpp"
-#include "image_translate.hpp"
-#include "test_scene.hpp"
-#include "translate.hpp"
-#include "stats.hpp"
+#include "sim/cameras/camera_rig.hpp"
+#include "sim/cameras/image_translate.hpp"
+#include "sim/cameras/test_scene.hpp"
+#include "daemon/perception/translate.hpp"
+#include "daemon/common/stats.hpp"
 
 namespace juggler::perception {
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "camera_config.hpp"
-#include "perception.hpp"
+#include "sim/cameras/camera_config.hpp"
+#include "daemon/perception/perception.hpp"
 
 namespace juggler::perception {
 

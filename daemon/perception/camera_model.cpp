@@ -1,4 +1,4 @@
-#include "camera_model.hpp"
+#include "daemon/perception/camera_model.hpp"
 
 #include <cmath>
 

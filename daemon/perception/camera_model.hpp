@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "config.hpp"
+#include "daemon/common/config.hpp"
 
 namespace juggler::perception {
 

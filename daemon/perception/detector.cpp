@@ -1,4 +1,4 @@
-#include "detector.hpp"
+#include "daemon/perception/detector.hpp"
 
 #include <opencv2/imgproc.hpp>
 

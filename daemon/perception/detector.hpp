@@ -8,8 +8,8 @@
 #include <random>
 #include <vector>
 
-#include "camera_model.hpp"
-#include "sphere_fit.hpp"
+#include "daemon/perception/camera_model.hpp"
+#include "daemon/perception/sphere_fit.hpp"
 
 namespace juggler::perception {
 

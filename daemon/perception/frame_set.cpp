@@ -1,4 +1,4 @@
-#include "frame_set.hpp"
+#include "daemon/perception/frame_set.hpp"
 
 #include <algorithm>
 

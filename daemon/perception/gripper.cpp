@@ -1,4 +1,4 @@
-#include "gripper.hpp"
+#include "daemon/perception/gripper.hpp"
 
 #include <cmath>
 

@@ -4,9 +4,9 @@
 #include <Eigen/Geometry>
 #include <vector>
 
-#include "detector.hpp"
-#include "robot_description.hpp"
-#include "tracker.hpp"
+#include "daemon/perception/detector.hpp"
+#include "daemon/common/robot_description.hpp"
+#include "daemon/perception/tracker.hpp"
 
 namespace juggler::perception {
 

@@ -14,16 +14,16 @@
 #include <deque>
 #include <lcm/lcm-cpp.hpp>
 
-#include "checked_subscriptions.hpp"
+#include "daemon/bus/checked_subscriptions.hpp"
 #include <memory>
 #include <optional>
 
-#include "gripper.hpp"
-#include "gripper_driver.hpp"
-#include "perception.hpp"
-#include "robot_kdl.hpp"
-#include "translate.hpp"
-#include "lcm_url.hpp"
+#include "daemon/perception/gripper.hpp"
+#include "daemon/common/gripper_driver.hpp"
+#include "daemon/perception/perception.hpp"
+#include "daemon/common/robot_kdl.hpp"
+#include "daemon/perception/translate.hpp"
+#include "daemon/common/lcm_url.hpp"
 
 using namespace juggler;
 using namespace juggler::perception;

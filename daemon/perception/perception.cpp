@@ -1,4 +1,4 @@
-#include "perception.hpp"
+#include "daemon/perception/perception.hpp"
 
 #include <chrono>
 

@@ -5,12 +5,12 @@
 #include <string>
 #include <vector>
 
-#include "camera_model.hpp"
-#include "config.hpp"
-#include "detector.hpp"
-#include "frame_set.hpp"
-#include "segmentation.hpp"
-#include "tracker.hpp"
+#include "daemon/perception/camera_model.hpp"
+#include "daemon/common/config.hpp"
+#include "daemon/perception/detector.hpp"
+#include "daemon/perception/frame_set.hpp"
+#include "daemon/perception/segmentation.hpp"
+#include "daemon/perception/tracker.hpp"
 
 namespace juggler::perception {
 

@@ -1,4 +1,4 @@
-#include "segmentation.hpp"
+#include "daemon/perception/segmentation.hpp"
 
 #include <opencv2/imgproc.hpp>
 

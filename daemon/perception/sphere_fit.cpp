@@ -1,4 +1,4 @@
-#include "sphere_fit.hpp"
+#include "daemon/perception/sphere_fit.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>

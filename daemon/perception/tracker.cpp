@@ -1,4 +1,4 @@
-#include "tracker.hpp"
+#include "daemon/perception/tracker.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>

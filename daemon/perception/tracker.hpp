@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "detector.hpp"
+#include "daemon/perception/detector.hpp"
 
 namespace juggler::perception {
 

@@ -1,4 +1,4 @@
-#include "translate.hpp"
+#include "daemon/perception/translate.hpp"
 
 #include <cmath>
 #include <cstring>

@@ -7,9 +7,9 @@
 #include <juggler/perception_status_t.hpp>
 #include <string>
 
-#include "camera_model.hpp"
-#include "frame_set.hpp"
-#include "tracker.hpp"
+#include "daemon/perception/camera_model.hpp"
+#include "daemon/perception/frame_set.hpp"
+#include "daemon/perception/tracker.hpp"
 
 namespace juggler::perception {
 

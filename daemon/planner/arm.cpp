@@ -1,4 +1,4 @@
-#include "arm.hpp"
+#include "daemon/planner/arm.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>

@@ -6,8 +6,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "robot_description.hpp"
-#include "robot_kdl.hpp"
+#include "daemon/common/robot_description.hpp"
+#include "daemon/common/robot_kdl.hpp"
 
 namespace juggler::planner {
 

@@ -1,4 +1,4 @@
-#include "ball_book.hpp"
+#include "daemon/planner/ball_book.hpp"
 
 #include <spdlog/spdlog.h>
 

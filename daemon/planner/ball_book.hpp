@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "ball_gate.hpp"
-#include "ballistics.hpp"
+#include "daemon/planner/ball_gate.hpp"
+#include "daemon/planner/ballistics.hpp"
 
 namespace juggler::planner {
 

@@ -1,4 +1,4 @@
-#include "ball_gate.hpp"
+#include "daemon/planner/ball_gate.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <map>
 
-#include "ballistics.hpp"
+#include "daemon/planner/ballistics.hpp"
 
 namespace juggler::planner {
 

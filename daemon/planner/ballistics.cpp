@@ -1,9 +1,9 @@
-#include "ballistics.hpp"
+#include "daemon/planner/ballistics.hpp"
 
 #include <cmath>
 #include <stdexcept>
 
-#include "robot_kdl.hpp"  // kGravity
+#include "daemon/common/robot_kdl.hpp"  // kGravity
 
 namespace juggler::planner {
 

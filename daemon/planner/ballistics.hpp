@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <string>
 
-#include "physics.hpp"
+#include "daemon/common/physics.hpp"
 
 namespace juggler::planner {
 

@@ -9,9 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "feasibility.hpp"
-#include "planner_config.hpp"
-#include "stats.hpp"
+#include "daemon/planner/feasibility.hpp"
+#include "daemon/planner/planner_config.hpp"
+#include "daemon/common/stats.hpp"
 
 using namespace juggler;
 using namespace juggler::planner;

@@ -1,4 +1,4 @@
-#include "feasibility.hpp"
+#include "daemon/planner/feasibility.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "planner.hpp"
+#include "daemon/planner/planner.hpp"
 
 namespace juggler::planner {
 

@@ -6,8 +6,8 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "feasibility.hpp"
-#include "planner_config.hpp"
+#include "daemon/planner/feasibility.hpp"
+#include "daemon/planner/planner_config.hpp"
 
 using namespace juggler;
 using namespace juggler::planner;

@@ -1,11 +1,11 @@
-#include "juggle_supervisor.hpp"
+#include "daemon/planner/juggle_supervisor.hpp"
 
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "pattern.hpp"
+#include "daemon/planner/pattern.hpp"
 
 namespace juggler::planner {
 

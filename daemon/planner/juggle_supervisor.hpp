@@ -18,9 +18,9 @@
 #include <variant>
 #include <vector>
 
-#include "ball_book.hpp"
-#include "planner.hpp"
-#include "planner_config.hpp"
+#include "daemon/planner/ball_book.hpp"
+#include "daemon/planner/planner.hpp"
+#include "daemon/planner/planner_config.hpp"
 
 namespace juggler::planner {
 

@@ -6,7 +6,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <stdexcept>
 
-#include "planner_options.hpp"
+#include "daemon/planner/planner_options.hpp"
 
 using namespace juggler::planner;
 

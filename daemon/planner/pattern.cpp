@@ -1,4 +1,4 @@
-#include "pattern.hpp"
+#include "daemon/planner/pattern.hpp"
 
 #include <spdlog/spdlog.h>
 

@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "planner.hpp"
+#include "daemon/planner/planner.hpp"
 
 namespace juggler::planner {
 

@@ -1,4 +1,4 @@
-#include "plan.hpp"
+#include "daemon/planner/plan.hpp"
 
 #include <cmath>
 #include <cstdio>

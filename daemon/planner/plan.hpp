@@ -6,11 +6,11 @@
 #include <string>
 #include <vector>
 
-#include "ballistics.hpp"
-#include "bspline.hpp"
-#include "robot_description.hpp"
-#include "robot_kdl.hpp"
-#include "trajopt.hpp"
+#include "daemon/planner/ballistics.hpp"
+#include "daemon/common/bspline.hpp"
+#include "daemon/common/robot_description.hpp"
+#include "daemon/common/robot_kdl.hpp"
+#include "daemon/planner/trajopt.hpp"
 
 namespace juggler::planner {
 

@@ -1,4 +1,4 @@
-#include "planner.hpp"
+#include "daemon/planner/planner.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "arm.hpp"
-#include "ballistics.hpp"
-#include "plan.hpp"
-#include "trajopt.hpp"
+#include "daemon/planner/arm.hpp"
+#include "daemon/planner/ballistics.hpp"
+#include "daemon/planner/plan.hpp"
+#include "daemon/planner/trajopt.hpp"
 
 namespace juggler::planner {
 

@@ -1,4 +1,4 @@
-#include "planner_config.hpp"
+#include "daemon/planner/planner_config.hpp"
 
 #include <stdexcept>
 

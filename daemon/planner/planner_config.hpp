@@ -3,8 +3,8 @@
 
 #include <string>
 
-#include "config.hpp"
-#include "planner.hpp"
+#include "daemon/common/config.hpp"
+#include "daemon/planner/planner.hpp"
 
 namespace juggler::planner {
 

@@ -3,7 +3,7 @@
 // configured source: "perception", or "truth" relayed by the lab), every message checked; translates each into a
 // supervisor input and its outputs into PLAN (spline segments in the robot clock, gripper events) and
 // BALL_FEED_REQUEST; publishes PLANNER_STATUS and, when started for lockstep, LOCKSTEP_ACK.
-#include "planner_node.hpp"
+#include "daemon/planner/planner_node.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -12,10 +12,10 @@
 #include <juggler/controller_status_t.hpp>
 #include <juggler/lockstep_ack_t.hpp>
 
-#include "checked_subscriptions.hpp"
-#include "juggle_supervisor.hpp"
-#include "translate.hpp"
-#include "stats.hpp"
+#include "daemon/bus/checked_subscriptions.hpp"
+#include "daemon/planner/juggle_supervisor.hpp"
+#include "daemon/planner/translate.hpp"
+#include "daemon/common/stats.hpp"
 
 namespace juggler::planner {
 

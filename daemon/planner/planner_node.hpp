@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "planner_config.hpp"
-#include "robot_description.hpp"
+#include "daemon/planner/planner_config.hpp"
+#include "daemon/common/robot_description.hpp"
 
 namespace juggler::planner {
 

@@ -1,8 +1,8 @@
-#include "planner_options.hpp"
+#include "daemon/planner/planner_options.hpp"
 
 #include <stdexcept>
 
-#include "cli_checks.hpp"
+#include "daemon/common/cli_checks.hpp"
 
 namespace juggler::planner {
 

@@ -7,9 +7,9 @@
 
 #include <string>
 
-#include "planner_config.hpp"
-#include "planner_node.hpp"
-#include "robot_description.hpp"
+#include "daemon/planner/planner_config.hpp"
+#include "daemon/planner/planner_node.hpp"
+#include "daemon/common/robot_description.hpp"
 
 namespace juggler::planner {
 

@@ -1,4 +1,4 @@
-#include "qp.hpp"
+#include "daemon/planner/qp.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,11 +1,11 @@
-#include "trajopt.hpp"
+#include "daemon/planner/trajopt.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <nlopt.hpp>
 
-#include "qp.hpp"
+#include "daemon/planner/qp.hpp"
 
 namespace juggler::planner {
 

@@ -9,8 +9,8 @@
 
 #include <string>
 
-#include "bspline.hpp"
-#include "robot_description.hpp"
+#include "daemon/common/bspline.hpp"
+#include "daemon/common/robot_description.hpp"
 
 namespace juggler::planner {
 

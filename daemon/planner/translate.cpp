@@ -1,4 +1,4 @@
-#include "translate.hpp"
+#include "daemon/planner/translate.hpp"
 
 #include <cmath>
 

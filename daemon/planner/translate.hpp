@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "ball_book.hpp"
-#include "juggle_supervisor.hpp"
-#include "plan.hpp"
+#include "daemon/planner/ball_book.hpp"
+#include "daemon/planner/juggle_supervisor.hpp"
+#include "daemon/planner/plan.hpp"
 
 namespace juggler::planner {
 

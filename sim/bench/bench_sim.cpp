@@ -14,9 +14,9 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "runner.hpp"
-#include "stats.hpp"
-#include "lcm_url.hpp"
+#include "sim/node/runner.hpp"
+#include "daemon/common/stats.hpp"
+#include "daemon/common/lcm_url.hpp"
 
 namespace js = juggler::sim;
 

@@ -1,6 +1,5 @@
 # Simulated depth cameras: offscreen (OSMesa) rendering of the MuJoCo model's cameras, noise, LCM packing.
 add_library(juggler_sim_cameras STATIC camera_config.cpp camera_rig.cpp image_translate.cpp test_scene.cpp)
-target_include_directories(juggler_sim_cameras PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_sim_cameras PUBLIC juggler_common juggler_msgs mujoco::mujoco Eigen3::Eigen
                       PRIVATE PkgConfig::OSMESA)
 

@@ -1,4 +1,4 @@
-#include "camera_config.hpp"
+#include "sim/cameras/camera_config.hpp"
 
 #include <Eigen/Geometry>
 #include <cmath>

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "config.hpp"
+#include "daemon/common/config.hpp"
 
 namespace juggler::sim {
 

@@ -1,9 +1,9 @@
-#include "camera_publisher.hpp"
+#include "sim/cameras/camera_publisher.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "image_translate.hpp"
+#include "sim/cameras/image_translate.hpp"
 
 namespace juggler::sim {
 

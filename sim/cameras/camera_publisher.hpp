@@ -13,8 +13,8 @@
 #include <thread>
 #include <vector>
 
-#include "camera_rig.hpp"
-#include "sim_model.hpp"
+#include "sim/cameras/camera_rig.hpp"
+#include "sim/model/sim_model.hpp"
 
 namespace juggler::sim {
 

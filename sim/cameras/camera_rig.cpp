@@ -1,4 +1,4 @@
-#include "camera_rig.hpp"
+#include "sim/cameras/camera_rig.hpp"
 
 #include <GL/osmesa.h>
 

@@ -1,4 +1,4 @@
-#include "image_translate.hpp"
+#include "sim/cameras/image_translate.hpp"
 
 #include <cstring>
 

@@ -3,7 +3,7 @@
 
 #include <juggler/image_array_t.hpp>
 
-#include "camera_rig.hpp"
+#include "sim/cameras/camera_rig.hpp"
 
 namespace juggler::sim {
 

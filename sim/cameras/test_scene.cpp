@@ -1,4 +1,4 @@
-#include "test_scene.hpp"
+#include "sim/cameras/test_scene.hpp"
 
 #include <algorithm>
 #include <memory>

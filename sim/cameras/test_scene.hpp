@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "camera_config.hpp"
+#include "sim/cameras/camera_config.hpp"
 
 namespace juggler::sim {
 

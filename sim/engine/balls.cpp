@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine.hpp"
+#include "sim/engine/engine.hpp"
 
 namespace juggler::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "engine.hpp"
+#include "sim/engine/engine.hpp"
 
 #include <algorithm>
 #include <cmath>

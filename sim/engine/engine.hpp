@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "fri_session.hpp"
-#include "iiwa_driver.hpp"
-#include "sim_config.hpp"
-#include "sim_model.hpp"
-#include "sim_types.hpp"
-#include "wsg_driver.hpp"
+#include "sim/engine/fri_session.hpp"
+#include "sim/engine/iiwa_driver.hpp"
+#include "sim/engine/sim_config.hpp"
+#include "sim/model/sim_model.hpp"
+#include "sim/engine/sim_types.hpp"
+#include "sim/engine/wsg_driver.hpp"
 
 namespace juggler::sim {
 

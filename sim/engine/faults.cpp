@@ -1,4 +1,4 @@
-#include "faults.hpp"
+#include "sim/engine/faults.hpp"
 
 namespace juggler::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "fri_session.hpp"
+#include "sim/engine/fri_session.hpp"
 
 namespace juggler::sim {
 

@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <string>
 
-#include "sim_config.hpp"
-#include "sim_types.hpp"
+#include "sim/engine/sim_config.hpp"
+#include "sim/engine/sim_types.hpp"
 
 namespace juggler::sim {
 

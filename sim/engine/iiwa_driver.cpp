@@ -1,4 +1,4 @@
-#include "iiwa_driver.hpp"
+#include "sim/engine/iiwa_driver.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -10,9 +10,9 @@
 #include <cstdint>
 #include <string>
 
-#include "iiwa_driver_limits.hpp"
-#include "robot_description.hpp"
-#include "sim_types.hpp"
+#include "daemon/common/iiwa_driver_limits.hpp"
+#include "daemon/common/robot_description.hpp"
+#include "sim/engine/sim_types.hpp"
 
 namespace juggler::sim {
 

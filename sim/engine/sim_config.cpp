@@ -1,4 +1,4 @@
-#include "sim_config.hpp"
+#include "sim/engine/sim_config.hpp"
 
 #include <cmath>
 

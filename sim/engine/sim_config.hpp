@@ -5,12 +5,12 @@
 #include <string>
 #include <vector>
 
-#include "config.hpp"
-#include "faults.hpp"
-#include "iiwa_driver.hpp"
-#include "robot_description.hpp"
-#include "sim_model.hpp"
-#include "wsg_driver.hpp"
+#include "daemon/common/config.hpp"
+#include "sim/engine/faults.hpp"
+#include "sim/engine/iiwa_driver.hpp"
+#include "daemon/common/robot_description.hpp"
+#include "sim/model/sim_model.hpp"
+#include "sim/engine/wsg_driver.hpp"
 
 namespace juggler::sim {
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "robot_description.hpp"
+#include "daemon/common/robot_description.hpp"
 
 namespace juggler::sim {
 

@@ -1,4 +1,4 @@
-#include "wsg_driver.hpp"
+#include "sim/engine/wsg_driver.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <string>
 
-#include "sim_types.hpp"
+#include "sim/engine/sim_types.hpp"
 
 namespace juggler::sim {
 

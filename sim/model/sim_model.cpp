@@ -1,4 +1,4 @@
-#include "sim_model.hpp"
+#include "sim/model/sim_model.hpp"
 
 #include <cmath>
 #include <cstring>

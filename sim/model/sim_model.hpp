@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "robot_description.hpp"
+#include "daemon/common/robot_description.hpp"
 
 namespace juggler::sim {
 

@@ -1,6 +1,5 @@
 # juggler_sim_node: the LCM edge (translate.*) and the clock loop (runner.*); juggler-sim is a thin main.
 add_library(juggler_sim_node STATIC translate.cpp runner.cpp)
-target_include_directories(juggler_sim_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_sim_node PUBLIC juggler_sim juggler_msgs)
 
 add_executable(juggler-sim main.cpp)

@@ -6,9 +6,9 @@
 #include <memory>
 #include <sstream>
 
-#include "cli_checks.hpp"
-#include "camera_publisher.hpp"
-#include "runner.hpp"
+#include "daemon/common/cli_checks.hpp"
+#include "sim/cameras/camera_publisher.hpp"
+#include "sim/node/runner.hpp"
 
 namespace {
 juggler::sim::Runner* g_runner = nullptr;

@@ -1,4 +1,4 @@
-#include "runner.hpp"
+#include "sim/node/runner.hpp"
 
 #include <poll.h>
 

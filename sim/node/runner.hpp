@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "engine.hpp"
-#include "translate.hpp"
+#include "sim/engine/engine.hpp"
+#include "sim/node/translate.hpp"
 
 namespace juggler::sim {
 

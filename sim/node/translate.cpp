@@ -1,4 +1,4 @@
-#include "translate.hpp"
+#include "sim/node/translate.hpp"
 
 #include <limits>
 

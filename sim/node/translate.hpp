@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "sim_types.hpp"
+#include "sim/engine/sim_types.hpp"
 
 namespace juggler::sim {
 

@@ -3,7 +3,7 @@
 
 #include <cstdlib>
 
-#include "lcm_url.hpp"
+#include "daemon/common/lcm_url.hpp"
 
 using namespace juggler;
 

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <fstream>
 
-#include "config.hpp"
-#include "robot_description.hpp"
-#include "robot_kdl.hpp"
+#include "daemon/common/config.hpp"
+#include "daemon/common/robot_description.hpp"
+#include "daemon/common/robot_kdl.hpp"
 
 using namespace juggler;
 

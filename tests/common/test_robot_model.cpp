@@ -4,8 +4,8 @@
 
 #include <random>
 
-#include "robot_kdl.hpp"
-#include "sim_model.hpp"
+#include "daemon/common/robot_kdl.hpp"
+#include "sim/model/sim_model.hpp"
 
 namespace juggler {
 namespace {

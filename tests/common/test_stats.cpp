@@ -3,7 +3,7 @@
 
 #include <array>
 
-#include "stats.hpp"
+#include "daemon/common/stats.hpp"
 
 using juggler::stats::percentile;
 using juggler::stats::percentile_in_place;

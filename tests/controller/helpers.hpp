@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <memory>
 
-#include "controller.hpp"
-#include "plan.hpp"
+#include "daemon/controller/controller.hpp"
+#include "daemon/controller/plan.hpp"
 
 namespace juggler::test {
+
+using namespace juggler::controller;
 
 inline RobotDescription robot7() { return load_robot("iiwa7", "manufacturer"); }
 inline ControllerConfig config() { return load_controller_config_file(JUGGLER_SOURCE_DIR "/configs/controller.yaml"); }

@@ -9,10 +9,10 @@
 #include <thread>
 #include <chrono>
 
-#include "control_law.hpp"
-#include "controller_node.hpp"
-#include "helpers.hpp"
-#include "translate.hpp"
+#include "daemon/controller/control_law.hpp"
+#include "daemon/controller/controller_node.hpp"
+#include "tests/controller/helpers.hpp"
+#include "daemon/controller/translate.hpp"
 
 extern "C" {
 void* __libc_malloc(size_t);
@@ -61,6 +61,7 @@ int posix_memalign(void** out, size_t a, size_t n) {
 }
 
 using namespace juggler;
+using namespace juggler::controller;
 using namespace juggler::test;
 
 namespace {

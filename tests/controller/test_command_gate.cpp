@@ -1,9 +1,9 @@
 // The first command waits for the driver: its clock synced and first_command_after_s of statuses seen.
 #include <gtest/gtest.h>
 
-#include "command_gate.hpp"
+#include "daemon/controller/command_gate.hpp"
 
-namespace juggler {
+namespace juggler::controller {
 namespace {
 
 TEST(CommandGate, OpensAfterTheHoldOffCountedAtThePeriodOnceTheClockIsSynced) {
@@ -48,4 +48,4 @@ TEST(CommandGate, TheSameStatusRepublishedIsNotAnotherPeriod) {
 }
 
 }  // namespace
-}  // namespace juggler
+}  // namespace juggler::controller

@@ -6,11 +6,12 @@
 #include <kdl/chaindynparam.hpp>
 #include <random>
 
-#include "control_law.hpp"
-#include "helpers.hpp"
-#include "robot_kdl.hpp"
+#include "daemon/controller/control_law.hpp"
+#include "tests/controller/helpers.hpp"
+#include "daemon/common/robot_kdl.hpp"
 
 using namespace juggler;
+using namespace juggler::controller;
 using namespace juggler::test;
 
 namespace {

@@ -4,12 +4,13 @@
 
 #include <random>
 
-#include "control_law.hpp"
-#include "helpers.hpp"
-#include "robot_kdl.hpp"
-#include "sim_model.hpp"
+#include "daemon/controller/control_law.hpp"
+#include "tests/controller/helpers.hpp"
+#include "daemon/common/robot_kdl.hpp"
+#include "sim/model/sim_model.hpp"
 
 using namespace juggler;
+using namespace juggler::controller;
 using namespace juggler::test;
 
 TEST(ControlLawMujoco, FeedforwardMatchesMjRne) {

@@ -3,9 +3,10 @@
 
 #include <fstream>
 
-#include "controller_config.hpp"
+#include "daemon/controller/controller_config.hpp"
 
 using namespace juggler;
+using namespace juggler::controller;
 
 namespace {
 std::string error_of(const std::string& yaml) {

@@ -17,12 +17,13 @@
 #include <sstream>
 #include <thread>
 
-#include "helpers.hpp"
-#include "process.hpp"
-#include "controller_node.hpp"
-#include "translate.hpp"
+#include "tests/controller/helpers.hpp"
+#include "tests/controller/process.hpp"
+#include "daemon/controller/controller_node.hpp"
+#include "daemon/controller/translate.hpp"
 
 using namespace juggler;
+using namespace juggler::controller;
 using namespace juggler::test;
 using namespace std::chrono_literals;
 

@@ -3,9 +3,10 @@
 
 #include <cmath>
 
-#include "helpers.hpp"
+#include "tests/controller/helpers.hpp"
 
 using namespace juggler;
+using namespace juggler::controller;
 using namespace juggler::test;
 
 namespace {

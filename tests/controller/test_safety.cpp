@@ -5,10 +5,11 @@
 #include <fstream>
 #include <limits>
 
-#include "helpers.hpp"
-#include "safety.hpp"
+#include "tests/controller/helpers.hpp"
+#include "daemon/controller/safety.hpp"
 
 using namespace juggler;
+using namespace juggler::controller;
 using namespace juggler::test;
 
 TEST(Safety, StatusIsStale) {

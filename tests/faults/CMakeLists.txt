@@ -1,7 +1,6 @@
 # Faults: injected malformed messages, dropped packets, replay check. Real processes over udpm LCM.
 if(TARGET juggler-sim AND TARGET juggler-controller AND TARGET juggler-inject AND TARGET juggler-replay-check)
   add_executable(test_faults_integration test_faults_integration.cpp)
-  target_include_directories(test_faults_integration PRIVATE ${JUGGLER_SOURCE_DIR}/tests/controller)
   target_link_libraries(test_faults_integration PRIVATE juggler_controller_node juggler_subprocess GTest::gtest_main)
   add_dependencies(test_faults_integration juggler-sim juggler-controller juggler-inject juggler-replay-check)
   foreach(t DroppedPacketsInLockstepCostOnlyMissedCycles InjectionAtHighRateCrashesNothingAndIsCounted

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "subprocess.hpp"
+#include "daemon/common/subprocess.hpp"
 
 namespace {
 

@@ -18,15 +18,16 @@
 #include <set>
 #include <thread>
 
-#include "controller_node.hpp"
-#include "helpers.hpp"  // tests/controller: plans
-#include "process.hpp"  // tests/controller: child processes
-#include "subprocess.hpp"
-#include "translate.hpp"
+#include "daemon/controller/controller_node.hpp"
+#include "tests/controller/helpers.hpp"  // tests/controller: plans
+#include "tests/controller/process.hpp"  // tests/controller: child processes
+#include "daemon/common/subprocess.hpp"
+#include "daemon/controller/translate.hpp"
 
 extern char** environ;
 
 using namespace juggler;
+using namespace juggler::controller;
 using namespace juggler::test;
 using namespace std::chrono_literals;
 

@@ -16,16 +16,17 @@
 #include <juggler/schunk_wsg_status_t.hpp>
 #include <juggler/sim_event_t.hpp>
 
-#include "checked_subscriptions.hpp"
-#include "controller.hpp"
-#include "engine.hpp"
-#include "garbage.hpp"
-#include "../../daemon/controller/translate.hpp"  // two files of this name: both by path
-#include "../../sim/node/translate.hpp"
+#include "daemon/bus/checked_subscriptions.hpp"
+#include "daemon/controller/controller.hpp"
+#include "sim/engine/engine.hpp"
+#include "tools/inject/garbage.hpp"
+#include "daemon/controller/translate.hpp"  // two files of this name: both by path
+#include "sim/node/translate.hpp"
 
 namespace {
 
 using namespace juggler;
+using namespace juggler::controller;
 using inject::Flaw;
 using inject::GarbageMaker;
 

@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "bus_guard.hpp"
-#include "log_reader.hpp"
-#include "subprocess.hpp"
+#include "tools/launch/bus_guard.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
+#include "daemon/common/subprocess.hpp"
 
 namespace {
 // one ball caught at least 50 times in a row (beat 1.0 s, the first catch at ~1.7 s; longer runs keep going

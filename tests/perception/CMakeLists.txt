@@ -15,7 +15,6 @@ set_tests_properties(perception_render PROPERTIES TIMEOUT 120)
 
 add_executable(test_perception_process test_perception_process.cpp)
 target_link_libraries(test_perception_process PRIVATE juggler_perception_run juggler_perception_score yaml-cpp GTest::gtest)
-target_include_directories(test_perception_process PRIVATE ${CMAKE_SOURCE_DIR}/tests/sim)  # sim_process.hpp
 if(TARGET juggler-sim)
   set(JUGGLER_SIM_BIN $<TARGET_FILE:juggler-sim>)
   add_dependencies(test_perception_process juggler-sim juggler-perception)

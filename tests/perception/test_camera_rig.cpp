@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "camera_rig.hpp"
-#include "image_translate.hpp"
-#include "test_scene.hpp"
+#include "sim/cameras/camera_rig.hpp"
+#include "sim/cameras/image_translate.hpp"
+#include "sim/cameras/test_scene.hpp"
 
 using namespace juggler::sim;
 

@@ -1,8 +1,8 @@
 // The gripper as perception sees it: exclusion boxes around the WSG, holding inferred from the opening.
 #include <gtest/gtest.h>
 
-#include "gripper.hpp"
-#include "robot_kdl.hpp"
+#include "daemon/perception/gripper.hpp"
+#include "daemon/common/robot_kdl.hpp"
 
 using namespace juggler;
 using namespace juggler::perception;

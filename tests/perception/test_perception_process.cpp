@@ -25,14 +25,14 @@
 #include <set>
 #include <thread>
 
-#include "ballistic_run.hpp"
-#include "camera_rig.hpp"
-#include "image_translate.hpp"
-#include "robot_kdl.hpp"
-#include "perception_score.hpp"
-#include "sim_process.hpp"
-#include "test_scene.hpp"
-#include "translate.hpp"
+#include "daemon/perception/ballistic_run.hpp"
+#include "sim/cameras/camera_rig.hpp"
+#include "sim/cameras/image_translate.hpp"
+#include "daemon/common/robot_kdl.hpp"
+#include "tools/run/perception_score.hpp"
+#include "tests/sim/sim_process.hpp"
+#include "sim/cameras/test_scene.hpp"
+#include "daemon/perception/translate.hpp"
 
 using namespace juggler;
 

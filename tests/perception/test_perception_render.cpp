@@ -4,11 +4,11 @@
 
 #include <cmath>
 
-#include "ballistic_run.hpp"
-#include "camera_rig.hpp"
-#include "image_translate.hpp"
-#include "test_scene.hpp"
-#include "translate.hpp"
+#include "daemon/perception/ballistic_run.hpp"
+#include "sim/cameras/camera_rig.hpp"
+#include "sim/cameras/image_translate.hpp"
+#include "sim/cameras/test_scene.hpp"
+#include "daemon/perception/translate.hpp"
 
 using namespace juggler;
 using namespace juggler::perception;

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "sphere_fit.hpp"
+#include "daemon/perception/sphere_fit.hpp"
 
 using namespace juggler::perception;
 

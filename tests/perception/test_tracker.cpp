@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "frame_set.hpp"
-#include "tracker.hpp"
+#include "daemon/perception/frame_set.hpp"
+#include "daemon/perception/tracker.hpp"
 
 using namespace juggler::perception;
 

@@ -2,7 +2,7 @@
 // flight combined with the thrown one, and when a state is good enough to plan from.
 #include <gtest/gtest.h>
 
-#include "ball_book.hpp"
+#include "daemon/planner/ball_book.hpp"
 
 using namespace juggler::planner;
 

@@ -1,6 +1,6 @@
 // The settle gate: a catch is planned from a measured ball state once its predicted catch point is good
 // to a few mm, or when there is no time left to wait.
-#include "ball_gate.hpp"
+#include "daemon/planner/ball_gate.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,10 +1,10 @@
-#include "ballistics.hpp"
+#include "daemon/planner/ballistics.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "robot_kdl.hpp"
+#include "daemon/common/robot_kdl.hpp"
 
 using namespace juggler::planner;
 using juggler::kGravity;

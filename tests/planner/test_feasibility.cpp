@@ -2,8 +2,8 @@
 // 0.2, 0.75 and 2 m are feasible.
 #include <gtest/gtest.h>
 
-#include "feasibility.hpp"
-#include "planner_config.hpp"
+#include "daemon/planner/feasibility.hpp"
+#include "daemon/planner/planner_config.hpp"
 
 using namespace juggler;
 using namespace juggler::planner;

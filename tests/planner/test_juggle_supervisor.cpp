@@ -4,7 +4,7 @@
 // when the controller re-latches, and acts only on rejections of its own plans.
 #include <gtest/gtest.h>
 
-#include "juggle_supervisor.hpp"
+#include "daemon/planner/juggle_supervisor.hpp"
 
 using namespace juggler;
 using namespace juggler::planner;

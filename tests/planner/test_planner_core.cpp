@@ -5,8 +5,8 @@
 #include <fstream>
 #include <random>
 
-#include "planner.hpp"
-#include "planner_config.hpp"
+#include "daemon/planner/planner.hpp"
+#include "daemon/planner/planner_config.hpp"
 
 using namespace juggler;
 using namespace juggler::planner;

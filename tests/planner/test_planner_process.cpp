@@ -15,7 +15,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <thread>
 
-#include "bspline.hpp"
+#include "daemon/common/bspline.hpp"
 
 namespace {
 struct Sink {

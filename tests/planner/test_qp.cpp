@@ -3,8 +3,8 @@
 #include <nlopt.hpp>
 #include <random>
 
-#include "qp.hpp"
-#include "trajopt.hpp"
+#include "daemon/planner/qp.hpp"
+#include "daemon/planner/trajopt.hpp"
 
 using namespace juggler;
 using namespace juggler::planner;

@@ -1,4 +1,4 @@
-#include "trajopt.hpp"
+#include "daemon/planner/trajopt.hpp"
 
 #include <gtest/gtest.h>
 

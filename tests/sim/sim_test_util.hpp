@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "engine.hpp"
+#include "sim/engine/engine.hpp"
 
 namespace juggler::sim::test {
 

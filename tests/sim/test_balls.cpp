@@ -1,5 +1,5 @@
 // The engine in-process: balls in the gripper, under 5 g, at 8 m/s against a finger, events, reproducibility.
-#include "sim_test_util.hpp"
+#include "tests/sim/sim_test_util.hpp"
 
 namespace juggler::sim::test {
 namespace {

@@ -2,8 +2,8 @@
 #include <cmath>
 #include <random>
 
-#include "robot_kdl.hpp"
-#include "sim_test_util.hpp"
+#include "daemon/common/robot_kdl.hpp"
+#include "tests/sim/sim_test_util.hpp"
 
 namespace juggler::sim::test {
 namespace {

@@ -2,7 +2,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "sim_test_util.hpp"
+#include "tests/sim/sim_test_util.hpp"
 
 namespace juggler::sim::test {
 namespace {

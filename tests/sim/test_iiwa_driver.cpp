@@ -3,7 +3,7 @@
 // early command ends the driver and brakes the arm).
 #include <cmath>
 
-#include "sim_test_util.hpp"
+#include "tests/sim/sim_test_util.hpp"
 
 namespace juggler::sim::test {
 namespace {

@@ -2,8 +2,8 @@
 // guard, torque saturation, a ball in the closed gripper, lockstep reproducibility, malformed commands.
 #include <cmath>
 
-#include "robot_kdl.hpp"
-#include "sim_process.hpp"
+#include "daemon/common/robot_kdl.hpp"
+#include "tests/sim/sim_process.hpp"
 
 #include <juggler/lockstep_ack_t.hpp>
 

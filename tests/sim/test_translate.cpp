@@ -1,7 +1,7 @@
 // LCM edge of juggler-sim: malformed bytes give reasons, never exceptions.
 #include <gtest/gtest.h>
 
-#include "translate.hpp"
+#include "sim/node/translate.hpp"
 
 namespace juggler::sim {
 namespace {

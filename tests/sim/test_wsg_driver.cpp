@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <vector>
 
-#include "wsg_driver.hpp"
+#include "sim/engine/wsg_driver.hpp"
 
 namespace juggler::sim::test {
 namespace {

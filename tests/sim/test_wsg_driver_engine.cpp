@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "sim_test_util.hpp"
+#include "tests/sim/sim_test_util.hpp"
 
 namespace juggler::sim::test {
 namespace {

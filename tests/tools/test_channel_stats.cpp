@@ -1,7 +1,7 @@
 // ChannelStats: rate, bandwidth, interval mean, jitter and window trimming on synthetic arrival times.
 #include <gtest/gtest.h>
 
-#include "channel_stats.hpp"
+#include "tools/lcmtypes/channel_stats.hpp"
 
 using juggler::lcmtypes::ChannelStats;
 

@@ -4,8 +4,8 @@
 #include <vector>
 
 #include "all_msgs.hpp"
-#include "lcm_check.hpp"
-#include "lcm_decode.hpp"
+#include "msgs/lcm_check.hpp"
+#include "tools/lcmtypes/lcm_decode.hpp"
 
 using namespace juggler::lcmtypes;
 using json = juggler::lcmtypes::Json;

@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "all_msgs.hpp"
-#include "lcm_schema.hpp"
+#include "msgs/lcm_schema.hpp"
 
 using namespace juggler::lcmtypes;
 

@@ -2,7 +2,7 @@
 // every project type. Skipped where java, xvfb-run or lcm-spy are absent.
 #include <regex>
 
-#include "tools_env.hpp"
+#include "tests/tools/tools_env.hpp"
 
 using namespace toolstest;
 

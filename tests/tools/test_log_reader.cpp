@@ -8,7 +8,7 @@
 #include <fstream>
 #include <vector>
 
-#include "log_reader.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
 
 using namespace juggler::lcmtypes;
 namespace fs = std::filesystem;

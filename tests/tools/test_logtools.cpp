@@ -4,11 +4,11 @@
 
 #include <cmath>
 
-#include "figure.hpp"
-#include "lcm_schema.hpp"
-#include "log_summary.hpp"
-#include "metadata.hpp"
-#include "run_data.hpp"
+#include "tools/logtools/figure.hpp"
+#include "msgs/lcm_schema.hpp"
+#include "tools/logtools/log_summary.hpp"
+#include "tools/logtools/metadata.hpp"
+#include "tools/logtools/run_data.hpp"
 
 using namespace juggler;
 

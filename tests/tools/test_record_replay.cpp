@@ -2,8 +2,8 @@
 // juggler-record's log plays with lcm-logplayer; juggler-replay's output records with lcm-logger.
 #include <regex>
 
-#include "metadata.hpp"
-#include "tools_env.hpp"
+#include "tools/logtools/metadata.hpp"
+#include "tests/tools/tools_env.hpp"
 
 using namespace toolstest;
 

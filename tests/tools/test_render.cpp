@@ -4,7 +4,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "tools_env.hpp"
+#include "tests/tools/tools_env.hpp"
 
 using namespace toolstest;
 

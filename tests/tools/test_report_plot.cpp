@@ -3,7 +3,7 @@
 #include <random>
 #include <opencv2/imgcodecs.hpp>
 
-#include "tools_env.hpp"
+#include "tests/tools/tools_env.hpp"
 
 using namespace toolstest;
 

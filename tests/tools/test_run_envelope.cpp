@@ -2,7 +2,7 @@
 // profiles, and whether the run's apex is inside it.
 #include <gtest/gtest.h>
 
-#include "envelope.hpp"
+#include "tools/run/envelope.hpp"
 
 TEST(RunEnvelope, TwoBallsOnlyUnderTheSeedProfileAndHalfAMetreInside) {
   const auto e = juggler::run::envelope_json("iiwa7", 2, 0.5, "seed");

@@ -13,8 +13,8 @@
 #include <cmath>
 #include <string>
 
-#include "robot_description.hpp"
-#include "summary.hpp"
+#include "daemon/common/robot_description.hpp"
+#include "tools/run/summary.hpp"
 
 namespace {
 

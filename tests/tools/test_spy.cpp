@@ -1,7 +1,7 @@
 // juggler-spy against real udpm LCM: sees every project type (one of each published by the fake run),
 // identifies it by fingerprint, decodes it, and measures the 1 kHz IIWA_STATUS stream.
 #include "all_msgs.hpp"
-#include "tools_env.hpp"
+#include "tests/tools/tools_env.hpp"
 
 using namespace toolstest;
 

@@ -11,9 +11,9 @@
 #include <juggler/lockstep_ack_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
-#include "lcm_decode.hpp"
-#include "log_reader.hpp"
-#include "proc.hpp"
+#include "tools/lcmtypes/lcm_decode.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
+#include "tests/tools/proc.hpp"
 
 namespace toolstest {
 

@@ -1,4 +1,4 @@
-#include "supervisor.hpp"
+#include "tools/launch/supervisor.hpp"
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 
-#include "scenario.hpp"
+#include "tools/launch/scenario.hpp"
 
 using namespace juggler::launch;
 

@@ -5,7 +5,6 @@ add_test(NAME run_subprocess_bus_guard COMMAND test_subprocess_bus_guard)
 set_tests_properties(run_subprocess_bus_guard PROPERTIES TIMEOUT 60)
 if(TARGET juggler-run AND TARGET juggler-sim AND TARGET juggler-controller AND TARGET juggler-planner AND TARGET juggler-inject)
   add_executable(test_run_safety test_run_safety.cpp)
-  target_include_directories(test_run_safety PRIVATE ${JUGGLER_SOURCE_DIR}/tests/tools)
   target_link_libraries(test_run_safety PRIVATE juggler_bus_guard juggler_subprocess nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(test_run_safety PRIVATE JUGGLER_RUN_BIN="$<TARGET_FILE:juggler-run>"
                              JUGGLER_INJECT_BIN="$<TARGET_FILE:juggler-inject>"

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <regex>
 
-#include "subprocess.hpp"
+#include "daemon/common/subprocess.hpp"
 
 namespace fs = std::filesystem;
 

@@ -11,9 +11,9 @@
 #include <regex>
 #include <thread>
 
-#include "bus_guard.hpp"
-#include "proc.hpp"  // tests/tools: child processes in their own group
-#include "subprocess.hpp"
+#include "tools/launch/bus_guard.hpp"
+#include "tests/tools/proc.hpp"  // tests/tools: child processes in their own group
+#include "daemon/common/subprocess.hpp"
 
 namespace fs = std::filesystem;
 

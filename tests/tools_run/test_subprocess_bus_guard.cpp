@@ -10,8 +10,8 @@
 #include <regex>
 #include <thread>
 
-#include "bus_guard.hpp"
-#include "subprocess.hpp"
+#include "tools/launch/bus_guard.hpp"
+#include "daemon/common/subprocess.hpp"
 
 namespace fs = std::filesystem;
 using namespace juggler;

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "robot_kdl.hpp"
+#include "daemon/common/robot_kdl.hpp"
 
 namespace {
 

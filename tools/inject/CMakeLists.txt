@@ -1,6 +1,5 @@
 # juggler-inject: malformed messages on every project channel (fault injection). garbage.* makes them (no LCM).
 add_library(juggler_inject_garbage STATIC garbage.cpp)
-target_include_directories(juggler_inject_garbage PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_inject_garbage PUBLIC juggler_msgs)
 
 add_executable(juggler-inject main.cpp)

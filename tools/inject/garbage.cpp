@@ -1,4 +1,4 @@
-#include "garbage.hpp"
+#include "tools/inject/garbage.hpp"
 
 #include <juggler/ball_state_t.hpp>
 #include <juggler/ball_truth_t.hpp>

@@ -10,8 +10,8 @@
 #include <sstream>
 #include <thread>
 
-#include "garbage.hpp"
-#include "bus_guard.hpp"
+#include "tools/inject/garbage.hpp"
+#include "tools/launch/bus_guard.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;

@@ -1,5 +1,5 @@
-#include "bus_guard.hpp"
-#include "lcm_url.hpp"
+#include "tools/launch/bus_guard.hpp"
+#include "daemon/common/lcm_url.hpp"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>

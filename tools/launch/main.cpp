@@ -4,10 +4,10 @@
 #include <cstdlib>
 #include <unistd.h>
 
-#include "bus_guard.hpp"
-#include "scenario.hpp"
-#include "sim_clock.hpp"
-#include "supervisor.hpp"
+#include "tools/launch/bus_guard.hpp"
+#include "tools/launch/scenario.hpp"
+#include "tools/launch/sim_clock.hpp"
+#include "tools/launch/supervisor.hpp"
 
 
 int main(int argc, char** argv) {

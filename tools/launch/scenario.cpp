@@ -1,8 +1,8 @@
-#include "scenario.hpp"
+#include "tools/launch/scenario.hpp"
 
-#include "supervisor.hpp"  // self_dir
-#include "bus_guard.hpp"
-#include "lcm_url.hpp"
+#include "tools/launch/supervisor.hpp"  // self_dir
+#include "tools/launch/bus_guard.hpp"
+#include "daemon/common/lcm_url.hpp"
 
 #include <signal.h>
 

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "config.hpp"
-#include "supervisor.hpp"
+#include "daemon/common/config.hpp"
+#include "tools/launch/supervisor.hpp"
 
 namespace juggler::launch {
 

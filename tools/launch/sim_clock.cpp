@@ -1,8 +1,8 @@
-#include "sim_clock.hpp"
+#include "tools/launch/sim_clock.hpp"
 
 #include <cmath>
 
-#include "checked_subscriptions.hpp"  // daemon/bus
+#include "daemon/bus/checked_subscriptions.hpp"
 
 namespace juggler::launch {
 

@@ -1,4 +1,4 @@
-#include "supervisor.hpp"
+#include "tools/launch/supervisor.hpp"
 
 #include <fcntl.h>
 #include <poll.h>

@@ -1,5 +1,5 @@
 // ChannelStats: sliding-window rate, bandwidth and interval statistics.
-#include "channel_stats.hpp"
+#include "tools/lcmtypes/channel_stats.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // Generic LCM decoder: big-endian primitives, strings with length and NUL, nested and multi-dim arrays.
-#include "lcm_decode.hpp"
+#include "tools/lcmtypes/lcm_decode.hpp"
 
 #include <cstring>
 

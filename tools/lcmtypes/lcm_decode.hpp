@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "lcm_schema.hpp"
+#include "msgs/lcm_schema.hpp"
 
 namespace juggler::lcmtypes {
 

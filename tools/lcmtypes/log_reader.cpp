@@ -1,6 +1,6 @@
 // LogReader: lcm-logger's event format read field by field, each length checked before it is used, so that a
 // corrupt length (0x7fffffff, say) is damage to skip, not a huge allocation or a read past the end.
-#include "log_reader.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
 
 #include <sys/stat.h>
 

@@ -1,7 +1,6 @@
 # Log tools: record (lcm-logger + metadata), replay, report, plot. Thin mains over juggler_logtools.
 add_library(juggler_logtools STATIC metadata.cpp log_summary.cpp run_data.cpp)
 target_compile_options(juggler_logtools PRIVATE -Wno-maybe-uninitialized)  # lcm-gen decode() inlined
-target_include_directories(juggler_logtools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_logtools PUBLIC juggler_lcmtypes juggler_msgs juggler_subprocess juggler_common)
 
 add_executable(juggler-record record_main.cpp)
@@ -12,7 +11,6 @@ add_executable(juggler-report report_main.cpp)
 target_link_libraries(juggler-report PRIVATE juggler_logtools)
 
 add_library(juggler_plot STATIC figure.cpp)
-target_include_directories(juggler_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_plot PUBLIC ${OpenCV_LIBS})
 target_include_directories(juggler_plot SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 add_executable(juggler-plot plot_main.cpp)

@@ -1,5 +1,5 @@
 // Figure / Axes drawing with OpenCV primitives (antialiased lines, Hershey text).
-#include "figure.hpp"
+#include "tools/logtools/figure.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>

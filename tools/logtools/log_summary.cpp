@@ -1,15 +1,15 @@
 // summarize_log: one pass over the log with the generic decoder; status messages are read by field name.
-#include "log_summary.hpp"
+#include "tools/logtools/log_summary.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
-#include "lcm_decode.hpp"
-#include "log_reader.hpp"
-#include "metadata.hpp"
-#include "stats.hpp"
+#include "tools/lcmtypes/lcm_decode.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
+#include "tools/logtools/metadata.hpp"
+#include "daemon/common/stats.hpp"
 
 namespace juggler::tools {
 namespace {

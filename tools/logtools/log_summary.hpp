@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "lcm_schema.hpp"
+#include "msgs/lcm_schema.hpp"
 
 namespace juggler::tools {
 

@@ -1,7 +1,7 @@
 // Metadata of a recording: git revision (the git command, started from an argv), time, host, scenario and config texts.
-#include "metadata.hpp"
+#include "tools/logtools/metadata.hpp"
 
-#include "embedded_msgs.hpp"
+#include "msgs/embedded_msgs.hpp"
 
 #include <unistd.h>
 
@@ -14,7 +14,7 @@
 #include <sstream>
 #include <vector>
 
-#include "subprocess.hpp"
+#include "daemon/common/subprocess.hpp"
 
 namespace juggler::tools {
 namespace {

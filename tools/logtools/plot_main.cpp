@@ -8,11 +8,11 @@
 #include <filesystem>
 #include <iostream>
 
-#include "figure.hpp"
-#include "log_reader.hpp"
-#include "metadata.hpp"
-#include "robot_description.hpp"
-#include "run_data.hpp"
+#include "tools/logtools/figure.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
+#include "tools/logtools/metadata.hpp"
+#include "daemon/common/robot_description.hpp"
+#include "tools/logtools/run_data.hpp"
 
 namespace fs = std::filesystem;
 using namespace juggler::plot;

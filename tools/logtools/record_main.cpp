@@ -16,9 +16,9 @@
 #include <map>
 #include <thread>
 
-#include "config.hpp"
-#include "log_reader.hpp"
-#include "metadata.hpp"
+#include "daemon/common/config.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
+#include "tools/logtools/metadata.hpp"
 
 namespace fs = std::filesystem;
 

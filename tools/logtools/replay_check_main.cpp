@@ -12,9 +12,9 @@
 #include <set>
 #include <vector>
 
-#include "controller.hpp"
-#include "log_reader.hpp"  // lengths checked against the file
-#include "translate.hpp"
+#include "daemon/controller/controller.hpp"
+#include "tools/lcmtypes/log_reader.hpp"  // lengths checked against the file
+#include "daemon/controller/translate.hpp"
 
 namespace {
 
@@ -77,15 +77,15 @@ int main(int argc, char** argv) {
   app.add_flag("--verbose", verbose, "print every command over the tolerance");
   CLI11_PARSE(app, argc, argv);
 
-  std::unique_ptr<juggler::Controller> ctl;
-  juggler::ControllerConfig config;
+  std::unique_ptr<juggler::controller::Controller> ctl;
+  juggler::controller::ControllerConfig config;
   juggler::RobotDescription description;
   try {
-    config = juggler::load_controller_config_file(config_path);
+    config = juggler::controller::load_controller_config_file(config_path);
     if (!robot.empty()) config.robot = robot;
     if (!profile.empty()) config.profile = profile;
     description = juggler::load_robot(config.robot, config.profile);
-    ctl = std::make_unique<juggler::Controller>(config, description);
+    ctl = std::make_unique<juggler::controller::Controller>(config, description);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "juggler-replay-check: %s\n", e.what());
     return 2;
@@ -108,24 +108,24 @@ int main(int argc, char** argv) {
   Result r;
   bool started = false;
   std::int64_t last_status_ts = 0;
-  std::vector<juggler::PreparedPlan*> pending;  // read, spliced after the next answered status (as the node does)
-  std::map<std::int64_t, juggler::Command> replayed;  // utime -> the replay's command
+  std::vector<juggler::controller::PreparedPlan*> pending;  // read, spliced after the next answered status (as the node does)
+  std::map<std::int64_t, juggler::controller::Command> replayed;  // utime -> the replay's command
   std::set<std::int64_t> fed;                         // utimes of the statuses fed (the logger may miss some)
   iiwa_status_t status_msg;
   iiwa_command_t command_msg;
   schunk_wsg_status_t wsg_msg;
-  char why[juggler::kReasonLength];
+  char why[juggler::controller::kReasonLength];
   auto retire = [&] {
-    juggler::PreparedPlan* p = nullptr;
+    juggler::controller::PreparedPlan* p = nullptr;
     while (ctl->take_retired(p)) delete p;
   };
 
   while (const lcm::LogEvent* e = log.next()) {
     if (e->channel == "IIWA_STATUS") {
       ++r.statuses;
-      juggler::RobotState s;
-      if (!juggler::check_status_bytes(e->data, e->datalen, why, sizeof why) ||
-          status_msg.decode(e->data, 0, e->datalen) < 0 || !juggler::from_lcm(status_msg, s, why, sizeof why)) {
+      juggler::controller::RobotState s;
+      if (!juggler::controller::check_status_bytes(e->data, e->datalen, why, sizeof why) ||
+          status_msg.decode(e->data, 0, e->datalen) < 0 || !juggler::controller::from_lcm(status_msg, s, why, sizeof why)) {
         ++r.statuses_rejected;
         continue;
       }
@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
       last_status_ts = e->timestamp;
       fed.insert(s.utime);
       if (fed.size() > 20000) fed.erase(fed.begin());
-      juggler::Command c;
+      juggler::controller::Command c;
       if (!ctl->update(s, c)) continue;
       replayed[c.utime] = c;
       if (replayed.size() > 20000) replayed.erase(replayed.begin());
@@ -148,19 +148,19 @@ int main(int argc, char** argv) {
       retire();
     } else if (e->channel == "PLAN") {
       ++r.plans;
-      auto prepared = std::make_unique<juggler::PreparedPlan>();
+      auto prepared = std::make_unique<juggler::controller::PreparedPlan>();
       plan_t msg;
-      prepared->rejection = juggler::check_plan_bytes(e->data, e->datalen);
+      prepared->rejection = juggler::controller::check_plan_bytes(e->data, e->datalen);
       if (prepared->rejection.empty()) {
         int n = -1;
         try {
           n = msg.decode(e->data, 0, e->datalen);
         } catch (const std::exception&) {
         }
-        juggler::PlanInput in;
+        juggler::controller::PlanInput in;
         if (n < 0) prepared->rejection = "PLAN: cannot decode";
-        else if (auto w = juggler::from_lcm(msg, in); !w.empty()) prepared->rejection = w;
-        else prepared = juggler::prepare_plan(in, config, description);
+        else if (auto w = juggler::controller::from_lcm(msg, in); !w.empty()) prepared->rejection = w;
+        else prepared = juggler::controller::prepare_plan(in, config, description);
       }
       if (started) pending.push_back(prepared.release());
     } else if (e->channel == "SCHUNK_WSG_STATUS") {

@@ -11,7 +11,7 @@
 #include <regex>
 #include <thread>
 
-#include "log_reader.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;

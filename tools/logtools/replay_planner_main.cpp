@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "log_reader.hpp"
-#include "planner_options.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
+#include "daemon/planner/planner_options.hpp"
 
 namespace {
 

@@ -4,9 +4,9 @@
 
 #include <iostream>
 
-#include "log_reader.hpp"
-#include "log_summary.hpp"
-#include "metadata.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
+#include "tools/logtools/log_summary.hpp"
+#include "tools/logtools/metadata.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{

@@ -1,14 +1,14 @@
 // load_run: one pass over the log with the generated message classes, types checked by fingerprint.
-#include "run_data.hpp"
+#include "tools/logtools/run_data.hpp"
 
 #include <juggler/ball_truth_t.hpp>
 #include <juggler/iiwa_status_t.hpp>
 #include <juggler/sim_event_t.hpp>
 
-#include "lcm_check.hpp"
-#include "log_reader.hpp"
-#include "lcm_decode.hpp"
-#include "log_summary.hpp"
+#include "msgs/lcm_check.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
+#include "tools/lcmtypes/lcm_decode.hpp"
+#include "tools/logtools/log_summary.hpp"
 
 namespace juggler::tools {
 

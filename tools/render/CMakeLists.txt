@@ -2,7 +2,6 @@
 # Needs the simulator's MJCF generator (sim/model, target juggler_sim_model).
 if(TARGET juggler_sim_model)
   add_library(juggler_render STATIC offscreen.cpp)
-  target_include_directories(juggler_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_include_directories(juggler_render SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
   target_link_libraries(juggler_render PUBLIC mujoco::mujoco PkgConfig::OSMESA ${OpenCV_LIBS})
   add_executable(juggler-render render_main.cpp)

@@ -1,5 +1,5 @@
 // OffscreenRenderer: OSMesaCreateContextExt -> OSMesaMakeCurrent -> mjr_makeContext -> mjFB_OFFSCREEN.
-#include "offscreen.hpp"
+#include "tools/render/offscreen.hpp"
 
 #include <GL/osmesa.h>
 

@@ -18,11 +18,11 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "lcm_decode.hpp"
-#include "gripper_driver.hpp"
-#include "log_reader.hpp"
-#include "offscreen.hpp"
-#include "sim_model.hpp"
+#include "tools/lcmtypes/lcm_decode.hpp"
+#include "daemon/common/gripper_driver.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
+#include "tools/render/offscreen.hpp"
+#include "sim/model/sim_model.hpp"
 
 namespace fs = std::filesystem;
 

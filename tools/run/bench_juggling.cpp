@@ -8,8 +8,8 @@
 #include <fstream>
 #include <iostream>
 
-#include "subprocess.hpp"
-#include "supervisor.hpp"
+#include "daemon/common/subprocess.hpp"
+#include "tools/launch/supervisor.hpp"
 
 namespace {
 

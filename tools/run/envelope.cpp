@@ -1,9 +1,9 @@
-#include "envelope.hpp"
+#include "tools/run/envelope.hpp"
 
 #include <cstdio>
 
-#include "feasibility.hpp"
-#include "planner_config.hpp"
+#include "daemon/planner/feasibility.hpp"
+#include "daemon/planner/planner_config.hpp"
 
 namespace juggler::run {
 

@@ -1,4 +1,4 @@
-#include "faults.hpp"
+#include "tools/run/faults.hpp"
 
 #include <algorithm>
 #include <cstdio>

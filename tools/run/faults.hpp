@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "scenario.hpp"
-#include "summary.hpp"
-#include "supervisor.hpp"
+#include "tools/launch/scenario.hpp"
+#include "tools/run/summary.hpp"
+#include "tools/launch/supervisor.hpp"
 
 namespace juggler::run {
 

@@ -12,16 +12,16 @@
 #include <fstream>
 #include <system_error>
 
-#include "bus_guard.hpp"
-#include "cli_checks.hpp"
-#include "envelope.hpp"
-#include "log_reader.hpp"
-#include "faults.hpp"
-#include "scenario.hpp"
-#include "sim_clock.hpp"
-#include "subprocess.hpp"
-#include "summary.hpp"
-#include "supervisor.hpp"
+#include "tools/launch/bus_guard.hpp"
+#include "daemon/common/cli_checks.hpp"
+#include "tools/run/envelope.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
+#include "tools/run/faults.hpp"
+#include "tools/launch/scenario.hpp"
+#include "tools/launch/sim_clock.hpp"
+#include "daemon/common/subprocess.hpp"
+#include "tools/run/summary.hpp"
+#include "tools/launch/supervisor.hpp"
 
 namespace {
 

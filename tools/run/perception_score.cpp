@@ -1,4 +1,4 @@
-#include "perception_score.hpp"
+#include "tools/run/perception_score.hpp"
 
 #include <Eigen/Core>
 #include <algorithm>

@@ -13,7 +13,7 @@
 #include <map>
 #include <vector>
 
-#include "camera_model.hpp"
+#include "daemon/perception/camera_model.hpp"
 
 namespace juggler::run {
 

@@ -1,10 +1,10 @@
-#include "scorers.hpp"
+#include "tools/run/scorers.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "physics.hpp"  // daemon/common: kGravity
-#include "stats.hpp"    // daemon/common: percentile
+#include "daemon/common/physics.hpp"  // kGravity
+#include "daemon/common/stats.hpp"    // percentile
 
 namespace juggler::run {
 namespace {

@@ -15,9 +15,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "perception_score.hpp"
-#include "robot_description.hpp"
-#include "summary.hpp"
+#include "tools/run/perception_score.hpp"
+#include "daemon/common/robot_description.hpp"
+#include "tools/run/summary.hpp"
 
 namespace juggler::run {
 

@@ -1,4 +1,4 @@
-#include "summary.hpp"
+#include "tools/run/summary.hpp"
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -18,12 +18,12 @@
 #include <juggler/sim_event_t.hpp>
 #include <juggler/sim_status_t.hpp>
 
-#include "checked_subscriptions.hpp"  // daemon/bus: decode_checked
-#include "lcm_check.hpp"              // tools/lcmtypes: counts and string lengths against the schema
-#include "log_reader.hpp"             // tools/lcmtypes: lengths checked against the file
-#include "iiwa_driver_limits.hpp"     // daemon/common: the driver's external-torque limits
-#include "scorers.hpp"
-#include "sim_clock.hpp"              // tools/launch: decode_status_checked, StatusClock
+#include "daemon/bus/checked_subscriptions.hpp"  // decode_checked
+#include "msgs/lcm_check.hpp"              // counts and string lengths against the schema
+#include "tools/lcmtypes/log_reader.hpp"             // lengths checked against the file
+#include "daemon/common/iiwa_driver_limits.hpp"     // the driver's external-torque limits
+#include "tools/run/scorers.hpp"
+#include "tools/launch/sim_clock.hpp"              // decode_status_checked, StatusClock
 
 namespace juggler::run {
 namespace {

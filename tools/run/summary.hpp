@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "robot_description.hpp"
-#include "perception_score.hpp"  // BALL_STATE scored against BALL_TRUTH
+#include "daemon/common/robot_description.hpp"
+#include "tools/run/perception_score.hpp"  // BALL_STATE scored against BALL_TRUTH
 
 namespace juggler::run {
 

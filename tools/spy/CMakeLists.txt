@@ -1,5 +1,4 @@
 add_library(juggler_spy STATIC spy.cpp)
-target_include_directories(juggler_spy PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_spy PUBLIC juggler_lcmtypes)
 add_executable(juggler-spy main.cpp)
 target_link_libraries(juggler-spy PRIVATE juggler_spy)

@@ -10,7 +10,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "spy.hpp"
+#include "tools/spy/spy.hpp"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // Spy: raw subscription to ".*", statistics per channel, generic decoding through the type registry.
-#include "spy.hpp"
+#include "tools/spy/spy.hpp"
 
 #include <chrono>
 #include <cstdio>

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "channel_stats.hpp"
-#include "lcm_decode.hpp"
-#include "lcm_schema.hpp"
+#include "tools/lcmtypes/channel_stats.hpp"
+#include "tools/lcmtypes/lcm_decode.hpp"
+#include "msgs/lcm_schema.hpp"
 
 namespace juggler::tools {
 
