@@ -1,11 +1,16 @@
 #include "daemon/common/subprocess.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
+#include <signal.h>
 #include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
+#include <thread>
 
 extern char** environ;
 
@@ -20,13 +25,27 @@ std::vector<char*> c_argv(const std::vector<std::string>& argv) {
   return a;
 }
 
+int decode_status(int st) {
+  if (WIFEXITED(st)) return WEXITSTATUS(st);
+  if (WIFSIGNALED(st)) return 128 + WTERMSIG(st);
+  return 127;
+}
+
 int wait_status(pid_t pid) {
   int st = 0;
   while (waitpid(pid, &st, 0) < 0)
     if (errno != EINTR) return 127;
-  if (WIFEXITED(st)) return WEXITSTATUS(st);
-  if (WIFSIGNALED(st)) return 128 + WTERMSIG(st);
-  return 127;
+  return decode_status(st);
+}
+
+// In the child between fork and exec: async-signal-safe calls only.
+void redirect_in_child(int fd, const Redirect& r) {
+  if (r.path.empty()) return;
+  const int f = open(r.path.c_str(), O_WRONLY | O_CREAT | (r.append ? O_APPEND : O_TRUNC), 0644);
+  if (f >= 0 && f != fd) {
+    dup2(f, fd);
+    close(f);
+  }
 }
 
 void add_redirect(posix_spawn_file_actions_t* fa, int fd, const Redirect& r) {
@@ -90,6 +109,49 @@ std::string capture(const std::vector<std::string>& argv, int* status, bool with
   close(fds[0]);
   *status = wait_status(pid);
   return out;
+}
+
+int start(const std::vector<std::string>& argv, const StartOptions& o) {
+  if (argv.empty()) return -1;
+  auto a = c_argv(argv);  // before fork: the child must not allocate
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid != 0) return pid;
+  prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (getppid() != parent) _exit(127);  // the parent died before the line above
+  if (o.fifo_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = o.fifo_priority;
+    sched_setscheduler(0, SCHED_FIFO, &sp);
+  }
+  redirect_in_child(STDOUT_FILENO, o.out);
+  if (o.err_to_out) {
+    dup2(STDOUT_FILENO, STDERR_FILENO);
+  } else {
+    redirect_in_child(STDERR_FILENO, o.err);
+  }
+  execv(a[0], a.data());
+  _exit(127);
+}
+
+int poll(int pid) {
+  int st = 0;
+  const pid_t r = waitpid(pid, &st, WNOHANG);
+  if (r == pid) return decode_status(st);
+  return r == 0 ? -1 : 127;
+}
+
+int stop(int pid, double grace_s) {
+  if (pid <= 0) return 127;
+  kill(pid, SIGTERM);
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_s);
+  while (std::chrono::steady_clock::now() < give_up) {
+    const int st = poll(pid);
+    if (st >= 0) return st;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  kill(pid, SIGKILL);
+  return wait_status(pid);
 }
 
 }  // namespace juggler::proc

@@ -22,4 +22,21 @@ int run(const std::vector<std::string>& argv, const Redirect& out = {}, const Re
 //! what run() would return.
 std::string capture(const std::vector<std::string>& argv, int* status, bool with_stderr = false);
 
+//! How start() runs a child.
+struct StartOptions {
+  Redirect out, err;
+  bool err_to_out = false;
+  int fifo_priority = 0;  //!< > 0: SCHED_FIFO at this priority, if permitted (else the default policy)
+};
+
+//! Starts `argv` (argv[0] a path) without waiting for it; the child gets SIGTERM if this process dies first, so
+//! it never outlives it. Returns its pid, -1 if it could not be forked (an exec failure exits it with 127).
+int start(const std::vector<std::string>& argv, const StartOptions& options = {});
+
+//! The exit status of a child start()ed (as run() gives it) once it has ended, -1 while it runs.
+int poll(int pid);
+
+//! Stops a child start()ed: SIGTERM, then SIGKILL after `grace_s`; returns its status as run() gives it.
+int stop(int pid, double grace_s = 2.0);
+
 }  // namespace juggler::proc

@@ -7,7 +7,6 @@
 #include <poll.h>
 #include <sched.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -41,35 +40,12 @@ std::string self_dir() {
 }
 
 // Starts a process (SCHED_FIFO `priority` when > 0 and permitted), output to `log`.
-pid_t spawn(const std::vector<std::string>& args, const std::string& log, int priority = 0) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (priority > 0) {
-      sched_param sp{};
-      sp.sched_priority = priority;
-      sched_setscheduler(0, SCHED_FIFO, &sp);
-    }
-    FILE* f = std::freopen(log.c_str(), "w", stdout);
-    (void)f;
-    dup2(fileno(stdout), fileno(stderr));
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-void stop(pid_t pid) {
-  if (pid <= 0) return;
-  kill(pid, SIGTERM);
-  for (int i = 0; i < 100; ++i) {
-    if (waitpid(pid, nullptr, WNOHANG) == pid) return;
-    usleep(20000);
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, nullptr, 0);
+int spawn(const std::vector<std::string>& args, const std::string& log, int priority = 0) {
+  juggler::proc::StartOptions o;
+  o.out.path = log;
+  o.err_to_out = true;
+  o.fifo_priority = priority;
+  return juggler::proc::start(args, o);
 }
 
 //! p50 / p99 / p99.9 / max of a sample set [us].
@@ -184,8 +160,7 @@ Pct ping_pong(const std::string& url, double seconds, int period_us, int priorit
     }
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
   }
-  kill(child, SIGKILL);
-  waitpid(child, nullptr, 0);
+  juggler::proc::stop(child, 0.0);
   return percentiles(p.rtt);
 }
 
@@ -293,8 +268,8 @@ int main(int argc, char** argv) {
   obs.measuring = false;
   pump(lcm, 0.1);
   const auto ctrl_status = obs.last;
-  stop(ctrl);
-  stop(sim);
+  juggler::proc::stop(ctrl);
+  juggler::proc::stop(sim);
 
   // Period: consecutive commands (by utime); latency: status receipt to command receipt, same utime.
   std::vector<double> period, jitter, latency;

@@ -3,8 +3,6 @@
 // timed), (b) answered by a real second process over LCM; and the round-trip cost of one status/command
 // exchange. Prints a table, or with --json one JSON object.
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -14,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "daemon/common/subprocess.hpp"
 #include "sim/node/runner.hpp"
 #include "daemon/common/stats.hpp"
 #include "daemon/common/lcm_url.hpp"
@@ -156,15 +155,9 @@ Result run_two_process(const std::string& self, const std::string& url, double s
   js::Runner runner(engine, url, url, cfg.clock);
   runner.record_answer_times(static_cast<std::size_t>(seconds * 1000) + 10);
   if (getenv("NO_TRUTH")) runner.set_publish_ball_truth(false);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the bench
-    execl(self.c_str(), self.c_str(), "--responder", "--lcm-url", url.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const int pid = juggler::proc::start({self, "--responder", "--lcm-url", url});
   runner.run();
-  kill(pid, SIGTERM);
-  waitpid(pid, nullptr, 0);
+  juggler::proc::stop(pid);
   return finish(runner);
 }
 

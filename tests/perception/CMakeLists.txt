@@ -14,7 +14,7 @@ add_test(NAME perception_render COMMAND test_perception_render)
 set_tests_properties(perception_render PROPERTIES TIMEOUT 120)
 
 add_executable(test_perception_process test_perception_process.cpp)
-target_link_libraries(test_perception_process PRIVATE juggler_perception_run juggler_perception_score yaml-cpp GTest::gtest)
+target_link_libraries(test_perception_process PRIVATE juggler_perception_run juggler_perception_score juggler_subprocess yaml-cpp GTest::gtest)
 if(TARGET juggler-sim)
   set(JUGGLER_SIM_BIN $<TARGET_FILE:juggler-sim>)
   add_dependencies(test_perception_process juggler-sim juggler-perception)

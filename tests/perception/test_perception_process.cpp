@@ -29,6 +29,7 @@
 #include "sim/cameras/camera_rig.hpp"
 #include "sim/cameras/image_translate.hpp"
 #include "daemon/common/robot_kdl.hpp"
+#include "daemon/common/subprocess.hpp"
 #include "tools/run/perception_score.hpp"
 #include "tests/sim/sim_process.hpp"
 #include "sim/cameras/test_scene.hpp"
@@ -41,31 +42,12 @@ namespace {
 std::string g_perception_bin, g_sim_bin;
 const std::string kUrl = sim::test::private_lcm_url() + "&recv_buf_size=4194304";
 
-pid_t spawn(const std::vector<std::string>& args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
+pid_t spawn(const std::vector<std::string>& args) { return juggler::proc::start(args); }
 
-int stop(pid_t pid) {
-  kill(pid, SIGTERM);
-  int status = 0;
-  for (int i = 0; i < 100; ++i) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &status, 0);
-  return -2;
-}
+// 0 when it exited cleanly on SIGTERM
+int stop(pid_t pid) { return juggler::proc::stop(pid, 5.0); }
 
-bool alive(pid_t pid) { return waitpid(pid, nullptr, WNOHANG) == 0; }
+bool alive(pid_t pid) { return juggler::proc::poll(pid) < 0; }
 
 struct Listener {
   std::vector<ball_state_t> states;

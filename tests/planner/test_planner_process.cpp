@@ -4,7 +4,6 @@
 // opened), and PLANNER_STATUS.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -15,6 +14,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <thread>
 
+#include "daemon/common/subprocess.hpp"
 #include "daemon/common/bspline.hpp"
 
 namespace {
@@ -34,12 +34,8 @@ TEST(PlannerProcess, MovesToTheCatchPostureAndReports) {
   Sink sink;
   lcm.subscribe("PLAN", &Sink::on_plan, &sink);
   lcm.subscribe("PLANNER_STATUS", &Sink::on_status, &sink);
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    execl(JUGGLER_PLANNER_BIN, JUGGLER_PLANNER_BIN, "--profile", "seed", "--duration", "5", nullptr);
-    _exit(127);
-  }
+  const int pid = juggler::proc::start({JUGGLER_PLANNER_BIN, "--profile", "seed", "--duration", "5"});
+  ASSERT_GT(pid, 0);
   juggler::iiwa_status_t s{};
   s.num_joints = 7;
   for (auto* v : {&s.joint_position_measured, &s.joint_velocity_estimated, &s.joint_position_commanded,
@@ -64,9 +60,7 @@ TEST(PlannerProcess, MovesToTheCatchPostureAndReports) {
     lcm.publish("IIWA_STATUS", &s);
     lcm.handleTimeout(5);
   }
-  kill(pid, SIGTERM);
-  int status = 0;
-  waitpid(pid, &status, 0);
+  juggler::proc::stop(pid);
   EXPECT_EQ(plans_before_active, 0);  // no PLAN while the robot is not commanding
   ASSERT_GE(sink.plans, 1);
   EXPECT_GE(sink.statuses, 5);

@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -42,6 +44,31 @@ TEST(Subprocess, RedirectsWriteAndAppendFiles) {
   std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(all, "one\ntwo\nthree\n");
   fs::remove(f);
+}
+
+TEST(Subprocess, AStartedChildIsPolledAndStoppedTermThenKill) {
+  using juggler::proc::poll;
+  using juggler::proc::start;
+  using juggler::proc::stop;
+  const int quick = start({"/bin/sh", "-c", "exit 3"});
+  ASSERT_GT(quick, 0);
+  int st = -1;
+  for (int i = 0; i < 500 && st < 0; ++i, usleep(10'000)) st = poll(quick);
+  EXPECT_EQ(st, 3);
+  const int sleeper = start({"/bin/sleep", "30"});
+  EXPECT_EQ(poll(sleeper), -1) << "still running";
+  EXPECT_EQ(stop(sleeper), 128 + SIGTERM);
+  // a child that ignores SIGTERM is killed after the grace time
+  const int stubborn = start({"/bin/sh", "-c", "trap '' TERM; exec sleep 30"});
+  usleep(200'000);  // the trap is set
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(stop(stubborn, 0.3), 128 + SIGKILL);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  // a program that cannot be executed exits 127
+  const int missing = start({"/nonexistent/program"});
+  st = -1;
+  for (int i = 0; i < 500 && st < 0; ++i, usleep(10'000)) st = poll(missing);
+  EXPECT_EQ(st, 127);
 }
 
 TEST(BusGuard, APortAnLcmProcessListensOnIsNotFree) {

@@ -2,8 +2,6 @@
 // hold the latched pose in FRI torque mode with a zero overlay (gravity compensation alone holds the arm),
 // drop a ball into the open gripper, close it, and report what happened. Exit 0 when the ball is held.
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -22,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/common/subprocess.hpp"
 #include "daemon/common/robot_kdl.hpp"
 
 namespace {
@@ -141,26 +140,14 @@ int main(int argc, char** argv) {
   if (!url.empty()) args.insert(args.end(), {"--lcm-url", url});
   std::printf("juggler-demo: %s, %s, arm held in FRI torque mode with a zero overlay\n", desc.model.c_str(),
               realtime ? "real time" : "lockstep");
-  const pid_t pid = fork();
-  if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the demo
-    std::vector<char*> argv_c;
-    for (auto& a : args) argv_c.push_back(a.data());
-    argv_c.push_back(nullptr);
-    execv(sim.c_str(), argv_c.data());
-    std::fprintf(stderr, "juggler-demo: cannot start %s\n", sim.c_str());
-    _exit(127);
-  }
-  int status = 0;
+  const int pid = juggler::proc::start(args);
+  int status = -1;  // the simulator's exit status, -1 while it runs
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < give_up) {
+  while (std::chrono::steady_clock::now() < give_up && status < 0) {
     lcm.handleTimeout(10);
-    if (waitpid(pid, &status, WNOHANG) == pid) break;
+    status = juggler::proc::poll(pid);
   }
-  if (waitpid(pid, &status, WNOHANG) == 0) {
-    kill(pid, SIGTERM);
-    waitpid(pid, &status, 0);
-  }
+  if (status < 0) status = juggler::proc::stop(pid);
   while (lcm.handleTimeout(50) > 0) {
   }
 
