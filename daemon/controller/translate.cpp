@@ -1,5 +1,7 @@
 #include "daemon/controller/translate.hpp"
 
+#include "msgs/wire.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdint>
@@ -9,28 +11,19 @@
 namespace juggler::controller {
 
 namespace {
-// LCM encodes integers big-endian.
-std::int64_t be64(const std::uint8_t* p) {
-  std::uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
-  return static_cast<std::int64_t>(v);
-}
-std::int32_t be32(const std::uint8_t* p) {
-  std::uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) v = (v << 8) | p[i];
-  return static_cast<std::int32_t>(v);
-}
+using msgs::read_be32;
+using msgs::read_be64;
 }  // namespace
 
 bool check_status_bytes(const void* data, int size, char* why, int len) {
   const auto* p = static_cast<const std::uint8_t*>(data);
   constexpr int kSize = 8 + 8 + 4 + 7 * kNumJoints * 8;  // hash, utime, num_joints, 7 arrays of 7 doubles
-  if (size < 8 || be64(p) != iiwa_status_t::getHash()) {
+  if (size < 8 || read_be64(p) != iiwa_status_t::getHash()) {
     std::snprintf(why, len, "IIWA_STATUS: not an iiwa_status_t (fingerprint or length %d)", size);
     return false;
   }
-  if (size < 20 || be32(p + 16) != kNumJoints) {
-    std::snprintf(why, len, "IIWA_STATUS: num_joints %d, expected %d", size < 20 ? -1 : be32(p + 16), kNumJoints);
+  if (size < 20 || read_be32(p + 16) != kNumJoints) {
+    std::snprintf(why, len, "IIWA_STATUS: num_joints %d, expected %d", size < 20 ? -1 : read_be32(p + 16), kNumJoints);
     return false;
   }
   if (size != kSize) {
@@ -40,7 +33,7 @@ bool check_status_bytes(const void* data, int size, char* why, int len) {
   return true;
 }
 
-std::int64_t status_utime(const void* data) { return be64(static_cast<const std::uint8_t*>(data) + 8); }
+std::int64_t status_utime(const void* data) { return read_be64(static_cast<const std::uint8_t*>(data) + 8); }
 
 std::string check_plan_bytes(const void* data, int size) {
   const auto* p = static_cast<const std::uint8_t*>(data);
@@ -48,13 +41,13 @@ std::string check_plan_bytes(const void* data, int size) {
   auto need = [&](std::int64_t n) { return n >= 0 && pos + n <= size; };
   auto count = [&](const char* what, std::int64_t elem_bytes, std::int32_t& n) -> std::string {
     if (!need(4)) return std::string("PLAN: truncated before ") + what;
-    n = be32(p + pos);
+    n = read_be32(p + pos);
     pos += 4;
     if (n < 0 || !need(static_cast<std::int64_t>(n) * elem_bytes))
       return std::string("PLAN: ") + what + " = " + std::to_string(n) + " does not fit the message";
     return "";
   };
-  if (size < 8 || be64(p) != plan_t::getHash()) return "PLAN: not a plan_t (fingerprint or length)";
+  if (size < 8 || read_be64(p) != plan_t::getHash()) return "PLAN: not a plan_t (fingerprint or length)";
   pos = 8;
   if (!need(16)) return "PLAN: truncated";
   pos += 16;  // utime, plan_id

@@ -1,5 +1,7 @@
 #include "sim/node/translate.hpp"
 
+#include "msgs/wire.hpp"
+
 #include <limits>
 
 #include <cstring>
@@ -8,22 +10,13 @@
 namespace juggler::sim {
 namespace {
 
-// LCM encodes integers big-endian.
-int64_t be64(const uint8_t* p) {
-  uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
-  return static_cast<int64_t>(v);
-}
-int32_t be32(const uint8_t* p) {
-  uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) v = (v << 8) | p[i];
-  return static_cast<int32_t>(v);
-}
+using msgs::read_be32;
+using msgs::read_be64;
 
 template <typename Msg>
 std::string check_hash(const void* data, int size) {
   if (size < 8) return "message of " + std::to_string(size) + " bytes is shorter than a fingerprint";
-  const int64_t h = be64(static_cast<const uint8_t*>(data));
+  const int64_t h = read_be64(static_cast<const uint8_t*>(data));
   if (h != Msg::getHash()) {
     std::ostringstream s;
     s << "unknown fingerprint 0x" << std::hex << static_cast<uint64_t>(h) << " (expected " << Msg::getTypeName()
@@ -55,11 +48,11 @@ std::string decode_arm_command(const void* data, int size, ArmCommand& out) {
   // Check the array sizes before the generated decoder allocates them.
   const auto* p = static_cast<const uint8_t*>(data);
   if (size < 8 + 8 + 4) return "truncated iiwa_command_t";
-  const int32_t nj = be32(p + 16);
+  const int32_t nj = read_be32(p + 16);
   if (nj != 0 && nj != kNumJoints) return "num_joints = " + std::to_string(nj) + " (expected 7, or 0 for torque-only)";
   const int off = 20 + 8 * nj;
   if (size < off + 4) return "truncated iiwa_command_t";
-  const int32_t nt = be32(p + off);
+  const int32_t nt = read_be32(p + off);
   if (nt != 0 && nt != kNumJoints) return "num_torques = " + std::to_string(nt) + " (expected 7, or 0 for position)";
   iiwa_command_t msg;
   why = decode(data, size, msg);
@@ -106,7 +99,7 @@ std::string decode_with_string(const void* data, int size, int at, const char* f
   std::string why = check_hash<Msg>(data, size);
   if (!why.empty()) return why;
   if (size < at + 4) return std::string("truncated ") + Msg::getTypeName();
-  const int32_t len = be32(static_cast<const uint8_t*>(data) + at);
+  const int32_t len = read_be32(static_cast<const uint8_t*>(data) + at);
   if (len < 1 || len > size - at - 4) return std::string(field) + " string length " + std::to_string(len) + " does not fit";
   return decode(data, size, msg);
 }

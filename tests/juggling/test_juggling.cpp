@@ -79,8 +79,8 @@ TEST(Juggling, OneBallLockstepCatchesInARow) {
 
 // Perception in the loop, lockstep, on its own udpm group (a port from the pid; the 4 MB receive buffer keeps the
 // recorder from dropping camera frames). The first catch comes at about 3.4 s, then one every 0.84 s: 40 s hold
-// about 43 catches (the simulator's CATCH events, which summary.json counts, now flag every catch: a squeezed
-// ball's mean speed against the grasp point, not its vibrating instantaneous one; before, 44-45 of 68).
+// about 43 catches (the simulator's CATCH events, which summary.json counts, flag a catch by a squeezed ball's
+// mean speed against the grasp point, not its vibrating instantaneous one).
 // About 1.5-2 min of wall time on the 2-core machine.
 namespace {
 void expect_perception_run(const std::string& scenario, double seconds, int target, int balls) {

@@ -2,6 +2,8 @@
 // corrupt length (0x7fffffff, say) is damage to skip, not a huge allocation or a read past the end.
 #include "tools/lcmtypes/log_reader.hpp"
 
+#include "msgs/wire.hpp"
+
 #include <sys/stat.h>
 
 #include <cstring>
@@ -14,11 +16,7 @@ constexpr int64_t kEventHeaderBytes = 4 + 8 + 8 + 4 + 4;
 constexpr uint32_t kSyncWord = 0xEDA1DA01;
 constexpr int32_t kMaxChannelBytes = 256;  // LCM allows 63; lcm-logger never writes more
 
-uint64_t big_endian(const uint8_t* p, int n) {
-  uint64_t v = 0;
-  for (int i = 0; i < n; ++i) v = (v << 8) | p[i];
-  return v;
-}
+using msgs::read_big_endian;
 }  // namespace
 
 LogFileReader::LogFileReader(const std::string& path) : path_(path) {
@@ -59,9 +57,9 @@ bool LogFileReader::read_event_at(int64_t offset) {
   if (fseeko(file_.get(), offset, SEEK_SET) != 0) return false;
   uint8_t h[kEventHeaderBytes];
   if (std::fread(h, 1, sizeof h, file_.get()) != sizeof h) return false;
-  if (big_endian(h, 4) != kSyncWord) return false;
-  const auto channel_len = static_cast<int32_t>(big_endian(h + 20, 4));
-  const auto data_len = static_cast<int32_t>(big_endian(h + 24, 4));
+  if (read_big_endian(h, 4) != kSyncWord) return false;
+  const auto channel_len = static_cast<int32_t>(read_big_endian(h + 20, 4));
+  const auto data_len = static_cast<int32_t>(read_big_endian(h + 24, 4));
   const int64_t left = file_size_ - offset - kEventHeaderBytes;
   if (channel_len <= 0 || channel_len > kMaxChannelBytes || data_len < 0 ||
       static_cast<int64_t>(channel_len) + data_len > left)
@@ -70,8 +68,8 @@ bool LogFileReader::read_event_at(int64_t offset) {
   data_.resize(static_cast<std::size_t>(data_len));
   if (std::fread(channel_.data(), 1, channel_.size(), file_.get()) != channel_.size()) return false;
   if (data_len > 0 && std::fread(data_.data(), 1, data_.size(), file_.get()) != data_.size()) return false;
-  event_.eventnum = static_cast<int64_t>(big_endian(h + 4, 8));
-  event_.timestamp = static_cast<int64_t>(big_endian(h + 12, 8));
+  event_.eventnum = static_cast<int64_t>(read_big_endian(h + 4, 8));
+  event_.timestamp = static_cast<int64_t>(read_big_endian(h + 12, 8));
   event_.channel = channel_;
   event_.datalen = data_len;
   event_.data = data_.data();

@@ -74,7 +74,7 @@ void CatchScorer::add_truth(const juggler::ball_truth_t& m) {
   // catch point the planner announced only after its instant (a late re-plan) is not scored
   const double dt_s = 1e-6 * static_cast<double>(m.utime - planner_.next_catch_utime);
   // The ball scored is the one nearest the point: the planner names balls by the ids of its source, and
-  // perception's track ids are not the simulator's (with them nothing was scored, and 0 mm was printed).
+  // perception's track ids are not the simulator's (matched by id, a perception run would score nothing).
   double best_d2 = -1;
   for (int b = 0; b < m.num_balls && dt_s <= kCatchSampleS; ++b) {
     double d2 = 0;
