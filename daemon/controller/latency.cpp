@@ -290,16 +290,26 @@ int main(int argc, char** argv) {
     prev_u = u;
     prev_t = t;
   }
+  // What the controller adds to the statuses' own jitter: each command interval against the interval of the two
+  // statuses it answered (0 for a controller that answers every status equally fast, whatever their pacing).
+  std::vector<double> added_jitter;
+  prev_u = -1;
+  std::int64_t prev_lat = 0;
   for (const auto& [u, t] : obs.status_at) {
     const auto it = obs.command_at.find(u);
     if (it == obs.command_at.end()) {
       ++unanswered;
+      prev_u = -1;
       continue;
     }
-    latency.push_back(static_cast<double>(it->second - t));
+    const std::int64_t lat_us = it->second - t;
+    latency.push_back(static_cast<double>(lat_us));
+    if (prev_u >= 0 && u - prev_u == period_us) added_jitter.push_back(std::abs(static_cast<double>(lat_us - prev_lat)));
+    prev_u = u;
+    prev_lat = lat_us;
   }
   const Pct per = percentiles(period), jit = percentiles(jitter), lat = percentiles(latency);
-  const Pct sjit = percentiles(status_jitter);
+  const Pct sjit = percentiles(status_jitter), ajit = percentiles(added_jitter);
   std::map<long, long> hist;  // 50 us bins of the period
   for (double p : period) ++hist[static_cast<long>(p / 50) * 50];
 
@@ -311,6 +321,8 @@ int main(int argc, char** argv) {
   const Pct ct = cyclictest(seconds, period_us, priority, &ct_note);
 
   const double jitter_ratio = ct.p99 > 0 ? jit.p99 / ct.p99 : 0;
+  const double status_jitter_ratio = ct.p99 > 0 ? sjit.p99 / ct.p99 : 0;
+  const double added_jitter_ratio = ct.p99 > 0 ? ajit.p99 / ct.p99 : 0;
   const double latency_ratio = pp.p99 > 0 ? lat.p99 / pp.p99 : 0;
   const long statuses = static_cast<long>(obs.status_at.size());
   const long missed = static_cast<long>(ctrl_status.missed_cycles - missed0);
@@ -329,6 +341,7 @@ int main(int argc, char** argv) {
           {"period", to_json(per)},
           {"period_jitter", to_json(jit)},
           {"simulator_status_period_jitter", to_json(sjit)},
+          {"added_period_jitter", to_json(ajit)},
           {"period_histogram_50us_bins", h},
           {"status_to_command", to_json(lat)},
           {"self_reported_compute_p99_us_max", obs.ctrl_compute_p99_max},
@@ -338,12 +351,17 @@ int main(int argc, char** argv) {
         {"cyclictest_latency", to_json(ct)},
         {"cyclictest_note", ct_note},
         {"ratio_period_jitter_p99_to_cyclictest_p99", jitter_ratio},
+        {"ratio_simulator_status_jitter_p99_to_cyclictest_p99", status_jitter_ratio},
+        {"ratio_added_jitter_p99_to_cyclictest_p99", added_jitter_ratio},
         {"ratio_status_to_command_p99_to_ping_pong_p99", latency_ratio},
-        {"targets", {{"jitter_ratio_max", 1.5}, {"latency_ratio_max", 1.5}}},
+        {"targets",
+         {{"jitter_ratio_max", 1.5}, {"latency_ratio_max", 1.5}, {"simulator_status_jitter_ratio_max", 1.5},
+          {"added_jitter_ratio_max", 0.5}}},
         {"definitions",
          "status_to_command: this observer's receipt of IIWA_STATUS to its receipt of the IIWA_COMMAND with the same "
          "utime (the controller's turnaround plus about one bus hop); ping-pong: round trip through a second process; "
-         "period jitter: |command-to-command interval - period|"}};
+         "period jitter: |command-to-command interval - period|; added jitter: |command interval - the interval of "
+         "the two statuses it answers| (what the controller adds to the simulator's pacing)"}};
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("\njuggler-latency: %.1f s at %d us, priority %d (%s)\n", seconds, period_us, priority, rt.line.c_str());
@@ -356,6 +374,7 @@ int main(int argc, char** argv) {
     row("loop period", per);
     row("loop period jitter", jit);
     row("(simulator's status period jitter)", sjit);
+    row("jitter the controller adds", ajit);
     row("status-to-command", lat);
     std::printf("  %-34s %9s %9.1f   (the controller's own CONTROLLER_STATUS, worst report)\n",
                 "controller compute (receipt->sent)", "", obs.ctrl_compute_p99_max);
@@ -365,6 +384,9 @@ int main(int argc, char** argv) {
     for (const auto& [b, n] : hist) std::printf(" %ld:%ld", b, n);
     std::printf("\n  ratios: jitter p99 / cyclictest p99 = %.2f (target <= 1.5); status-to-command p99 / ping-pong p99 = %.2f (target <= 1.5)\n",
                 jitter_ratio, latency_ratio);
+    std::printf("  simulator status jitter p99 / cyclictest p99 = %.2f (target <= 1.5); added jitter p99 / cyclictest "
+                "p99 = %.2f (target <= 0.5)\n",
+                status_jitter_ratio, added_jitter_ratio);
     if (!ct_note.empty()) std::printf("  note: %s\n", ct_note.c_str());
     std::printf("  ping-pong lost: %ld\n", lost);
   }
