@@ -11,6 +11,15 @@ add_compile_options(-Wall -Wextra)
 if(JUGGLER_WERROR)
   add_compile_options(-Werror)
 endif()
+# compile_commands.json in the build tree: what clang-tidy (tools/juggler lint) reads the flags from.
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Sanitizers, e.g. -DJUGGLER_SANITIZE=address,undefined (tools/juggler sanitize builds so into build-asan/).
+# Frame pointers for readable reports; UBSan findings abort instead of printing and going on.
+set(JUGGLER_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (empty: none)")
+if(JUGGLER_SANITIZE)
+  add_compile_options(-fsanitize=${JUGGLER_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${JUGGLER_SANITIZE})
+endif()
 
 # --- dependencies: Debian 12 packages only (see README) ---------------------------------------------
 find_package(PkgConfig REQUIRED)

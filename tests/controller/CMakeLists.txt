@@ -5,10 +5,13 @@ add_executable(test_controller test_safety.cpp test_plan.cpp test_control_law.cp
 target_link_libraries(test_controller PRIVATE juggler_controller_core GTest::gtest_main)
 add_test(NAME controller COMMAND test_controller)
 
-# Allocation count: its own binary, because it replaces malloc / operator new.
-add_executable(test_controller_alloc test_allocations.cpp)
-target_link_libraries(test_controller_alloc PRIVATE juggler_controller_node GTest::gtest)
-add_test(NAME controller_allocations COMMAND test_controller_alloc)
+# Allocation count: its own binary, because it replaces malloc / operator new. Not in a sanitizer build, whose
+# runtime replaces the allocator itself (the two would free each other's memory).
+if(NOT JUGGLER_SANITIZE)
+  add_executable(test_controller_alloc test_allocations.cpp)
+  target_link_libraries(test_controller_alloc PRIVATE juggler_controller_node GTest::gtest)
+  add_test(NAME controller_allocations COMMAND test_controller_alloc)
+endif()
 
 # Integration with the simulator (real processes, udpm LCM on a private port).
 if(TARGET juggler-sim)
