@@ -185,7 +185,7 @@ class Parser {
   }
 
   std::string expect_type_name(const std::string& what) {
-    const std::string t = next();
+    std::string t = next();
     if (!is_type_name(t)) fail("expected " + what + ", found '" + t + "'");
     return t;
   }

@@ -31,7 +31,7 @@ std::string decode_checked(const lcm::ReceiveBuffer* rbuf, Msg& out) {
   // decoder would allocate gigabytes for a count of INT_MAX and read past the buffer for a length of INT_MIN.
   const auto* lengths = lcmtypes::project_length_checker();
   if (!lengths) return "no message schema to check " + std::string(Msg::getTypeName()) + " against";
-  const std::string bad = lengths->check(rbuf->data, rbuf->data_size);
+  std::string bad = lengths->check(rbuf->data, rbuf->data_size);
   if (!bad.empty()) return bad;
   try {
     const int n = out.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size));

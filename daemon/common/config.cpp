@@ -6,8 +6,8 @@
 
 namespace juggler {
 
-ConfigNode::ConfigNode(YAML::Node node, std::string file, std::string path)
-    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
+ConfigNode::ConfigNode(const YAML::Node& node, std::string file, std::string path)
+    : node_(node), file_(std::move(file)), path_(std::move(path)) {}
 
 ConfigNode ConfigNode::load_file(const std::string& file) {
   YAML::Node root;
@@ -29,8 +29,8 @@ ConfigNode ConfigNode::complete() const {
   return c;
 }
 
-ConfigNode ConfigNode::child(YAML::Node node, std::string path) const {
-  ConfigNode c(std::move(node), file_, std::move(path));
+ConfigNode ConfigNode::child(const YAML::Node& node, std::string path) const {
+  ConfigNode c(node, file_, std::move(path));
   c.complete_ = complete_;
   return c;
 }

@@ -19,7 +19,7 @@ class ConfigError : public std::runtime_error {
 //! A YAML node with the file and dotted key path it came from, for error messages.
 class ConfigNode {
  public:
-  ConfigNode(YAML::Node node, std::string file, std::string path);
+  ConfigNode(const YAML::Node& node, std::string file, std::string path);
   //! Throws ConfigError when the file is missing, not YAML, empty or not a map of keys.
   static ConfigNode load_file(const std::string& file);
   static ConfigNode parse(const std::string& text, const std::string& name);  //!< from a string
@@ -61,7 +61,7 @@ class ConfigNode {
   const YAML::Node& yaml() const { return node_; }
 
  private:
-  ConfigNode child(YAML::Node node, std::string path) const;
+  ConfigNode child(const YAML::Node& node, std::string path) const;
 
   YAML::Node node_;
   std::string file_;

@@ -28,7 +28,7 @@ int udpm_port(const std::string& url) {
 }
 
 std::string lab_beside(const std::string& robot_url) {
-  const std::string u = robot_url.empty() ? default_url() : robot_url;
+  std::string u = robot_url.empty() ? default_url() : robot_url;
   const int port = udpm_port(u);
   if (port < 0 || port >= 65535) return u;
   const auto colon = u.find(':', 7);

@@ -16,7 +16,7 @@ Eigen::Matrix3d inertia_from(const ConfigNode& n) {
   Eigen::Matrix3d I;
   I << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I);
-  const auto ev = es.eigenvalues();
+  const auto& ev = es.eigenvalues();
   if (ev.minCoeff() <= 0) n.fail("inertia is not positive definite");
   if (ev(0) + ev(1) < ev(2) * (1 - 1e-9)) n.fail("inertia violates the triangle inequality");
   return I;

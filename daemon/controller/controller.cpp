@@ -161,7 +161,7 @@ JointSample Controller::advance(std::int64_t now) {
   if (const auto* e = queue_.find(now)) {
     status_.mode = Mode::kTracking;
     status_.active_segment_id = e->segment->segment_id;
-    const JointSample s = e->segment->sample(now);
+    JointSample s = e->segment->sample(now);
     queue_.drop_before(now);
     return s;
   }

@@ -180,11 +180,11 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
   if (last_status_wall_us_) {
     const double gap = static_cast<double>(t0 - last_status_wall_us_);
     stats_.add_period(gap);
-    if (!config_.lockstep) missed = static_cast<std::int64_t>(gap / config_.period_us + 0.5) - 1;
+    if (!config_.lockstep) missed = std::llround(gap / config_.period_us) - 1;
   }
   if (last_status_utime_ >= 0 && state_.utime > last_status_utime_)
     missed = std::max<std::int64_t>(
-        missed, static_cast<std::int64_t>((state_.utime - last_status_utime_) / config_.period_us + 0.5) - 1);
+        missed, std::llround((state_.utime - last_status_utime_) / config_.period_us) - 1);
   for (std::int64_t i = 0; i < missed && i < 1000000; ++i) controller_.count_missed_cycle();
   // A status after a gap the timer did not see (this process starved, its timer with it): stale all the same.
   // The robot braked meanwhile (FRI command timeout) while the plan ran on; tracking it now would jerk the arm

@@ -26,7 +26,7 @@ bool FaultRecorder::freeze(const char* reason) {
 std::string FaultRecorder::write_pending(const std::string& dir) {
   if (!pending_.load(std::memory_order_acquire)) return "";
   const long long utime = frozen_count_ ? static_cast<long long>(frozen_[frozen_count_ - 1].utime) : 0;
-  const std::string path = dir + "/juggler-controller-fault-" + std::to_string(utime) + ".csv";
+  std::string path = dir + "/juggler-controller-fault-" + std::to_string(utime) + ".csv";
   FILE* f = std::fopen(path.c_str(), "w");
   if (!f) {
     pending_.store(false, std::memory_order_release);

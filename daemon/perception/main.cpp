@@ -35,7 +35,7 @@ void on_signal(int) { g_stop = 1; }
 
 class Node {
  public:
-  Node(lcm::LCM& lcm, PerceptionConfig cfg, std::optional<RobotDescription> robot, std::string participant,
+  Node(lcm::LCM& lcm, const PerceptionConfig& cfg, std::optional<RobotDescription> robot, std::string participant,
        GripperDriverConfig wsg)
       : lcm_(lcm),
         participant_(std::move(participant)),

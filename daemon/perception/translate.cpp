@@ -63,7 +63,7 @@ bool decode_image_array(const juggler::image_array_t& msg, int index, const Came
         wrap<std::uint16_t>(im, CV_16UC1).convertTo(out.depth_m, CV_32FC1, 1e-3);
       } else if (im.channel_type == image_t::CHANNEL_TYPE_FLOAT32) {
         out.depth_m = wrap<float>(im, CV_32FC1).clone();
-        out.depth_m.setTo(0, out.depth_m != out.depth_m);  // NaN -> missing
+        cv::patchNaNs(out.depth_m, 0);                     // NaN -> missing
         out.depth_m.setTo(0, out.depth_m > 1e3f);           // inf -> missing
       } else {
         return error = "depth channel type " + std::to_string(im.channel_type) + " (want UINT16 mm or FLOAT32 m)",

@@ -50,7 +50,7 @@ JointVector within_box(const Eigen::Matrix<double, kNumJoints, 3>& P, const Eige
                        const Eigen::Vector3d& offset, const Eigen::Matrix3d& R, const Eigen::Vector3d& box,
                        const JointVector& limit, double share, Eigen::Vector3d* chosen) {
   const JointVector inv = limit.cwiseInverse();
-  const JointVector x_c = P * (centre - offset);
+  JointVector x_c = P * (centre - offset);
   auto ratio = [&](const JointVector& x) { return x.cwiseProduct(inv).cwiseAbs().maxCoeff(); };
   if (ratio(x_c) <= share) {
     if (chosen) *chosen = centre;
@@ -178,7 +178,7 @@ JointVector Arm::minmax_joint_velocity(const JointVector& q, const Eigen::Vector
   Eigen::Matrix<double, 5, kNumJoints> A;
   Eigen::Matrix<double, 5, 1> b;
   const int m = task(q, v, &A, &b);
-  const JointVector start = joint_velocity(q, v, q);  // weighted pseudo-inverse
+  JointVector start = joint_velocity(q, v, q);  // weighted pseudo-inverse
   MinmaxData d{A.topRows(m), b.head(m), robot_.profile.velocity_rad_s};
   std::vector<double> x(kNumJoints + 1);
   for (int i = 0; i < kNumJoints; ++i) x[i] = start(i);

@@ -267,7 +267,7 @@ std::string Planner::reaim(const Eigen::Vector3d& aim, const Eigen::Vector2d& of
   const Eigen::Vector2d offset_before = aim_offset_;
   aim_ = aim;
   aim_offset_ = offset;
-  const std::string why = set_pattern(before.spec);
+  std::string why = set_pattern(before.spec);
   if (!why.empty()) {
     nominal_ = before;
     aim_ = aim_before;
@@ -484,10 +484,11 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
   };
   std::vector<Candidate> good;
   const int nc = std::max(1, cfg_.catch_candidates);
+  const int per_side = nc / 2;  // candidates on the wider side of the nominal: ceil((nc - 1) / 2)
   for (int i = 0; i < nc; ++i) {
     // nominal first, then alternating around it
     const int k = (i + 1) / 2 * ((i % 2) ? 1 : -1);
-    const double step = nc > 1 ? cfg_.catch_window_s / ((nc - 1) / 2 + ((nc - 1) % 2)) : 0;
+    const double step = nc > 1 ? cfg_.catch_window_s / per_side : 0;
     const double tc = round_us(q.t_catch_nominal_s + k * step);
     ++r.candidates;
     if (tc - hc - ts < cfg_.min_free_s || tr - tc - hc - hr < cfg_.min_free_s) {
