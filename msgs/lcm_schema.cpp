@@ -1,13 +1,13 @@
 // Parser for the LCM type grammar and lcm-gen's fingerprint.
 #include "msgs/lcm_schema.hpp"
 
-#include "msgs/embedded_msgs.hpp"
-
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "msgs/embedded_msgs.hpp"
 
 namespace juggler::lcmtypes {
 namespace {
@@ -39,7 +39,8 @@ std::vector<Token> tokenize(const std::string& s, const std::string& source) {
         if (s[i] == '\n') ++line;
         ++i;
       }
-      if (i + 1 >= s.size()) throw ParseError(source + ":" + std::to_string(start) + ": unterminated /* comment");
+      if (i + 1 >= s.size())
+        throw ParseError(source + ":" + std::to_string(start) + ": unterminated /* comment");
       i += 2;
     } else if (std::string("{}[];,=").find(c) != std::string::npos) {
       out.push_back({std::string(1, c), line});
@@ -54,7 +55,8 @@ std::vector<Token> tokenize(const std::string& s, const std::string& source) {
       out.push_back({s.substr(i, j - i), line});
       i = j;
     } else {
-      throw ParseError(source + ":" + std::to_string(line) + ": unexpected character '" + std::string(1, c) + "'");
+      throw ParseError(source + ":" + std::to_string(line) + ": unexpected character '" + std::string(1, c) +
+                       "'");
     }
   }
   return out;
@@ -62,7 +64,8 @@ std::vector<Token> tokenize(const std::string& s, const std::string& source) {
 
 bool is_identifier(const std::string& t) {
   if (t.empty() || !(std::isalpha(static_cast<unsigned char>(t[0])) || t[0] == '_')) return false;
-  return std::all_of(t.begin(), t.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+  return std::all_of(t.begin(), t.end(),
+                     [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
 }
 
 bool is_type_name(const std::string& t) {
@@ -212,7 +215,8 @@ class Parser {
 
 int64_t hash_update(int64_t v, char c) {
   const auto shifted = static_cast<int64_t>(static_cast<uint64_t>(v) << 8);
-  return static_cast<int64_t>(static_cast<uint64_t>(shifted ^ (v >> 55)) + static_cast<uint64_t>(static_cast<int64_t>(c)));
+  return static_cast<int64_t>(static_cast<uint64_t>(shifted ^ (v >> 55)) +
+                              static_cast<uint64_t>(static_cast<int64_t>(c)));
 }
 
 int64_t hash_string(int64_t v, const std::string& s) {
@@ -225,9 +229,9 @@ int64_t hash_string(int64_t v, const std::string& s) {
 
 Primitive primitive_from_name(const std::string& t) {
   static const std::map<std::string, Primitive> kNames = {
-      {"int8_t", Primitive::kInt8},     {"int16_t", Primitive::kInt16}, {"int32_t", Primitive::kInt32},
-      {"int64_t", Primitive::kInt64},   {"byte", Primitive::kByte},     {"float", Primitive::kFloat},
-      {"double", Primitive::kDouble},   {"string", Primitive::kString}, {"boolean", Primitive::kBoolean}};
+      {"int8_t", Primitive::kInt8},   {"int16_t", Primitive::kInt16}, {"int32_t", Primitive::kInt32},
+      {"int64_t", Primitive::kInt64}, {"byte", Primitive::kByte},     {"float", Primitive::kFloat},
+      {"double", Primitive::kDouble}, {"string", Primitive::kString}, {"boolean", Primitive::kBoolean}};
   const auto it = kNames.find(t);
   return it == kNames.end() ? Primitive::kStruct : it->second;
 }
@@ -252,7 +256,8 @@ uint64_t base_hash(const StructDef& def) {
 
 void TypeRegistry::add(const StructDef& def) {
   const std::string name = def.full_name();
-  if (by_name_.count(name)) throw std::invalid_argument("LCM type " + name + " defined twice (" + def.source + ")");
+  if (by_name_.count(name))
+    throw std::invalid_argument("LCM type " + name + " defined twice (" + def.source + ")");
   by_name_[name] = defs_.size();
   defs_.push_back(def);
   hashes_valid_ = false;
@@ -282,8 +287,8 @@ void TypeRegistry::validate() const {
   for (const auto& d : defs_)
     for (const auto& m : d.members)
       if (m.primitive == Primitive::kStruct && !resolve(m.type, d))
-        throw std::runtime_error(d.source + ": member '" + m.name + "' of " + d.full_name() + " has unknown type '" +
-                                 m.type + "'");
+        throw std::runtime_error(d.source + ": member '" + m.name + "' of " + d.full_name() +
+                                 " has unknown type '" + m.type + "'");
 }
 
 const StructDef* TypeRegistry::find(const std::string& full_name) const {

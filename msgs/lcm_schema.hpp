@@ -31,9 +31,9 @@ struct Dimension {
 //! One struct member.
 struct Member {
   std::string name;
-  std::string type;                 //!< as written, e.g. "double" or "header_t" or "drake.lcmt_header"
+  std::string type;  //!< as written, e.g. "double" or "header_t" or "drake.lcmt_header"
   Primitive primitive = Primitive::kStruct;
-  std::vector<Dimension> dims;      //!< empty for a scalar
+  std::vector<Dimension> dims;  //!< empty for a scalar
 };
 
 //! One constant (`const int8_t A = 1, B = 2;` gives two).

@@ -6,12 +6,12 @@
 // inside try/catch and must consume the whole buffer; what fails is counted with its reason and dropped.
 #pragma once
 
-#include <lcm/lcm-cpp.hpp>
 #include <lcm/lcm_coretypes.h>
 
 #include <cstdint>
 #include <cstring>
 #include <functional>
+#include <lcm/lcm-cpp.hpp>
 #include <list>
 #include <string>
 #include <vector>
@@ -23,7 +23,8 @@ namespace juggler::bus {
 //! Decodes `rbuf` into `out`. Returns "" on success, else why the message was rejected.
 template <class Msg>
 std::string decode_checked(const lcm::ReceiveBuffer* rbuf, Msg& out) {
-  if (rbuf->data_size < 8) return "shorter than a fingerprint (" + std::to_string(rbuf->data_size) + " bytes)";
+  if (rbuf->data_size < 8)
+    return "shorter than a fingerprint (" + std::to_string(rbuf->data_size) + " bytes)";
   int64_t hash = 0;
   if (__int64_t_decode_array(rbuf->data, 0, 8, &hash, 1) != 8) return "unreadable fingerprint";
   if (hash != Msg::getHash()) return "wrong fingerprint for " + std::string(Msg::getTypeName());
@@ -53,7 +54,8 @@ class CheckedSubscriptions {
 
   //! Calls `handler(msg, channel)` for each well-formed `Msg` on `channel` (a regex, as LCM's).
   template <class Msg>
-  lcm::Subscription* add(const std::string& channel, std::function<void(const Msg&, const std::string&)> handler,
+  lcm::Subscription* add(const std::string& channel,
+                         std::function<void(const Msg&, const std::string&)> handler,
                          int queue_capacity = 0) {
     entries_.push_back(Entry{[this, handler](const lcm::ReceiveBuffer* rbuf, const std::string& ch) {
       Msg msg;
@@ -71,9 +73,9 @@ class CheckedSubscriptions {
     return sub;
   }
 
-  long rejected() const { return rejected_; }                               //!< malformed messages dropped
+  long rejected() const { return rejected_; }                             //!< malformed messages dropped
   const std::vector<std::string>& channels() const { return channels_; }  //!< subscribed, in order
-  const std::string& last_rejection() const { return last_rejection_; }    //!< "<channel>: <reason>"
+  const std::string& last_rejection() const { return last_rejection_; }   //!< "<channel>: <reason>"
 
  private:
   struct Entry {

@@ -9,8 +9,9 @@ namespace juggler {
 std::string BSpline::validate(int degree, const std::vector<double>& knots, int n) {
   if (degree < 1 || degree > kMaxSplineDegree)
     return "degree " + std::to_string(degree) + " outside 1.." + std::to_string(kMaxSplineDegree);
-  if (n < degree + 1) return "need at least degree+1 = " + std::to_string(degree + 1) + " control points, got " +
-                             std::to_string(n);
+  if (n < degree + 1)
+    return "need at least degree+1 = " + std::to_string(degree + 1) + " control points, got " +
+           std::to_string(n);
   if (static_cast<int>(knots.size()) != n + degree + 1)
     return "need num_control_points + degree + 1 = " + std::to_string(n + degree + 1) + " knots, got " +
            std::to_string(knots.size());
@@ -27,7 +28,8 @@ std::string BSpline::validate(int degree, const std::vector<double>& knots, int 
     // interior knots of multiplicity > degree would break continuity
     int mult = 1;
     while (i + mult < knots.size() && knots[i + mult] == knots[i]) ++mult;
-    if (mult > degree - 1 && knots[i] < knots.back()) return "interior knot multiplicity too high at " + std::to_string(i);
+    if (mult > degree - 1 && knots[i] < knots.back())
+      return "interior knot multiplicity too high at " + std::to_string(i);
   }
   return "";
 }

@@ -15,10 +15,10 @@ constexpr int kMaxSplineDegree = 7;  //!< highest degree accepted
 
 //! Position, velocity, acceleration and jerk of the joints at one instant.
 struct JointSample {
-  JointVector q = JointVector::Zero();    //!< [rad]
-  JointVector qd = JointVector::Zero();   //!< [rad/s]
-  JointVector qdd = JointVector::Zero();  //!< [rad/s^2]
-  JointVector qddd = JointVector::Zero(); //!< [rad/s^3]
+  JointVector q = JointVector::Zero();     //!< [rad]
+  JointVector qd = JointVector::Zero();    //!< [rad/s]
+  JointVector qdd = JointVector::Zero();   //!< [rad/s^2]
+  JointVector qddd = JointVector::Zero();  //!< [rad/s^3]
 };
 
 //! A clamped B-spline q(t), t in [t_begin, t_end] seconds.

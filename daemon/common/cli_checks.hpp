@@ -1,9 +1,8 @@
-// Checks for command-line numbers (CLI11 validators): a duration or a count that is negative, NaN or infinite is
-// refused at start with the option's value and the reason, never silently ignored.
+// Checks for command-line numbers (CLI11 validators): a duration or a count that is negative, NaN or infinite
+// is refused at start with the option's value and the reason, never silently ignored.
 #pragma once
 
 #include <CLI/CLI.hpp>
-
 #include <cmath>
 #include <string>
 

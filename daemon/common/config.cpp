@@ -70,7 +70,8 @@ double ConfigNode::as_double() const {
   try {
     v = node_.as<double>();
   } catch (const YAML::Exception&) {
-    fail("expected a number, found '" + (node_.IsScalar() ? node_.Scalar() : std::string("non-scalar")) + "'");
+    fail("expected a number, found '" + (node_.IsScalar() ? node_.Scalar() : std::string("non-scalar")) +
+         "'");
   }
   if (!std::isfinite(v)) fail("expected a finite number");
   return v;
@@ -80,7 +81,8 @@ int ConfigNode::as_int() const {
   try {
     return node_.as<int>();
   } catch (const YAML::Exception&) {
-    fail("expected an integer, found '" + (node_.IsScalar() ? node_.Scalar() : std::string("non-scalar")) + "'");
+    fail("expected an integer, found '" + (node_.IsScalar() ? node_.Scalar() : std::string("non-scalar")) +
+         "'");
   }
 }
 
@@ -115,7 +117,9 @@ Eigen::Vector3d ConfigNode::as_vec3() const {
 double ConfigNode::get(const std::string& key, double def) const {
   return has(key) || complete_ ? (*this)[key].as_double() : def;
 }
-int ConfigNode::get(const std::string& key, int def) const { return has(key) || complete_ ? (*this)[key].as_int() : def; }
+int ConfigNode::get(const std::string& key, int def) const {
+  return has(key) || complete_ ? (*this)[key].as_int() : def;
+}
 bool ConfigNode::get(const std::string& key, bool def) const {
   return has(key) || complete_ ? (*this)[key].as_bool() : def;
 }
@@ -138,7 +142,8 @@ void ConfigNode::check_keys(const std::vector<std::string>& known) const {
     if (!ok) {
       std::string list;
       for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
-      ConfigNode(kv.second, file_, path_.empty() ? k : path_ + "." + k).fail("unknown key (known: " + list + ")");
+      ConfigNode(kv.second, file_, path_.empty() ? k : path_ + "." + k)
+          .fail("unknown key (known: " + list + ")");
     }
   }
 }

@@ -27,7 +27,7 @@ class ConfigNode {
   bool has(const std::string& key) const;
   ConfigNode operator[](const std::string& key) const;  //!< required child; throws if missing
   ConfigNode at(std::size_t i) const;                   //!< required sequence element
-  std::size_t size() const;                              //!< sequence length (0 if not a sequence)
+  std::size_t size() const;                             //!< sequence length (0 if not a sequence)
   bool is_sequence() const { return node_.IsSequence(); }
   bool is_map() const { return node_.IsMap(); }
 
@@ -38,8 +38,8 @@ class ConfigNode {
   std::vector<double> as_doubles(std::size_t expected = 0) const;  //!< expected 0: any length
   Eigen::Vector3d as_vec3() const;
 
-  //! This node (and every child taken from it) with optional keys made required: get(key, def) then fails on a
-  //! missing key instead of using `def`. For files that must be complete (a truncated one fails at start).
+  //! This node (and every child taken from it) with optional keys made required: get(key, def) then fails on
+  //! a missing key instead of using `def`. For files that must be complete (a truncated one fails at start).
   ConfigNode complete() const;
 
   //! Optional scalar children with defaults (required under complete()); wrong types still throw.
@@ -69,8 +69,8 @@ class ConfigNode {
   bool complete_ = false;
 };
 
-//! Directory holding configs/: $JUGGLER_CONFIG_DIR, else PREFIX/share/juggler/configs beside an installed binary
-//! (PREFIX/bin), else the source tree's configs/.
+//! Directory holding configs/: $JUGGLER_CONFIG_DIR, else PREFIX/share/juggler/configs beside an installed
+//! binary (PREFIX/bin), else the source tree's configs/.
 std::string config_dir();
 
 }  // namespace juggler

@@ -1,7 +1,7 @@
 // How a cell's WSG driver speaks of the finger opening on SCHUNK_WSG_COMMAND and SCHUNK_WSG_STATUS. The robot
-// side plans and reasons in finger gap; drake-schunk-driver takes and reports the WSG's base separation (the gap
-// plus the jaws' offset: ~110 mm fully open with the hard fingers, ~103 mm between them), and reports the force
-// negated unless the fingers are opening. The simulator's ideal WSG speaks in finger gap (offset 0).
+// side plans and reasons in finger gap; drake-schunk-driver takes and reports the WSG's base separation (the
+// gap plus the jaws' offset: ~110 mm fully open with the hard fingers, ~103 mm between them), and reports the
+// force negated unless the fingers are opening. The simulator's ideal WSG speaks in finger gap (offset 0).
 #pragma once
 
 #include "daemon/common/config.hpp"
@@ -33,7 +33,8 @@ inline GripperDriverConfig load_gripper_driver_config(const ConfigNode& n) {
   c.base_offset_mm = n["base_offset_mm"].as_double();
   if (!(c.base_offset_mm >= 0 && c.base_offset_mm <= 50)) n["base_offset_mm"].fail("must be in [0, 50] mm");
   c.driver_loop_ms = n["driver_loop_ms"].as_double();
-  if (!valid_driver_loop_ms(c.driver_loop_ms)) n["driver_loop_ms"].fail("must be in [0, 1000] ms (0: no loop)");
+  if (!valid_driver_loop_ms(c.driver_loop_ms))
+    n["driver_loop_ms"].fail("must be in [0, 1000] ms (0: no loop)");
   return c;
 }
 

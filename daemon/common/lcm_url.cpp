@@ -4,7 +4,9 @@
 
 namespace juggler::lcm_url {
 
-std::string on_port(int port) { return "udpm://" + std::string(kGroup) + ":" + std::to_string(port) + "?ttl=0"; }
+std::string on_port(int port) {
+  return "udpm://" + std::string(kGroup) + ":" + std::to_string(port) + "?ttl=0";
+}
 
 std::string default_url() {
   const char* env = std::getenv("LCM_DEFAULT_URL");
@@ -22,7 +24,8 @@ int udpm_port(const std::string& url) {
   const auto colon = url.find(':', 7);
   if (colon == std::string::npos) return kDefaultPort;  // udpm://GROUP: LCM's default port
   const auto end = url.find_first_not_of("0123456789", colon + 1);
-  const std::string digits = url.substr(colon + 1, end == std::string::npos ? std::string::npos : end - colon - 1);
+  const std::string digits =
+      url.substr(colon + 1, end == std::string::npos ? std::string::npos : end - colon - 1);
   if (digits.empty() || digits.size() > 5) return -1;
   return std::stoi(digits);
 }

@@ -1,5 +1,5 @@
-// The LCM URLs every process and tool agree on: LCM's default group, a private port on it, and a udpm URL with
-// a bigger kernel receive buffer; the lab bus beside the robot bus. Pure string work (no LCM).
+// The LCM URLs every process and tool agree on: LCM's default group, a private port on it, and a udpm URL
+// with a bigger kernel receive buffer; the lab bus beside the robot bus. Pure string work (no LCM).
 #pragma once
 
 #include <string>
@@ -7,7 +7,7 @@
 namespace juggler::lcm_url {
 
 constexpr const char* kGroup = "239.255.76.67";  //!< LCM's default multicast group
-constexpr int kDefaultPort = 7667;                 //!< LCM's default port
+constexpr int kDefaultPort = 7667;               //!< LCM's default port
 
 //! udpm on LCM's group at `port`, ttl 0 (this host only).
 std::string on_port(int port);

@@ -1,8 +1,7 @@
 #include "daemon/common/robot_description.hpp"
 
-#include <cmath>
-
 #include <Eigen/Eigenvalues>
+#include <cmath>
 
 #include "daemon/common/config.hpp"
 
@@ -32,7 +31,8 @@ JointVector joint_vector(const ConfigNode& n, double scale, double most) {
   JointVector out;
   for (int i = 0; i < kNumJoints; ++i) {
     if (v[i] <= 0) n.at(i).fail("a limit must be positive");
-    if (v[i] * scale > most) n.at(i).fail("a limit must be at most " + std::to_string(most / scale).substr(0, 6));
+    if (v[i] * scale > most)
+      n.at(i).fail("a limit must be at most " + std::to_string(most / scale).substr(0, 6));
     out(i) = v[i] * scale;
   }
   return out;
@@ -86,7 +86,8 @@ std::string robot_file(const std::string& name_or_path) {
 RobotDescription load_robot(const std::string& name_or_path, const std::string& profile) {
   const std::string file = robot_file(name_or_path);
   auto root = ConfigNode::load_file(file);
-  root.check_keys({"name", "model", "payload_kg", "joints", "flange", "base_mass", "mount", "profiles", "gripper"});
+  root.check_keys(
+      {"name", "model", "payload_kg", "joints", "flange", "base_mass", "mount", "profiles", "gripper"});
   RobotDescription r;
   r.source = file;
   r.name = root["name"].as_string();
@@ -121,7 +122,8 @@ RobotDescription load_robot(const std::string& name_or_path, const std::string& 
     r.mount_height_m = m.get("height_m", r.mount_height_m);
     if (!(r.mount_height_m >= 0 && r.mount_height_m <= 2)) m["height_m"].fail("must be in [0, 2] m");
     r.pedestal_radius_m = m.get("pedestal_radius_m", r.pedestal_radius_m);
-    if (!(r.pedestal_radius_m > 0 && r.pedestal_radius_m <= 1)) m["pedestal_radius_m"].fail("must be in (0, 1] m");
+    if (!(r.pedestal_radius_m > 0 && r.pedestal_radius_m <= 1))
+      m["pedestal_radius_m"].fail("must be in (0, 1] m");
   }
 
   auto profiles = root["profiles"];

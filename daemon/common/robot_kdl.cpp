@@ -31,10 +31,12 @@ KDL::Chain build_chain(const RobotDescription& robot, double held_mass_kg, doubl
       // Link 7 carries the gripper: body and fingers (nominal opening), in link 7's frame.
       const auto& g = robot.gripper;
       const KDL::Frame to_flange(kv(robot.flange));
-      inertia = inertia + to_flange * KDL::RigidBodyInertia(g.body_mass_kg, kv(g.body_com), kri(g.body_inertia));
+      inertia =
+          inertia + to_flange * KDL::RigidBodyInertia(g.body_mass_kg, kv(g.body_com), kri(g.body_inertia));
       const double half_open = 0.5e-3 * g.nominal_opening_mm;
       for (double side : {-1.0, 1.0}) {
-        Eigen::Vector3d c(side * (half_open + g.finger_half_size.x()), 0, g.finger_base_z + g.finger_half_size.z());
+        Eigen::Vector3d c(side * (half_open + g.finger_half_size.x()), 0,
+                          g.finger_base_z + g.finger_half_size.z());
         inertia = inertia + to_flange * box_inertia(g.finger_mass_kg, g.finger_half_size, c);
       }
       if (held_mass_kg > 0) {
@@ -98,7 +100,8 @@ Eigen::Matrix<double, 6, kNumJoints> RobotKinematics::jacobian(const JointVector
   return J_.data;
 }
 
-JointVector RobotKinematics::inverse_dynamics(const JointVector& q, const JointVector& qd, const JointVector& qdd) {
+JointVector RobotKinematics::inverse_dynamics(const JointVector& q, const JointVector& qd,
+                                              const JointVector& qdd) {
   q_.data = q;
   qd_.data = qd;
   qdd_.data = qdd;

@@ -23,7 +23,8 @@ KDL::Chain build_chain(const RobotDescription& robot, double held_mass_kg = 0.0,
 //! Allocation-free kinematics and dynamics of one chain (all buffers sized at construction).
 class RobotKinematics {
  public:
-  explicit RobotKinematics(const RobotDescription& robot, double held_mass_kg = 0.0, double held_radius_m = 0.02);
+  explicit RobotKinematics(const RobotDescription& robot, double held_mass_kg = 0.0,
+                           double held_radius_m = 0.02);
 
   //! Pose of the grasp point in the world (base) frame.
   Eigen::Isometry3d grasp_pose(const JointVector& q);

@@ -50,8 +50,8 @@ void redirect_in_child(int fd, const Redirect& r) {
 
 void add_redirect(posix_spawn_file_actions_t* fa, int fd, const Redirect& r) {
   if (r.path.empty()) return;
-  posix_spawn_file_actions_addopen(fa, fd, r.path.c_str(), O_WRONLY | O_CREAT | (r.append ? O_APPEND : O_TRUNC),
-                                   0644);
+  posix_spawn_file_actions_addopen(fa, fd, r.path.c_str(),
+                                   O_WRONLY | O_CREAT | (r.append ? O_APPEND : O_TRUNC), 0644);
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
-// Child processes started from an argv, never through a shell: no text a user wrote (a scenario name, an output
-// folder) is ever parsed as a command.
+// Child processes started from an argv, never through a shell: no text a user wrote (a scenario name, an
+// output folder) is ever parsed as a command.
 #pragma once
 
 #include <string>
@@ -13,8 +13,9 @@ struct Redirect {
   bool append = false;  //!< append to `path` instead of truncating it
 };
 
-//! Runs `argv` (argv[0] looked up on PATH when it has no '/') and waits for it. Returns its exit status, 128 +
-//! the signal that killed it, or 127 when it could not be started. `err_to_out` sends stderr where stdout goes.
+//! Runs `argv` (argv[0] looked up on PATH when it has no '/') and waits for it. Returns its exit status, 128
+//! + the signal that killed it, or 127 when it could not be started. `err_to_out` sends stderr where stdout
+//! goes.
 int run(const std::vector<std::string>& argv, const Redirect& out = {}, const Redirect& err = {},
         bool err_to_out = false);
 
@@ -29,8 +30,9 @@ struct StartOptions {
   int fifo_priority = 0;  //!< > 0: SCHED_FIFO at this priority, if permitted (else the default policy)
 };
 
-//! Starts `argv` (argv[0] a path) without waiting for it; the child gets SIGTERM if this process dies first, so
-//! it never outlives it. Returns its pid, -1 if it could not be forked (an exec failure exits it with 127).
+//! Starts `argv` (argv[0] a path) without waiting for it; the child gets SIGTERM if this process dies first,
+//! so it never outlives it. Returns its pid, -1 if it could not be forked (an exec failure exits it with
+//! 127).
 int start(const std::vector<std::string>& argv, const StartOptions& options = {});
 
 //! The exit status of a child start()ed (as run() gives it) once it has ended, -1 while it runs.

@@ -2,7 +2,6 @@
 // (decode, spline evaluation, inverse dynamics, safety, encode). Google Benchmark for the mean, and a plain
 // timed loop for the percentiles. Table by default, one JSON object with --json.
 #include <benchmark/benchmark.h>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -10,6 +9,7 @@
 #include <cstring>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -159,7 +159,8 @@ int main(int argc, char** argv) {
     } else if (a == "--rt" && i + 1 < argc) {
       rt = argv[++i];
     } else if (a == "--help" || a == "-h") {
-      std::cout << "usage: juggler-bench-controller [--json] [--ticks N] [--rt enforce|ignore] [Google Benchmark flags]\n"
+      std::cout << "usage: juggler-bench-controller [--json] [--ticks N] [--rt enforce|ignore] [Google "
+                   "Benchmark flags]\n"
                    "  runs SCHED_FIFO 80 / mlockall / CPU 1 when permitted, as the controller's loop does\n";
       return 0;
     } else {
@@ -208,20 +209,22 @@ int main(int argc, char** argv) {
     const long faults = static_cast<long>(rig.c.status().faults - faults0);
     const bool pass = p50 <= 5.0 && p999 <= 20.0;
     if (json) {
-      nlohmann::json j = {{"bench", "controller"},
-                          {"what", "one tick: decode IIWA_STATUS bytes, spline, inverse dynamics, safety, encode IIWA_COMMAND"},
-                          {"ticks", ticks},
-                          {"mean_us_google_benchmark", collect.mean_ns * 1e-3},
-                          {"p50_us", p50},
-                          {"p99_us", p99},
-                          {"p99_9_us", p999},
-                          {"max_us", mx},
-                          {"target_p50_us", 5.0},
-                          {"target_p99_9_us", 20.0},
-                          {"tracking", tracking},
-                          {"faults", faults},
-                          {"realtime", got.line},
-                          {"pass", pass}};
+      nlohmann::json j = {
+          {"bench", "controller"},
+          {"what",
+           "one tick: decode IIWA_STATUS bytes, spline, inverse dynamics, safety, encode IIWA_COMMAND"},
+          {"ticks", ticks},
+          {"mean_us_google_benchmark", collect.mean_ns * 1e-3},
+          {"p50_us", p50},
+          {"p99_us", p99},
+          {"p99_9_us", p999},
+          {"max_us", mx},
+          {"target_p50_us", 5.0},
+          {"target_p99_9_us", 20.0},
+          {"tracking", tracking},
+          {"faults", faults},
+          {"realtime", got.line},
+          {"pass", pass}};
       std::cout << j.dump() << std::endl;
     } else {
       std::printf("\none control tick (status bytes -> command bytes), %ld ticks timed one by one%s\n", ticks,

@@ -32,7 +32,8 @@ JointVector ControlLaw::robot_damping(const KDL::JntArray& q) {
   if (!dyn_) return robot_damping_;
   dyn_->JntToMass(q, mass_);
   JointVector d;
-  for (int i = 0; i < kNumJoints; ++i) d(i) = 2 * damping_ratio_ * std::sqrt(robot_stiffness_(i) * mass_(i, i));
+  for (int i = 0; i < kNumJoints; ++i)
+    d(i) = 2 * damping_ratio_ * std::sqrt(robot_stiffness_(i) * mass_(i, i));
   return d;
 }
 
@@ -49,7 +50,8 @@ JointVector ControlLaw::torque(const JointSample& des, const RobotState& meas, b
   const JointVector ff = at_measured_ ? feedforward(meas.q, meas.qd, des.qdd, holding_ball)
                                       : feedforward(des.q, des.qd, des.qdd, holding_ball);
   q_.data = meas.q;
-  return ff + kp_.cwiseProduct(des.q - meas.q) + kd_.cwiseProduct(des.qd - meas.qd) + robot_damping(q_).cwiseProduct(des.qd);
+  return ff + kp_.cwiseProduct(des.q - meas.q) + kd_.cwiseProduct(des.qd - meas.qd) +
+         robot_damping(q_).cwiseProduct(des.qd);
 }
 
 }  // namespace juggler::controller

@@ -6,8 +6,8 @@
 
 #include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
-#include <kdl/jntspaceinertiamatrix.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
+#include <kdl/jntspaceinertiamatrix.hpp>
 #include <memory>
 
 #include "daemon/common/bspline.hpp"
@@ -24,7 +24,8 @@ class ControlLaw {
   //! Real-time: the overlay torque [Nm] for desired `des` at the measured `meas`.
   JointVector torque(const JointSample& des, const RobotState& meas, bool holding_ball);
   //! Real-time: the feed-forward part only, at (q, qd, qdd) [Nm].
-  JointVector feedforward(const JointVector& q, const JointVector& qd, const JointVector& qdd, bool holding_ball);
+  JointVector feedforward(const JointVector& q, const JointVector& qd, const JointVector& qdd,
+                          bool holding_ball);
 
  private:
   KDL::Chain chain_empty_, chain_held_;

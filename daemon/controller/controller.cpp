@@ -7,21 +7,30 @@ namespace juggler::controller {
 
 const char* to_string(Lifecycle l) {
   switch (l) {
-    case Lifecycle::kUnconfigured: return "unconfigured";
-    case Lifecycle::kInactive: return "inactive";
-    case Lifecycle::kActive: return "active";
-    case Lifecycle::kFault: return "fault";
+    case Lifecycle::kUnconfigured:
+      return "unconfigured";
+    case Lifecycle::kInactive:
+      return "inactive";
+    case Lifecycle::kActive:
+      return "active";
+    case Lifecycle::kFault:
+      return "fault";
   }
   return "?";
 }
 
 const char* to_string(Mode m) {
   switch (m) {
-    case Mode::kHold: return "hold";
-    case Mode::kTracking: return "tracking";
-    case Mode::kStopping: return "stopping";
-    case Mode::kStaleStatus: return "stale-status";
-    case Mode::kRobotStopped: return "robot-stopped";
+    case Mode::kHold:
+      return "hold";
+    case Mode::kTracking:
+      return "tracking";
+    case Mode::kStopping:
+      return "stopping";
+    case Mode::kStaleStatus:
+      return "stale-status";
+    case Mode::kRobotStopped:
+      return "robot-stopped";
   }
   return "?";
 }
@@ -60,7 +69,8 @@ void Controller::deactivate(Mode why) {
 bool Controller::watchdog(std::int64_t now_wall_us, std::int64_t last_status_wall_us) {
   const bool active = status_.lifecycle == Lifecycle::kActive || status_.lifecycle == Lifecycle::kFault;
   if (!active || config_.lockstep) return false;
-  if (!status_is_stale(now_wall_us, last_status_wall_us, static_cast<std::int64_t>(config_.status_timeout_ms * 1000)))
+  if (!status_is_stale(now_wall_us, last_status_wall_us,
+                       static_cast<std::int64_t>(config_.status_timeout_ms * 1000)))
     return false;
   deactivate(Mode::kStaleStatus);
   return true;
@@ -77,7 +87,8 @@ void Controller::set_robot_commanding(bool commanding) {
 bool Controller::robot_clock_gap(std::int64_t now_utime, std::int64_t last_status_utime) {
   const bool active = status_.lifecycle == Lifecycle::kActive || status_.lifecycle == Lifecycle::kFault;
   if (!active || last_status_utime < 0 || now_utime <= last_status_utime) return false;
-  if (now_utime - last_status_utime <= static_cast<std::int64_t>(config_.status_timeout_ms * 1000)) return false;
+  if (now_utime - last_status_utime <= static_cast<std::int64_t>(config_.status_timeout_ms * 1000))
+    return false;
   deactivate(Mode::kStaleStatus);
   return true;
 }
@@ -92,15 +103,17 @@ bool Controller::unconfirmed_leap(std::int64_t now_utime, std::int64_t last_stat
   }
   leap_utime_ = now_utime;
   char why[kReasonLength];
-  std::snprintf(why, sizeof why,
-                "IIWA_STATUS: robot clock %.1f ms ahead of the last status and not yet confirmed by a second; ignored",
-                (now_utime - last_status_utime) * 1e-3);
+  std::snprintf(
+      why, sizeof why,
+      "IIWA_STATUS: robot clock %.1f ms ahead of the last status and not yet confirmed by a second; ignored",
+      (now_utime - last_status_utime) * 1e-3);
   reject_message(why);
   return true;
 }
 
 void Controller::count_missed_cycle() {
-  if (status_.lifecycle == Lifecycle::kActive || status_.lifecycle == Lifecycle::kFault) ++status_.missed_cycles;
+  if (status_.lifecycle == Lifecycle::kActive || status_.lifecycle == Lifecycle::kFault)
+    ++status_.missed_cycles;
 }
 
 void Controller::reject_message(const char* why) {
@@ -221,14 +234,17 @@ bool Controller::submit(PreparedPlan* plan) {
   };
   if (!plan) return false;
   if (!plan->rejection.empty())
-    return reject(plan->rejection.c_str(), plan->reason == RejectReason::kNone ? RejectReason::kMalformed : plan->reason);
+    return reject(plan->rejection.c_str(),
+                  plan->reason == RejectReason::kNone ? RejectReason::kMalformed : plan->reason);
   const long long id = static_cast<long long>(plan->plan_id);
   if (status_.lifecycle != Lifecycle::kActive && status_.lifecycle != Lifecycle::kFault) {
-    std::snprintf(why, sizeof why, "plan %lld: controller is %s (no robot status yet)", id, to_string(status_.lifecycle));
+    std::snprintf(why, sizeof why, "plan %lld: controller is %s (no robot status yet)", id,
+                  to_string(status_.lifecycle));
     return reject(why, RejectReason::kNotReady);
   }
   if (robot_commanding_ == 0) {  // (-1: no status yet)
-    std::snprintf(why, sizeof why, "plan %lld: the robot is not commanding (its status has no interpolator position)", id);
+    std::snprintf(why, sizeof why,
+                  "plan %lld: the robot is not commanding (its status has no interpolator position)", id);
     return reject(why, RejectReason::kNotReady);
   }
   const auto& first = plan->segments.front();
@@ -287,12 +303,13 @@ bool Controller::plausible(const RobotState& s, char* why, int len) const {
   // not a robot state: rejected like non-finite ones, so they can neither re-latch nor move the hold pose.
   JointVector q_check = s.q;
   if (const auto p = clamp_position_to_range(q_check, lower_, upper_, -kImplausibleRangeExcessRad)) {
-    std::snprintf(why, len, "IIWA_STATUS: joint %d measured position %.3g rad beyond its hard stop", p.joint + 1,
-                  p.value);
+    std::snprintf(why, len, "IIWA_STATUS: joint %d measured position %.3g rad beyond its hard stop",
+                  p.joint + 1, p.value);
     return false;
   }
   if (const auto v = check_speed(s.qd, robot_.profile.velocity_rad_s, kImplausibleSpeedFactor - 1)) {
-    std::snprintf(why, len, "IIWA_STATUS: joint %d estimated velocity %.3g rad/s is implausible", v.joint + 1, v.value);
+    std::snprintf(why, len, "IIWA_STATUS: joint %d estimated velocity %.3g rad/s is implausible", v.joint + 1,
+                  v.value);
     return false;
   }
   return true;
@@ -320,20 +337,21 @@ bool Controller::update(const RobotState& s, Command& out) {
   // Speed beyond the profile: fault, come to rest.
   if (status_.mode == Mode::kTracking) {
     if (const auto v = check_speed(des.qd, robot_.profile.velocity_rad_s, config_.limit_tolerance)) {
-      std::snprintf(why, sizeof why, "desired joint %d speed %.3f rad/s beyond the profile's %.3f; stopping", v.joint + 1,
-                    v.value, v.limit);
+      std::snprintf(why, sizeof why, "desired joint %d speed %.3f rad/s beyond the profile's %.3f; stopping",
+                    v.joint + 1, v.value, v.limit);
       raise_fault(why);
       start_stop(now, des);
       des = stop_.sample(now);
     }
   }
-  // The robot does not follow (a driver holding the arm with its own PD, a collision): fault, come to rest from
-  // where the arm really is instead of winding the PD up against it.
+  // The robot does not follow (a driver holding the arm with its own PD, a collision): fault, come to rest
+  // from where the arm really is instead of winding the PD up against it.
   if (status_.mode == Mode::kTracking) {
     const JointVector err = (des.q - s.q).cwiseAbs();
     int j = 0;
     if (err.maxCoeff(&j) > config_.tracking_error_fault_rad) {
-      std::snprintf(why, sizeof why, "joint %d tracking error %.1f mrad beyond %.1f: the robot does not follow; stopping",
+      std::snprintf(why, sizeof why,
+                    "joint %d tracking error %.1f mrad beyond %.1f: the robot does not follow; stopping",
                     j + 1, 1e3 * err(j), 1e3 * config_.tracking_error_fault_rad);
       raise_fault(why);
       JointSample measured;
@@ -344,9 +362,10 @@ bool Controller::update(const RobotState& s, Command& out) {
     }
   }
   // Position beyond the ranges (with margin while moving): clamp, fault, hold there.
-  if (const auto p = clamp_position_to_range(des.q, lower_, upper_, moving ? config_.range_margin_rad : 0.0)) {
-    std::snprintf(why, sizeof why, "desired joint %d position %.4f rad beyond its range, clamped to %.4f", p.joint + 1,
-                  p.value, p.limit);
+  if (const auto p =
+          clamp_position_to_range(des.q, lower_, upper_, moving ? config_.range_margin_rad : 0.0)) {
+    std::snprintf(why, sizeof why, "desired joint %d position %.4f rad beyond its range, clamped to %.4f",
+                  p.joint + 1, p.value, p.limit);
     raise_fault(why);
     queue_.clear();
     hold_ = des.q;
@@ -357,8 +376,8 @@ bool Controller::update(const RobotState& s, Command& out) {
   }
   JointVector tau = law_.torque(des, s, holding_);
   if (const auto t = clamp_torque(tau, robot_.profile.torque_nm)) {
-    std::snprintf(why, sizeof why, "joint %d torque %.2f Nm beyond the profile's %.2f, clamped", t.joint + 1, t.value,
-                  t.limit);
+    std::snprintf(why, sizeof why, "joint %d torque %.2f Nm beyond the profile's %.2f, clamped", t.joint + 1,
+                  t.value, t.limit);
     raise_fault(why);
   }
   if (find_non_finite(des.q) || find_non_finite(tau)) {

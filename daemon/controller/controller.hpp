@@ -17,8 +17,9 @@
 namespace juggler::controller {
 
 constexpr int kMaxQueuedEvents = 64;  //!< gripper events waiting for their time
-constexpr double kImplausibleRangeExcessRad = 0.1;  //!< [rad] a measured position this far beyond a hard stop is corrupt
-constexpr double kImplausibleSpeedFactor = 10;      //!< a measured speed this many times the profile's is corrupt
+constexpr double kImplausibleRangeExcessRad =
+    0.1;  //!< [rad] a measured position this far beyond a hard stop is corrupt
+constexpr double kImplausibleSpeedFactor = 10;  //!< a measured speed this many times the profile's is corrupt
 
 //! The allocation-free torque-streaming controller of one arm.
 class Controller {
@@ -39,19 +40,19 @@ class Controller {
   bool watchdog(std::int64_t now_wall_us, std::int64_t last_status_wall_us);
   //! Real-time: the same from the robot clock (lockstep, where the wall clock is the simulation's pace): a
   //! status more than timeouts.status_ms of robot time after the last one means the robot went on without
-  //! this process (it stalled) and braked meanwhile; the controller deactivates, and this status re-latches it
-  //! at the measured pose instead of tracking the plan that ran on.
+  //! this process (it stalled) and braked meanwhile; the controller deactivates, and this status re-latches
+  //! it at the measured pose instead of tracking the plan that ran on.
   bool robot_clock_gap(std::int64_t now_utime, std::int64_t last_status_utime);
-  //! Real-time: true when this status's robot clock leaps more than timeouts.status_ms ahead of the newest one
-  //! answered and no second status has continued from it yet: one implausible status (forged, stray) is ignored
-  //! and counted as a rejected message, not obeyed. A second status within timeouts.status_ms after it confirms
-  //! the leap (the robot clock really went on), and robot_clock_gap() takes it from there.
+  //! Real-time: true when this status's robot clock leaps more than timeouts.status_ms ahead of the newest
+  //! one answered and no second status has continued from it yet: one implausible status (forged, stray) is
+  //! ignored and counted as a rejected message, not obeyed. A second status within timeouts.status_ms after
+  //! it confirms the leap (the robot clock really went on), and robot_clock_gap() takes it from there.
   bool unconfirmed_leap(std::int64_t now_utime, std::int64_t last_status_utime);
-  //! Real-time: whether the robot follows commands, from each IIWA_STATUS (RobotState::commanding: the driver's
-  //! interpolator position is finite only in the commanding session states). On the change to not commanding
-  //! the controller deactivates: the next status latches the measured (braked) pose, so that when the robot takes
-  //! commands again the arm is held where it is, not pulled toward a plan that ran on meanwhile; plans are
-  //! rejected until it commands again.
+  //! Real-time: whether the robot follows commands, from each IIWA_STATUS (RobotState::commanding: the
+  //! driver's interpolator position is finite only in the commanding session states). On the change to not
+  //! commanding the controller deactivates: the next status latches the measured (braked) pose, so that when
+  //! the robot takes commands again the arm is held where it is, not pulled toward a plan that ran on
+  //! meanwhile; plans are rejected until it commands again.
   void set_robot_commanding(bool commanding);
   //! Real-time: counts a watchdog period that passed without a status (while active).
   void count_missed_cycle();
@@ -101,7 +102,8 @@ class Controller {
   std::int64_t leap_utime_ = -1;  //!< [us] an unconfirmed leap of the robot clock, -1 none
   bool holding_ = false;
   bool freeze_pending_ = false;
-  std::int8_t robot_commanding_ = -1;  //!< the newest status: -1 none yet, 0 the robot not commanding, 1 commanding
+  std::int8_t robot_commanding_ =
+      -1;  //!< the newest status: -1 none yet, 0 the robot not commanding, 1 commanding
   std::int64_t last_freeze_utime_ = -1;  //!< robot time of the last fault dump frozen (-1: none yet)
   std::array<GripperEvent, kMaxQueuedEvents> events_{};
   int num_events_ = 0;

@@ -7,7 +7,8 @@ JointVector joints(const ConfigNode& n) {
   const auto v = n.as_doubles(kNumJoints);
   JointVector out;
   for (int i = 0; i < kNumJoints; ++i) {
-    if (v[i] < 0) n.fail("expected non-negative values, found " + std::to_string(v[i]) + " at " + std::to_string(i));
+    if (v[i] < 0)
+      n.fail("expected non-negative values, found " + std::to_string(v[i]) + " at " + std::to_string(i));
     out(i) = v[i];
   }
   return out;
@@ -15,7 +16,8 @@ JointVector joints(const ConfigNode& n) {
 
 double positive(const ConfigNode& parent, const std::string& key, double def, bool allow_zero = false) {
   const double v = parent.get(key, def);
-  if (v < 0 || (!allow_zero && v == 0)) parent[key].fail("expected a positive number, found " + std::to_string(v));
+  if (v < 0 || (!allow_zero && v == 0))
+    parent[key].fail("expected a positive number, found " + std::to_string(v));
   return v;
 }
 
@@ -23,8 +25,9 @@ double positive(const ConfigNode& parent, const std::string& key, double def, bo
 
 ControllerConfig load_controller_config(const ConfigNode& root) {
   ControllerConfig c;
-  const std::vector<std::string> sections = {"robot", "profile", "period_us", "gains", "dynamics", "tolerances", "timeouts", "stop", "faults",
-                   "status", "realtime", "lcm", "gripper"};
+  const std::vector<std::string> sections = {"robot",      "profile",  "period_us", "gains",  "dynamics",
+                                             "tolerances", "timeouts", "stop",      "faults", "status",
+                                             "realtime",   "lcm",      "gripper"};
   root.check_keys(sections);
   root.check_complete(sections);
   c.robot = root.get("robot", c.robot);
@@ -38,8 +41,8 @@ ControllerConfig load_controller_config(const ConfigNode& root) {
   }
   if (root.has("dynamics")) {
     const auto d = root["dynamics"];
-    d.check_keys({"robot_compensates_gravity", "evaluate_at", "held_mass_kg", "held_radius_m", "robot_damping_nms_per_rad",
-                  "robot_damping_ratio", "robot_stiffness_nm_per_rad"});
+    d.check_keys({"robot_compensates_gravity", "evaluate_at", "held_mass_kg", "held_radius_m",
+                  "robot_damping_nms_per_rad", "robot_damping_ratio", "robot_stiffness_nm_per_rad"});
     if (d.has("robot_damping_nms_per_rad")) c.robot_damping = joints(d["robot_damping_nms_per_rad"]);
     if (d.has("robot_damping_ratio") != d.has("robot_stiffness_nm_per_rad"))
       d.fail("robot_damping_ratio and robot_stiffness_nm_per_rad go together");
@@ -52,15 +55,16 @@ ControllerConfig load_controller_config(const ConfigNode& root) {
     }
     c.robot_compensates_gravity = d.get("robot_compensates_gravity", c.robot_compensates_gravity);
     const auto at = d.get("evaluate_at", "measured");
-    if (at != "measured" && at != "desired") d["evaluate_at"].fail("expected 'measured' or 'desired', found '" + at + "'");
+    if (at != "measured" && at != "desired")
+      d["evaluate_at"].fail("expected 'measured' or 'desired', found '" + at + "'");
     c.dynamics_at_measured = at == "measured";
     c.held_mass_kg = positive(d, "held_mass_kg", c.held_mass_kg, true);
     c.held_radius_m = positive(d, "held_radius_m", c.held_radius_m);
   }
   if (root.has("tolerances")) {
     const auto t = root["tolerances"];
-    t.check_keys({"splice_position_rad", "splice_velocity_rad_s", "splice_acceleration_rad_s2", "range_margin_rad",
-                  "limit_tolerance", "tracking_error_fault_rad"});
+    t.check_keys({"splice_position_rad", "splice_velocity_rad_s", "splice_acceleration_rad_s2",
+                  "range_margin_rad", "limit_tolerance", "tracking_error_fault_rad"});
     c.tracking_error_fault_rad = positive(t, "tracking_error_fault_rad", c.tracking_error_fault_rad);
     // a safety knob: above 0.2 rad (11 deg) a robot that does not follow is no longer caught in time
     if (c.tracking_error_fault_rad > 0.2) t["tracking_error_fault_rad"].fail("must be in (0, 0.2] rad");
@@ -74,7 +78,8 @@ ControllerConfig load_controller_config(const ConfigNode& root) {
   }
   if (root.has("timeouts")) {
     const auto t = root["timeouts"];
-    t.check_keys({"status_ms", "plan_stale_s", "plan_max_past_s", "plan_max_future_s", "first_command_after_s"});
+    t.check_keys(
+        {"status_ms", "plan_stale_s", "plan_max_past_s", "plan_max_future_s", "first_command_after_s"});
     c.first_command_after_s = positive(t, "first_command_after_s", c.first_command_after_s, true);
     // the driver's start guard is 0.25 s: below it the first command makes the driver exit
     if (c.first_command_after_s < 0.3 || c.first_command_after_s > 10)
@@ -99,7 +104,8 @@ ControllerConfig load_controller_config(const ConfigNode& root) {
       f["history_cycles"].fail("expected 1..100000");
     c.fault_dump_dir = f.get("dump_dir", c.fault_dump_dir);
     c.fault_dump_interval_s = f.get("dump_interval_s", c.fault_dump_interval_s);
-    if (!(c.fault_dump_interval_s >= 0 && c.fault_dump_interval_s <= 3600)) f["dump_interval_s"].fail("expected 0..3600 s");
+    if (!(c.fault_dump_interval_s >= 0 && c.fault_dump_interval_s <= 3600))
+      f["dump_interval_s"].fail("expected 0..3600 s");
   }
   if (root.has("status")) {
     const auto s = root["status"];

@@ -1,6 +1,4 @@
 #include "daemon/controller/controller_node.hpp"
-#include "daemon/common/stats.hpp"
-#include "daemon/common/lcm_url.hpp"
 
 #include <poll.h>
 #include <pthread.h>
@@ -10,13 +8,15 @@
 #include <time.h>
 #include <unistd.h>
 
-#include <juggler/lockstep_ack_t.hpp>
-
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <juggler/lockstep_ack_t.hpp>
 #include <stdexcept>
+
+#include "daemon/common/lcm_url.hpp"
+#include "daemon/common/stats.hpp"
 
 namespace juggler::controller {
 
@@ -64,17 +64,20 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const RobotDescri
       report_msg_(make_status_message()),
       gate_(config.first_command_after_s, config.period_us) {
   if (!lcm_.good() || !intake_lcm_.good())
-    throw std::runtime_error("LCM failed to start on '" + (config.lcm_url.empty() ? std::string("default URL") : config.lcm_url) +
+    throw std::runtime_error("LCM failed to start on '" +
+                             (config.lcm_url.empty() ? std::string("default URL") : config.lcm_url) +
                              "' (a multicast route is needed: ip route add 224.0.0.0/4 dev lo)");
   // Size the status message once so decoding a well-formed status never allocates.
   status_msg_.num_joints = kNumJoints;
   for (auto* v : {&status_msg_.joint_position_measured, &status_msg_.joint_velocity_estimated,
-                  &status_msg_.joint_position_commanded, &status_msg_.joint_position_ipo, &status_msg_.joint_torque_measured,
-                  &status_msg_.joint_torque_commanded, &status_msg_.joint_torque_external})
+                  &status_msg_.joint_position_commanded, &status_msg_.joint_position_ipo,
+                  &status_msg_.joint_torque_measured, &status_msg_.joint_torque_commanded,
+                  &status_msg_.joint_torque_external})
     v->assign(kNumJoints, 0.0);
   if (config.lockstep && !config.lockstep_lcm_url.empty() && config.lockstep_lcm_url != config.lcm_url) {
     ack_lcm_ = std::make_unique<lcm::LCM>(config.lockstep_lcm_url);
-    if (!ack_lcm_->good()) throw std::runtime_error("LCM failed to start on the lockstep bus '" + config.lockstep_lcm_url + "'");
+    if (!ack_lcm_->good())
+      throw std::runtime_error("LCM failed to start on the lockstep bus '" + config.lockstep_lcm_url + "'");
   }
   lockstep_ack_t ack;
   ack.utime = 0;
@@ -107,28 +110,31 @@ void ControllerNode::start_intake() {
 }
 
 namespace {
-constexpr std::int64_t kSupersedeUs = 10'000'000;       //!< [us] a waiting status is superseded by one this much newer at most
+constexpr std::int64_t kSupersedeUs =
+    10'000'000;  //!< [us] a waiting status is superseded by one this much newer at most
 }  // namespace
 
 void ControllerNode::on_status(const lcm_recv_buf_t* rbuf, const char*, void* self) {
   auto* n = static_cast<ControllerNode*>(self);
   char why[kReasonLength];
   // Kept for the end of the wake-up only when it is a well-formed status that is newer than the one kept, by
-  // less than kSupersedeUs, and a plausible robot state; anything else (malformed, older, far off) is handled at
-  // once as it always was.
+  // less than kSupersedeUs, and a plausible robot state; anything else (malformed, older, far off) is handled
+  // at once as it always was.
   const int size = static_cast<int>(rbuf->data_size);
   if (rbuf->data_size > n->status_in_.size() || !check_status_bytes(rbuf->data, size, why, sizeof why))
     return n->handle_status(rbuf);
   // The first status after a wall-clock gap longer than timeouts.status_ms: this process stalled (stopped,
   // starved) and what queued up meanwhile is history. run() then drains until the stream is live.
-  if (n->last_status_wall_us_ && monotonic_us() - n->last_status_wall_us_ > 1000 * n->config_.status_timeout_ms)
+  if (n->last_status_wall_us_ &&
+      monotonic_us() - n->last_status_wall_us_ > 1000 * n->config_.status_timeout_ms)
     n->catching_up_ = true;
   const std::int64_t t = status_utime(rbuf->data);
   if (n->status_in_size_ >= 0) {
     // only a status that is a robot state supersedes the one waiting (garbage would leave it unanswered)
     const std::int64_t ahead = t - status_utime(n->status_in_.data());
     if (ahead <= 0 || ahead > kSupersedeUs || n->status_msg_.decode(rbuf->data, 0, size) != size ||
-        !from_lcm(n->status_msg_, n->state_, why, sizeof why) || !n->controller_.plausible(n->state_, why, sizeof why))
+        !from_lcm(n->status_msg_, n->state_, why, sizeof why) ||
+        !n->controller_.plausible(n->state_, why, sizeof why))
       return n->handle_status(rbuf);
     n->controller_.count_backlog_status();  // the one waiting is superseded: never answered
   }
@@ -140,7 +146,8 @@ void ControllerNode::on_wsg(const lcm_recv_buf_t* rbuf, const char*, void* self)
   auto* n = static_cast<ControllerNode*>(self);
   schunk_wsg_status_t m{};
   if (m.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) != static_cast<int>(rbuf->data_size)) {
-    n->controller_.reject_message("SCHUNK_WSG_STATUS: cannot decode (wrong type, truncated or trailing bytes)");
+    n->controller_.reject_message(
+        "SCHUNK_WSG_STATUS: cannot decode (wrong type, truncated or trailing bytes)");
   } else if (!std::isfinite(m.actual_position_mm) || !std::isfinite(m.actual_force) ||
              !std::isfinite(m.actual_speed_mm_per_s) || m.utime < 0) {
     n->controller_.reject_message("SCHUNK_WSG_STATUS: non-finite value or negative utime");
@@ -169,13 +176,15 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
     ack_lockstep(state_.utime);
     return;
   }
-  if (controller_.unconfirmed_leap(state_.utime, last_status_utime_)) return;  // nor does one implausible status
-  // The robot follows commands (the driver's interpolator position is finite) or not: a robot that stops following
-  // (brakes, a fault) drops the plan; the controller holds the measured pose once it follows again.
+  if (controller_.unconfirmed_leap(state_.utime, last_status_utime_))
+    return;  // nor does one implausible status
+  // The robot follows commands (the driver's interpolator position is finite) or not: a robot that stops
+  // following (brakes, a fault) drops the plan; the controller holds the measured pose once it follows again.
   controller_.set_robot_commanding(state_.commanding);
   // Missed cycles: periods without a status, from the wall-clock gap (a late status) or from the robot
-  // clock's gap (a lost status; in lockstep the wall gap can be short), whichever is larger. In lockstep a long
-  // wall gap is the simulation's pace (nothing moved meanwhile), not a missed cycle: the robot clock alone counts.
+  // clock's gap (a lost status; in lockstep the wall gap can be short), whichever is larger. In lockstep a
+  // long wall gap is the simulation's pace (nothing moved meanwhile), not a missed cycle: the robot clock
+  // alone counts.
   std::int64_t missed = 0;
   if (last_status_wall_us_) {
     const double gap = static_cast<double>(t0 - last_status_wall_us_);
@@ -187,13 +196,16 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
         missed, std::llround((state_.utime - last_status_utime_) / config_.period_us) - 1);
   for (std::int64_t i = 0; i < missed && i < 1000000; ++i) controller_.count_missed_cycle();
   // A status after a gap the timer did not see (this process starved, its timer with it): stale all the same.
-  // The robot braked meanwhile (FRI command timeout) while the plan ran on; tracking it now would jerk the arm
-  // toward where the plan has got to. Deactivated here, this status re-activates the controller holding the
-  // measured pose. (Never in lockstep: watchdog() is off there.)
+  // The robot braked meanwhile (FRI command timeout) while the plan ran on; tracking it now would jerk the
+  // arm toward where the plan has got to. Deactivated here, this status re-activates the controller holding
+  // the measured pose. (Never in lockstep: watchdog() is off there.)
   if (last_status_wall_us_ && controller_.watchdog(t0, last_status_wall_us_))
-    controller_.reject_message("IIWA_STATUS: stale (a status gap longer than timeouts.status_ms); holding where the arm is");
+    controller_.reject_message(
+        "IIWA_STATUS: stale (a status gap longer than timeouts.status_ms); holding where the arm is");
   else if (config_.lockstep && controller_.robot_clock_gap(state_.utime, last_status_utime_))
-    controller_.reject_message("IIWA_STATUS: the robot clock jumped beyond timeouts.status_ms (this process stalled); holding where the arm is");
+    controller_.reject_message(
+        "IIWA_STATUS: the robot clock jumped beyond timeouts.status_ms (this process stalled); holding where "
+        "the arm is");
   last_status_wall_us_ = t0;
   if (!controller_.update(state_, command_)) return;
   last_status_utime_ = state_.utime;
@@ -205,7 +217,8 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
     schunk_wsg_command_t g{};
     to_lcm(grip_[i], g);
     const int m = g.encode(buf_.data(), 0, static_cast<int>(buf_.size()));
-    if (m > 0) lcm_publish(lcm_.getUnderlyingLCM(), "SCHUNK_WSG_COMMAND", buf_.data(), static_cast<unsigned>(m));
+    if (m > 0)
+      lcm_publish(lcm_.getUnderlyingLCM(), "SCHUNK_WSG_COMMAND", buf_.data(), static_cast<unsigned>(m));
   }
   stats_.add_compute(static_cast<double>(monotonic_us() - t0));
   // Plans handed over by the intake thread are spliced after the command went out (they take effect from
@@ -219,7 +232,8 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
 void ControllerNode::ack_lockstep(std::int64_t utime) {
   if (!config_.lockstep) return;
   // utime is the first member after the 8-byte fingerprint: big-endian in place, no re-encoding
-  for (int i = 0; i < 8; ++i) ack_bytes_[8 + i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(utime) >> (56 - 8 * i));
+  for (int i = 0; i < 8; ++i)
+    ack_bytes_[8 + i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(utime) >> (56 - 8 * i));
   lcm_publish((ack_lcm_ ? *ack_lcm_ : lcm_).getUnderlyingLCM(), "LOCKSTEP_ACK", ack_bytes_.data(),
               static_cast<unsigned>(ack_bytes_.size()));
 }
@@ -233,7 +247,8 @@ void ControllerNode::publish_status() {
 
 void ControllerNode::on_timer(std::int64_t now_us) {
   if (last_status_wall_us_ && controller_.watchdog(now_us, last_status_wall_us_))
-    controller_.reject_message("IIWA_STATUS: stale (no status for longer than timeouts.status_ms); stopped commanding");
+    controller_.reject_message(
+        "IIWA_STATUS: stale (no status for longer than timeouts.status_ms); stopped commanding");
   PreparedPlan* p = nullptr;
   while (controller_.take_retired(p)) from_loop_.push(p);
   if (now_us - last_report_wall_us_ >= static_cast<std::int64_t>(1e6 / config_.status_rate_hz)) {
@@ -256,14 +271,15 @@ int ControllerNode::run(const std::atomic<bool>& stop) {
     const int r = poll(fds, 2, 100);
     if (r < 0) continue;  // EINTR (signals)
     if (fds[0].revents & POLLIN) {
-      // Every message already in the socket first, then only the newest IIWA_STATUS is answered: normally there
-      // is one; after a stall (this process stopped or starved) the older ones are history, their robot has moved
-      // on, and answering each in turn left the commands ~0.4 s behind the robot (a move then drove joint 2 into
-      // a speed fault). The skipped ones show as the robot clock's gap (missed cycles, a re-latch past the
-      // status timeout).
+      // Every message already in the socket first, then only the newest IIWA_STATUS is answered: normally
+      // there is one; after a stall (this process stopped or starved) the older ones are history, their robot
+      // has moved on, and answering each in turn left the commands ~0.4 s behind the robot (a move then drove
+      // joint 2 into a speed fault). The skipped ones show as the robot clock's gap (missed cycles, a
+      // re-latch past the status timeout).
       lcm_handle(lcm_.getUnderlyingLCM());
       pollfd more{fds[0].fd, POLLIN, 0};
-      for (int k = 0; k < 100000 && poll(&more, 1, 0) > 0 && (more.revents & POLLIN); ++k) lcm_handle(lcm_.getUnderlyingLCM());
+      for (int k = 0; k < 100000 && poll(&more, 1, 0) > 0 && (more.revents & POLLIN); ++k)
+        lcm_handle(lcm_.getUnderlyingLCM());
       if (catching_up_) catch_up(fds[0].fd);
       if (status_in_size_ >= 0) {
         lcm_recv_buf_t rb{};
@@ -284,11 +300,12 @@ int ControllerNode::run(const std::atomic<bool>& stop) {
 }
 
 void ControllerNode::catch_up(int fd) {
-  // Back from a stall, the statuses that queued up reach this thread as fast as LCM's receive thread reads them
-  // from the socket, so an empty socket for a moment is no sign of the live stream. A real driver applies any
-  // command that comes, however old the status it answers (drake-iiwa-driver has no expiry), so none may go out
-  // for the backlog: keep only the newest until no status has come for half a period (the live stream comes one
-  // a period; in lockstep the simulator waits for this answer), for at most timeouts.status_ms.
+  // Back from a stall, the statuses that queued up reach this thread as fast as LCM's receive thread reads
+  // them from the socket, so an empty socket for a moment is no sign of the live stream. A real driver
+  // applies any command that comes, however old the status it answers (drake-iiwa-driver has no expiry), so
+  // none may go out for the backlog: keep only the newest until no status has come for half a period (the
+  // live stream comes one a period; in lockstep the simulator waits for this answer), for at most
+  // timeouts.status_ms.
   catching_up_ = false;
   const std::int64_t end = monotonic_us() + static_cast<std::int64_t>(1000 * config_.status_timeout_ms);
   const long quiet_ns = static_cast<long>(config_.period_us * 500);

@@ -4,11 +4,10 @@
 // and handed over through lock-free SPSC queues; that thread also frees retired plans and writes fault dumps.
 #pragma once
 
-#include <lcm/lcm-cpp.hpp>
-
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <lcm/lcm-cpp.hpp>
 #include <memory>
 #include <string>
 #include <thread>
@@ -81,8 +80,10 @@ class ControllerNode {
   std::array<GripperCommand, 8> grip_{};
   LoopStats stats_;
   CommandGate gate_;
-  std::unique_ptr<lcm::LCM> ack_lcm_;    // lockstep on a lab bus of its own: LOCKSTEP_ACK goes there (publish only)
-  std::vector<std::uint8_t> ack_bytes_;  // lockstep: LOCKSTEP_ACK from "controller", encoded once, utime patched
+  std::unique_ptr<lcm::LCM>
+      ack_lcm_;  // lockstep on a lab bus of its own: LOCKSTEP_ACK goes there (publish only)
+  std::vector<std::uint8_t>
+      ack_bytes_;  // lockstep: LOCKSTEP_ACK from "controller", encoded once, utime patched
   std::int64_t last_status_wall_us_ = 0;
   std::int64_t last_status_utime_ = -1;  // [us] robot clock of the newest status answered
   std::int64_t last_report_wall_us_ = 0;

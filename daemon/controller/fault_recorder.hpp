@@ -12,14 +12,14 @@ namespace juggler::controller {
 
 //! One control cycle as recorded for diagnosis.
 struct CycleRecord {
-  std::int64_t utime = 0;                          //!< [us] robot clock
-  std::int8_t mode = 0;                            //!< Mode
-  JointVector q = JointVector::Zero();             //!< [rad] measured
-  JointVector qd = JointVector::Zero();            //!< [rad/s] measured
-  JointVector q_des = JointVector::Zero();         //!< [rad] desired
-  JointVector qd_des = JointVector::Zero();        //!< [rad/s]
-  JointVector qdd_des = JointVector::Zero();       //!< [rad/s^2]
-  JointVector tau = JointVector::Zero();           //!< [Nm] overlay sent
+  std::int64_t utime = 0;                     //!< [us] robot clock
+  std::int8_t mode = 0;                       //!< Mode
+  JointVector q = JointVector::Zero();        //!< [rad] measured
+  JointVector qd = JointVector::Zero();       //!< [rad/s] measured
+  JointVector q_des = JointVector::Zero();    //!< [rad] desired
+  JointVector qd_des = JointVector::Zero();   //!< [rad/s]
+  JointVector qdd_des = JointVector::Zero();  //!< [rad/s^2]
+  JointVector tau = JointVector::Zero();      //!< [Nm] overlay sent
 };
 
 //! Ring of the last `capacity` cycles; record() and freeze() are real-time safe, write_pending() is not.
@@ -30,7 +30,8 @@ class FaultRecorder {
   void record(const CycleRecord& r);
   //! Real-time: copies the ring for writing; false if the previous dump is not written yet.
   bool freeze(const char* reason);
-  //! Not real-time: writes a pending dump to <dir>/juggler-controller-fault-<utime>.csv; returns the path or "".
+  //! Not real-time: writes a pending dump to <dir>/juggler-controller-fault-<utime>.csv; returns the path or
+  //! "".
   std::string write_pending(const std::string& dir);
   bool pending() const { return pending_.load(std::memory_order_acquire); }
   int capacity() const { return static_cast<int>(ring_.size()); }

@@ -1,32 +1,31 @@
-// juggler-latency: over real udpm LCM against juggler-sim (real time) at the FRI period, the controller's loop
-// period histogram, status-to-command latency and missed cycles; then, in the same run and at the same
+// juggler-latency: over real udpm LCM against juggler-sim (real time) at the FRI period, the controller's
+// loop period histogram, status-to-command latency and missed cycles; then, in the same run and at the same
 // period and priority, the bus's own two-process ping-pong and cyclictest; and the ratios.
-#include <CLI/CLI.hpp>
-#include <lcm/lcm-cpp.hpp>
-#include <nlohmann/json.hpp>
 #include <poll.h>
 #include <sched.h>
 #include <signal.h>
 #include <time.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <juggler/controller_status_t.hpp>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <juggler/controller_status_t.hpp>
-
+#include "daemon/common/lcm_url.hpp"
+#include "daemon/common/stats.hpp"
+#include "daemon/common/subprocess.hpp"
 #include "daemon/controller/controller_node.hpp"
 #include "daemon/controller/realtime.hpp"
-#include "daemon/common/subprocess.hpp"
-#include "daemon/common/stats.hpp"
-#include "daemon/common/lcm_url.hpp"
 
 namespace {
 
@@ -110,7 +109,9 @@ int echo_main(const std::string& url, int priority) {
   lcm::LCM lcm(url);
   struct E {
     lcm::LCM* l;
-    void on(const lcm::ReceiveBuffer* rb, const std::string&) { l->publish("LATENCY_PONG", rb->data, rb->data_size); }
+    void on(const lcm::ReceiveBuffer* rb, const std::string&) {
+      l->publish("LATENCY_PONG", rb->data, rb->data_size);
+    }
   } e{&lcm};
   lcm.subscribe("LATENCY_PING", &E::on, &e);
   while (true) lcm.handle();
@@ -168,9 +169,10 @@ Pct ping_pong(const std::string& url, double seconds, int period_us, int priorit
 Pct cyclictest(double seconds, int period_us, int priority, std::string* note) {
   const long loops = static_cast<long>(seconds * 1e6 / period_us);
   int rc = 0;
-  const std::string text = juggler::proc::capture({"cyclictest", "-m", "-p", std::to_string(priority), "-i",
-                                          std::to_string(period_us), "-l", std::to_string(loops), "-q", "-h", "20000"},
-                                         &rc, true);
+  const std::string text =
+      juggler::proc::capture({"cyclictest", "-m", "-p", std::to_string(priority), "-i",
+                              std::to_string(period_us), "-l", std::to_string(loops), "-q", "-h", "20000"},
+                             &rc, true);
   Pct p;
   if (rc == 127 && text.empty()) {
     *note = "cyclictest could not start";
@@ -211,20 +213,23 @@ Pct cyclictest(double seconds, int period_us, int priority, std::string* note) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"juggler-latency: controller loop timing against juggler-sim, with the bus's ping-pong and cyclictest"};
+  CLI::App app{
+      "juggler-latency: controller loop timing against juggler-sim, with the bus's ping-pong and cyclictest"};
   double seconds = 10;
   int period_us = 1000, priority = 80;
   bool json = false, echo = false, bus_only = false;
   std::string url, echo_prefix;
   app.add_option("--seconds", seconds, "measurement time of each part [s]");
   app.add_option("--period-us", period_us, "FRI period [us]: 1000, 2000 or 5000");
-  app.add_option("--priority", priority, "SCHED_FIFO priority of the controller, the ping-pong and cyclictest");
+  app.add_option("--priority", priority,
+                 "SCHED_FIFO priority of the controller, the ping-pong and cyclictest");
   app.add_option("--lcm-url", url, "LCM URL (default: a private udpm port)");
   app.add_flag("--json", json, "one JSON object on stdout");
   app.add_flag("--echo", echo, "(internal) the ping-pong echo process");
   app.add_flag("--bus-only", bus_only, "only the bus's ping-pong round trip");
-  app.add_option("--echo-prefix", echo_prefix,
-                 "run the echo under this command, words split at spaces (e.g. 'ip netns exec NS': across a link)");
+  app.add_option(
+      "--echo-prefix", echo_prefix,
+      "run the echo under this command, words split at spaces (e.g. 'ip netns exec NS': across a link)");
   CLI11_PARSE(app, argc, argv);
   if (url.empty()) url = juggler::lcm_url::on_port(7950 + getpid() % 40);
   if (echo) return echo_main(url, priority);
@@ -235,8 +240,10 @@ int main(int argc, char** argv) {
     long lost = 0;
     const Pct rtt = ping_pong(url, seconds, period_us, priority, &lost, prefix);
     if (json) {
-      std::printf("{\"bus_rtt_us\": {\"p50\": %.1f, \"p99\": %.1f, \"max\": %.1f}, \"lost\": %ld, \"echo_prefix\": \"%s\"}\n",
-                  rtt.p50, rtt.p99, rtt.max, lost, echo_prefix.c_str());
+      std::printf(
+          "{\"bus_rtt_us\": {\"p50\": %.1f, \"p99\": %.1f, \"max\": %.1f}, \"lost\": %ld, \"echo_prefix\": "
+          "\"%s\"}\n",
+          rtt.p50, rtt.p99, rtt.max, lost, echo_prefix.c_str());
     } else {
       std::printf("bus round trip%s%s: p50 %.1f us, p99 %.1f us, max %.1f us; %ld lost of %ld\n",
                   echo_prefix.empty() ? "" : " via ", echo_prefix.c_str(), rtt.p50, rtt.p99, rtt.max, lost,
@@ -251,16 +258,20 @@ int main(int argc, char** argv) {
   const auto rt = juggler::controller::apply_realtime(rq);
   const std::string bin = self_dir();
   const std::string logdir = "/tmp";
-  const pid_t sim = spawn({bin + "/juggler-sim", "--realtime", "--period-us", std::to_string(period_us), "--lcm-url", url,
-                           "--balls", "0"},
-                          logdir + "/juggler-latency-sim.log", std::max(1, priority - 1));  // the robot side: real time too
-  const pid_t ctrl = spawn({bin + "/juggler-controller", "--lcm-url", url, "--rt", "ignore"}, logdir + "/juggler-latency-controller.log");
+  const pid_t sim =
+      spawn({bin + "/juggler-sim", "--realtime", "--period-us", std::to_string(period_us), "--lcm-url", url,
+             "--balls", "0"},
+            logdir + "/juggler-latency-sim.log", std::max(1, priority - 1));  // the robot side: real time too
+  const pid_t ctrl = spawn({bin + "/juggler-controller", "--lcm-url", url, "--rt", "ignore"},
+                           logdir + "/juggler-latency-controller.log");
   Observer obs;
   lcm::LCM lcm(url);
   lcm.subscribe("IIWA_STATUS", &Observer::on_status, &obs);
   lcm.subscribe("IIWA_COMMAND", &Observer::on_command, &obs);
   lcm.subscribe("CONTROLLER_STATUS", &Observer::on_ctrl, &obs);
-  if (!json) std::fprintf(stderr, "juggler-latency: observer %s; warming up 1.5 s, then %.1f s against juggler-sim\n", rt.line.c_str(), seconds);
+  if (!json)
+    std::fprintf(stderr, "juggler-latency: observer %s; warming up 1.5 s, then %.1f s against juggler-sim\n",
+                 rt.line.c_str(), seconds);
   pump(lcm, 1.5);
   const auto missed0 = obs.last.missed_cycles;
   obs.measuring = true;
@@ -286,12 +297,14 @@ int main(int argc, char** argv) {
   std::vector<double> status_jitter;  // the simulator's own pacing, as seen here
   prev_u = -1;
   for (const auto& [u, t] : obs.status_at) {
-    if (prev_u >= 0 && u - prev_u == period_us) status_jitter.push_back(std::abs(static_cast<double>(t - prev_t) - period_us));
+    if (prev_u >= 0 && u - prev_u == period_us)
+      status_jitter.push_back(std::abs(static_cast<double>(t - prev_t) - period_us));
     prev_u = u;
     prev_t = t;
   }
-  // What the controller adds to the statuses' own jitter: each command interval against the interval of the two
-  // statuses it answered (0 for a controller that answers every status equally fast, whatever their pacing).
+  // What the controller adds to the statuses' own jitter: each command interval against the interval of the
+  // two statuses it answered (0 for a controller that answers every status equally fast, whatever their
+  // pacing).
   std::vector<double> added_jitter;
   prev_u = -1;
   std::int64_t prev_lat = 0;
@@ -304,7 +317,8 @@ int main(int argc, char** argv) {
     }
     const std::int64_t lat_us = it->second - t;
     latency.push_back(static_cast<double>(lat_us));
-    if (prev_u >= 0 && u - prev_u == period_us) added_jitter.push_back(std::abs(static_cast<double>(lat_us - prev_lat)));
+    if (prev_u >= 0 && u - prev_u == period_us)
+      added_jitter.push_back(std::abs(static_cast<double>(lat_us - prev_lat)));
     prev_u = u;
     prev_lat = lat_us;
   }
@@ -316,7 +330,9 @@ int main(int argc, char** argv) {
   if (!json) std::fprintf(stderr, "juggler-latency: bus ping-pong, %.1f s at %d us\n", seconds, period_us);
   long lost = 0;
   const Pct pp = ping_pong(url, seconds, period_us, priority, &lost);
-  if (!json) std::fprintf(stderr, "juggler-latency: cyclictest, %.1f s at %d us, priority %d\n", seconds, period_us, priority);
+  if (!json)
+    std::fprintf(stderr, "juggler-latency: cyclictest, %.1f s at %d us, priority %d\n", seconds, period_us,
+                 priority);
   std::string ct_note;
   const Pct ct = cyclictest(seconds, period_us, priority, &ct_note);
 
@@ -355,18 +371,25 @@ int main(int argc, char** argv) {
         {"ratio_added_jitter_p99_to_cyclictest_p99", added_jitter_ratio},
         {"ratio_status_to_command_p99_to_ping_pong_p99", latency_ratio},
         {"targets",
-         {{"jitter_ratio_max", 1.5}, {"latency_ratio_max", 1.5}, {"simulator_status_jitter_ratio_max", 1.5},
+         {{"jitter_ratio_max", 1.5},
+          {"latency_ratio_max", 1.5},
+          {"simulator_status_jitter_ratio_max", 1.5},
           {"added_jitter_ratio_max", 0.5}}},
         {"definitions",
-         "status_to_command: this observer's receipt of IIWA_STATUS to its receipt of the IIWA_COMMAND with the same "
-         "utime (the controller's turnaround plus about one bus hop); ping-pong: round trip through a second process; "
-         "period jitter: |command-to-command interval - period|; added jitter: |command interval - the interval of "
+         "status_to_command: this observer's receipt of IIWA_STATUS to its receipt of the IIWA_COMMAND with "
+         "the same "
+         "utime (the controller's turnaround plus about one bus hop); ping-pong: round trip through a second "
+         "process; "
+         "period jitter: |command-to-command interval - period|; added jitter: |command interval - the "
+         "interval of "
          "the two statuses it answers| (what the controller adds to the simulator's pacing)"}};
     std::printf("%s\n", j.dump().c_str());
   } else {
-    std::printf("\njuggler-latency: %.1f s at %d us, priority %d (%s)\n", seconds, period_us, priority, rt.line.c_str());
-    std::printf("controller against juggler-sim (real time): %ld statuses, %ld unanswered, %ld missed cycles\n", statuses,
-                unanswered, missed);
+    std::printf("\njuggler-latency: %.1f s at %d us, priority %d (%s)\n", seconds, period_us, priority,
+                rt.line.c_str());
+    std::printf(
+        "controller against juggler-sim (real time): %ld statuses, %ld unanswered, %ld missed cycles\n",
+        statuses, unanswered, missed);
     std::printf("  %-34s %9s %9s %9s %9s\n", "[us]", "p50", "p99", "p99.9", "max");
     auto row = [](const char* name, const Pct& p) {
       std::printf("  %-34s %9.1f %9.1f %9.1f %9.1f\n", name, p.p50, p.p99, p.p999, p.max);
@@ -382,11 +405,15 @@ int main(int argc, char** argv) {
     row("cyclictest latency", ct);
     std::printf("  period histogram (50 us bins):");
     for (const auto& [b, n] : hist) std::printf(" %ld:%ld", b, n);
-    std::printf("\n  ratios: jitter p99 / cyclictest p99 = %.2f (target <= 1.5); status-to-command p99 / ping-pong p99 = %.2f (target <= 1.5)\n",
-                jitter_ratio, latency_ratio);
-    std::printf("  simulator status jitter p99 / cyclictest p99 = %.2f (target <= 1.5); added jitter p99 / cyclictest "
-                "p99 = %.2f (target <= 0.5)\n",
-                status_jitter_ratio, added_jitter_ratio);
+    std::printf(
+        "\n  ratios: jitter p99 / cyclictest p99 = %.2f (target <= 1.5); status-to-command p99 / ping-pong "
+        "p99 = %.2f (target <= 1.5)\n",
+        jitter_ratio, latency_ratio);
+    std::printf(
+        "  simulator status jitter p99 / cyclictest p99 = %.2f (target <= 1.5); added jitter p99 / "
+        "cyclictest "
+        "p99 = %.2f (target <= 0.5)\n",
+        status_jitter_ratio, added_jitter_ratio);
     if (!ct_note.empty()) std::printf("  note: %s\n", ct_note.c_str());
     std::printf("  ping-pong lost: %ld\n", lost);
   }

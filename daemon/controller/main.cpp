@@ -1,7 +1,7 @@
 // juggler-controller: the hard-real-time torque streaming daemon. See docs/controller.md.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
 #include <iostream>
@@ -23,12 +23,15 @@ int main(int argc, char** argv) {
   app.add_option("--lcm-url", lcm_url, "LCM URL (overrides the config)");
   double gripper_loop_ms = -1;
   app.add_option("--gripper-loop-ms", gripper_loop_ms,
-                 "the cell's WSG driver loop period in ms, 0: none (overrides gripper.driver_loop_ms; commands go out half of it early)")
+                 "the cell's WSG driver loop period in ms, 0: none (overrides gripper.driver_loop_ms; "
+                 "commands go out half of it early)")
       ->check(CLI::Range(0.0, 1000.0));
   bool lockstep = false, realtime = false;
   app.add_flag("--lockstep", lockstep, "the simulator runs in lockstep: no wall-clock stale-status watchdog");
-  app.add_option("--lockstep-lcm-url", lockstep_url, "the lab bus for LOCKSTEP_ACK, joined only with --lockstep (default: the robot bus)");
-  app.add_flag("--realtime", realtime, "statuses at the robot's rate (the default): the stale-status watchdog is on");
+  app.add_option("--lockstep-lcm-url", lockstep_url,
+                 "the lab bus for LOCKSTEP_ACK, joined only with --lockstep (default: the robot bus)");
+  app.add_flag("--realtime", realtime,
+               "statuses at the robot's rate (the default): the stale-status watchdog is on");
   app.add_option("--rt", rt, "real-time settings: enforce (fail if not obtained) | ignore")
       ->check(CLI::IsMember({"enforce", "ignore"}));
   CLI11_PARSE(app, argc, argv);
@@ -43,7 +46,8 @@ int main(int argc, char** argv) {
     config.lockstep_lcm_url = lockstep_url;
     const auto description = juggler::load_robot(config.robot, config.profile);
     juggler::controller::ControllerNode node(config, description);
-    node.start_intake();  // before the loop thread's set-up: the intake runs SCHED_FIFO priority - 20 if permitted
+    node.start_intake();  // before the loop thread's set-up: the intake runs SCHED_FIFO priority - 20 if
+                          // permitted
     juggler::controller::RealtimeRequest req;
     req.priority = config.rt_priority;
     req.cpu = config.rt_cpu;
@@ -52,9 +56,10 @@ int main(int argc, char** argv) {
     const auto got = juggler::controller::apply_realtime(req);
     std::cout << "juggler-controller: " << got.line << std::endl;
     std::cout << "juggler-controller: " << description.model << ", profile " << description.profile.name
-              << ", gravity " << (config.robot_compensates_gravity ? "compensated by the robot" : "in the overlay")
-              << ", period " << config.period_us << " us, gripper commands " << config.gripper.command_lead_ms()
-              << " ms early; waiting for IIWA_STATUS" << std::endl;
+              << ", gravity "
+              << (config.robot_compensates_gravity ? "compensated by the robot" : "in the overlay")
+              << ", period " << config.period_us << " us, gripper commands "
+              << config.gripper.command_lead_ms() << " ms early; waiting for IIWA_STATUS" << std::endl;
     std::cout << "juggler-controller: subscribes";
     for (const auto& c : node.channels()) std::cout << ' ' << c;
     std::cout << std::endl;

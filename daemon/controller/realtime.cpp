@@ -17,10 +17,12 @@ RealtimeResult apply_realtime(const RealtimeRequest& r) {
   sp.sched_priority = r.priority;
   const int e1 = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
   out.fifo = e1 == 0;
-  line += " SCHED_FIFO " + std::to_string(r.priority) + (out.fifo ? " yes" : std::string(" NO (") + std::strerror(e1) + ")");
+  line += " SCHED_FIFO " + std::to_string(r.priority) +
+          (out.fifo ? " yes" : std::string(" NO (") + std::strerror(e1) + ")");
   if (r.lock_memory) {
     out.locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-    line += std::string(", mlockall ") + (out.locked ? "yes" : std::string("NO (") + std::strerror(errno) + ")");
+    line +=
+        std::string(", mlockall ") + (out.locked ? "yes" : std::string("NO (") + std::strerror(errno) + ")");
   } else {
     line += ", mlockall not requested";
   }
@@ -30,7 +32,8 @@ RealtimeResult apply_realtime(const RealtimeRequest& r) {
     CPU_SET(r.cpu, &set);
     const int e3 = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
     out.pinned = e3 == 0;
-    line += ", CPU " + std::to_string(r.cpu) + (out.pinned ? " yes" : std::string(" NO (") + std::strerror(e3) + ")");
+    line += ", CPU " + std::to_string(r.cpu) +
+            (out.pinned ? " yes" : std::string(" NO (") + std::strerror(e3) + ")");
   } else {
     line += ", CPU affinity not requested";
   }

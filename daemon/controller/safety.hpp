@@ -10,9 +10,9 @@ namespace juggler::controller {
 
 //! What a check found: joint < 0 means all good.
 struct SafetyViolation {
-  int joint = -1;      //!< first offending joint, -1 when none
-  double value = 0;    //!< offending value (before clamping)
-  double limit = 0;    //!< limit it exceeded
+  int joint = -1;    //!< first offending joint, -1 when none
+  double value = 0;  //!< offending value (before clamping)
+  double limit = 0;  //!< limit it exceeded
   explicit operator bool() const { return joint >= 0; }
 };
 

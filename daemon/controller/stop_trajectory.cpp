@@ -42,7 +42,8 @@ void StopTrajectory::plan(std::int64_t start_utime, const JointSample& from, con
     for (int k = 0; k <= 64; ++k) {
       const double t = T * k / 64.0;
       for (int j = 0; j < kNumJoints; ++j) {
-        const double acc = 2 * c_(j, 2) + 6 * c_(j, 3) * t + 12 * c_(j, 4) * t * t + 20 * c_(j, 5) * t * t * t;
+        const double acc =
+            2 * c_(j, 2) + 6 * c_(j, 3) * t + 12 * c_(j, 4) * t * t + 20 * c_(j, 5) * t * t * t;
         worst = std::max(worst, std::abs(acc) / std::max(1e-6, accel_limit(j)));
       }
     }

@@ -18,7 +18,9 @@ class StopTrajectory {
   JointSample sample(std::int64_t utime) const;
   //! True once `utime` is at or past the end (the arm is at rest at final()).
   bool done(std::int64_t utime) const { return utime >= end_utime(); }
-  std::int64_t end_utime() const { return start_utime_ + static_cast<std::int64_t>(std::ceil(duration_s_ * 1e6)); }
+  std::int64_t end_utime() const {
+    return start_utime_ + static_cast<std::int64_t>(std::ceil(duration_s_ * 1e6));
+  }
   double duration_s() const { return duration_s_; }
   const JointVector& final() const { return final_; }  //!< [rad] rest position
 

@@ -1,12 +1,12 @@
 #include "daemon/controller/translate.hpp"
 
-#include "msgs/wire.hpp"
-
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <vector>
+
+#include "msgs/wire.hpp"
 
 namespace juggler::controller {
 
@@ -23,11 +23,13 @@ bool check_status_bytes(const void* data, int size, char* why, int len) {
     return false;
   }
   if (size < 20 || read_be32(p + 16) != kNumJoints) {
-    std::snprintf(why, len, "IIWA_STATUS: num_joints %d, expected %d", size < 20 ? -1 : read_be32(p + 16), kNumJoints);
+    std::snprintf(why, len, "IIWA_STATUS: num_joints %d, expected %d", size < 20 ? -1 : read_be32(p + 16),
+                  kNumJoints);
     return false;
   }
   if (size != kSize) {
-    std::snprintf(why, len, "IIWA_STATUS: %d bytes, a 7-joint status has %d (truncated or trailing bytes)", size, kSize);
+    std::snprintf(why, len, "IIWA_STATUS: %d bytes, a 7-joint status has %d (truncated or trailing bytes)",
+                  size, kSize);
     return false;
   }
   return true;
@@ -70,24 +72,26 @@ std::string check_plan_bytes(const void* data, int size) {
 }
 
 bool from_lcm(const iiwa_status_t& m, RobotState& out, char* why, int len) {
-  const std::vector<double>* arrays[] = {&m.joint_position_measured, &m.joint_velocity_estimated,
+  const std::vector<double>* arrays[] = {&m.joint_position_measured,  &m.joint_velocity_estimated,
                                          &m.joint_position_commanded, &m.joint_position_ipo,
-                                         &m.joint_torque_measured, &m.joint_torque_commanded,
+                                         &m.joint_torque_measured,    &m.joint_torque_commanded,
                                          &m.joint_torque_external};
-  static const char* const names[] = {"joint_position_measured", "joint_velocity_estimated", "joint_position_commanded",
-                                      "joint_position_ipo", "joint_torque_measured", "joint_torque_commanded",
-                                      "joint_torque_external"};
+  static const char* const names[] = {
+      "joint_position_measured", "joint_velocity_estimated", "joint_position_commanded", "joint_position_ipo",
+      "joint_torque_measured",   "joint_torque_commanded",   "joint_torque_external"};
   bool sizes_ok = m.num_joints == kNumJoints;
   for (const auto* a : arrays) sizes_ok = sizes_ok && a->size() == kNumJoints;
   if (!sizes_ok) {
     std::snprintf(why, len, "IIWA_STATUS: num_joints %d, expected %d", m.num_joints, kNumJoints);
     return false;
   }
-  if (m.utime < 0 && m.utime != -1) {  // -1: the driver's clock filter has not settled (a status all the same)
+  if (m.utime < 0 &&
+      m.utime != -1) {  // -1: the driver's clock filter has not settled (a status all the same)
     std::snprintf(why, len, "IIWA_STATUS: negative utime %lld", static_cast<long long>(m.utime));
     return false;
   }
-  constexpr int kIpo = 3;  // joint_position_ipo: all finite (commanding) or all NaN (not), as the driver sends it
+  constexpr int kIpo =
+      3;  // joint_position_ipo: all finite (commanding) or all NaN (not), as the driver sends it
   for (int a = 0; a < 7; ++a)
     for (int j = 0; j < kNumJoints; ++j)
       if (a != kIpo && !std::isfinite((*arrays[a])[j])) {
@@ -101,7 +105,8 @@ bool from_lcm(const iiwa_status_t& m, RobotState& out, char* why, int len) {
     nan_ipo += std::isnan(v) ? 1 : 0;
   }
   if (finite_ipo != kNumJoints && nan_ipo != kNumJoints) {
-    std::snprintf(why, len, "IIWA_STATUS: joint_position_ipo neither all finite nor all NaN (%d finite, %d NaN)",
+    std::snprintf(why, len,
+                  "IIWA_STATUS: joint_position_ipo neither all finite nor all NaN (%d finite, %d NaN)",
                   finite_ipo, nan_ipo);
     return false;
   }
@@ -150,7 +155,8 @@ void to_lcm(const ControllerStatus& s, const LoopTiming& t, controller_status_t&
   m.queued_segments = s.queued_segments;
   for (int j = 0; j < kNumJoints; ++j) {
     m.tracking_error_rad[j] = s.tracking_error_rad(j);
-    m.tracking_error_rms_rad[j] = s.tracking_samples ? std::sqrt(s.tracking_sq_sum(j) / s.tracking_samples) : 0.0;
+    m.tracking_error_rms_rad[j] =
+        s.tracking_samples ? std::sqrt(s.tracking_sq_sum(j) / s.tracking_samples) : 0.0;
     m.desired_position_rad[j] = s.desired_q_rad(j);
   }
   m.period_us_p50 = t.period_us_p50;
@@ -195,8 +201,8 @@ std::string from_lcm(const plan_t& m, PlanInput& out) {
   for (std::size_t i = 0; i < m.events.size(); ++i) {
     const auto& e = m.events[i];
     if (e.kind != gripper_event_t::KIND_OPEN && e.kind != gripper_event_t::KIND_CLOSE)
-      return "plan " + std::to_string(m.plan_id) + ": gripper event " + std::to_string(i) + " has unknown kind " +
-             std::to_string(e.kind);
+      return "plan " + std::to_string(m.plan_id) + ": gripper event " + std::to_string(i) +
+             " has unknown kind " + std::to_string(e.kind);
     GripperEvent g;
     g.utime = e.utime;
     g.width_mm = e.target_width_mm;

@@ -29,8 +29,8 @@ bool from_lcm(const iiwa_status_t& m, RobotState& out, char* why, int why_len);
 bool check_status_bytes(const void* data, int size, char* why, int why_len);
 //! utime of a status that passed check_status_bytes (read from its bytes, nothing decoded).
 std::int64_t status_utime(const void* data);
-//! Not real-time: checks PLAN bytes before decoding (fingerprint, every count fits the remaining bytes), so the
-//! generated decoder never allocates more than the message holds; "" or the reason.
+//! Not real-time: checks PLAN bytes before decoding (fingerprint, every count fits the remaining bytes), so
+//! the generated decoder never allocates more than the message holds; "" or the reason.
 std::string check_plan_bytes(const void* data, int size);
 //! An IIWA_COMMAND sized for torque mode (7 positions, 7 torques).
 iiwa_command_t make_command_message();

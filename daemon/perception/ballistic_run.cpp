@@ -1,18 +1,19 @@
 #include "daemon/perception/ballistic_run.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <random>
-#include <time.h>
 #include <stdexcept>
 
+#include "daemon/common/stats.hpp"
+#include "daemon/perception/translate.hpp"
 #include "sim/cameras/camera_rig.hpp"
 #include "sim/cameras/image_translate.hpp"
 #include "sim/cameras/test_scene.hpp"
-#include "daemon/perception/translate.hpp"
-#include "daemon/common/stats.hpp"
 
 namespace juggler::perception {
 
@@ -62,7 +63,8 @@ using juggler::stats::percentile;
 
 }  // namespace
 
-RunResult run_ballistic(const sim::CameraRigConfig& rig_config, const PerceptionConfig& pcfg, const RunOptions& opt) {
+RunResult run_ballistic(const sim::CameraRigConfig& rig_config, const PerceptionConfig& pcfg,
+                        const RunOptions& opt) {
   sim::CameraRigConfig rc = rig_config;
   rc.noise.enabled = opt.noise;
   rc.rate_hz = opt.rate_hz;
@@ -75,9 +77,11 @@ RunResult run_ballistic(const sim::CameraRigConfig& rig_config, const Perception
   {
     sim::CameraRig rig(m, rc);
     PerceptionConfig pc = pcfg;
-    if (!opt.noise) pc.detector.depth_sigma_coeff_per_m = 0;  // noiseless images (as juggler-perception --noise 0)
+    if (!opt.noise)
+      pc.detector.depth_sigma_coeff_per_m = 0;  // noiseless images (as juggler-perception --noise 0)
     Pipeline pipe(pc);
-    FrameSetAssembler frames(static_cast<int>(pcfg.cameras.size()), static_cast<std::int64_t>(pcfg.camera_timeout_s * 1e6));
+    FrameSetAssembler frames(static_cast<int>(pcfg.cameras.size()),
+                             static_cast<std::int64_t>(pcfg.camera_timeout_s * 1e6));
     const auto flights = crossing_volleys(opt.volleys, opt.num_balls, opt.seed);
     std::map<std::pair<int, int>, int> last_id;  // (ball, volley) -> track id
     std::vector<double> latency, cpu;
@@ -117,7 +121,8 @@ RunResult run_ballistic(const sim::CameraRigConfig& rig_config, const Perception
       std::optional<FrameSet> set;
       for (std::size_t i = 0; i < wire.size(); ++i) {
         juggler::image_array_t msg;
-        if (msg.decode(wire[i].data(), 0, static_cast<int>(wire[i].size())) < 0) throw std::runtime_error("decode");
+        if (msg.decode(wire[i].data(), 0, static_cast<int>(wire[i].size())) < 0)
+          throw std::runtime_error("decode");
         DecodedFrame f;
         std::string err;
         if (!decode_image_array(msg, static_cast<int>(i), pcfg.cameras.at(i), f, err))
@@ -126,7 +131,8 @@ RunResult run_ballistic(const sim::CameraRigConfig& rig_config, const Perception
       }
       if (!set) continue;
       const PipelineResult r = pipe.process(*set);
-      latency.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      latency.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       cpu.push_back(thread_cpu_ms() - cpu0);
       ++res.frame_sets;
       // Score against the truth at the set's time.
@@ -142,12 +148,21 @@ RunResult run_ballistic(const sim::CameraRigConfig& rig_config, const Perception
         for (const auto& tr : pipe.tracker().tracks()) {
           if (!tr.confirmed) continue;
           const double dist = (tr.x.head<3>() - p).norm();
-          if (dist < best_d) { best_d = dist; best = &tr; }
+          if (dist < best_d) {
+            best_d = dist;
+            best = &tr;
+          }
         }
         double dd = 0.05;
         for (const auto& det : r.detections) dd = std::min(dd, (det.center - p).norm());
-        if (dd < 0.05) { det_sq += dd * dd; ++det_n; }
-        if (!best) { ++res.missed; continue; }
+        if (dd < 0.05) {
+          det_sq += dd * dd;
+          ++det_n;
+        }
+        if (!best) {
+          ++res.missed;
+          continue;
+        }
         pos_sq += best_d * best_d;
         res.position_max_m = std::max(res.position_max_m, best_d);
         if (best->hits >= 10) {
@@ -190,7 +205,8 @@ RenderCost measure_render_cost(const sim::CameraRigConfig& rig_config, bool rgb,
     std::vector<sim::CameraImages> imgs;
     for (int k = 0; k < frames + 3; ++k) {
       for (int b = 0; b < 3; ++b)
-        sim::set_ball_state(m, d, b, Eigen::Vector3d(0.3 + 0.1 * b, 0.05 * std::sin(0.1 * k), 1.0 + 0.01 * k));
+        sim::set_ball_state(m, d, b,
+                            Eigen::Vector3d(0.3 + 0.1 * b, 0.05 * std::sin(0.1 * k), 1.0 + 0.01 * k));
       mj_forward(m, d);
       rig.render(d, k * 16667, imgs);
       if (k < 3) continue;  // warm-up (first frames compile shaders, fault pages in)

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "sim/cameras/camera_config.hpp"
 #include "daemon/perception/perception.hpp"
+#include "sim/cameras/camera_config.hpp"
 
 namespace juggler::perception {
 
@@ -16,8 +16,8 @@ namespace juggler::perception {
 struct Flight {
   double t0_s = 0, t1_s = 1;
   Eigen::Vector3d p0{0, 0, 1}, v0{0, 0, 0};
-  Eigen::Vector3d at(double t_s) const;       //!< [m] position
-  Eigen::Vector3d vel_at(double t_s) const;   //!< [m/s] velocity
+  Eigen::Vector3d at(double t_s) const;      //!< [m] position
+  Eigen::Vector3d vel_at(double t_s) const;  //!< [m/s] velocity
 };
 
 //! `volleys` volleys of `num_balls` balls thrown across each other through the cameras' view (seeded).
@@ -26,27 +26,29 @@ std::vector<std::vector<Flight>> crossing_volleys(int volleys, int num_balls, un
 //! Figures of a run.
 struct RunResult {
   int frame_sets = 0;
-  int samples = 0;                 //!< (ball, frame set) pairs scored
-  int missed = 0;                  //!< of them with no confirmed track near the ball
-  double position_rms_m = 0;       //!< tracks vs truth
-  double detection_rms_m = 0;      //!< raw fused sphere fits vs truth
-  double velocity_rms_mps = 0;     //!< tracks vs truth, after 10 frame sets of a track
+  int samples = 0;              //!< (ball, frame set) pairs scored
+  int missed = 0;               //!< of them with no confirmed track near the ball
+  double position_rms_m = 0;    //!< tracks vs truth
+  double detection_rms_m = 0;   //!< raw fused sphere fits vs truth
+  double velocity_rms_mps = 0;  //!< tracks vs truth, after 10 frame sets of a track
   double position_max_m = 0;
-  int identity_swaps = 0;          //!< a ball's track id changed within a flight
-  double latency_p50_ms = 0, latency_p99_ms = 0, latency_max_ms = 0;  //!< decode + pipeline per frame set (wall)
-  double cpu_p50_ms = 0, cpu_p99_ms = 0;  //!< the same as thread CPU time (what a loaded machine's preemption hides)
-  double render_ms_per_camera = 0; //!< [ms] GL draw + read back
-  double post_ms_per_camera = 0;   //!< [ms] labels, linearisation, noise
+  int identity_swaps = 0;  //!< a ball's track id changed within a flight
+  double latency_p50_ms = 0, latency_p99_ms = 0,
+         latency_max_ms = 0;  //!< decode + pipeline per frame set (wall)
+  double cpu_p50_ms = 0,
+         cpu_p99_ms = 0;  //!< the same as thread CPU time (what a loaded machine's preemption hides)
+  double render_ms_per_camera = 0;  //!< [ms] GL draw + read back
+  double post_ms_per_camera = 0;    //!< [ms] labels, linearisation, noise
 };
 
 //! Run options.
 struct RunOptions {
-  bool noise = false;              //!< depth noise of the camera config
+  bool noise = false;  //!< depth noise of the camera config
   int volleys = 3;
   int num_balls = 3;
   unsigned seed = 1;
   double rate_hz = 60;
-  double warmup_s = 0.1;           //!< [s] of a flight not scored (track confirmation)
+  double warmup_s = 0.1;  //!< [s] of a flight not scored (track confirmation)
 };
 
 //! Renders, encodes, decodes and tracks a run; cameras and perception from the given configs.

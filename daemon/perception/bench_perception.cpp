@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   app.add_option("--config", config, "cameras + perception config")->check(CLI::ExistingFile);
   app.add_option("--volleys", volleys, "volleys of three balls (1 s each)")->check(CLI::Range(1, 100));
   app.add_option("--seed", seed, "throw randomisation seed");
-  app.add_option("--render-frames", render_frames, "frames per render-cost figure")->check(CLI::Range(1, 10000));
+  app.add_option("--render-frames", render_frames, "frames per render-cost figure")
+      ->check(CLI::Range(1, 10000));
   CLI11_PARSE(app, argc, argv);
   try {
     const ConfigNode root = ConfigNode::load_file(config);
@@ -35,8 +36,8 @@ int main(int argc, char** argv) {
     out["depth_format"] = rig.depth_format == sim::DepthFormat::kUint16Mm ? "uint16_mm" : "float32_m";
     if (!json)
       std::printf("%-8s %9s %9s %9s %9s %8s %5s %7s %7s %7s %7s %7s %9s %9s\n", "noise", "pos_rms", "pos_max",
-                  "det_rms", "vel_rms", "missed", "swaps", "lat_p50", "lat_p99", "lat_max", "cpu_p50", "cpu_p99",
-                  "render/c", "post/c");
+                  "det_rms", "vel_rms", "missed", "swaps", "lat_p50", "lat_p99", "lat_max", "cpu_p50",
+                  "cpu_p99", "render/c", "post/c");
     for (bool noise : {false, true}) {
       perception::RunOptions opt;
       opt.noise = noise;
@@ -62,27 +63,32 @@ int main(int argc, char** argv) {
                            {"target_position_rms_mm", noise ? 5.0 : 2.0},
                            {"target_latency_ms", 3.0}};
       if (!json)
-        std::printf("%-8s %6.2f mm %6.2f mm %6.2f mm %5.3f m/s %4d/%-4d %4d %5.2fms %5.2fms %5.2fms %5.2fms %5.2fms "
-                    "%6.2f ms %6.2f ms\n",
-                    name, r.position_rms_m * 1e3, r.position_max_m * 1e3, r.detection_rms_m * 1e3,
-                    r.velocity_rms_mps, r.missed, r.samples, r.identity_swaps, r.latency_p50_ms, r.latency_p99_ms,
-                    r.latency_max_ms, r.cpu_p50_ms, r.cpu_p99_ms, r.render_ms_per_camera, r.post_ms_per_camera);
+        std::printf(
+            "%-8s %6.2f mm %6.2f mm %6.2f mm %5.3f m/s %4d/%-4d %4d %5.2fms %5.2fms %5.2fms %5.2fms %5.2fms "
+            "%6.2f ms %6.2f ms\n",
+            name, r.position_rms_m * 1e3, r.position_max_m * 1e3, r.detection_rms_m * 1e3, r.velocity_rms_mps,
+            r.missed, r.samples, r.identity_swaps, r.latency_p50_ms, r.latency_p99_ms, r.latency_max_ms,
+            r.cpu_p50_ms, r.cpu_p99_ms, r.render_ms_per_camera, r.post_ms_per_camera);
     }
-    if (!json) std::printf("\nrender cost per camera at %dx%d (mean of %d frames):\n", rig.cameras[0].width,
-                           rig.cameras[0].height, render_frames);
+    if (!json)
+      std::printf("\nrender cost per camera at %dx%d (mean of %d frames):\n", rig.cameras[0].width,
+                  rig.cameras[0].height, render_frames);
     for (bool rgb : {false, true})
       for (bool noise : {false, true}) {
         const auto c = perception::measure_render_cost(rig, rgb, noise, render_frames);
-        const std::string key = std::string(rgb ? "depth_label_rgb" : "depth_label") + (noise ? "_noise" : "");
-        out["render_cost_ms_per_camera"][key] = {{"render", c.render_ms}, {"post", c.post_ms},
-                                                 {"total", c.render_ms + c.post_ms}};
+        const std::string key =
+            std::string(rgb ? "depth_label_rgb" : "depth_label") + (noise ? "_noise" : "");
+        out["render_cost_ms_per_camera"][key] = {
+            {"render", c.render_ms}, {"post", c.post_ms}, {"total", c.render_ms + c.post_ms}};
         if (!json)
-          std::printf("  %-22s render %5.2f ms + post %5.2f ms = %5.2f ms\n", key.c_str(), c.render_ms, c.post_ms,
-                      c.render_ms + c.post_ms);
+          std::printf("  %-22s render %5.2f ms + post %5.2f ms = %5.2f ms\n", key.c_str(), c.render_ms,
+                      c.post_ms, c.render_ms + c.post_ms);
       }
-    if (json) std::cout << out.dump() << std::endl;
+    if (json)
+      std::cout << out.dump() << std::endl;
     else
-      std::printf("targets: pos_rms <= 2 mm (no noise), <= 5 mm (default noise); latency <= 3 ms per set; 0 swaps\n");
+      std::printf(
+          "targets: pos_rms <= 2 mm (no noise), <= 5 mm (default noise); latency <= 3 ms per set; 0 swaps\n");
   } catch (const std::exception& e) {
     std::cerr << "juggler-bench-perception: " << e.what() << std::endl;
     return 1;

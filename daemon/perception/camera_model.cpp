@@ -4,8 +4,8 @@
 
 namespace juggler::perception {
 
-CameraModel camera_from_lookat(const std::string& name, const Eigen::Vector3d& pos, const Eigen::Vector3d& lookat,
-                               double fovy_deg, int width, int height) {
+CameraModel camera_from_lookat(const std::string& name, const Eigen::Vector3d& pos,
+                               const Eigen::Vector3d& lookat, double fovy_deg, int width, int height) {
   CameraModel c;
   c.name = name;
   c.width = width;

@@ -48,7 +48,10 @@ void frame_candidates(const CameraFrame& f, const CameraModel& cam, const Detect
       if (!(z[u] < prm.max_depth_m)) continue;
       const Eigen::Vector3d p = cam.back_project(u, v, z[u]);
       ++timing.points;
-      if (excluded(p, boxes)) { ++timing.removed; continue; }
+      if (excluded(p, boxes)) {
+        ++timing.removed;
+        continue;
+      }
       blobs[l[u]].push_back(p);
     }
   }
@@ -79,9 +82,10 @@ void frame_candidates(const CameraFrame& f, const CameraModel& cam, const Detect
 
 }  // namespace
 
-std::vector<BallDetection> detect_balls(const std::vector<CameraFrame>& frames, const std::vector<CameraModel>& cams,
-                                        const DetectorParams& prm, const std::vector<ExclusionBox>& boxes,
-                                        std::mt19937& rng, DetectorTiming* timing) {
+std::vector<BallDetection> detect_balls(const std::vector<CameraFrame>& frames,
+                                        const std::vector<CameraModel>& cams, const DetectorParams& prm,
+                                        const std::vector<ExclusionBox>& boxes, std::mt19937& rng,
+                                        DetectorTiming* timing) {
   DetectorTiming t;
   std::vector<Candidate> cand;
   for (const auto& f : frames) {
@@ -103,8 +107,14 @@ std::vector<BallDetection> detect_balls(const std::vector<CameraFrame>& frames, 
   for (auto& c : cand) {
     Group* g = nullptr;
     for (auto& h : groups)
-      if ((h.mean() - c.center).norm() < prm.merge_distance_m) { g = &h; break; }
-    if (!g) { groups.emplace_back(); g = &groups.back(); }
+      if ((h.mean() - c.center).norm() < prm.merge_distance_m) {
+        g = &h;
+        break;
+      }
+    if (!g) {
+      groups.emplace_back();
+      g = &groups.back();
+    }
     const int w = static_cast<int>(c.points.size());
     g->sum += w * c.center;
     g->weight += w;
@@ -115,9 +125,10 @@ std::vector<BallDetection> detect_balls(const std::vector<CameraFrame>& frames, 
   }
   std::vector<BallDetection> out;
   for (const auto& g : groups) {
-    // With depth noise, each point weighs by its inverse variance (sigma grows as z^2: a camera 1.9 m away has 3.8
-    // times the variance per pixel of one at 1.4 m, where a ball near the hand is seen from), and the covariance
-    // is (J^T W J)^-1 or, if the residuals are larger than the noise, scaled up to them (refine_sphere).
+    // With depth noise, each point weighs by its inverse variance (sigma grows as z^2: a camera 1.9 m away
+    // has 3.8 times the variance per pixel of one at 1.4 m, where a ball near the hand is seen from), and the
+    // covariance is (J^T W J)^-1 or, if the residuals are larger than the noise, scaled up to them
+    // (refine_sphere).
     const bool weighted = prm.depth_sigma_coeff_per_m > 0;
     SphereFit fit = refine_sphere(g.points, {}, g.mean(), prm.fit, weighted ? &g.var : nullptr);
     if (!fit.ok) continue;
@@ -126,8 +137,8 @@ std::vector<BallDetection> detect_balls(const std::vector<CameraFrame>& frames, 
     d.covariance = fit.covariance;
     // Unweighted: the covariance is sigma^2 (J^T J)^-1 with sigma from the residuals (or the floor).
     const int n = fit.num_inliers;
-    const double s2_fit = std::max(prm.fit.min_sigma_m * prm.fit.min_sigma_m,
-                                   fit.rms_m * fit.rms_m * n / std::max(1, n - 3));
+    const double s2_fit =
+        std::max(prm.fit.min_sigma_m * prm.fit.min_sigma_m, fit.rms_m * fit.rms_m * n / std::max(1, n - 3));
     const double s2_noise = g.points.empty() ? 0 : g.depth_var_sum / static_cast<double>(g.points.size());
     if (!weighted && s2_noise > s2_fit) d.covariance *= s2_noise / s2_fit;
     d.num_points = fit.num_inliers;

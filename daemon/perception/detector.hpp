@@ -15,8 +15,8 @@ namespace juggler::perception {
 
 //! One camera's decoded frame: depth [m] (CV_32FC1, 0 = missing) and the ball mask (CV_8UC1, 255 = ball).
 struct CameraFrame {
-  int camera = -1;           //!< index into the camera models
-  std::int64_t utime = 0;    //!< [us] capture time
+  int camera = -1;         //!< index into the camera models
+  std::int64_t utime = 0;  //!< [us] capture time
   cv::Mat depth_m;
   cv::Mat mask;
 };
@@ -35,9 +35,9 @@ struct ExclusionBox {
 struct BallDetection {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();          //!< [m] world
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  //!< [m^2]
-  int num_points = 0;     //!< inliers of the fused fit
-  int num_cameras = 0;    //!< cameras that contributed
-  double rms_m = 0;       //!< [m] fit residual
+  int num_points = 0;                                        //!< inliers of the fused fit
+  int num_cameras = 0;                                       //!< cameras that contributed
+  double rms_m = 0;                                          //!< [m] fit residual
 };
 
 //! Detector parameters.
@@ -54,16 +54,17 @@ struct DetectorParams {
 
 //! Timing of one detect() call.
 struct DetectorTiming {
-  int points = 0;        //!< back-projected ball points, all cameras
-  int removed = 0;       //!< of them inside an exclusion box
+  int points = 0;   //!< back-projected ball points, all cameras
+  int removed = 0;  //!< of them inside an exclusion box
 };
 
 //! Back-projects the masked pixels of one frame into world points [m].
 Points frame_points(const CameraFrame& f, const CameraModel& cam, double max_depth_m);
 
 //! Detections from frames of different cameras taken at the same instant.
-std::vector<BallDetection> detect_balls(const std::vector<CameraFrame>& frames, const std::vector<CameraModel>& cams,
-                                        const DetectorParams& params, const std::vector<ExclusionBox>& exclusions,
-                                        std::mt19937& rng, DetectorTiming* timing = nullptr);
+std::vector<BallDetection> detect_balls(const std::vector<CameraFrame>& frames,
+                                        const std::vector<CameraModel>& cams, const DetectorParams& params,
+                                        const std::vector<ExclusionBox>& exclusions, std::mt19937& rng,
+                                        DetectorTiming* timing = nullptr);
 
 }  // namespace juggler::perception

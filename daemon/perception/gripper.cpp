@@ -4,18 +4,21 @@
 
 namespace juggler::perception {
 
-std::vector<ExclusionBox> gripper_boxes(const GripperDescription& g, const Eigen::Isometry3d& world_from_grasp,
-                                        double opening_mm, double margin_m) {
+std::vector<ExclusionBox> gripper_boxes(const GripperDescription& g,
+                                        const Eigen::Isometry3d& world_from_grasp, double opening_mm,
+                                        double margin_m) {
   const Eigen::Vector3d grasp = g.grasp_point;  // flange frame
   std::vector<ExclusionBox> boxes;
   ExclusionBox body;
-  body.world_from_box = world_from_grasp * Eigen::Translation3d(Eigen::Vector3d(0, 0, g.body_half_size.z()) - grasp);
+  body.world_from_box =
+      world_from_grasp * Eigen::Translation3d(Eigen::Vector3d(0, 0, g.body_half_size.z()) - grasp);
   body.half_size_m = g.body_half_size + Eigen::Vector3d::Constant(margin_m);
   boxes.push_back(body);
   const double half_open = 0.5e-3 * opening_mm;
   for (int side : {-1, 1}) {
     ExclusionBox f;
-    const Eigen::Vector3d c(side * (half_open + g.finger_half_size.x()), 0, g.finger_base_z + g.finger_half_size.z());
+    const Eigen::Vector3d c(side * (half_open + g.finger_half_size.x()), 0,
+                            g.finger_base_z + g.finger_half_size.z());
     f.world_from_box = world_from_grasp * Eigen::Translation3d(c - grasp);
     f.half_size_m = g.finger_half_size + Eigen::Vector3d::Constant(margin_m);
     boxes.push_back(f);
@@ -23,9 +26,9 @@ std::vector<ExclusionBox> gripper_boxes(const GripperDescription& g, const Eigen
   return boxes;
 }
 
-GripperState gripper_state(const Eigen::Isometry3d& world_from_grasp, const Eigen::Matrix<double, 6, 1>& grasp_twist,
-                           double opening_mm, double force_n, double ball_radius_m, double tol_mm,
-                           double min_force_n) {
+GripperState gripper_state(const Eigen::Isometry3d& world_from_grasp,
+                           const Eigen::Matrix<double, 6, 1>& grasp_twist, double opening_mm, double force_n,
+                           double ball_radius_m, double tol_mm, double min_force_n) {
   GripperState s;
   s.valid = true;
   s.holding = std::abs(opening_mm - 2000.0 * ball_radius_m) < tol_mm && std::abs(force_n) >= min_force_n;

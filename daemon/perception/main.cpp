@@ -1,9 +1,6 @@
 // juggler-perception: CAMERA_<name> image arrays in, BALL_STATE (per frame set) and PERCEPTION_STATUS (10 Hz)
 // out. Uses IIWA_STATUS and SCHUNK_WSG_STATUS, when present, to remove the gripper's points and to know a
 // held ball. Bad input is counted and reported on the status; the process carries on with the cameras it has.
-#include <juggler/iiwa_status_t.hpp>
-#include <juggler/lockstep_ack_t.hpp>
-#include <juggler/schunk_wsg_status_t.hpp>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -12,18 +9,20 @@
 #include <csignal>
 #include <cstdlib>
 #include <deque>
+#include <juggler/iiwa_status_t.hpp>
+#include <juggler/lockstep_ack_t.hpp>
+#include <juggler/schunk_wsg_status_t.hpp>
 #include <lcm/lcm-cpp.hpp>
-
-#include "daemon/bus/checked_subscriptions.hpp"
 #include <memory>
 #include <optional>
 
-#include "daemon/perception/gripper.hpp"
+#include "daemon/bus/checked_subscriptions.hpp"
 #include "daemon/common/gripper_driver.hpp"
-#include "daemon/perception/perception.hpp"
-#include "daemon/common/robot_kdl.hpp"
-#include "daemon/perception/translate.hpp"
 #include "daemon/common/lcm_url.hpp"
+#include "daemon/common/robot_kdl.hpp"
+#include "daemon/perception/gripper.hpp"
+#include "daemon/perception/perception.hpp"
+#include "daemon/perception/translate.hpp"
 
 using namespace juggler;
 using namespace juggler::perception;
@@ -35,8 +34,8 @@ void on_signal(int) { g_stop = 1; }
 
 class Node {
  public:
-  Node(lcm::LCM& lcm, const PerceptionConfig& cfg, std::optional<RobotDescription> robot, std::string participant,
-       GripperDriverConfig wsg)
+  Node(lcm::LCM& lcm, const PerceptionConfig& cfg, std::optional<RobotDescription> robot,
+       std::string participant, GripperDriverConfig wsg)
       : lcm_(lcm),
         participant_(std::move(participant)),
         wsg_(wsg),
@@ -50,7 +49,8 @@ class Node {
     try {
       const std::string name = channel.substr(7);  // after "CAMERA_"
       const auto& cams = pipe_.config().cameras;
-      const auto it = std::find_if(cams.begin(), cams.end(), [&](const CameraModel& c) { return c.name == name; });
+      const auto it =
+          std::find_if(cams.begin(), cams.end(), [&](const CameraModel& c) { return c.name == name; });
       if (it == cams.end()) {
         note("ignoring " + channel + ": no such camera in the config");
         return;
@@ -128,7 +128,8 @@ class Node {
     for (int i = 0; i < static_cast<int>(pipe_.config().cameras.size()); ++i)
       if (!frames_.camera_ok(i, newest_utime_))
         msg = "camera " + pipe_.config().cameras[i].name + " not ok; " + msg;
-    const auto s = to_status(pipe_.config().cameras, frames_, newest_utime_, pipe_.tracker().num_confirmed(), ls, msg);
+    const auto s =
+        to_status(pipe_.config().cameras, frames_, newest_utime_, pipe_.tracker().num_confirmed(), ls, msg);
     lcm_.publish("PERCEPTION_STATUS", &s);
   }
 
@@ -137,7 +138,8 @@ class Node {
     std::vector<ExclusionBox> boxes;
     GripperState grip;
     if (robot_ && have_arm_ && have_wsg_) {
-      if (pipe_.config().remove_gripper_points) boxes = gripper_boxes(robot_->gripper, grasp_pose_, opening_mm_);
+      if (pipe_.config().remove_gripper_points)
+        boxes = gripper_boxes(robot_->gripper, grasp_pose_, opening_mm_);
       const auto& c = pipe_.config();
       grip = gripper_state(grasp_pose_, grasp_twist_, opening_mm_, force_n_, c.ball_radius_m,
                            c.gripper_ball_width_tol_mm, c.gripper_min_force_n);
@@ -185,22 +187,30 @@ int main(int argc, char** argv) {
   double noise = -1;
   std::string cell_config;
   app.add_option("--config", config, "cameras + perception config (YAML)");
-  app.add_option("--cell-config", cell_config,
-                 "the cell's configuration (configs/controller.yaml or configs/cells/<cell>.yaml): its section "
-                 "gripper says how SCHUNK_WSG_STATUS reports the opening (default: finger gap)");
-  app.add_option("--robot", robot, "robot description for the gripper (iiwa7, iiwa14, a .yaml path, or none)");
-  app.add_option("--lcm-url", url, "LCM URL (default: $LCM_DEFAULT_URL or LCM's default group; udpm gets a 4 MB receive buffer)");
+  app.add_option(
+      "--cell-config", cell_config,
+      "the cell's configuration (configs/controller.yaml or configs/cells/<cell>.yaml): its section "
+      "gripper says how SCHUNK_WSG_STATUS reports the opening (default: finger gap)");
+  app.add_option("--robot", robot,
+                 "robot description for the gripper (iiwa7, iiwa14, a .yaml path, or none)");
+  app.add_option(
+      "--lcm-url", url,
+      "LCM URL (default: $LCM_DEFAULT_URL or LCM's default group; udpm gets a 4 MB receive buffer)");
   app.add_option("--segmentation", segmentation, "override perception.segmentation: label or color")
       ->check(CLI::IsMember({"label", "color"}));
   app.add_option("--status-hz", status_hz, "PERCEPTION_STATUS rate [Hz]")->check(CLI::Range(0.1, 1000.0));
-  app.add_option("--lockstep-participant", participant,
-                 "answer each IIWA_STATUS with LOCKSTEP_ACK under this name (juggler-sim --participants NAME)");
+  app.add_option(
+      "--lockstep-participant", participant,
+      "answer each IIWA_STATUS with LOCKSTEP_ACK under this name (juggler-sim --participants NAME)");
   std::string lockstep_url;
-  app.add_option("--lockstep-lcm-url", lockstep_url,
-                 "the lab bus for LOCKSTEP_ACK, joined only with --lockstep-participant (default: --lcm-url)");
-  app.add_option("--noise", noise,
-                 "depth noise scale the cameras carry (0: noiseless; 1: the default model); scales the sphere "
-                 "fit's inlier threshold (not below 3 mm) and the depth noise assumed in the detections' covariance")->check(CLI::Range(0.0, 10.0));
+  app.add_option(
+      "--lockstep-lcm-url", lockstep_url,
+      "the lab bus for LOCKSTEP_ACK, joined only with --lockstep-participant (default: --lcm-url)");
+  app.add_option(
+         "--noise", noise,
+         "depth noise scale the cameras carry (0: noiseless; 1: the default model); scales the sphere "
+         "fit's inlier threshold (not below 3 mm) and the depth noise assumed in the detections' covariance")
+      ->check(CLI::Range(0.0, 10.0));
   CLI11_PARSE(app, argc, argv);
 
   PerceptionConfig cfg;
@@ -242,7 +252,8 @@ int main(int argc, char** argv) {
   // Malformed robot status is counted and dropped, never decoded into the pipeline (daemon/bus).
   juggler::bus::CheckedSubscriptions subs(lcm);
   subs.add<juggler::iiwa_status_t>(
-      "IIWA_STATUS", [&](const juggler::iiwa_status_t& m, const std::string& ch) { node.on_iiwa(nullptr, ch, &m); }, 1);
+      "IIWA_STATUS",
+      [&](const juggler::iiwa_status_t& m, const std::string& ch) { node.on_iiwa(nullptr, ch, &m); }, 1);
   subs.add<juggler::schunk_wsg_status_t>(
       "SCHUNK_WSG_STATUS",
       [&](const juggler::schunk_wsg_status_t& m, const std::string& ch) { node.on_wsg(nullptr, ch, &m); }, 1);

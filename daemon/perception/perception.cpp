@@ -14,13 +14,16 @@ PerceptionConfig load_perception_config(const ConfigNode& root) {
   }
   if (!root.has("perception")) return c;
   const ConfigNode p = root["perception"];
-  p.check_keys({"segmentation", "ball_label", "hsv", "open_px", "erode_px", "ball_radius_m", "camera_timeout_s",
-                "gripper_ball_width_tol_mm", "gripper_min_force_n", "remove_gripper_points", "fit", "tracker", "seed", "merge_distance_m",
-                "min_blob_pixels"});
+  p.check_keys({"segmentation", "ball_label", "hsv", "open_px", "erode_px", "ball_radius_m",
+                "camera_timeout_s", "gripper_ball_width_tol_mm", "gripper_min_force_n",
+                "remove_gripper_points", "fit", "tracker", "seed", "merge_distance_m", "min_blob_pixels"});
   const std::string seg = p.get("segmentation", "label");
-  if (seg == "label") c.segmentation = Segmentation::kLabel;
-  else if (seg == "color") c.segmentation = Segmentation::kColor;
-  else p["segmentation"].fail("expected label or color, got '" + seg + "'");
+  if (seg == "label")
+    c.segmentation = Segmentation::kLabel;
+  else if (seg == "color")
+    c.segmentation = Segmentation::kColor;
+  else
+    p["segmentation"].fail("expected label or color, got '" + seg + "'");
   c.ball_label = p.get("ball_label", c.ball_label);
   if (p.has("hsv")) {
     const ConfigNode h = p["hsv"];
@@ -39,7 +42,8 @@ PerceptionConfig load_perception_config(const ConfigNode& root) {
   c.open_px = p.get("open_px", c.open_px);
   c.erode_px = p.get("erode_px", c.erode_px);
   c.ball_radius_m = p.get("ball_radius_m", c.ball_radius_m);
-  if (!(c.ball_radius_m > 0.001 && c.ball_radius_m < 0.5)) p["ball_radius_m"].fail("must be in (0.001, 0.5) m");
+  if (!(c.ball_radius_m > 0.001 && c.ball_radius_m < 0.5))
+    p["ball_radius_m"].fail("must be in (0.001, 0.5) m");
   c.camera_timeout_s = p.get("camera_timeout_s", c.camera_timeout_s);
   if (!(c.camera_timeout_s > 0)) p["camera_timeout_s"].fail("must be > 0");
   c.gripper_ball_width_tol_mm = p.get("gripper_ball_width_tol_mm", c.gripper_ball_width_tol_mm);
@@ -91,7 +95,8 @@ PerceptionConfig load_perception_config(const ConfigNode& root) {
   return c;
 }
 
-Pipeline::Pipeline(PerceptionConfig config) : cfg_(std::move(config)), tracker_(cfg_.tracker), rng_(cfg_.seed) {}
+Pipeline::Pipeline(PerceptionConfig config)
+    : cfg_(std::move(config)), tracker_(cfg_.tracker), rng_(cfg_.seed) {}
 
 cv::Mat Pipeline::mask(const DecodedFrame& f) const {
   cv::Mat m;

@@ -5,8 +5,8 @@
 
 namespace juggler::perception {
 
-bool sphere_centers_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, double r,
-                            Eigen::Vector3d& c1, Eigen::Vector3d& c2) {
+bool sphere_centers_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                            double r, Eigen::Vector3d& c1, Eigen::Vector3d& c2) {
   const Eigen::Vector3d u = b - a, v = c - a, n = u.cross(v);
   const double n2 = n.squaredNorm();
   if (n2 < 1e-14) return false;  // (nearly) collinear

@@ -68,7 +68,10 @@ void BallTracker::hold(std::int64_t utime, const GripperState& grip, bool create
     double best = prm_.held_radius_m;
     for (auto it = tracks_.begin(); it != tracks_.end(); ++it) {
       const double d = (it->x.head<3>() - grip.grasp_point_m).norm();
-      if (d < best) { best = d; held = it; }
+      if (d < best) {
+        best = d;
+        held = it;
+      }
     }
   }
   if (held == tracks_.end()) {
@@ -107,7 +110,8 @@ void BallTracker::release_all() {
   for (auto& t : tracks_) {
     if (!t.held) continue;
     // Released: the flight starts from the last grasp state, the position roughly known (where the ball was
-    // seen in the hand), the velocity only roughly (the hand's, when the grip was seen to open), uncorrelated.
+    // seen in the hand), the velocity only roughly (the hand's, when the grip was seen to open),
+    // uncorrelated.
     t.held = false;
     t.P.topLeftCorner<3, 3>() =
         prm_.release_position_sigma_m * prm_.release_position_sigma_m * Eigen::Matrix3d::Identity();
@@ -119,10 +123,12 @@ void BallTracker::release_all() {
 }
 
 int BallTracker::num_confirmed() const {
-  return static_cast<int>(std::count_if(tracks_.begin(), tracks_.end(), [](const Track& t) { return t.confirmed; }));
+  return static_cast<int>(
+      std::count_if(tracks_.begin(), tracks_.end(), [](const Track& t) { return t.confirmed; }));
 }
 
-void BallTracker::update(std::int64_t utime, const std::vector<BallDetection>& dets, const GripperState& grip) {
+void BallTracker::update(std::int64_t utime, const std::vector<BallDetection>& dets,
+                         const GripperState& grip) {
   if (!grip.valid || !grip.holding) release_all();
   for (auto& t : tracks_) {
     predict(t, utime);
@@ -178,7 +184,10 @@ void BallTracker::update(std::int64_t utime, const std::vector<BallDetection>& d
     double best_d = prm_.reacquire_dv_mps * gap_s;
     for (int j = 0; j < static_cast<int>(dets.size()); ++j) {
       const double d = (dets[j].center - t.x.head<3>()).norm();
-      if (!det_used[j] && d < best_d) { best_d = d; best = j; }
+      if (!det_used[j] && d < best_d) {
+        best_d = d;
+        best = j;
+      }
     }
     if (best < 0) continue;
     track_used[i] = det_used[best] = 1;
@@ -197,11 +206,12 @@ void BallTracker::update(std::int64_t utime, const std::vector<BallDetection>& d
                                  return age_s > (t.confirmed ? prm_.max_coast_s : 0.05);
                                }),
                 tracks_.end());
-  // A detection nearer a confirmed ball detected in this set than two balls' centres can be (2 r, less a margin
-  // for the fits) is that ball seen twice (a stray partial fit of one camera), not another one.
+  // A detection nearer a confirmed ball detected in this set than two balls' centres can be (2 r, less a
+  // margin for the fits) is that ball seen twice (a stray partial fit of one camera), not another one.
   auto duplicate = [&](const BallDetection& d) {
     for (const auto& t : tracks_)
-      if (t.confirmed && t.last_meas_utime == utime && (t.x.head<3>() - d.center).norm() < 1.8 * prm_.ball_radius_m)
+      if (t.confirmed && t.last_meas_utime == utime &&
+          (t.x.head<3>() - d.center).norm() < 1.8 * prm_.ball_radius_m)
         return true;
     return false;
   };
@@ -224,8 +234,8 @@ void BallTracker::start(Track& t, std::int64_t utime, const BallDetection& d) co
   t.x.tail<3>().setZero();
   t.P.setZero();
   t.P.topLeftCorner<3, 3>() = measurement_cov(d, prm_.min_meas_sigma_m);
-  t.P.bottomRightCorner<3, 3>() = prm_.init_velocity_sigma_mps * prm_.init_velocity_sigma_mps *
-                                  Eigen::Matrix3d::Identity();
+  t.P.bottomRightCorner<3, 3>() =
+      prm_.init_velocity_sigma_mps * prm_.init_velocity_sigma_mps * Eigen::Matrix3d::Identity();
 }
 
 }  // namespace juggler::perception

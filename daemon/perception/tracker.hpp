@@ -22,11 +22,11 @@ struct TrackerParams {
   double min_meas_sigma_m = 0.0007;  //!< [m] floor of the measurement sigma per axis
   double gate_chi2 = 25.0;           //!< Mahalanobis gate (3 dof) for association
   double gate_distance_m = 0.2;      //!< [m] and a Euclidean gate
-  double reacquire_dv_mps = 6.0;      //!< [m/s] a ball off its gate within this velocity change of its prediction
-                                      //!< (times the time since it was seen) is re-found (a bounce) ...
-  double reacquire_max_gap_s = 0.1;   //!< [s] ... if it was seen this recently
-  int confirm_hits = 3;              //!< detections before a track is published
-  double max_coast_s = 0.3;          //!< [s] without detections before a free track is dropped
+  double reacquire_dv_mps = 6.0;  //!< [m/s] a ball off its gate within this velocity change of its prediction
+                                  //!< (times the time since it was seen) is re-found (a bounce) ...
+  double reacquire_max_gap_s = 0.1;      //!< [s] ... if it was seen this recently
+  int confirm_hits = 3;                  //!< detections before a track is published
+  double max_coast_s = 0.3;              //!< [s] without detections before a free track is dropped
   double init_velocity_sigma_mps = 4.0;  //!< [m/s] of a new track
   //! [m/s] velocity sigma of a ball when the gripper lets it go: the hand's velocity when the grip is seen
   //! to open is not the ball's when the pads let go (the hand is still throwing), so the flight's first
@@ -47,29 +47,29 @@ struct TrackerParams {
 
 //! What perception knows of the gripper (from the robot's status), optional.
 struct GripperState {
-  bool valid = false;     //!< false: no robot state, held logic off
-  bool holding = false;   //!< closed at a width that fits a ball
-  Eigen::Vector3d grasp_point_m = Eigen::Vector3d::Zero();     //!< [m] world
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();      //!< world from grasp frame
-  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();      //!< [m/s] of the grasp point
+  bool valid = false;                                              //!< false: no robot state, held logic off
+  bool holding = false;                                            //!< closed at a width that fits a ball
+  Eigen::Vector3d grasp_point_m = Eigen::Vector3d::Zero();         //!< [m] world
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();          //!< world from grasp frame
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();          //!< [m/s] of the grasp point
   Eigen::Vector3d angular_velocity_rps = Eigen::Vector3d::Zero();  //!< [rad/s] of the grasp frame, world
 };
 
 //! One tracked ball.
 struct Track {
   int id = 0;
-  std::int64_t utime = 0;               //!< [us] time the state refers to
-  std::int64_t last_meas_utime = 0;     //!< [us] last associated detection
-  Vector6d x = Vector6d::Zero();        //!< position [m], velocity [m/s], world
-  Matrix6d P = Matrix6d::Identity();    //!< covariance
+  std::int64_t utime = 0;             //!< [us] time the state refers to
+  std::int64_t last_meas_utime = 0;   //!< [us] last associated detection
+  Vector6d x = Vector6d::Zero();      //!< position [m], velocity [m/s], world
+  Matrix6d P = Matrix6d::Identity();  //!< covariance
   int hits = 0;
   bool confirmed = false;
   bool held = false;
   Eigen::Vector3d held_offset = Eigen::Vector3d::Zero();  //!< [m] held: ball centre in the grasp frame (seen)
-  int held_seen = 0;                    //!< detections averaged into held_offset
-  int reacquired = 0;                   //!< times the ball was re-found off its prediction (a bounce, a touch)
-  std::uint64_t history = 0;            //!< bit i: detection i frame sets ago
-  double quality(int window) const;     //!< share of the last `window` frame sets with a detection
+  int held_seen = 0;                                      //!< detections averaged into held_offset
+  int reacquired = 0;                //!< times the ball was re-found off its prediction (a bounce, a touch)
+  std::uint64_t history = 0;         //!< bit i: detection i frame sets ago
+  double quality(int window) const;  //!< share of the last `window` frame sets with a detection
 };
 
 //! The tracker. update() is called once per frame set with that set's detections.
@@ -78,7 +78,8 @@ class BallTracker {
   explicit BallTracker(TrackerParams params = {}) : prm_(params) {}
 
   //! Advances every track to `utime` [us], associates the detections, updates, creates and drops tracks.
-  void update(std::int64_t utime, const std::vector<BallDetection>& detections, const GripperState& gripper = {});
+  void update(std::int64_t utime, const std::vector<BallDetection>& detections,
+              const GripperState& gripper = {});
   const std::vector<Track>& tracks() const { return tracks_; }  //!< all tracks (check `confirmed`)
   int num_confirmed() const;
   const TrackerParams& params() const { return prm_; }

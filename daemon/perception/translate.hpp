@@ -14,10 +14,10 @@
 namespace juggler::perception {
 
 //! Decodes one CAMERA_<name> image array for camera `index` of model `cam`: depth (UINT16 mm or FLOAT32 m),
-//! label (INT16) and RGB (UINT8) if present. Returns false with `error` naming what was wrong (empty, truncated,
-//! wrong size or type, mismatched headers); never throws on bad content.
-bool decode_image_array(const juggler::image_array_t& msg, int index, const CameraModel& cam, DecodedFrame& out,
-                        std::string& error);
+//! label (INT16) and RGB (UINT8) if present. Returns false with `error` naming what was wrong (empty,
+//! truncated, wrong size or type, mismatched headers); never throws on bad content.
+bool decode_image_array(const juggler::image_array_t& msg, int index, const CameraModel& cam,
+                        DecodedFrame& out, std::string& error);
 
 //! BALL_STATE of the confirmed tracks (source "perception").
 juggler::ball_state_t to_ball_state(const BallTracker& tracker, std::int64_t utime);

@@ -20,7 +20,9 @@ Eigen::Vector3d Arm::position(const JointVector& q) { return kin_.grasp_pose(q).
 
 Eigen::Vector3d Arm::axis(const JointVector& q) { return kin_.grasp_pose(q).linear().col(2); }
 
-Eigen::Matrix<double, 3, kNumJoints> Arm::jacobian_v(const JointVector& q) { return kin_.jacobian(q).topRows<3>(); }
+Eigen::Matrix<double, 3, kNumJoints> Arm::jacobian_v(const JointVector& q) {
+  return kin_.jacobian(q).topRows<3>();
+}
 
 Eigen::Matrix3d Arm::rotation(const JointVector& q) { return kin_.grasp_pose(q).linear(); }
 
@@ -33,7 +35,8 @@ Eigen::Vector3d Arm::velocity_product(const JointVector& q, const JointVector& q
 
 namespace {
 // weighted pseudo-inverse W J^T (J W J^T)^-1 of the translational Jacobian, W = diag(w)
-Eigen::Matrix<double, kNumJoints, 3> weighted_pinv(const Eigen::Matrix<double, 3, kNumJoints>& J, const JointVector& w) {
+Eigen::Matrix<double, kNumJoints, 3> weighted_pinv(const Eigen::Matrix<double, 3, kNumJoints>& J,
+                                                   const JointVector& w) {
   const Eigen::Matrix<double, kNumJoints, 3> WJt = w.asDiagonal() * J.transpose();
   Eigen::Matrix3d M = J * WJt;
   M.diagonal().array() += kDamping;
@@ -84,8 +87,8 @@ JointVector within_box(const Eigen::Matrix<double, kNumJoints, 3>& P, const Eige
 }
 }  // namespace
 
-JointVector Arm::contact_jerk(const JointVector& q, const JointVector& qd, const JointVector& qdd, const Eigen::Vector3d& box,
-                              const JointVector& qddd_max) {
+JointVector Arm::contact_jerk(const JointVector& q, const JointVector& qd, const JointVector& qdd,
+                              const Eigen::Vector3d& box, const JointVector& qddd_max) {
   // hand acceleration f = J(q) qdd + dJ/dt qd; its rate with zero joint jerk by central differences
   auto f = [&](const JointVector& qq, const JointVector& qqd) -> Eigen::Vector3d {
     return jacobian_v(qq) * qdd + velocity_product(qq, qqd);
@@ -96,9 +99,9 @@ JointVector Arm::contact_jerk(const JointVector& q, const JointVector& qd, const
   return within_box(P, Eigen::Vector3d::Zero(), rate, rotation(q), box, qddd_max, 0.0, nullptr);
 }
 
-JointVector Arm::contact_acceleration(const JointVector& q, const JointVector& qd, const Eigen::Vector3d& a_centre,
-                                      const Eigen::Vector3d& box, const JointVector& qdd_max, double share,
-                                      Eigen::Vector3d* a_out) {
+JointVector Arm::contact_acceleration(const JointVector& q, const JointVector& qd,
+                                      const Eigen::Vector3d& a_centre, const Eigen::Vector3d& box,
+                                      const JointVector& qdd_max, double share, Eigen::Vector3d* a_out) {
   const auto P = weighted_pinv(jacobian_v(q), qdd_max.array().square());
   return within_box(P, a_centre, velocity_product(q, qd), rotation(q), box, qdd_max, share, a_out);
 }
@@ -248,8 +251,8 @@ JointVector Arm::minmax_joint_velocity(const JointVector& q, const Eigen::Vector
   return qd;
 }
 
-IkResult Arm::solve_ik(const JointVector& q_start, const Eigen::Vector3d& p, const Eigen::Vector3d& axis_target,
-                       const JointVector& qc) {
+IkResult Arm::solve_ik(const JointVector& q_start, const Eigen::Vector3d& p,
+                       const Eigen::Vector3d& axis_target, const JointVector& qc) {
   IkResult r;
   JointVector q = q_start;
   const Eigen::Vector3d a_t = axis_target.normalized();
@@ -271,7 +274,8 @@ IkResult Arm::solve_ik(const JointVector& q_start, const Eigen::Vector3d& p, con
     const Eigen::Matrix<double, kNumJoints, 5> WAt = w_.asDiagonal() * A.transpose();
     Eigen::Matrix<double, 5, 5> M = A * WAt;
     M.diagonal().array() += lambda2;
-    const Eigen::Matrix<double, kNumJoints, 5> Ap = WAt * M.ldlt().solve(Eigen::Matrix<double, 5, 5>::Identity());
+    const Eigen::Matrix<double, kNumJoints, 5> Ap =
+        WAt * M.ldlt().solve(Eigen::Matrix<double, 5, 5>::Identity());
     const JointVector z = 0.05 * (qc - q);
     JointVector dq = Ap * b + (z - Ap * (A * z));
     const double n = dq.norm();

@@ -20,11 +20,13 @@ Matrix6d spread(const Eigen::Vector4d& sigma) {
   return P;
 }
 
-std::string BallBook::take(const std::vector<BallObservation>& obs, double now_s, bool has_clock, const HandAt& hand) {
+std::string BallBook::take(const std::vector<BallObservation>& obs, double now_s, bool has_clock,
+                           const HandAt& hand) {
   std::string rejection;
   for (const auto& b : obs) {
     const double t_s = b.utime * 1e-6;
-    if (b.held || b.p.z() >= fallen_line_z_) fallen_.erase(b.id);  // back in the hand, or up again: may fall anew
+    if (b.held || b.p.z() >= fallen_line_z_)
+      fallen_.erase(b.id);  // back in the hand, or up again: may fall anew
     if (!b.in_flight) {
       balls_.erase(b.id);
       cov_.erase(b.id);
@@ -38,8 +40,9 @@ std::string BallBook::take(const std::vector<BallObservation>& obs, double now_s
       continue;
     }
     held_.erase(b.id);
-    const auto why = check_ball_state(b.p, b.v, t_s, now_s, cfg_.max_future_s, cfg_.max_age_s, cfg_.max_ball_speed_mps,
-                                      Eigen::Vector3d::Zero(), cfg_.workspace_radius_m);
+    const auto why =
+        check_ball_state(b.p, b.v, t_s, now_s, cfg_.max_future_s, cfg_.max_age_s, cfg_.max_ball_speed_mps,
+                         Eigen::Vector3d::Zero(), cfg_.workspace_radius_m);
     if (!why.empty() && has_clock) {
       ++rejected_;
       rejection = "ball " + std::to_string(b.id) + " rejected: " + why;
@@ -49,8 +52,8 @@ std::string BallBook::take(const std::vector<BallObservation>& obs, double now_s
     measured_[b.id] = measured;
     balls_[b.id] = measured;
     cov_[b.id] = b.P;
-    // after our own throw (or a launch): combined with the flight we threw it on (a release repeats to a few mm
-    // at the catch; a track that has just left the fingers is 20-70 mm off there)
+    // after our own throw (or a launch): combined with the flight we threw it on (a release repeats to a few
+    // mm at the catch; a track that has just left the fingers is 20-70 mm off there)
     place_by_seat(b.id, measured.t0_s);
     const BallPrior* pr = prior_for(b.id, measured.t0_s);
     fused_d2_[b.id] = -1;
@@ -63,10 +66,11 @@ std::string BallBook::take(const std::vector<BallObservation>& obs, double now_s
       prior_rejected_for_ = pr->flight.t0_s;
       const Eigen::Vector3d dp = measured.p0 - pr->flight.position(measured.t0_s);
       const Eigen::Vector3d dv = measured.v0 - pr->flight.velocity(measured.t0_s);
-      spdlog::warn("ball {}: measured flight {:.0f} sigmas off the thrown one ({:.0f} {:.0f} {:.0f} mm, {:.0f} {:.0f} "
-                   "{:.0f} mm/s, {:.3f} s after the throw): taken alone",
-                   b.id, std::sqrt(fz.mahalanobis2), 1e3 * dp.x(), 1e3 * dp.y(), 1e3 * dp.z(), 1e3 * dv.x(),
-                   1e3 * dv.y(), 1e3 * dv.z(), measured.t0_s - pr->t_from_s);
+      spdlog::warn(
+          "ball {}: measured flight {:.0f} sigmas off the thrown one ({:.0f} {:.0f} {:.0f} mm, {:.0f} {:.0f} "
+          "{:.0f} mm/s, {:.3f} s after the throw): taken alone",
+          b.id, std::sqrt(fz.mahalanobis2), 1e3 * dp.x(), 1e3 * dp.y(), 1e3 * dp.z(), 1e3 * dv.x(),
+          1e3 * dv.y(), 1e3 * dv.z(), measured.t0_s - pr->t_from_s);
     }
   }
   return rejection;
@@ -77,22 +81,25 @@ void BallBook::forget_balls() {
   held_.clear();
 }
 
-// A throw's flight starts where the ball sat in the hand: moved by that seat less the usual one (SeatTracker).
+// A throw's flight starts where the ball sat in the hand: moved by that seat less the usual one
+// (SeatTracker).
 void BallBook::place_by_seat(int id, double t_s) {
   for (auto& p : priors_) {
     if (p.id != id || p.seated || t_s < p.t_from_s || t_s >= p.t_until_s) continue;
     p.seated = true;
     if (!seats_.release(id, p.t_from_s, &p.seat)) continue;
     p.flight.p0 += p.seat;
-    spdlog::info("ball {}: seat in the hand {:.1f} {:.1f} {:.1f} mm off the usual: its thrown flight moved by as much", id,
-                 1e3 * p.seat.x(), 1e3 * p.seat.y(), 1e3 * p.seat.z());
+    spdlog::info(
+        "ball {}: seat in the hand {:.1f} {:.1f} {:.1f} mm off the usual: its thrown flight moved by as much",
+        id, 1e3 * p.seat.x(), 1e3 * p.seat.y(), 1e3 * p.seat.z());
   }
 }
 
 const BallPrior* BallBook::prior_for(int id, double t_s) const {
   const BallPrior* best = nullptr;
   for (const auto& p : priors_)
-    if ((p.id == id || p.id < 0) && p.t_from_s <= t_s && t_s < p.t_until_s && (!best || p.t_from_s > best->t_from_s))
+    if ((p.id == id || p.id < 0) && p.t_from_s <= t_s && t_s < p.t_until_s &&
+        (!best || p.t_from_s > best->t_from_s))
       best = &p;
   return best;
 }
@@ -126,10 +133,12 @@ bool BallBook::next_ball(double zc, double now_s, int* id, double* t_catch_s) co
   return std::isfinite(best);
 }
 
-int BallBook::ball_in_hand(const Eigen::Vector3d& grasp, double now_s, double in_hand_m, double held_recent_s) const {
+int BallBook::ball_in_hand(const Eigen::Vector3d& grasp, double now_s, double in_hand_m,
+                           double held_recent_s) const {
   for (const auto& [id, f] : balls_)
     if ((f.position(now_s) - grasp).norm() < in_hand_m) return id;
-  // a ball the state says is held (ground truth's phase, or perception's flag: out of the flights), seen recently
+  // a ball the state says is held (ground truth's phase, or perception's flag: out of the flights), seen
+  // recently
   for (const auto& [id, f] : held_)
     if (now_s - f.t0_s < held_recent_s && (f.p0 - grasp).norm() < in_hand_m) return id;
   return -1;
@@ -139,7 +148,8 @@ std::vector<int> BallBook::take_fallen(double z_below_m, double z_band_floor_m) 
   fallen_line_z_ = z_below_m;
   std::vector<int> fallen;
   for (const auto& [id, f] : balls_)
-    if (f.p0.z() < z_below_m && f.p0.z() > z_band_floor_m && f.v0.z() < 0 && !fallen_.count(id)) fallen.push_back(id);
+    if (f.p0.z() < z_below_m && f.p0.z() > z_band_floor_m && f.v0.z() < 0 && !fallen_.count(id))
+      fallen.push_back(id);
   for (const int id : fallen) {
     balls_.erase(id);
     cov_.erase(id);

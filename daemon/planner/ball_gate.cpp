@@ -12,11 +12,13 @@ constexpr double kFarFactor = 16;  //!< beyond 16 chi2_max (4x the distance) the
 }  // namespace
 
 double predicted_position_sigma(const Matrix6d& P, double dt_s) {
-  const Eigen::Matrix3d S = P.topLeftCorner<3, 3>() + dt_s * (P.topRightCorner<3, 3>() + P.bottomLeftCorner<3, 3>()) +
+  const Eigen::Matrix3d S = P.topLeftCorner<3, 3>() +
+                            dt_s * (P.topRightCorner<3, 3>() + P.bottomLeftCorner<3, 3>()) +
                             dt_s * dt_s * P.bottomRightCorner<3, 3>();
   const Eigen::Matrix3d Ss = 0.5 * (S + S.transpose());
   if (!Ss.allFinite()) return INFINITY;
-  const double worst = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Ss, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
+  const double worst =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Ss, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
   return std::sqrt(std::max(0.0, worst));
 }
 
@@ -60,7 +62,8 @@ FusedBall fuse_with_prior(const BallFlight& measured, const Matrix6d& P_meas, co
   return out;
 }
 
-Eigen::Vector3d seat_in_hand(const Eigen::Vector3d& ball, const Eigen::Vector3d& grasp, const Eigen::Vector3d& closing_axis) {
+Eigen::Vector3d seat_in_hand(const Eigen::Vector3d& ball, const Eigen::Vector3d& grasp,
+                             const Eigen::Vector3d& closing_axis) {
   const Eigen::Vector3d d = ball - grasp;
   return d - closing_axis * closing_axis.dot(d);
 }

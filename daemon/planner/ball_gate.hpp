@@ -25,10 +25,10 @@ bool settled_for_catch(const Matrix6d& P, double t_meas_s, double t_catch_s, dou
 
 //! A measured ball state fused with what the plan in force expects of that ball.
 struct FusedBall {
-  BallFlight flight;               //!< at the measurement's time
-  Matrix6d P = Matrix6d::Zero();   //!< its covariance
-  double mahalanobis2 = 0;         //!< measurement vs prior, squared (6 dof)
-  bool used_prior = false;         //!< false: the measurement alone (exact, or too far from the prior)
+  BallFlight flight;              //!< at the measurement's time
+  Matrix6d P = Matrix6d::Zero();  //!< its covariance
+  double mahalanobis2 = 0;        //!< measurement vs prior, squared (6 dof)
+  bool used_prior = false;        //!< false: the measurement alone (exact, or too far from the prior)
 };
 
 //! The expected flight `prior` (covariance P_prior at prior.t0_s: how repeatable a release is) and a measured
@@ -40,24 +40,26 @@ struct FusedBall {
 FusedBall fuse_with_prior(const BallFlight& measured, const Matrix6d& P_meas, const BallFlight& prior,
                           const Matrix6d& P_prior, double chi2_max);
 
-//! Where a caught ball sits in the hand, learnt from perception's held ball, for the flight it is thrown on. A
-//! ball caught off the pads' centre sits off the grasp point and leaves the hand from there: its flight is that
-//! much off the planned one (perception in the loop, 53 throws: where the ball reached the catch height across
-//! the pads against where it left the fingers, correlation 0.90; perception's held ball before the release
-//! against the truth there, correlation 0.98, 1.1 mm sd). The mean seat is part of the release error that the
-//! aim correction learns (so is perception's few-mm bias on a held ball), so a throw's expected flight moves by
-//! this release's seat less the mean of the earlier releases' seats.
-//! The seat of a held ball seen at `ball` [m] in a hand whose grasp point is `grasp` and whose fingers close
-//! along `closing_axis` (unit, world): its offset from the grasp point less the part along the closing axis
-//! (the closing fingers centre the ball there; perception's held ball is a few mm off along it, where the
-//! fingers hide it). Along the pads and the gripper axis the ball stays where it was caught.
-Eigen::Vector3d seat_in_hand(const Eigen::Vector3d& ball, const Eigen::Vector3d& grasp, const Eigen::Vector3d& closing_axis);
+//! Where a caught ball sits in the hand, learnt from perception's held ball, for the flight it is thrown on.
+//! A ball caught off the pads' centre sits off the grasp point and leaves the hand from there: its flight is
+//! that much off the planned one (perception in the loop, 53 throws: where the ball reached the catch height
+//! across the pads against where it left the fingers, correlation 0.90; perception's held ball before the
+//! release against the truth there, correlation 0.98, 1.1 mm sd). The mean seat is part of the release error
+//! that the aim correction learns (so is perception's few-mm bias on a held ball), so a throw's expected
+//! flight moves by this release's seat less the mean of the earlier releases' seats. The seat of a held ball
+//! seen at `ball` [m] in a hand whose grasp point is `grasp` and whose fingers close along `closing_axis`
+//! (unit, world): its offset from the grasp point less the part along the closing axis (the closing fingers
+//! centre the ball there; perception's held ball is a few mm off along it, where the fingers hide it). Along
+//! the pads and the gripper axis the ball stays where it was caught.
+Eigen::Vector3d seat_in_hand(const Eigen::Vector3d& ball, const Eigen::Vector3d& grasp,
+                             const Eigen::Vector3d& closing_axis);
 
 class SeatTracker {
  public:
   //! mean_gain: share of each release's seat taken into the mean; window_s: a seat seen longer before the
   //! release than this is not the release's.
-  explicit SeatTracker(double mean_gain = 0.2, double window_s = 0.1) : gain_(mean_gain), window_s_(window_s) {}
+  explicit SeatTracker(double mean_gain = 0.2, double window_s = 0.1)
+      : gain_(mean_gain), window_s_(window_s) {}
   //! Ball `id` seen held at t_s, seat_m [m] from the grasp point (world axes).
   void observe(int id, double t_s, const Eigen::Vector3d& seat_m);
   //! Ball `id` left the hand at t_release_s: its newest seat seen within window_s before (and not after

@@ -22,8 +22,11 @@ double BallFlight::apex_z() const {
 }
 
 double flight_time_for_apex(double h, double dz) {
-  if (!(h > 0) || !std::isfinite(h)) throw std::invalid_argument("ballistics: apex height must be > 0, got " + std::to_string(h));
-  if (!(dz < h)) throw std::invalid_argument("ballistics: catch point (dz " + std::to_string(dz) + " m) not below the apex (" + std::to_string(h) + " m)");
+  if (!(h > 0) || !std::isfinite(h))
+    throw std::invalid_argument("ballistics: apex height must be > 0, got " + std::to_string(h));
+  if (!(dz < h))
+    throw std::invalid_argument("ballistics: catch point (dz " + std::to_string(dz) +
+                                " m) not below the apex (" + std::to_string(h) + " m)");
   return std::sqrt(2 * h / kGravity) + std::sqrt(2 * (h - dz) / kGravity);
 }
 
@@ -34,8 +37,10 @@ double apex_for_flight_time(double T, double dz) {
 }
 
 ThrowSolution throw_for_flight_time(const Eigen::Vector3d& pt, const Eigen::Vector3d& pc, double T) {
-  if (!(T > 0) || !std::isfinite(T)) throw std::invalid_argument("ballistics: flight time must be > 0, got " + std::to_string(T));
-  if (!pt.allFinite() || !pc.allFinite()) throw std::invalid_argument("ballistics: throw/catch point not finite");
+  if (!(T > 0) || !std::isfinite(T))
+    throw std::invalid_argument("ballistics: flight time must be > 0, got " + std::to_string(T));
+  if (!pt.allFinite() || !pc.allFinite())
+    throw std::invalid_argument("ballistics: throw/catch point not finite");
   ThrowSolution s;
   s.flight_time_s = T;
   const Eigen::Vector3d d = pc - pt;
@@ -74,13 +79,18 @@ double min_distance(const BallFlight& a, const BallFlight& b, double t0, double 
 }
 
 std::string check_ball_state(const Eigen::Vector3d& p, const Eigen::Vector3d& v, double t_meas, double now,
-                             double max_future, double max_age, double max_speed, const Eigen::Vector3d& origin,
-                             double radius) {
+                             double max_future, double max_age, double max_speed,
+                             const Eigen::Vector3d& origin, double radius) {
   if (!p.allFinite() || !v.allFinite() || !std::isfinite(t_meas)) return "non-finite ball state";
-  if (t_meas > now + max_future) return "ball state from the future (" + std::to_string(t_meas - now) + " s ahead)";
+  if (t_meas > now + max_future)
+    return "ball state from the future (" + std::to_string(t_meas - now) + " s ahead)";
   if (t_meas < now - max_age) return "ball state too old (" + std::to_string(now - t_meas) + " s)";
-  if (v.norm() > max_speed) return "ball speed " + std::to_string(v.norm()) + " m/s is impossible (max " + std::to_string(max_speed) + ")";
-  if ((p - origin).norm() > radius) return "ball position outside the workspace (" + std::to_string((p - origin).norm()) + " m from the base)";
+  if (v.norm() > max_speed)
+    return "ball speed " + std::to_string(v.norm()) + " m/s is impossible (max " + std::to_string(max_speed) +
+           ")";
+  if ((p - origin).norm() > radius)
+    return "ball position outside the workspace (" + std::to_string((p - origin).norm()) +
+           " m from the base)";
   return "";
 }
 

@@ -13,26 +13,28 @@ namespace juggler::planner {
 struct BallFlight {
   Eigen::Vector3d p0 = Eigen::Vector3d::Zero();  //!< [m] position at t0_s, world
   Eigen::Vector3d v0 = Eigen::Vector3d::Zero();  //!< [m/s] velocity at t0_s
-  double t0_s = 0;                                //!< [s]
-  Eigen::Vector3d position(double t_s) const;     //!< [m] at t_s
-  Eigen::Vector3d velocity(double t_s) const;     //!< [m/s] at t_s
-  double apex_z() const;                          //!< [m] highest z of the parabola (p0.z if falling)
+  double t0_s = 0;                               //!< [s]
+  Eigen::Vector3d position(double t_s) const;    //!< [m] at t_s
+  Eigen::Vector3d velocity(double t_s) const;    //!< [m/s] at t_s
+  double apex_z() const;                         //!< [m] highest z of the parabola (p0.z if falling)
 };
 
 //! The throw that carries a ball from p_throw to p_catch: velocities at both points and the flight time.
 struct ThrowSolution {
   Eigen::Vector3d v_throw = Eigen::Vector3d::Zero();  //!< [m/s] ball velocity leaving p_throw
   Eigen::Vector3d v_catch = Eigen::Vector3d::Zero();  //!< [m/s] ball velocity arriving at p_catch
-  double flight_time_s = 0;                            //!< [s] from p_throw to p_catch
-  double apex_above_throw_m = 0;                       //!< [m]
+  double flight_time_s = 0;                           //!< [s] from p_throw to p_catch
+  double apex_above_throw_m = 0;                      //!< [m]
 };
 
 //! Throw reaching `apex_above_throw_m` above p_throw and falling to p_catch (must be below the apex).
 //! Seed eq. (1) when p_catch.z == p_throw.z. Throws std::invalid_argument naming the bad input.
-ThrowSolution throw_for_apex(const Eigen::Vector3d& p_throw, const Eigen::Vector3d& p_catch, double apex_above_throw_m);
+ThrowSolution throw_for_apex(const Eigen::Vector3d& p_throw, const Eigen::Vector3d& p_catch,
+                             double apex_above_throw_m);
 
 //! Throw from p_throw to p_catch in exactly `flight_time_s` (> 0).
-ThrowSolution throw_for_flight_time(const Eigen::Vector3d& p_throw, const Eigen::Vector3d& p_catch, double flight_time_s);
+ThrowSolution throw_for_flight_time(const Eigen::Vector3d& p_throw, const Eigen::Vector3d& p_catch,
+                                    double flight_time_s);
 
 //! Time [s] after f.t0_s at which the ball's z reaches `z_m` on the way down; negative if it never does.
 double time_to_descend_to(const BallFlight& f, double z_m);
@@ -48,9 +50,10 @@ double min_distance(const BallFlight& a, const BallFlight& b, double t_begin_s, 
                     double* at_time_s = nullptr);
 
 //! Empty when a measured ball state is plausible: finite, not from the future beyond `max_future_s`, not
-//! older than `max_age_s`, speed below `max_speed_mps`, inside `workspace_radius_m` of `origin`; else the reason.
-std::string check_ball_state(const Eigen::Vector3d& p, const Eigen::Vector3d& v, double t_meas_s, double now_s,
-                             double max_future_s, double max_age_s, double max_speed_mps,
+//! older than `max_age_s`, speed below `max_speed_mps`, inside `workspace_radius_m` of `origin`; else the
+//! reason.
+std::string check_ball_state(const Eigen::Vector3d& p, const Eigen::Vector3d& v, double t_meas_s,
+                             double now_s, double max_future_s, double max_age_s, double max_speed_mps,
                              const Eigen::Vector3d& origin, double workspace_radius_m);
 
 }  // namespace juggler::planner

@@ -13,7 +13,8 @@ std::string limit_label(LimitKind k, int joint) {
   return s;
 }
 
-bool feasible_apex(Planner& pl, int balls, double apex, const EnvelopeOptions& o, double* dwell_out, std::string* why) {
+bool feasible_apex(Planner& pl, int balls, double apex, const EnvelopeOptions& o, double* dwell_out,
+                   std::string* why) {
   double best_margin = -1;
   bool found = false;
   std::string last;
@@ -40,7 +41,8 @@ EnvelopeEntry search_pattern(Planner& pl, int balls, const EnvelopeOptions& o) {
   EnvelopeEntry e;
   e.balls = balls;
   std::set<double> grid;
-  for (double h = o.apex_min_m; h <= o.apex_max_m + 1e-9; h += o.apex_step_m) grid.insert(std::round(h * 1000) / 1000);
+  for (double h = o.apex_min_m; h <= o.apex_max_m + 1e-9; h += o.apex_step_m)
+    grid.insert(std::round(h * 1000) / 1000);
   for (double h : o.extra_heights_m) grid.insert(h);
   std::string blocked;
   for (double h : grid) {
@@ -58,7 +60,8 @@ EnvelopeEntry search_pattern(Planner& pl, int balls, const EnvelopeOptions& o) {
       blocked = why;
     } else if (!e.exists) {
       // keep the reason from the highest apex that is not just the pattern timing
-      const bool timing = why.find("too short") != std::string::npos || why.find("no time") != std::string::npos;
+      const bool timing =
+          why.find("too short") != std::string::npos || why.find("no time") != std::string::npos;
       if (e.blocked_by.empty() || !timing) e.blocked_by = why;
     }
   }
@@ -74,7 +77,8 @@ EnvelopeEntry search_pattern(Planner& pl, int balls, const EnvelopeOptions& o) {
   return e;
 }
 
-AccelCapacity vertical_accel_capacity(Arm& arm, const JointLimits& L, double max_tilt_rad, int samples, unsigned seed) {
+AccelCapacity vertical_accel_capacity(Arm& arm, const JointLimits& L, double max_tilt_rad, int samples,
+                                      unsigned seed) {
   AccelCapacity c;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
@@ -126,11 +130,13 @@ std::vector<PostureResult> scan_postures(const RobotDescription& robot, PlannerC
         r.q_throw *= d2r;
         r.q_catch = r.q_throw;
         r.q_catch(0) = offset_deg * d2r;
-        if (!(q6 * d2r > robot.lower()(5) + cfg.range_margin_rad && q6 * d2r < robot.upper()(5) - cfg.range_margin_rad))
+        if (!(q6 * d2r > robot.lower()(5) + cfg.range_margin_rad &&
+              q6 * d2r < robot.upper()(5) - cfg.range_margin_rad))
           continue;
         cfg.q_throw = r.q_throw;
         cfg.q_catch = r.q_catch;
-        cfg.q_throw_several = cfg.q_catch_several = JointVector::Zero();  // the scanned posture for every ball count
+        cfg.q_throw_several = cfg.q_catch_several =
+            JointVector::Zero();  // the scanned posture for every ball count
         Planner pl(robot, cfg);
         if (pl.arm().position(r.q_catch).z() < 0.3) continue;  // a hand that low leaves no room below it
         r.envelope = search_pattern(pl, balls, o);

@@ -14,9 +14,9 @@ struct EnvelopeEntry {
   int balls = 0;
   bool exists = false;
   double apex_m = 0, beat_s = 0, dwell_s = 0, flight_s = 0;  //!< of the highest feasible pattern
-  double throw_speed_mps = 0;        //!< [m/s] ball speed at the throw
-  std::string binding;               //!< limit nearest at the best pattern, e.g. "acceleration joint 2"
-  std::string blocked_by;            //!< why the next higher apex fails (dwell giving the best attempt)
+  double throw_speed_mps = 0;                                //!< [m/s] ball speed at the throw
+  std::string binding;     //!< limit nearest at the best pattern, e.g. "acceleration joint 2"
+  std::string blocked_by;  //!< why the next higher apex fails (dwell giving the best attempt)
   int patterns_tried = 0;
   std::vector<std::pair<double, bool>> heights;  //!< (apex, feasible for some dwell) for the scanned grid
 };
@@ -32,15 +32,15 @@ struct EnvelopeOptions {
 EnvelopeEntry search_pattern(Planner& planner, int balls, const EnvelopeOptions& options = {});
 
 //! True when a pattern with `balls` and `apex_m` exists for some dwell on the grid (dwell out if so).
-bool feasible_apex(Planner& planner, int balls, double apex_m, const EnvelopeOptions& options, double* dwell_s,
-                   std::string* why = nullptr);
+bool feasible_apex(Planner& planner, int balls, double apex_m, const EnvelopeOptions& options,
+                   double* dwell_s, std::string* why = nullptr);
 
-//! Upper bound of the hand's vertical acceleration over sampled configurations: sum_i |J_z,i| qdd_max,i, every
-//! joint at its acceleration limit in the helpful direction (no velocity terms, no torque limit: it can only
-//! be less in motion).
+//! Upper bound of the hand's vertical acceleration over sampled configurations: sum_i |J_z,i| qdd_max,i,
+//! every joint at its acceleration limit in the helpful direction (no velocity terms, no torque limit: it can
+//! only be less in motion).
 struct AccelCapacity {
-  double gripper_up_mps2 = 0;   //!< [m/s^2] best with the gripper axis within max_tilt of up (a catching hand)
-  double any_mps2 = 0;          //!< [m/s^2] best over all samples
+  double gripper_up_mps2 = 0;  //!< [m/s^2] best with the gripper axis within max_tilt of up (a catching hand)
+  double any_mps2 = 0;         //!< [m/s^2] best over all samples
   JointVector q_best = JointVector::Zero();  //!< [rad] where gripper_up_mps2 was found
   int samples = 0;
 };
@@ -48,9 +48,9 @@ struct AccelCapacity {
 AccelCapacity vertical_accel_capacity(Arm& arm, const JointLimits& limits, double max_tilt_rad, int samples,
                                       unsigned seed = 1);
 
-//! [m/s^2] least peak vertical hand acceleration of an N-ball one-hand pattern's empty phase (throw and catch at
-//! one height, flight T, dwell D): the hand turns the throw speed v = g T / 2 into -v within the empty time
-//! (T + D) / N - D, so a >= 2 v / that = g T N / (T - (N - 1) D) >= N g.
+//! [m/s^2] least peak vertical hand acceleration of an N-ball one-hand pattern's empty phase (throw and catch
+//! at one height, flight T, dwell D): the hand turns the throw speed v = g T / 2 into -v within the empty
+//! time (T + D) / N - D, so a >= 2 v / that = g T N / (T - (N - 1) D) >= N g.
 double empty_phase_accel_mps2(int balls, double flight_s, double dwell_s);
 
 //! One posture of a scan: throw = [0, q2, 0, q4, 0, q6, 0] with the gripper tilted `tilt` forward of up

@@ -10,15 +10,18 @@
 namespace juggler::planner {
 
 namespace {
-constexpr double kInHandM = 0.04;           //!< [m] a ball this near the grasp point is in the hand
-constexpr double kHeldRecentS = 0.2;        //!< [s] a held ball reported this recently is still there
-constexpr double kHeldBeforeThrowS = 0.5;   //!< [s] waiting at rest with a ball in the hand this long: throw it
-constexpr double kRelatchedRad = 1e-3;      //!< [rad] a controller holding this far from our plan's end holds its own pose
-constexpr double kAimLearnLeadS = 0.12;     //!< [s] before the catch: measured to 2-3 mm, fingers not yet near
-constexpr double kAimLearnMaxM = 0.012;     //!< [m] farther off the nominal catch: a failed release
-constexpr double kDropBelowM = 0.15;        //!< [m] a ball falling this far below the catch height was missed ...
-constexpr double kDropBandFloorM = 0.1;     //!< [m] ... seen above this height (world z; the base at 0, the floor
-                                            //!< below it): lower, a ball has been counted or lies on the floor
+constexpr double kInHandM = 0.04;     //!< [m] a ball this near the grasp point is in the hand
+constexpr double kHeldRecentS = 0.2;  //!< [s] a held ball reported this recently is still there
+constexpr double kHeldBeforeThrowS =
+    0.5;  //!< [s] waiting at rest with a ball in the hand this long: throw it
+constexpr double kRelatchedRad =
+    1e-3;  //!< [rad] a controller holding this far from our plan's end holds its own pose
+constexpr double kAimLearnLeadS = 0.12;  //!< [s] before the catch: measured to 2-3 mm, fingers not yet near
+constexpr double kAimLearnMaxM = 0.012;  //!< [m] farther off the nominal catch: a failed release
+constexpr double kDropBelowM = 0.15;  //!< [m] a ball falling this far below the catch height was missed ...
+constexpr double kDropBandFloorM =
+    0.1;  //!< [m] ... seen above this height (world z; the base at 0, the floor
+          //!< below it): lower, a ball has been counted or lies on the floor
 
 BallBookConfig book_config(const ProcessConfig& pc) {
   BallBookConfig b;
@@ -36,21 +39,28 @@ BallBookConfig book_config(const ProcessConfig& pc) {
 
 const char* phase_name(Phase p) {
   switch (p) {
-    case Phase::WaitStatus: return "waiting for IIWA_STATUS";
-    case Phase::MovingToCatch: return "moving to the catch configuration";
-    case Phase::Waiting: return "waiting for a ball";
-    case Phase::Juggling: return "juggling";
-    case Phase::Stopped: return "stopped (holding)";
+    case Phase::WaitStatus:
+      return "waiting for IIWA_STATUS";
+    case Phase::MovingToCatch:
+      return "moving to the catch configuration";
+    case Phase::Waiting:
+      return "waiting for a ball";
+    case Phase::Juggling:
+      return "juggling";
+    case Phase::Stopped:
+      return "stopped (holding)";
   }
   return "?";
 }
 
-JuggleSupervisor::JuggleSupervisor(const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc)
+JuggleSupervisor::JuggleSupervisor(const RobotDescription& robot, const PlannerConfig& cfg,
+                                   const ProcessConfig& pc)
     : pl_(robot, cfg), cfg_(cfg), pc_(pc), book_(book_config(pc)) {
   const auto d = design_pattern(pl_, cfg, pc_.release_settle_s + pc_.splice_lead_s);
   pattern_ = d.spec;
   if (!d.why.empty()) last_message_ = "pattern infeasible: " + d.why;
-  pattern_name_ = std::to_string(cfg.pattern.balls) + " ball(s), " + std::to_string(cfg.pattern.apex_m).substr(0, 4) + " m";
+  pattern_name_ = std::to_string(cfg.pattern.balls) + " ball(s), " +
+                  std::to_string(cfg.pattern.apex_m).substr(0, 4) + " m";
 }
 
 SupervisorOutputs JuggleSupervisor::step(const SupervisorInput& in) {
@@ -83,7 +93,9 @@ SupervisorStatus JuggleSupervisor::status() const {
   return s;
 }
 
-double JuggleSupervisor::splice_time() const { return (utime_ + std::llround(pc_.splice_lead_s * 1e6)) * 1e-6; }
+double JuggleSupervisor::splice_time() const {
+  return (utime_ + std::llround(pc_.splice_lead_s * 1e6)) * 1e-6;
+}
 
 void JuggleSupervisor::on(const ArmClock& in) {
   if (utime_ == 0) spdlog::info("first IIWA_STATUS at utime {}", in.utime);
@@ -126,16 +138,16 @@ void JuggleSupervisor::on(const ControllerReport& m) {
     on_rejected(m.rejected_plan_id);
   }
   ctrl_rejected_ = m.plans_rejected;
-  // the controller latched the measured pose again (the robot braked or faulted, a status gap, a restart): the
-  // plan we sent is gone, the arm stands where it stopped; begin again from there once it takes commands
+  // the controller latched the measured pose again (the robot braked or faulted, a status gap, a restart):
+  // the plan we sent is gone, the arm stands where it stopped; begin again from there once it takes commands
   if (ctrl_activations_ >= 0 && m.activations != ctrl_activations_ && phase_ != Phase::WaitStatus)
     begin_again("the controller re-latched the arm (" + m.last_message_rejection + ")");
   ctrl_activations_ = m.activations;
 }
 
-// The controller still runs the newest plan it accepted: splice from that one again (the rejected plan and every
-// later one spliced from it are forgotten) and, while juggling, re-plan the catch at once. A plan mostly fails its
-// splice check when it arrives after its start (a starved planner on a loaded machine).
+// The controller still runs the newest plan it accepted: splice from that one again (the rejected plan and
+// every later one spliced from it are forgotten) and, while juggling, re-plan the catch at once. A plan
+// mostly fails its splice check when it arrives after its start (a starved planner on a loaded machine).
 void JuggleSupervisor::on_rejected(int64_t id) {
   if (!sent_.count(id)) return;  // not one of ours, or not decodable (-1)
   sent_.erase(sent_.find(id), sent_.end());
@@ -147,8 +159,8 @@ void JuggleSupervisor::on_rejected(int64_t id) {
 
 void JuggleSupervisor::dropped(int id, const std::string& detail) {
   spdlog::warn("ball {} dropped: {}", id, detail);
-  // perception numbers its tracks itself (a new id when a track is lost and found again), so with perception any
-  // drop while juggling is taken as the expected ball's
+  // perception numbers its tracks itself (a new id when a track is lost and found again), so with perception
+  // any drop while juggling is taken as the expected ball's
   const bool ours = id == expected_ball_ || pc_.ball_source == "perception";
   in_play_ = std::max(0, in_play_ - 1);
   launch_at_s_ = -1;
@@ -168,7 +180,8 @@ void JuggleSupervisor::publish(const Plan& p, const std::string& what) {
   current_ = p;
   sent_[plans_] = p;
   while (sent_.size() > 8) sent_.erase(sent_.begin());
-  spdlog::info("PLAN {}: {} ({} segments, {:.3f}..{:.3f} s)", plans_, what, p.pieces.size(), p.t_begin(), p.t_end());
+  spdlog::info("PLAN {}: {} ({} segments, {:.3f}..{:.3f} s)", plans_, what, p.pieces.size(), p.t_begin(),
+               p.t_end());
 }
 
 void JuggleSupervisor::stop_here(const std::string& why) {
@@ -195,17 +208,21 @@ void JuggleSupervisor::plan_catch(int id, double t_catch, const char* what) {
     rq.released = book_.flight(released_ball_);
     rq.released_id = released_ball_;
     rq.t_released_s = release_s_;
-    rq.released_ratio_in_force = pl_.thrown_clearance_ratio(current_, rq.released, rq.released_id, rq.t_released_s);
+    rq.released_ratio_in_force =
+        pl_.thrown_clearance_ratio(current_, rq.released, rq.released_id, rq.t_released_s);
   }
   const auto r = pl_.replan(rq);
   // how far the measured flight takes the ball from the nominal catch (the release error, seen at the catch)
   const Eigen::Vector3d off = rq.ball.position(t_catch) - n.aim_point;
   const double d2 = book_.fused_d2(id);
-  const std::string with = d2 >= 0 ? fmt::format(", with the thrown flight (d2 {:.1f})", d2)
-                           : d2 == -2 ? ", the thrown flight too far" : "";
-  spdlog::info("ball {}: catch {:.1f} {:.1f} {:.1f} mm from the aim point (sigma {:.1f} mm{}, {:.3f} s ahead); solve {:.2f} ms{}",
-               id, 1e3 * off.x(), 1e3 * off.y(), 1e3 * off.z(), 1e3 * book_.catch_sigma(id, t_catch), with,
-               t_catch - now(), r.solve_ms, r.ok ? "" : " FAILED");
+  const std::string with = d2 >= 0    ? fmt::format(", with the thrown flight (d2 {:.1f})", d2)
+                           : d2 == -2 ? ", the thrown flight too far"
+                                      : "";
+  spdlog::info(
+      "ball {}: catch {:.1f} {:.1f} {:.1f} mm from the aim point (sigma {:.1f} mm{}, {:.3f} s ahead); solve "
+      "{:.2f} ms{}",
+      id, 1e3 * off.x(), 1e3 * off.y(), 1e3 * off.z(), 1e3 * book_.catch_sigma(id, t_catch), with,
+      t_catch - now(), r.solve_ms, r.ok ? "" : " FAILED");
   solve_ms_.push_back(r.solve_ms);
   if (solve_ms_.size() > 1000) solve_ms_.pop_front();
   if (!r.ok) {
@@ -233,18 +250,18 @@ void JuggleSupervisor::plan_catch(int id, double t_catch, const char* what) {
   schedule_launch(r.t_catch_s);
 }
 
-// Several balls: the pattern is started one ball at a time. The next ball is fed onto the pattern's own flight at
-// its apex (a feeder at the apex height), so that it comes down to the catch point one beat after the catch just
-// planned, with the nominal catch velocity: it is then the next ball to catch after that ball's throw, as in the
-// running pattern, and its flight keeps the pattern's separation from the others.
+// Several balls: the pattern is started one ball at a time. The next ball is fed onto the pattern's own
+// flight at its apex (a feeder at the apex height), so that it comes down to the catch point one beat after
+// the catch just planned, with the nominal catch velocity: it is then the next ball to catch after that
+// ball's throw, as in the running pattern, and its flight keeps the pattern's separation from the others.
 void JuggleSupervisor::schedule_launch(double t_catch_s) {
   if (!pc_.launch_first_ball || in_play_ >= pattern_.balls || launch_at_s_ > 0) return;
   const auto& n = pl_.nominal();
   const double t = t_catch_s + n.beat_s - (n.flight_s - n.ballistic.v_throw.z() / kGravity);
   if (t > now() + pc_.splice_lead_s) {
     launch_at_s_ = t;
-    spdlog::info("ball {} of {} to be launched at {:.3f} s (caught one beat after the catch at {:.3f} s)", in_play_ + 1,
-                 pattern_.balls, t, t_catch_s);
+    spdlog::info("ball {} of {} to be launched at {:.3f} s (caught one beat after the catch at {:.3f} s)",
+                 in_play_ + 1, pattern_.balls, t, t_catch_s);
   }
 }
 
@@ -256,8 +273,8 @@ void JuggleSupervisor::step_phase() {
   }
   switch (phase_) {
     case Phase::WaitStatus: {
-      // the controller must hold the arm first, on a robot that follows its commands (a plan started on a braked
-      // arm would run ahead of it)
+      // the controller must hold the arm first, on a robot that follows its commands (a plan started on a
+      // braked arm would run ahead of it)
       if (!robot_commanding_ || !have_ctrl_ || !ctrl_active_ || !ctrl_holding_) break;
       const auto r = pl_.move_to(splice_time(), ctrl_q_, pl_.config().q_catch, false);
       if (!r.ok) {
@@ -279,8 +296,12 @@ void JuggleSupervisor::step_phase() {
         if (pc_.launch_first_ball && n.ok) launch();
       }
       break;
-    case Phase::Waiting: step_waiting(); break;
-    case Phase::Juggling: step_juggling(); break;
+    case Phase::Waiting:
+      step_waiting();
+      break;
+    case Phase::Juggling:
+      step_juggling();
+      break;
     case Phase::Stopped:
       if (now() > current_.t_end() && now() > rethrow_after_s_) {  // holding a ball at rest: juggle it again
         const int held = ball_in_hand();
@@ -303,8 +324,8 @@ void JuggleSupervisor::step_waiting() {
   int id = -1;
   double tc = 0;
   if (!book_.next_ball(pl_.nominal().p_catch.z(), now(), &id, &tc)) {
-    // nothing coming, and a ball lies in the hand (kept through a start-over: the launcher then has no free ball
-    // to launch): throw that one
+    // nothing coming, and a ball lies in the hand (kept through a start-over: the launcher then has no free
+    // ball to launch): throw that one
     const int held = now() > current_.t_end() + kHeldBeforeThrowS ? ball_in_hand() : -1;
     if (held >= 0) {
       in_play_ = std::max(in_play_, 1);
@@ -337,19 +358,21 @@ void JuggleSupervisor::step_juggling() {
       return;
     }
   }
-  // perception: the release error is learnt from the measured flight (not the estimate combined with the thrown
-  // one) once it is good, just before the catch
+  // perception: the release error is learnt from the measured flight (not the estimate combined with the
+  // thrown one) once it is good, just before the catch
   if (aim_pending_ >= 0 && aim_pending_ == expected_ball_ && now() > next_catch_s_ - kAimLearnLeadS &&
       book_.measured(aim_pending_)) {
     const auto& f = *book_.measured(aim_pending_);
     const double dt = time_to_descend_to(f, n.p_catch.z());
-    // a release that went wrong (the ball touched a finger, a bad track) is no systematic error to learn; less
-    // where the ball sat in the hand (not the release's error: SeatTracker)
+    // a release that went wrong (the ball touched a finger, a bad track) is no systematic error to learn;
+    // less where the ball sat in the hand (not the release's error: SeatTracker)
     const BallPrior* pr = book_.prior_for(aim_pending_, f.t0_s);
-    const Eigen::Vector3d seat = pr ? Eigen::Vector3d(pr->seat.x(), pr->seat.y(), 0) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d seat =
+        pr ? Eigen::Vector3d(pr->seat.x(), pr->seat.y(), 0) : Eigen::Vector3d::Zero();
     const Eigen::Vector3d off =
         dt >= 0 ? Eigen::Vector3d(f.position(f.t0_s + dt) - n.aim_point - seat) : Eigen::Vector3d::Zero();
-    if (dt >= 0 && off.norm() <= kAimLearnMaxM) learn_aim(off);
+    if (dt >= 0 && off.norm() <= kAimLearnMaxM)
+      learn_aim(off);
     else if (dt >= 0)
       spdlog::warn("ball {}: measured flight {:.0f} mm off the nominal catch: not learnt as a release error",
                    aim_pending_, 1e3 * off.norm());
@@ -375,18 +398,20 @@ void JuggleSupervisor::step_juggling() {
   double tc = 0;
   if (book_.next_ball(n.p_catch.z(), now(), &id, &tc)) {
     // perception: the thrown ball's newest state may still be from before the throw (the grip is seen to open
-    // before the pads let go, and the ball is hidden as they do): wait for one from its flight, and for the track
-    // to settle
+    // before the pads let go, and the ball is hidden as they do): wait for one from its flight, and for the
+    // track to settle
     if (id == released_ball_ && book_.flight(id).t0_s < release_s_) return;
     if (!book_.settled(id, tc, now(), pc_.settle_lead_s)) return;
     replanned_for_ = release_s_;
-    // the ball was thrown by this hand (the one just thrown, or with several balls one thrown a beat or more ago;
-    // not a launched or fed one): its offset at the catch is the release's error
+    // the ball was thrown by this hand (the one just thrown, or with several balls one thrown a beat or more
+    // ago; not a launched or fed one): its offset at the catch is the release's error
     const bool ours = id == released_ball_ || thrown_.count(id);
     plan_catch(id, tc, "re-plan after release for");
     const Eigen::Vector3d off = book_.flight(id).position(tc) - n.aim_point;
-    if (ours && !book_.prior_for(id, book_.flight(id).t0_s) && off.norm() <= kAimLearnMaxM) learn_aim(off);
-    else if (ours) aim_pending_ = id;  // from the measured flight, just before its catch
+    if (ours && !book_.prior_for(id, book_.flight(id).t0_s) && off.norm() <= kAimLearnMaxM)
+      learn_aim(off);
+    else if (ours)
+      aim_pending_ = id;  // from the measured flight, just before its catch
   } else if (now() > current_.t_end()) {
     phase_ = Phase::Stopped;
     last_message_ = "no ball to catch: holding";
@@ -420,7 +445,8 @@ int JuggleSupervisor::ball_in_hand() {
 }
 
 void JuggleSupervisor::rethrow(int id) {
-  const auto r = pl_.throw_from(splice_time(), current_.sample(splice_time(), 2), id, pattern_.balls == 1 ? id : -1);
+  const auto r =
+      pl_.throw_from(splice_time(), current_.sample(splice_time(), 2), id, pattern_.balls == 1 ? id : -1);
   if (!r.ok) {
     ++failures_;
     last_message_ = "ball " + std::to_string(id) + " still in the hand; cannot throw it: " + r.why;
@@ -448,20 +474,24 @@ void JuggleSupervisor::learn_aim(const Eigen::Vector3d& offset_m) {
   const std::string why = pl_.learn_release(offset_m);
   const Eigen::Vector3d a = pl_.nominal().aim;
   if (!why.empty())
-    spdlog::warn("aim correction kept at {:.1f} {:.1f} {:.1f} mm/s: {}", 1e3 * a.x(), 1e3 * a.y(), 1e3 * a.z(), why);
+    spdlog::warn("aim correction kept at {:.1f} {:.1f} {:.1f} mm/s: {}", 1e3 * a.x(), 1e3 * a.y(),
+                 1e3 * a.z(), why);
   else if ((a - before).norm() > 0)
     spdlog::info("aim correction {:.1f} {:.1f} {:.1f} mm/s", 1e3 * a.x(), 1e3 * a.y(), 1e3 * a.z());
 }
 
-// A launched ball: from beside and below the catch point (process.launch_offset_m), falling onto the hand from
-// launch_apex_m above it (0: the pattern's apex).
-double JuggleSupervisor::launch_apex() const { return pc_.launch_apex_m > 0 ? pc_.launch_apex_m : pattern_.apex_m; }
+// A launched ball: from beside and below the catch point (process.launch_offset_m), falling onto the hand
+// from launch_apex_m above it (0: the pattern's apex).
+double JuggleSupervisor::launch_apex() const {
+  return pc_.launch_apex_m > 0 ? pc_.launch_apex_m : pattern_.apex_m;
+}
 ThrowSolution JuggleSupervisor::launch_flight() const {
   const auto& n = pl_.nominal();
   return throw_for_apex(n.p_catch + pc_.launch_offset_m, n.p_catch, launch_apex() - pc_.launch_offset_m.z());
 }
 
-// The next ball of a several-ball pattern: at the apex of the nominal flight, moving as a thrown ball does there.
+// The next ball of a several-ball pattern: at the apex of the nominal flight, moving as a thrown ball does
+// there.
 void JuggleSupervisor::feed_onto_pattern() {
   const auto& n = pl_.nominal();
   const double t_apex = n.ballistic.v_throw.z() / kGravity;
@@ -470,7 +500,8 @@ void JuggleSupervisor::feed_onto_pattern() {
                          "ball " + std::to_string(in_play_ + 1) + " of " + std::to_string(pattern_.balls) +
                              " onto the pattern at its apex"});
   ++in_play_;
-  book_.add_launch_prior(BallFlight{f.position(t_apex), f.velocity(t_apex), now()}, now() + n.flight_s - t_apex + 0.05);
+  book_.add_launch_prior(BallFlight{f.position(t_apex), f.velocity(t_apex), now()},
+                         now() + n.flight_s - t_apex + 0.05);
   spdlog::info("fed ball {} of {} onto the pattern's flight at its apex", in_play_, pattern_.balls);
 }
 

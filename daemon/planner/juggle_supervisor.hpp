@@ -1,12 +1,12 @@
-// The juggle supervisor: the planner's phase machine as a plain step(input) -> outputs. It is told what a real
-// cell's bus says (the arm's clock, the controller's state, ball states) and answers with the plans to send and
-// the balls it would like fed; it owns the planner core and the ball book, and knows no LCM. A drop is decided
-// from the ball states (a ball that fell past the hand), not told.
+// The juggle supervisor: the planner's phase machine as a plain step(input) -> outputs. It is told what a
+// real cell's bus says (the arm's clock, the controller's state, ball states) and answers with the plans to
+// send and the balls it would like fed; it owns the planner core and the ball book, and knows no LCM. A drop
+// is decided from the ball states (a ball that fell past the hand), not told.
 //
 // Phases: wait for the controller to hold the arm, move to the catch configuration and open the gripper, wait
 // for a ball seen falling toward the hand, then juggle: after every release re-plan from the measured ball,
-// refine a catch when newer states move it, learn the release's systematic error. Every plan ends at rest (catch
-// the next ball nominally, then stop and hold), so a failed re-plan leaves a safe plan in force.
+// refine a catch when newer states move it, learn the release's systematic error. Every plan ends at rest
+// (catch the next ball nominally, then stop and hold), so a failed re-plan leaves a safe plan in force.
 #pragma once
 
 #include <array>
@@ -33,9 +33,9 @@ struct ArmClock {
 };
 struct ControllerReport {
   bool active = false, holding = false;  //!< lifecycle ACTIVE; mode HOLD
-  bool robot_commanding = false;         //!< the robot follows the controller's commands (brakes off, no fault)
+  bool robot_commanding = false;  //!< the robot follows the controller's commands (brakes off, no fault)
   bool q_finite = false;
-  JointVector q = JointVector::Zero();    //!< [rad] the controller's desired position
+  JointVector q = JointVector::Zero();  //!< [rad] the controller's desired position
   long long activations = 0;
   int64_t plans_rejected = 0;
   int64_t rejected_plan_id = -1;
@@ -46,8 +46,8 @@ struct BallsSeen {
 };
 using SupervisorInput = std::variant<ArmClock, ControllerReport, BallsSeen>;
 
-//! A plan to send (ids increase from 1), and a ball the planner would like fed to it: from `from` with velocity
-//! `v` now (a ball launcher's or a person's job; the planner catches whatever ball comes).
+//! A plan to send (ids increase from 1), and a ball the planner would like fed to it: from `from` with
+//! velocity `v` now (a ball launcher's or a person's job; the planner catches whatever ball comes).
 struct PlanToSend {
   int64_t id = 0;
   Plan plan;
@@ -68,7 +68,7 @@ struct SupervisorStatus {
   std::string pattern;  //!< "<balls> ball(s), <apex> m (<phase>)"
   int balls = 0;
   int64_t plans = 0, failures = 0, ball_states_rejected = 0;
-  int64_t drops_seen = 0;  //!< balls seen to fall past the hand while juggling
+  int64_t drops_seen = 0;        //!< balls seen to fall past the hand while juggling
   std::vector<double> solve_ms;  //!< the newest (up to 1000), oldest first
   double next_catch_s = 0;
   int next_catch_ball = -1;

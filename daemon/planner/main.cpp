@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
   try {
     const auto s = resolve_planner_setup(flags);
     lcm::LCM lcm(s.pc.lcm_url);
-    if (!lcm.good()) throw std::runtime_error("LCM not available (" + s.pc.lcm_url + "); a multicast route may be missing");
+    if (!lcm.good())
+      throw std::runtime_error("LCM not available (" + s.pc.lcm_url + "); a multicast route may be missing");
     run_node(lcm, s.robot, s.cfg, s.pc, s.opt);
   } catch (const std::exception& e) {
     spdlog::error("juggler-planner: {}", e.what());

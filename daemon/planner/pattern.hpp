@@ -1,7 +1,7 @@
-// Designing the pattern a run juggles, once, at start: the configured pattern, or (when its dwell does not fit
-// its apex) the feasible dwell whose re-plans absorb the most catch offsets, aimed at the middle of what the
-// re-plans absorb. The result is the planner's nominal (Planner::nominal()); re-planning only reads it, and only
-// learning the release's error (Planner::learn_release) recomputes it.
+// Designing the pattern a run juggles, once, at start: the configured pattern, or (when its dwell does not
+// fit its apex) the feasible dwell whose re-plans absorb the most catch offsets, aimed at the middle of what
+// the re-plans absorb. The result is the planner's nominal (Planner::nominal()); re-planning only reads it,
+// and only learning the release's error (Planner::learn_release) recomputes it.
 #pragma once
 
 #include <string>

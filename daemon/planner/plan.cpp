@@ -35,7 +35,8 @@ double LimitChecker::floor_clearance(const JointVector& q) {
   const auto& g = robot_.gripper;
   const Eigen::Isometry3d flange = frames_[kNumJoints - 1] * Eigen::Translation3d(robot_.flange);
   for (int c = 0; c < 8; ++c) {
-    const Eigen::Vector3d corner((c & 1 ? 1 : -1) * g.body_half_size.x(), (c & 2 ? 1 : -1) * g.body_half_size.y(),
+    const Eigen::Vector3d corner((c & 1 ? 1 : -1) * g.body_half_size.x(),
+                                 (c & 2 ? 1 : -1) * g.body_half_size.y(),
                                  (c & 4 ? 2 : 0) * g.body_half_size.z());
     low = std::min(low, (flange * corner).z());
   }
@@ -70,8 +71,8 @@ double LimitChecker::penetration(const Eigen::Vector3d& e, double opening) const
   return p;
 }
 
-double LimitChecker::window_ratio(const Plan& plan, const TrackWindow& w, double dt, double tol, double* t_worst,
-                                  Eigen::Vector3d* offset) {
+double LimitChecker::window_ratio(const Plan& plan, const TrackWindow& w, double dt, double tol,
+                                  double* t_worst, Eigen::Vector3d* offset) {
   double worst = 0;
   auto sample = [&](double t, bool inside) {
     if (t < plan.t_begin() - 1e-9 || t > plan.t_end() + 1e-9) return;
@@ -134,7 +135,8 @@ CheckReport LimitChecker::check(const Plan& plan, const CheckOptions& o, double 
     if (m < 0) {
       if (r.violations == 0) {
         char buf[200];
-        std::snprintf(buf, sizeof buf, "t=%.4f s: %s joint %d |%g| > %g", t, limit_name(k), j + 1, std::abs(value), limit);
+        std::snprintf(buf, sizeof buf, "t=%.4f s: %s joint %d |%g| > %g", t, limit_name(k), j + 1,
+                      std::abs(value), limit);
         r.first_violation = buf;
       }
       ++r.violations;
@@ -156,13 +158,15 @@ CheckReport LimitChecker::check(const Plan& plan, const CheckOptions& o, double 
     }
     auto& kin = plan.holding_at(t) ? held_ : empty_;
     const JointVector tau = kin.inverse_dynamics(s.q, s.qd, s.qdd);
-    for (int j = 0; j < kNumJoints; ++j) note(t, LimitKind::Torque, j, tau(j), L.torque_nm(j), r.margin_torque);
+    for (int j = 0; j < kNumJoints; ++j)
+      note(t, LimitKind::Torque, j, tau(j), L.torque_nm(j), r.margin_torque);
     const double fc = floor_clearance(s.q);
     r.min_floor_clearance_m = std::min(r.min_floor_clearance_m, fc);
     if (fc < o.floor_clearance_m) {
       if (r.violations == 0) {
         char buf[120];
-        std::snprintf(buf, sizeof buf, "t=%.4f s: the arm %.3f m above the floor (< %.3f)", t, fc, o.floor_clearance_m);
+        std::snprintf(buf, sizeof buf, "t=%.4f s: the arm %.3f m above the floor (< %.3f)", t, fc,
+                      o.floor_clearance_m);
         r.first_violation = buf;
       }
       ++r.violations;
@@ -175,11 +179,13 @@ CheckReport LimitChecker::check(const Plan& plan, const CheckOptions& o, double 
     Eigen::Vector3d e = Eigen::Vector3d::Zero();
     const double ratio = window_ratio(plan, w, o.dt_s, o.tracking_tolerance_m, &tw, &e);
     r.max_window_ratio = std::max(r.max_window_ratio, ratio);
-    if (tw >= w.t0_s - 1e-9 && tw <= w.t1_s + 1e-9) r.max_tracking_error_m = std::max(r.max_tracking_error_m, e.norm());
+    if (tw >= w.t0_s - 1e-9 && tw <= w.t1_s + 1e-9)
+      r.max_tracking_error_m = std::max(r.max_tracking_error_m, e.norm());
     if (ratio > 1) {
       if (r.violations == 0) {
         char buf[200];
-        std::snprintf(buf, sizeof buf, "t=%.4f s: ball %s at [%.1f %.1f %.1f] mm from the grasp point (ratio %.2f)", tw,
+        std::snprintf(buf, sizeof buf,
+                      "t=%.4f s: ball %s at [%.1f %.1f %.1f] mm from the grasp point (ratio %.2f)", tw,
                       w.is_catch ? "catch" : "release", 1e3 * e.x(), 1e3 * e.y(), 1e3 * e.z(), ratio);
         r.first_violation = buf;
       }
@@ -197,7 +203,9 @@ CheckReport LimitChecker::check(const Plan& plan, const CheckOptions& o, double 
                                (sa.qdd - sb.qdd).cwiseAbs().maxCoeff()});
     r.max_discontinuity = std::max(r.max_discontinuity, d);
     if (d > o.continuity_tolerance) {
-      if (r.violations == 0) r.first_violation = "discontinuity " + std::to_string(d) + " at the start of piece " + std::to_string(i) + " (" + b.label + ")";
+      if (r.violations == 0)
+        r.first_violation = "discontinuity " + std::to_string(d) + " at the start of piece " +
+                            std::to_string(i) + " (" + b.label + ")";
       ++r.violations;
     }
   }

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "daemon/planner/ballistics.hpp"
 #include "daemon/common/bspline.hpp"
 #include "daemon/common/robot_description.hpp"
 #include "daemon/common/robot_kdl.hpp"
+#include "daemon/planner/ballistics.hpp"
 #include "daemon/planner/trajopt.hpp"
 
 namespace juggler::planner {
@@ -25,10 +25,10 @@ struct PlanPiece {
 
 //! A timed gripper command.
 struct GripperEvent {
-  double t_s = 0;          //!< [s] robot clock at which the command is sent
-  bool close = false;      //!< close on a ball (else open)
-  double width_mm = 0;     //!< [mm] target opening
-  double force_n = 0;      //!< [N]
+  double t_s = 0;       //!< [s] robot clock at which the command is sent
+  bool close = false;   //!< close on a ball (else open)
+  double width_mm = 0;  //!< [mm] target opening
+  double force_n = 0;   //!< [N]
   int ball_id = -1;
 };
 
@@ -41,15 +41,18 @@ struct TrackWindow {
   BallFlight ball;
   int ball_id = -1;
   bool is_catch = false;  //!< catch (fingers closing) or release (fingers opening)
-  Eigen::Vector3d box_m = Eigen::Vector3d::Zero();  //!< [m] half extents (zero: within the checker's tracking tolerance)
-  double clear_s = 0;       //!< [s] ball clear of the gripper this long before (catch) / after (release)
-  double opening_m = 0.05;  //!< [m] finger opening during that clearance interval (at its start, for a release)
+  Eigen::Vector3d box_m =
+      Eigen::Vector3d::Zero();  //!< [m] half extents (zero: within the checker's tracking tolerance)
+  double clear_s = 0;           //!< [s] ball clear of the gripper this long before (catch) / after (release)
+  double opening_m =
+      0.05;  //!< [m] finger opening during that clearance interval (at its start, for a release)
   //! [m/s] a release's fingers still opening after the pads let go: opening_m + rate (t - t1_s), up to
   //! opening_max_m (0: a constant opening)
   double opening_rate_mps = 0;
   double opening_max_m = 0.09;
   double opening_at(double t_s) const {
-    return opening_rate_mps > 0 ? std::min(opening_max_m, opening_m + opening_rate_mps * (t_s - t1_s)) : opening_m;
+    return opening_rate_mps > 0 ? std::min(opening_max_m, opening_m + opening_rate_mps * (t_s - t1_s))
+                                : opening_m;
   }
 };
 
@@ -69,10 +72,11 @@ struct Plan {
 
 //! Limits at which the checker counts a violation, and its tolerances.
 struct CheckOptions {
-  double dt_s = 1e-3;                 //!< sampling period (1 kHz)
-  double tracking_tolerance_m = 1e-3; //!< grasp point vs ball inside windows
-  double continuity_tolerance = 1e-6; //!< q [rad], qd [rad/s], qdd [rad/s^2] jumps at piece joins
-  double floor_clearance_m = -INFINITY;  //!< [m] every link capsule and the gripper body this far above the floor (-inf: not checked)
+  double dt_s = 1e-3;                    //!< sampling period (1 kHz)
+  double tracking_tolerance_m = 1e-3;    //!< grasp point vs ball inside windows
+  double continuity_tolerance = 1e-6;    //!< q [rad], qd [rad/s], qdd [rad/s^2] jumps at piece joins
+  double floor_clearance_m = -INFINITY;  //!< [m] every link capsule and the gripper body this far above the
+                                         //!< floor (-inf: not checked)
 };
 
 //! Outcome of a check; margins are min over samples of 1 - |value| / limit (negative: broken).
@@ -80,13 +84,13 @@ struct CheckReport {
   int samples = 0;
   int violations = 0;
   double margin_position = 1, margin_velocity = 1, margin_acceleration = 1, margin_torque = 1;
-  double max_tracking_error_m = 0;   //!< [m] largest ball offset from the grasp point inside the windows
-  double max_window_ratio = 0;       //!< largest offset / box (or gripper penetration + 1) over the windows
-  double min_floor_clearance_m = 1e9; //!< [m] lowest point of the arm and gripper above the floor
+  double max_tracking_error_m = 0;     //!< [m] largest ball offset from the grasp point inside the windows
+  double max_window_ratio = 0;         //!< largest offset / box (or gripper penetration + 1) over the windows
+  double min_floor_clearance_m = 1e9;  //!< [m] lowest point of the arm and gripper above the floor
   double max_discontinuity = 0;
   LimitKind binding = LimitKind::None;  //!< the kind with the smallest margin
   int binding_joint = -1;
-  std::string first_violation;          //!< e.g. "t=0.412 s: velocity joint 4 |qd| 2.31 > 2.27 rad/s"
+  std::string first_violation;  //!< e.g. "t=0.412 s: velocity joint 4 |qd| 2.31 > 2.27 rad/s"
   bool ok() const { return violations == 0; }
 };
 
@@ -101,7 +105,8 @@ class LimitChecker {
   //! [m] height above the floor of the lowest point of the link capsules and the gripper body at q.
   double floor_clearance(const JointVector& q);
   //! The smallest floor clearance of a plan over [t_from, t_to], every dt_s (and the time of it).
-  double min_floor_clearance(const Plan& plan, double t_from, double t_to, double dt_s, double* at_s = nullptr);
+  double min_floor_clearance(const Plan& plan, double t_from, double t_to, double dt_s,
+                             double* at_s = nullptr);
   //! One window of a plan every dt_s: max over samples of |offset_i| / box_i inside the window and of
   //! 1 + penetration / radius (ball into palm or fingers) over the clearance interval; <= 1 is good.
   //! `t_worst` and `offset_m` (gripper frame) receive the worst sample.
@@ -109,7 +114,8 @@ class LimitChecker {
                       double* t_worst = nullptr, Eigen::Vector3d* offset_m = nullptr);
 
  private:
-  //! [m] depth of a ball (centre `e` in the grasp frame) into the palm or a finger at `opening_m` (<= 0: clear).
+  //! [m] depth of a ball (centre `e` in the grasp frame) into the palm or a finger at `opening_m` (<= 0:
+  //! clear).
   double penetration(const Eigen::Vector3d& e, double opening_m) const;
   RobotDescription robot_;
   RobotKinematics empty_, held_;

@@ -18,7 +18,8 @@ double finger_time(double mm, double v, double a) {
 double round_us(double t_s) { return std::round(t_s * 1e6) * 1e-6; }
 
 double now_ms() {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
 }
 
 Boundary rest_at(const JointVector& q) {
@@ -59,8 +60,8 @@ Planner::Planner(const RobotDescription& robot, const PlannerConfig& cfg)
   limits_.qdd_max = robot.profile.acceleration_rad_s2 * cfg.acceleration_scale;
 }
 
-Planner::Event Planner::make_event(const BallFlight& ball, double t0, const JointVector& q0, const JointVector& qc,
-                                  bool is_catch, const JointVector* given_bias) {
+Planner::Event Planner::make_event(const BallFlight& ball, double t0, const JointVector& q0,
+                                   const JointVector& qc, bool is_catch, const JointVector* given_bias) {
   Event ev;
   // the fastest joint velocity for the ball's velocity here (min-max), kept in the null space of the task;
   // re-plans pass the nominal one (near the nominal configuration it is as good, and cheaper)
@@ -74,15 +75,16 @@ Planner::Event Planner::make_event(const BallFlight& ball, double t0, const Join
     // the ball leaves the pads now: from here on the hand must fall behind it (decelerate harder than g along
     // the gripper axis), not drift sideways into a finger
     const Eigen::Vector3d a = Eigen::Vector3d(0, 0, -kGravity) - cfg_.release_decel_mps2 * arm_.axis(q0);
-    ev.state.qdd = arm_.contact_acceleration(q0, ev.state.qd, a, cfg_.release_box_mps2, limits_.qdd_max, cfg_.accel_share);
+    ev.state.qdd = arm_.contact_acceleration(q0, ev.state.qd, a, cfg_.release_box_mps2, limits_.qdd_max,
+                                             cfg_.accel_share);
   }
   if (w > 0) {
     // relative acceleration d held over the window moves the ball d w^2 / 8 from its place at the middle
     // relative jerk j held over w/2 moves it j w^3 / 48: the box is shared between the two
     const Eigen::Vector3d box_a = cfg_.catch_box_m * (8.0 / (w * w)) * cfg_.box_share;
     const Eigen::Vector3d box_j = cfg_.catch_box_m * (48.0 / (w * w * w)) * (1 - cfg_.box_share);
-    ev.state.qdd = arm_.contact_acceleration(q0, ev.state.qd, Eigen::Vector3d(0, 0, -kGravity), box_a, limits_.qdd_max,
-                                             cfg_.accel_share);
+    ev.state.qdd = arm_.contact_acceleration(q0, ev.state.qd, Eigen::Vector3d(0, 0, -kGravity), box_a,
+                                             limits_.qdd_max, cfg_.accel_share);
     ev.state.qddd = arm_.contact_jerk(q0, ev.state.qd, ev.state.qdd, box_j, limits_.qdd_max);
     // the window piece: q(tau) = q + qd tau + qdd tau^2 / 2 + qddd tau^3 / 6, exactly a quintic B-spline
     std::vector<double> ts;
@@ -113,12 +115,14 @@ Planner::Event Planner::make_event(const BallFlight& ball, double t0, const Join
   if ((arm_.jacobian_v(q0) * ev.state.qd - ball.velocity(t0)).norm() > 1e-3)
     ev.why = "singular configuration";
   else if (ev.ratio > 1)
-    ev.why = std::string(what) + ": " + limit_name(ev.kind) + " limit of joint " + std::to_string(ev.joint + 1);
+    ev.why =
+        std::string(what) + ": " + limit_name(ev.kind) + " limit of joint " + std::to_string(ev.joint + 1);
   return ev;
 }
 
 TrackWindow Planner::window(double t, const BallFlight& ball, int ball_id, bool is_catch) const {
-  const double w = is_catch ? nominal_.w_catch_s : nominal_.w_release_s;  // release: 0 = the instant the pads let go
+  const double w =
+      is_catch ? nominal_.w_catch_s : nominal_.w_release_s;  // release: 0 = the instant the pads let go
   TrackWindow tw;
   tw.t0_s = t - 0.5 * w;
   tw.t1_s = t + 0.5 * w;
@@ -134,7 +138,8 @@ TrackWindow Planner::window(double t, const BallFlight& ball, int ball_id, bool 
     tw.opening_max_m = tw.opening_m;
     tw.opening_m = 1e-3 * (g.ball_diameter_mm + g.release_gap_mm);
     const double travel_mm = g.ball_diameter_mm + g.release_gap_mm - g.grip_width_mm;
-    tw.opening_rate_mps = 1e-3 * std::min(g.speed_mm_s, std::sqrt(2 * g.accel_mm_s2 * std::max(0.0, travel_mm)));
+    tw.opening_rate_mps =
+        1e-3 * std::min(g.speed_mm_s, std::sqrt(2 * g.accel_mm_s2 * std::max(0.0, travel_mm)));
   }
   return tw;
 }
@@ -179,11 +184,14 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
   const auto& g = cfg_.gripper;
   // the widest release opening from which the fingers are back at the catch opening in time (1 mm steps)
   n.release_width_mm = g.release_width_mm;
-  while (n.release_width_mm > g.open_width_mm && cfg_.clear_s + g.preshape_s(n.release_width_mm) > E - n.lead_catch_s)
+  while (n.release_width_mm > g.open_width_mm &&
+         cfg_.clear_s + g.preshape_s(n.release_width_mm) > E - n.lead_catch_s)
     n.release_width_mm = std::max(g.open_width_mm, n.release_width_mm - 1);
-  if (D - 0.5 * (wc + wr) < cfg_.min_free_s) return fail("dwell " + std::to_string(D) + " s leaves no time to carry the ball");
+  if (D - 0.5 * (wc + wr) < cfg_.min_free_s)
+    return fail("dwell " + std::to_string(D) + " s leaves no time to carry the ball");
   if (E - 0.5 * (wc + wr) < cfg_.min_free_s)
-    return fail("empty-hand time " + std::to_string(E) + " s too short (beat " + std::to_string(n.beat_s) + " s)");
+    return fail("empty-hand time " + std::to_string(E) + " s too short (beat " + std::to_string(n.beat_s) +
+                " s)");
   // separation of the balls of the pattern (same parabola, shifted by whole beats)
   n.min_separation_m = INFINITY;
   const BallFlight f{n.p_throw, n.ballistic.v_throw, 0.0};
@@ -195,10 +203,12 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
     n.min_separation_m = std::min(n.min_separation_m, min_distance(f, g, lag, n.flight_s, 1e-3));
   }
   if (spec.balls > 1 && n.min_separation_m < 2 * cfg_.ball_radius_m + cfg_.separation_margin_m)
-    return fail("balls pass " + std::to_string(n.min_separation_m * 1e3) + " mm apart in the air", LimitKind::Tracking);
+    return fail("balls pass " + std::to_string(n.min_separation_m * 1e3) + " mm apart in the air",
+                LimitKind::Tracking);
 
   const BallFlight catch_ball{n.p_catch, n.ballistic.v_catch, 0.0};
-  // the hand releases at the throw velocity less the aim correction (the ball then leaves with the nominal one)
+  // the hand releases at the throw velocity less the aim correction (the ball then leaves with the nominal
+  // one)
   n.aim = aim_;
   const BallFlight release_ball{n.p_throw, n.ballistic.v_throw, D};
   const BallFlight release_hand{n.p_throw, n.ballistic.v_throw - aim_, D};
@@ -229,11 +239,13 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
   if (!n.cycle_check.ok() || n.cycle_check.margin_torque < tmargin) {
     if (n.cycle_check.margin_torque < tmargin)
       return fail("torque limit of joint " + std::to_string(n.cycle_check.binding_joint + 1) + " (margin " +
-                      std::to_string(n.cycle_check.margin_torque) + ")", LimitKind::Torque, n.cycle_check.binding_joint);
+                      std::to_string(n.cycle_check.margin_torque) + ")",
+                  LimitKind::Torque, n.cycle_check.binding_joint);
     const LimitKind k = n.cycle_check.max_window_ratio > 1 ? LimitKind::Tracking : n.cycle_check.binding;
     return fail("cycle check: " + n.cycle_check.first_violation, k, n.cycle_check.binding_joint);
   }
-  // the tail, local time 0 at the throw: release, return, the nominal catch at E, stop at rest holding the ball
+  // the tail, local time 0 at the throw: release, return, the nominal catch at E, stop at rest holding the
+  // ball
   n.tail = Plan{};
   auto shifted = [](PlanPiece piece, double t0) {
     piece.t0_s = t0;
@@ -245,7 +257,8 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
   n.release_boundary = er.before;
   n.catch_qd = ec.state.qd;
   const auto& last = n.tail.pieces.back();
-  auto st = stop(E + (ec.has_piece ? hc : 0.0), last.spline.evaluate(ec.has_piece ? wc : E - hc - hr, 2), true);
+  auto st =
+      stop(E + (ec.has_piece ? hc : 0.0), last.spline.evaluate(ec.has_piece ? wc : E - hc - hr, 2), true);
   if (!st.ok) return fail("cannot stop after the catch: " + st.why, st.binding, st.binding_joint);
   for (const auto& p : st.plan.pieces) n.tail.pieces.push_back(p);
   if (!instant) {
@@ -254,7 +267,8 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
     const auto tail_check = checker_.check(n.tail, co);
     if (!tail_check.ok())
       return fail("tail check: " + tail_check.first_violation,
-                  tail_check.max_window_ratio > 1 ? LimitKind::Tracking : tail_check.binding, tail_check.binding_joint);
+                  tail_check.max_window_ratio > 1 ? LimitKind::Tracking : tail_check.binding,
+                  tail_check.binding_joint);
   }
   n.ok = true;
   n.why.clear();
@@ -282,7 +296,8 @@ std::string Planner::learn_release(const Eigen::Vector3d& offset_m) {
   Eigen::Vector3d step = cfg_.aim_gain * offset_m / nominal_.flight_s;
   step.z() = 0;  // a vertical error moves the catch time, not the point: the catch candidates absorb it
   const Eigen::Vector3d next = aim_ + step;
-  if (next.norm() > cfg_.aim_max_mps) return "aim correction would exceed " + std::to_string(cfg_.aim_max_mps) + " m/s";
+  if (next.norm() > cfg_.aim_max_mps)
+    return "aim correction would exceed " + std::to_string(cfg_.aim_max_mps) + " m/s";
   if (step.norm() < 1e-4) return "";  // nothing to learn
   const std::string why = reaim(next, aim_offset_);
   return why.empty() ? "" : "aim correction infeasible: " + why;
@@ -465,8 +480,8 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
   const double start = now_ms();
   const Nominal& n = nominal_;
   if (lacks_nominal(&r, start)) return r;
-  if (!q.state.q.allFinite() || !q.state.qd.allFinite() || !q.state.qdd.allFinite() || !q.ball.p0.allFinite() ||
-      !q.ball.v0.allFinite()) {
+  if (!q.state.q.allFinite() || !q.state.qd.allFinite() || !q.state.qdd.allFinite() ||
+      !q.ball.p0.allFinite() || !q.ball.v0.allFinite()) {
     r.why = "non-finite re-planning input";
     r.solve_ms = now_ms() - start;
     return r;
@@ -547,7 +562,8 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
       p.pieces = {c.to, c.c, c.dwell};
       c.window_ratio = checker_.window_ratio(p, window(tc, q.ball, q.ball_id, true), 1e-3, 1e-3);
       if (c.window_ratio > 1) {
-        r.why = "the ball leaves the pads' box while the fingers close (ratio " + std::to_string(c.window_ratio) + ")";
+        r.why = "the ball leaves the pads' box while the fingers close (ratio " +
+                std::to_string(c.window_ratio) + ")";
         r.binding = LimitKind::Tracking;
         continue;
       }
@@ -556,8 +572,8 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
         const double rr =
             checker_.window_ratio(p, window(q.t_released_s, q.released, q.released_id, false), 1e-3, 1e-3);
         if (rr > std::max(1.0, q.released_ratio_in_force) + 1e-9) {
-          r.why = "the hand would hit the ball just thrown (ratio " + std::to_string(rr) + ", the plan in force " +
-                  std::to_string(q.released_ratio_in_force) + ")";
+          r.why = "the hand would hit the ball just thrown (ratio " + std::to_string(rr) +
+                  ", the plan in force " + std::to_string(q.released_ratio_in_force) + ")";
           r.binding = LimitKind::Tracking;
           continue;
         }
@@ -569,14 +585,16 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
     good.push_back(std::move(c));
     if (good.back().ratio <= cfg_.accept_ratio) break;  // margin enough: no need to try other catch times
   }
-  std::sort(good.begin(), good.end(), [](const Candidate& a, const Candidate& b) { return a.ratio < b.ratio; });
+  std::sort(good.begin(), good.end(),
+            [](const Candidate& a, const Candidate& b) { return a.ratio < b.ratio; });
   for (auto& c : good) {
     Plan p;
     p.pieces = {c.to};
     if (c.has_c) p.pieces.push_back(c.c);
     p.pieces.push_back(c.dwell);
-    const double floor =
-        cfg_.floor_clearance_m < 0 ? INFINITY : checker_.min_floor_clearance(p, ts, tr - hr, cfg_.torque_check_dt_s * 2);
+    const double floor = cfg_.floor_clearance_m < 0
+                             ? INFINITY
+                             : checker_.min_floor_clearance(p, ts, tr - hr, cfg_.torque_check_dt_s * 2);
     if (floor < cfg_.floor_clearance_m) {
       r.why = "the arm would come " + std::to_string(floor) + " m near the floor";
       r.binding = LimitKind::Floor;
@@ -596,7 +614,8 @@ ReplanResult Planner::replan(const ReplanRequest& q) {
     // ball go, and its own pre-shape event after the splice is replaced by this plan)
     const auto& g = cfg_.gripper;
     const double t_close = c.t_c - n.lead_catch_s;
-    p.events.push_back({round_us(std::max(ts, t_close - g.preshape_s(n.release_width_mm) - 0.02)), false, g.open_width_mm, g.force_n, q.ball_id});
+    p.events.push_back({round_us(std::max(ts, t_close - g.preshape_s(n.release_width_mm) - 0.02)), false,
+                        g.open_width_mm, g.force_n, q.ball_id});
     p.events.push_back({round_us(t_close), true, g.grip_width_mm, g.force_n, q.ball_id});
     add_release_events(&p, tr, q.ball_id, q.next_ball_id);
     r.ok = true;
@@ -637,7 +656,8 @@ std::string Planner::centre_aim(double max_m, double splice_after_s) {
   return why.empty() ? "" : "aim point infeasible: " + why;
 }
 
-DwellChoice choose_dwell(Planner& pl, const PatternSpec& spec, double splice_after_s, double d0, double d1, double step) {
+DwellChoice choose_dwell(Planner& pl, const PatternSpec& spec, double splice_after_s, double d0, double d1,
+                         double step) {
   DwellChoice best;
   std::vector<Eigen::Vector2d> offsets;
   for (double r : {0.01, 0.02})

@@ -1,8 +1,7 @@
 #include "daemon/planner/planner_config.hpp"
 
-#include <stdexcept>
-
 #include <cmath>
+#include <stdexcept>
 
 namespace juggler::planner {
 
@@ -21,9 +20,12 @@ double positive(const ConfigNode& parent, const std::string& key, double def) {
 }  // namespace
 
 void apply_contact_flag(PlannerConfig* c, const std::string& contact) {
-  if (contact == "instant") set_contact_model(c, ContactModel::Instant);
-  else if (contact == "windows") set_contact_model(c, ContactModel::Windows);
-  else if (!contact.empty()) throw std::invalid_argument("--contact must be windows or instant, got '" + contact + "'");
+  if (contact == "instant")
+    set_contact_model(c, ContactModel::Instant);
+  else if (contact == "windows")
+    set_contact_model(c, ContactModel::Windows);
+  else if (!contact.empty())
+    throw std::invalid_argument("--contact must be windows or instant, got '" + contact + "'");
 }
 
 void set_contact_model(PlannerConfig* c, ContactModel m) {
@@ -40,22 +42,44 @@ void set_contact_model(PlannerConfig* c, ContactModel m) {
 
 std::string default_planner_config() { return config_dir() + "/planner.yaml"; }
 
-void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfig* p, const std::string& profile_in) {
+void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfig* p,
+                         const std::string& profile_in) {
   auto root = ConfigNode::load_file(path).complete();  // a truncated file fails at start
-  const std::vector<std::string> sections = {"process", "contact", "configurations", "ball", "pattern", "gripper", "optimiser", "ik", "margins", "catch", "tolerance", "aim"};
+  const std::vector<std::string> sections = {"process", "contact", "configurations", "ball",
+                                             "pattern", "gripper", "optimiser",      "ik",
+                                             "margins", "catch",   "tolerance",      "aim"};
   root.check_keys(sections);
   root.check_complete(sections);
   if (root.has("process") && p) {
     auto n = root["process"];
-    n.check_keys({"robot", "profile", "ball_source", "lcm_url", "splice_lead_s", "release_settle_s", "max_future_s",
-                  "max_age_s", "max_ball_speed_mps", "workspace_radius_m", "status_period_s", "launch_first_ball",
-                  "launch_apex_m", "launch_offset_m", "relaunch_delay_s", "refine_tolerance_m",
-                  "refine_min_lead_s", "refine_period_s", "settle_sigma_m", "settle_lead_s", "settle_first_lead_s", "release_prior_sigma",
+    n.check_keys({"robot",
+                  "profile",
+                  "ball_source",
+                  "lcm_url",
+                  "splice_lead_s",
+                  "release_settle_s",
+                  "max_future_s",
+                  "max_age_s",
+                  "max_ball_speed_mps",
+                  "workspace_radius_m",
+                  "status_period_s",
+                  "launch_first_ball",
+                  "launch_apex_m",
+                  "launch_offset_m",
+                  "relaunch_delay_s",
+                  "refine_tolerance_m",
+                  "refine_min_lead_s",
+                  "refine_period_s",
+                  "settle_sigma_m",
+                  "settle_lead_s",
+                  "settle_first_lead_s",
+                  "release_prior_sigma",
                   "launch_prior_sigma"});
     for (const char* key : {"release_prior_sigma", "launch_prior_sigma"}) {
       if (!n.has(key)) continue;
       const auto o = n[key];
-      Eigen::Vector4d& v = std::string(key) == "release_prior_sigma" ? p->release_prior_sigma : p->launch_prior_sigma;
+      Eigen::Vector4d& v =
+          std::string(key) == "release_prior_sigma" ? p->release_prior_sigma : p->launch_prior_sigma;
       if (o.size() != 2 && o.size() != 4)
         o.fail("expected [position m, velocity m/s] or [m, m/s across (x, y), m, m/s along z] (0: off)");
       for (int k = 0; k < 4; ++k) v(k) = o.at(o.size() == 2 ? k % 2 : k).as_double();
@@ -88,7 +112,8 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
       const auto o = n["launch_offset_m"];
       if (o.size() != 3) o.fail("expected [x, y, z] in m");
       for (int k = 0; k < 3; ++k) p->launch_offset_m(k) = o.at(k).as_double();
-      if (!(p->launch_offset_m.z() < 0)) o.fail("z must be negative (the ball is launched from below the catch point)");
+      if (!(p->launch_offset_m.z() < 0))
+        o.fail("z must be negative (the ball is launched from below the catch point)");
     }
   }
   if (!c) return;
@@ -98,12 +123,14 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
       c->contact = ContactModel::Windows;
     } else if (m == "instant") {
       c->contact = ContactModel::Instant;
-    }
-    else root["contact"].fail("must be 'windows' (finite finger speed) or 'instant' (the seed's model), got '" + m + "'");
+    } else
+      root["contact"].fail("must be 'windows' (finite finger speed) or 'instant' (the seed's model), got '" +
+                           m + "'");
   }
   // comfortable configurations: per contact model (configurations.windows / .instant), optionally per
   // limit profile inside (configurations.<model>.<profile>)
-  const std::string profile = profile_in.empty() ? (p ? p->profile : std::string("manufacturer")) : profile_in;
+  const std::string profile =
+      profile_in.empty() ? (p ? p->profile : std::string("manufacturer")) : profile_in;
   auto cf = root["configurations"];
   cf.check_keys({"windows", "instant"});
   const char* models[2] = {"windows", "instant"};
@@ -140,7 +167,8 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
   }
   if (root.has("gripper")) {
     auto n = root["gripper"];
-    n.check_keys({"open_width_mm", "release_width_mm", "grip_width_mm", "release_gap_mm", "force_n", "speed_mm_s", "accel_mm_s2", "latency_s"});
+    n.check_keys({"open_width_mm", "release_width_mm", "grip_width_mm", "release_gap_mm", "force_n",
+                  "speed_mm_s", "accel_mm_s2", "latency_s"});
     auto& g = c->gripper;
     g.open_width_mm = positive(n, "open_width_mm", g.open_width_mm);
     g.grip_width_mm = positive(n, "grip_width_mm", g.grip_width_mm);
@@ -158,9 +186,9 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
   }
   if (root.has("optimiser")) {
     auto n = root["optimiser"];
-    n.check_keys({"degree", "knot_spacing_s", "min_intervals", "w_length", "w_accel_s2", "repair", "solver", "qp_max_iterations",
-                  "nlopt_max_evals", "nlopt_max_time_s",
-                  "torque_check_dt_s", "min_free_s", "stop_durations_s"});
+    n.check_keys({"degree", "knot_spacing_s", "min_intervals", "w_length", "w_accel_s2", "repair", "solver",
+                  "qp_max_iterations", "nlopt_max_evals", "nlopt_max_time_s", "torque_check_dt_s",
+                  "min_free_s", "stop_durations_s"});
     auto& t = c->traj;
     t.degree = n.get("degree", t.degree);
     if (t.degree < 3 || t.degree > 7) n["degree"].fail("must be 3..7");
@@ -196,7 +224,8 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
   }
   if (root.has("margins")) {
     auto n = root["margins"];
-    n.check_keys({"velocity_scale", "acceleration_scale", "torque_scale", "range_margin_deg", "separation_margin_m", "floor_clearance_m"});
+    n.check_keys({"velocity_scale", "acceleration_scale", "torque_scale", "range_margin_deg",
+                  "separation_margin_m", "floor_clearance_m"});
     c->floor_clearance_m = n.get("floor_clearance_m", c->floor_clearance_m);
     c->velocity_scale = positive(n, "velocity_scale", c->velocity_scale);
     c->acceleration_scale = positive(n, "acceleration_scale", c->acceleration_scale);
@@ -221,12 +250,13 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
     if (!(c->aim_gain >= 0 && c->aim_gain <= 1)) n["gain"].fail("must be in [0, 1] (0: no aim correction)");
     c->aim_max_mps = positive(n, "max_mps", c->aim_max_mps);
     c->aim_centre_max_m = 1e-3 * n.get("centre_max_mm", 1e3 * c->aim_centre_max_m);
-    if (!(c->aim_centre_max_m >= 0 && c->aim_centre_max_m <= 0.05)) n["centre_max_mm"].fail("must be in [0, 50] mm (0: off)");
+    if (!(c->aim_centre_max_m >= 0 && c->aim_centre_max_m <= 0.05))
+      n["centre_max_mm"].fail("must be in [0, 50] mm (0: off)");
   }
   if (root.has("tolerance")) {
     auto n = root["tolerance"];
-    n.check_keys({"catch_box_mm", "box_share", "accel_share", "release_decel_mps2", "release_box_mps2", "clear_s",
-                  "release_free_ms"});
+    n.check_keys({"catch_box_mm", "box_share", "accel_share", "release_decel_mps2", "release_box_mps2",
+                  "clear_s", "release_free_ms"});
     c->accel_share = n.get("accel_share", c->accel_share);
     if (!(c->accel_share > 0 && c->accel_share <= 1)) n["accel_share"].fail("must be in (0, 1]");
     c->box_share = n.get("box_share", c->box_share);
@@ -242,7 +272,8 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
     c->release_decel_mps2 = n.get("release_decel_mps2", c->release_decel_mps2);
     if (!(c->release_decel_mps2 >= 0)) n["release_decel_mps2"].fail("must be >= 0");
     c->release_free_s = 1e-3 * n.get("release_free_ms", 1e3 * c->release_free_s);
-    if (!(c->release_free_s >= 0 && c->release_free_s < 0.2)) n["release_free_ms"].fail("must be in [0, 200) ms");
+    if (!(c->release_free_s >= 0 && c->release_free_s < 0.2))
+      n["release_free_ms"].fail("must be in [0, 200) ms");
     c->clear_s = n.get("clear_s", c->clear_s);
     if (!(c->clear_s >= 0)) n["clear_s"].fail("must be >= 0");
   }

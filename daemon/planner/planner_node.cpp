@@ -1,8 +1,9 @@
-// juggler-planner's node: the LCM edge of the juggle supervisor (juggle_supervisor.hpp), which does the planning.
-// Subscribes what a real cell's bus carries: IIWA_STATUS (the driver), CONTROLLER_STATUS and BALL_STATE (of the
-// configured source: "perception", or "truth" relayed by the lab), every message checked; translates each into a
-// supervisor input and its outputs into PLAN (spline segments in the robot clock, gripper events) and
-// BALL_FEED_REQUEST; publishes PLANNER_STATUS and, when started for lockstep, LOCKSTEP_ACK.
+// juggler-planner's node: the LCM edge of the juggle supervisor (juggle_supervisor.hpp), which does the
+// planning. Subscribes what a real cell's bus carries: IIWA_STATUS (the driver), CONTROLLER_STATUS and
+// BALL_STATE (of the configured source: "perception", or "truth" relayed by the lab), every message checked;
+// translates each into a supervisor input and its outputs into PLAN (spline segments in the robot clock,
+// gripper events) and BALL_FEED_REQUEST; publishes PLANNER_STATUS and, when started for lockstep,
+// LOCKSTEP_ACK.
 #include "daemon/planner/planner_node.hpp"
 
 #include <spdlog/spdlog.h>
@@ -13,9 +14,9 @@
 #include <juggler/lockstep_ack_t.hpp>
 
 #include "daemon/bus/checked_subscriptions.hpp"
+#include "daemon/common/stats.hpp"
 #include "daemon/planner/juggle_supervisor.hpp"
 #include "daemon/planner/translate.hpp"
-#include "daemon/common/stats.hpp"
 
 namespace juggler::planner {
 
@@ -69,11 +70,16 @@ planner_status_t to_lcm(const SupervisorStatus& st, int64_t utime) {
 struct NodeOnBus::Impl {
   Impl(lcm::LCM& bus, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc,
        const NodeOptions& opt)
-      : lcm(bus), supervisor(robot, cfg, pc), ball_mass_kg(cfg.ball_mass_kg), ack(opt.lockstep_ack),
-        source(pc.ball_source), subs(bus) {
+      : lcm(bus),
+        supervisor(robot, cfg, pc),
+        ball_mass_kg(cfg.ball_mass_kg),
+        ack(opt.lockstep_ack),
+        source(pc.ball_source),
+        subs(bus) {
     if (ack && !opt.lockstep_lcm_url.empty() && opt.lockstep_lcm_url != pc.lcm_url) {
       ack_own = std::make_unique<lcm::LCM>(opt.lockstep_lcm_url);
-      if (!ack_own->good()) throw std::runtime_error("LCM not available on the lockstep bus " + opt.lockstep_lcm_url);
+      if (!ack_own->good())
+        throw std::runtime_error("LCM not available on the lockstep bus " + opt.lockstep_lcm_url);
     }
   }
 
@@ -120,7 +126,8 @@ struct NodeOnBus::Impl {
   }
 
   lcm::LCM& lcm;
-  std::unique_ptr<lcm::LCM> ack_own;  // lockstep on a lab bus of its own: LOCKSTEP_ACK goes there (publish only)
+  std::unique_ptr<lcm::LCM>
+      ack_own;  // lockstep on a lab bus of its own: LOCKSTEP_ACK goes there (publish only)
   JuggleSupervisor supervisor;
   double ball_mass_kg;
   bool ack;
@@ -129,16 +136,18 @@ struct NodeOnBus::Impl {
   juggler::bus::CheckedSubscriptions subs;
 };
 
-NodeOnBus::NodeOnBus(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc,
-                     const NodeOptions& opt)
+NodeOnBus::NodeOnBus(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig& cfg,
+                     const ProcessConfig& pc, const NodeOptions& opt)
     : impl_(std::make_unique<Impl>(lcm, robot, cfg, pc, opt)) {
   // Checked subscriptions: a malformed message is counted and dropped, never decoded into the planner.
   auto& subs = impl_->subs;
   Impl* n = impl_.get();
-  subs.add<iiwa_status_t>("IIWA_STATUS", [n](const iiwa_status_t& m, const std::string&) { n->on_status(m); }, 1);
-  subs.add<controller_status_t>("CONTROLLER_STATUS",
-                                [n](const controller_status_t& m, const std::string&) { n->step(from_lcm(m)); });
-  subs.add<ball_state_t>("BALL_STATE", [n](const ball_state_t& m, const std::string&) { n->on_balls(m); }, 2);
+  subs.add<iiwa_status_t>(
+      "IIWA_STATUS", [n](const iiwa_status_t& m, const std::string&) { n->on_status(m); }, 1);
+  subs.add<controller_status_t>(
+      "CONTROLLER_STATUS", [n](const controller_status_t& m, const std::string&) { n->step(from_lcm(m)); });
+  subs.add<ball_state_t>(
+      "BALL_STATE", [n](const ball_state_t& m, const std::string&) { n->on_balls(m); }, 2);
 }
 
 NodeOnBus::~NodeOnBus() = default;
@@ -152,7 +161,8 @@ void run_node(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig&
   NodeOnBus node(lcm, robot, cfg, pc, opt);
   std::string chs;
   for (const auto& c : node.channels()) chs += " " + c;
-  spdlog::info("juggler-planner: {} {} profile, balls from {}; subscribes{}", robot.model, pc.profile, pc.ball_source, chs);
+  spdlog::info("juggler-planner: {} {} profile, balls from {}; subscribes{}", robot.model, pc.profile,
+               pc.ball_source, chs);
   const auto t0 = std::chrono::steady_clock::now();
   auto last_status = t0;
   while (true) {

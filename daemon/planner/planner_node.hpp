@@ -3,25 +3,25 @@
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
-
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "daemon/planner/planner_config.hpp"
 #include "daemon/common/robot_description.hpp"
+#include "daemon/planner/planner_config.hpp"
 
 namespace juggler::planner {
 
 //! What the command line picks beyond the configuration.
 struct NodeOptions {
-  bool lockstep_ack = false;  //!< answer every IIWA_STATUS with LOCKSTEP_ACK (participant "planner")
-  double duration_s = 0;      //!< [s] wall time to run (0: until killed)
+  bool lockstep_ack = false;     //!< answer every IIWA_STATUS with LOCKSTEP_ACK (participant "planner")
+  double duration_s = 0;         //!< [s] wall time to run (0: until killed)
   std::string lockstep_lcm_url;  //!< the lab bus for LOCKSTEP_ACK (empty: the planner's bus)
 };
 
 //! The planner attached to `lcm`: its checked subscriptions and its state. Handling `lcm` drives it (PLAN,
-//! LOCKSTEP_ACK and launches go out on `lcm`); publish_status() sends PLANNER_STATUS. A replay drives it on memq://.
+//! LOCKSTEP_ACK and launches go out on `lcm`); publish_status() sends PLANNER_STATUS. A replay drives it on
+//! memq://.
 class NodeOnBus {
  public:
   NodeOnBus(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc,

@@ -15,12 +15,17 @@ void add_planner_options(CLI::App& app, PlannerFlags* f) {
   app.add_option("--contact", f->contact,
                  "windows (finite finger speed) | instant (the seed's model); default: the configuration's");
   app.add_option("--balls", f->balls, "pattern balls (0: the configuration's)")->check(CLI::Range(0, 16));
-  app.add_option("--apex", f->apex, "[m] pattern apex above the throw point")->check(juggler::cli::non_negative_finite());
+  app.add_option("--apex", f->apex, "[m] pattern apex above the throw point")
+      ->check(juggler::cli::non_negative_finite());
   app.add_option("--dwell", f->dwell, "[s] pattern dwell")->check(juggler::cli::non_negative_finite());
-  app.add_option("--duration", f->duration, "[s] wall time to run (0: forever)")->check(juggler::cli::non_negative_finite());
-  app.add_flag("--launch", f->launch, "ask the cell for balls on BALL_FEED_REQUEST (the first once at the catch configuration)");
-  app.add_flag("--lockstep-ack", f->ack, "answer every IIWA_STATUS with LOCKSTEP_ACK (participant 'planner')");
-  app.add_option("--lockstep-lcm-url", f->lockstep_url, "the lab bus for LOCKSTEP_ACK, joined only with --lockstep-ack (default: --lcm-url)");
+  app.add_option("--duration", f->duration, "[s] wall time to run (0: forever)")
+      ->check(juggler::cli::non_negative_finite());
+  app.add_flag("--launch", f->launch,
+               "ask the cell for balls on BALL_FEED_REQUEST (the first once at the catch configuration)");
+  app.add_flag("--lockstep-ack", f->ack,
+               "answer every IIWA_STATUS with LOCKSTEP_ACK (participant 'planner')");
+  app.add_option("--lockstep-lcm-url", f->lockstep_url,
+                 "the lab bus for LOCKSTEP_ACK, joined only with --lockstep-ack (default: --lcm-url)");
 }
 
 PlannerSetup resolve_planner_setup(const PlannerFlags& f) {

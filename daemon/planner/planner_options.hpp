@@ -1,15 +1,14 @@
 // juggler-planner's command line: the options, and the configuration they resolve to. One parser for the
-// process and for its replay (tools/logtools: juggler-replay-planner), so that a replay runs the planner exactly
-// as the run did.
+// process and for its replay (tools/logtools: juggler-replay-planner), so that a replay runs the planner
+// exactly as the run did.
 #pragma once
 
 #include <CLI/CLI.hpp>
-
 #include <string>
 
+#include "daemon/common/robot_description.hpp"
 #include "daemon/planner/planner_config.hpp"
 #include "daemon/planner/planner_node.hpp"
-#include "daemon/common/robot_description.hpp"
 
 namespace juggler::planner {
 

@@ -11,23 +11,34 @@ namespace juggler::planner {
 
 const char* hull_solver_name(HullSolver s) {
   switch (s) {
-    case HullSolver::Qp: return "qp";
-    case HullSolver::Slsqp: return "slsqp";
+    case HullSolver::Qp:
+      return "qp";
+    case HullSolver::Slsqp:
+      return "slsqp";
   }
   return "?";
 }
 
 const char* limit_name(LimitKind k) {
   switch (k) {
-    case LimitKind::None: return "none";
-    case LimitKind::Position: return "position";
-    case LimitKind::Velocity: return "velocity";
-    case LimitKind::Acceleration: return "acceleration";
-    case LimitKind::Torque: return "torque";
-    case LimitKind::Tracking: return "tracking";
-    case LimitKind::Boundary: return "boundary";
-    case LimitKind::Solver: return "solver";
-    case LimitKind::Floor: return "floor clearance";
+    case LimitKind::None:
+      return "none";
+    case LimitKind::Position:
+      return "position";
+    case LimitKind::Velocity:
+      return "velocity";
+    case LimitKind::Acceleration:
+      return "acceleration";
+    case LimitKind::Torque:
+      return "torque";
+    case LimitKind::Tracking:
+      return "tracking";
+    case LimitKind::Boundary:
+      return "boundary";
+    case LimitKind::Solver:
+      return "solver";
+    case LimitKind::Floor:
+      return "floor clearance";
   }
   return "?";
 }
@@ -91,14 +102,14 @@ struct HullRow {
   double sign;  // +1 upper, -1 lower bound
 };
 struct Reduced {
-  Mat N;                      // n x nz
-  RowMat HN;                  // H N
-  Mat NtH2;                   // 2 N'H (nz x n): c = NtH2 x0
-  Mat Q;                      // nz x nz
-  RowMat BN[3];               // N, D1 N, D2 N
-  RowMat C;                   // the rows kept, sign (B N)_i
+  Mat N;         // n x nz
+  RowMat HN;     // H N
+  Mat NtH2;      // 2 N'H (nz x n): c = NtH2 x0
+  Mat Q;         // nz x nz
+  RowMat BN[3];  // N, D1 N, D2 N
+  RowMat C;      // the rows kept, sign (B N)_i
   std::vector<HullRow> rows;
-  DenseQp qp;                 // Q factorised, C row-scaled, workspace
+  DenseQp qp;  // Q factorised, C row-scaled, workspace
   bool qp_ok = false;
 };
 
@@ -293,8 +304,14 @@ SegmentResult solve_segment(double T, const Boundary& s, const Boundary& e, cons
       const double ra = a.cwiseAbs().maxCoeff() / L.qdd_max(j);
       *worst = rq;
       *kind = LimitKind::Position;
-      if (rv > *worst) { *worst = rv; *kind = LimitKind::Velocity; }
-      if (ra > *worst) { *worst = ra; *kind = LimitKind::Acceleration; }
+      if (rv > *worst) {
+        *worst = rv;
+        *kind = LimitKind::Velocity;
+      }
+      if (ra > *worst) {
+        *worst = ra;
+        *kind = LimitKind::Acceleration;
+      }
     };
     LimitKind kind;
     double worst;

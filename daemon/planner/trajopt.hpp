@@ -18,7 +18,8 @@ namespace juggler::planner {
 struct Boundary {
   JointVector q = JointVector::Zero(), qd = JointVector::Zero(), qdd = JointVector::Zero();
   bool has_q = true, has_qd = true, has_qdd = true;
-  JointVector qddd = JointVector::Zero();  //!< [rad/s^3] jerk at a contact instant (its window piece); never a constraint
+  JointVector qddd =
+      JointVector::Zero();  //!< [rad/s^3] jerk at a contact instant (its window piece); never a constraint
 };
 
 //! Joint limits used by the optimiser (already shrunk by the planner's margins).
@@ -38,17 +39,17 @@ const char* hull_solver_name(HullSolver s);
 
 //! Options of the segment optimiser.
 struct TrajOptOptions {
-  int degree = 5;                 //!< B-spline degree (5: continuous acceleration and jerk across knots)
-  double knot_spacing_s = 0.04;   //!< [s] target knot interval
-  int min_intervals = 2;          //!< at least this many knot intervals
-  double w_length = 1.0;          //!< weight of sum ||P_{i+1} - P_i||^2 (the seed's path length)
-  double w_accel_s2 = 0.01;       //!< [s^2] weight of the acceleration control points (times interval^2)
-  bool repair = true;             //!< re-solve joints whose KKT solution breaks a hull limit (else: infeasible)
+  int degree = 5;                //!< B-spline degree (5: continuous acceleration and jerk across knots)
+  double knot_spacing_s = 0.04;  //!< [s] target knot interval
+  int min_intervals = 2;         //!< at least this many knot intervals
+  double w_length = 1.0;         //!< weight of sum ||P_{i+1} - P_i||^2 (the seed's path length)
+  double w_accel_s2 = 0.01;      //!< [s^2] weight of the acceleration control points (times interval^2)
+  bool repair = true;  //!< re-solve joints whose KKT solution breaks a hull limit (else: infeasible)
   HullSolver solver = HullSolver::Qp;  //!< how (repair)
-  int qp_max_iterations = 500;    //!< per joint (Qp): constraint additions + drops
-  int nlopt_max_evals = 300;      //!< per joint (Slsqp)
-  double nlopt_max_time_s = 0.002;  //!< [s] per joint (Slsqp: a real-time budget; the result is checked)
-  double hull_shrink = 0.999;     //!< optimise against this share of each limit (slack for tolerances)
+  int qp_max_iterations = 500;         //!< per joint (Qp): constraint additions + drops
+  int nlopt_max_evals = 300;           //!< per joint (Slsqp)
+  double nlopt_max_time_s = 0.002;     //!< [s] per joint (Slsqp: a real-time budget; the result is checked)
+  double hull_shrink = 0.999;          //!< optimise against this share of each limit (slack for tolerances)
 };
 
 //! Kind of a limit.
@@ -58,28 +59,29 @@ const char* limit_name(LimitKind k);
 
 //! Result of one segment solve.
 struct SegmentResult {
-  BSpline spline;                 //!< t in [0, duration]
-  bool ok = false;                //!< all hull limits hold
-  bool used_nlopt = false;        //!< the KKT solution alone broke a limit: a repair ran (whichever `solver`)
+  BSpline spline;           //!< t in [0, duration]
+  bool ok = false;          //!< all hull limits hold
+  bool used_nlopt = false;  //!< the KKT solution alone broke a limit: a repair ran (whichever `solver`)
   LimitKind binding = LimitKind::None;  //!< the limit nearest (ok) or most broken (not ok)
   int binding_joint = -1;
-  double worst_ratio = 0;         //!< max over joints and kinds of |value| / limit (hull), > 1 broken
-  std::string why;                //!< reason when not ok
+  double worst_ratio = 0;  //!< max over joints and kinds of |value| / limit (hull), > 1 broken
+  std::string why;         //!< reason when not ok
 };
 
 //! Least-squares B-spline fit of samples (t_k, q_k) over [t_begin, t_end], shifted to start at 0.
-BSpline fit_samples(const std::vector<double>& t_s, const std::vector<JointVector>& q, int degree, int num_control_points);
+BSpline fit_samples(const std::vector<double>& t_s, const std::vector<JointVector>& q, int degree,
+                    int num_control_points);
 
 //! Solves one segment of `duration_s` from `start` to `end` within `limits`.
-SegmentResult solve_segment(double duration_s, const Boundary& start, const Boundary& end, const JointLimits& limits,
-                            const TrajOptOptions& options = {});
-
+SegmentResult solve_segment(double duration_s, const Boundary& start, const Boundary& end,
+                            const JointLimits& limits, const TrajOptOptions& options = {});
 
 }  // namespace juggler::planner
 
 namespace juggler::planner {
 //! Max over joints of |control point| / limit for q (about the range centre), qd and qdd hull points of s.
-double hull_ratio(const BSpline& s, const JointLimits& limits, LimitKind* kind = nullptr, int* joint = nullptr);
+double hull_ratio(const BSpline& s, const JointLimits& limits, LimitKind* kind = nullptr,
+                  int* joint = nullptr);
 //! The same ratio from samples every dt_s (and the end) instead of the control points (short pieces).
 double sampled_ratio(const BSpline& s, const JointLimits& limits, double dt_s, LimitKind* kind = nullptr,
                      int* joint = nullptr);

@@ -42,7 +42,8 @@ std::vector<BallObservation> from_lcm(const ball_state_t& m) {
   return out;
 }
 
-plan_t to_lcm(const Plan& plan, int64_t plan_id, int64_t* next_segment_id, int64_t now_utime, double held_mass_kg) {
+plan_t to_lcm(const Plan& plan, int64_t plan_id, int64_t* next_segment_id, int64_t now_utime,
+              double held_mass_kg) {
   plan_t m;
   m.utime = now_utime;
   m.plan_id = plan_id;

@@ -1,8 +1,8 @@
 // LCM <-> planner core translation for juggler-planner (the core never sees generated types).
 #pragma once
 
-#include <juggler/ball_state_t.hpp>
 #include <juggler/ball_feed_request_t.hpp>
+#include <juggler/ball_state_t.hpp>
 #include <juggler/iiwa_status_t.hpp>
 #include <juggler/plan_t.hpp>
 #include <juggler/planner_status_t.hpp>
@@ -27,7 +27,8 @@ std::string from_lcm(const iiwa_status_t& m, ArmState* out);
 std::vector<BallObservation> from_lcm(const ball_state_t& m);
 
 //! A PLAN message: one spline_segment_t per piece (start_utime = piece start), the gripper events.
-plan_t to_lcm(const Plan& plan, int64_t plan_id, int64_t* next_segment_id, int64_t now_utime, double held_mass_kg);
+plan_t to_lcm(const Plan& plan, int64_t plan_id, int64_t* next_segment_id, int64_t now_utime,
+              double held_mass_kg);
 
 //! A BALL_FEED_REQUEST for the cell's ball feeder.
 ball_feed_request_t to_lcm(const FeedRequest& f, int64_t request_id, int64_t utime);

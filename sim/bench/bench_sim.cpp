@@ -12,10 +12,10 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "daemon/common/lcm_url.hpp"
+#include "daemon/common/stats.hpp"
 #include "daemon/common/subprocess.hpp"
 #include "sim/node/runner.hpp"
-#include "daemon/common/stats.hpp"
-#include "daemon/common/lcm_url.hpp"
 
 namespace js = juggler::sim;
 
@@ -187,23 +187,27 @@ int main(int argc, char** argv) {
       j["cameras"] = 0;
       j["sim_seconds"] = seconds;
       j["engine_only"] = {{"realtime_factor", e.rtf}, {"us_per_period", e.us_per_period}};
-      j["inprocess"] = {{"realtime_factor", a.rtf}, {"us_per_period", a.us_per_period}, {"target_realtime_factor", 20}};
-      j["two_process"] = {{"realtime_factor", b.rtf}, {"us_per_period", b.us_per_period},
-                          {"lockstep_timeouts", b.timeouts}};
-      j["round_trip_us"] = {{"median", b.rtt_median_us}, {"mean", b.rtt_mean_us}, {"p99", b.rtt_p99_us},
-                             {"max", b.rtt_max_us}};
+      j["inprocess"] = {
+          {"realtime_factor", a.rtf}, {"us_per_period", a.us_per_period}, {"target_realtime_factor", 20}};
+      j["two_process"] = {
+          {"realtime_factor", b.rtf}, {"us_per_period", b.us_per_period}, {"lockstep_timeouts", b.timeouts}};
+      j["round_trip_us"] = {
+          {"median", b.rtt_median_us}, {"mean", b.rtt_mean_us}, {"p99", b.rtt_p99_us}, {"max", b.rtt_max_us}};
       std::printf("%s\n", j.dump().c_str());
     } else {
-      std::printf("juggler-bench-sim: lockstep, 1 ms period, 3 balls, no cameras, %.1f s simulated each\n", seconds);
+      std::printf("juggler-bench-sim: lockstep, 1 ms period, 3 balls, no cameras, %.1f s simulated each\n",
+                  seconds);
       std::printf("%-44s %12s %14s\n", "case", "RT factor", "us / period");
       std::printf("%-44s %11.1fx %14.1f\n", "(-) engine only, no LCM (reference)", e.rtf, e.us_per_period);
       std::printf("%-44s %11.1fx %14.1f   (target >= 20x)\n", "(a) in-process zero-overlay responder", a.rtf,
                   a.us_per_period);
       std::printf("%-44s %11.1fx %14.1f   (%lld timeouts)\n", "(b) second process answering over LCM", b.rtf,
                   b.us_per_period, static_cast<long long>(b.timeouts));
-      std::printf("%-44s %.1f us / period\n", "lockstep wait for the answer (b)", 1e6 * b.wait_s / (b.sim_s * 1000));
+      std::printf("%-44s %.1f us / period\n", "lockstep wait for the answer (b)",
+                  1e6 * b.wait_s / (b.sim_s * 1000));
       std::printf("%-44s median %.0f us, mean %.0f us, p99 %.0f us, max %.0f us\n",
-                  "status -> command round trip (b)", b.rtt_median_us, b.rtt_mean_us, b.rtt_p99_us, b.rtt_max_us);
+                  "status -> command round trip (b)", b.rtt_median_us, b.rtt_mean_us, b.rtt_p99_us,
+                  b.rtt_max_us);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "juggler-bench-sim: %s\n", e.what());

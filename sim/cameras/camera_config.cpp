@@ -15,7 +15,8 @@ std::vector<CameraConfig> default_cameras() {
     const double az = i * 2.0 * M_PI / 3.0;
     CameraConfig c;
     c.name = names[i];
-    c.pos = Eigen::Vector3d(centre.x() + radius_m * std::cos(az), centre.y() + radius_m * std::sin(az), height_m);
+    c.pos =
+        Eigen::Vector3d(centre.x() + radius_m * std::cos(az), centre.y() + radius_m * std::sin(az), height_m);
     c.lookat = centre;
     cams.push_back(c);
   }
@@ -58,9 +59,12 @@ CameraRigConfig load_camera_rig_config(const ConfigNode& n) {
   c.rate_hz = n.get("rate_hz", c.rate_hz);
   if (!(c.rate_hz > 0 && c.rate_hz <= 1000)) n["rate_hz"].fail("must be in (0, 1000] Hz");
   const std::string fmt = n.get("depth_format", "uint16_mm");
-  if (fmt == "uint16_mm") c.depth_format = DepthFormat::kUint16Mm;
-  else if (fmt == "float32_m") c.depth_format = DepthFormat::kFloat32M;
-  else n["depth_format"].fail("expected uint16_mm or float32_m, got '" + fmt + "'");
+  if (fmt == "uint16_mm")
+    c.depth_format = DepthFormat::kUint16Mm;
+  else if (fmt == "float32_m")
+    c.depth_format = DepthFormat::kFloat32M;
+  else
+    n["depth_format"].fail("expected uint16_mm or float32_m, got '" + fmt + "'");
   c.rgb = n.get("rgb", c.rgb);
   c.max_depth_m = n.get("max_depth_m", c.max_depth_m);
   if (!(c.max_depth_m > 0)) n["max_depth_m"].fail("must be > 0");

@@ -3,11 +3,10 @@
 // (real time: the 1 kHz loop only copies the state).
 #pragma once
 
-#include <lcm/lcm-cpp.hpp>
-
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <lcm/lcm-cpp.hpp>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -23,9 +22,9 @@ std::vector<CameraSpec> camera_specs(const CameraRigConfig& rig);
 
 //! Counters of a publisher.
 struct CameraPublisherStats {
-  std::int64_t frames = 0;          //!< frame sets rendered and published
-  std::int64_t skipped = 0;         //!< async: due frames dropped because the renderer was busy
-  double render_ms_sum = 0;         //!< [ms] render + read back, all cameras, summed over frames
+  std::int64_t frames = 0;   //!< frame sets rendered and published
+  std::int64_t skipped = 0;  //!< async: due frames dropped because the renderer was busy
+  double render_ms_sum = 0;  //!< [ms] render + read back, all cameras, summed over frames
 };
 
 //! Renders and publishes at the rig's rate (simulation clock).

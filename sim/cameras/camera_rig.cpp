@@ -59,7 +59,8 @@ CameraRig::CameraRig(const mjModel* m, CameraRigConfig config)
       throw std::runtime_error("CameraRig: camera '" + c.name + "' is " + std::to_string(c.width) + "x" +
                                std::to_string(c.height) + " but the model's offscreen buffer is " +
                                std::to_string(m_->vis.global.offwidth) + "x" +
-                               std::to_string(m_->vis.global.offheight) + " (<visual><global offwidth offheight>)");
+                               std::to_string(m_->vis.global.offheight) +
+                               " (<visual><global offwidth offheight>)");
     cam_ids_.push_back(id);
   }
   geom_label_.assign(m_->ngeom, kLabelBackground);
@@ -205,8 +206,7 @@ void CameraRig::render_camera(mjData* d, int i, CameraImages& img) {
     mjr_render(viewport, &gl_->scn, &gl_->con);
     mjr_readPixels(rgb_buf_.data(), nullptr, viewport, &gl_->con);
     img.rgb.resize(static_cast<std::size_t>(n) * 3);
-    for (int r = 0; r < h; ++r)
-      std::copy_n(&rgb_buf_[3 * (h - 1 - r) * w], 3 * w, &img.rgb[3 * r * w]);
+    for (int r = 0; r < h; ++r) std::copy_n(&rgb_buf_[3 * (h - 1 - r) * w], 3 * w, &img.rgb[3 * r * w]);
     timing_.render_ms += ms_since(t0);
   } else {
     img.rgb.clear();
@@ -228,7 +228,10 @@ void CameraRig::apply_noise(const Intrinsics& k, std::vector<float>& z) {
   bool have_spare = false;
   double spare = 0;
   auto gauss = [&]() {  // Box-Muller, two values per draw
-    if (have_spare) { have_spare = false; return spare; }
+    if (have_spare) {
+      have_spare = false;
+      return spare;
+    }
     const double u1 = std::max(uni(), 1e-300), u2 = uni();
     const double r = std::sqrt(-2.0 * std::log(u1));
     spare = r * std::sin(2 * M_PI * u2);
@@ -245,7 +248,10 @@ void CameraRig::apply_noise(const Intrinsics& k, std::vector<float>& z) {
     for (int u = 0; u < w; ++u) {
       const double d = at(u, v);
       if (d <= 0) continue;
-      if (uni() < cfg.dropout_prob) { drop[v * w + u] = 1; continue; }
+      if (uni() < cfg.dropout_prob) {
+        drop[v * w + u] = 1;
+        continue;
+      }
       bool edge = u == 0 || v == 0 || u == w - 1 || v == h - 1;
       if (!edge) {
         for (auto [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
@@ -265,7 +271,10 @@ void CameraRig::apply_noise(const Intrinsics& k, std::vector<float>& z) {
   }
   for (int i = 0; i < w * h; ++i) {
     if (z[i] <= 0) continue;
-    if (drop[i]) { z[i] = 0; continue; }
+    if (drop[i]) {
+      z[i] = 0;
+      continue;
+    }
     const double sigma = cfg.sigma_coeff_per_m * z[i] * z[i];
     z[i] = static_cast<float>(std::max(0.0, z[i] + sigma * gauss()));
   }

@@ -27,9 +27,9 @@ Intrinsics intrinsics_from_fovy(double fovy_deg, int width, int height);
 
 //! The images of one camera at one instant.
 struct CameraImages {
-  std::string name;                 //!< camera name
-  std::int64_t utime = 0;           //!< [us] simulation clock of the render
-  int width = 0, height = 0;        //!< [px]
+  std::string name;           //!< camera name
+  std::int64_t utime = 0;     //!< [us] simulation clock of the render
+  int width = 0, height = 0;  //!< [px]
   DepthFormat depth_format = DepthFormat::kUint16Mm;
   std::vector<std::uint16_t> depth_mm;  //!< (height x width) row-major, top row first; 0 = missing
   std::vector<float> depth_m;           //!< (height x width) when float32_m; 0 = missing

@@ -7,8 +7,8 @@ namespace juggler::sim {
 namespace {
 
 template <typename T>
-juggler::image_t make_image(const juggler::header_t& hdr, int w, int h, const std::vector<T>& px, int channels,
-                            std::int8_t pixel_format, std::int8_t channel_type) {
+juggler::image_t make_image(const juggler::header_t& hdr, int w, int h, const std::vector<T>& px,
+                            int channels, std::int8_t pixel_format, std::int8_t channel_type) {
   juggler::image_t im;
   im.header = hdr;
   im.width = w;

@@ -7,8 +7,8 @@
 
 namespace juggler::sim {
 
-//! One image array per camera: depth (DEPTH, UINT16 mm or FLOAT32 m), label (LABEL, INT16), [rgb (RGB, UINT8)].
-//! Every header carries `seq`, the render's `utime` and the camera name as frame_name.
+//! One image array per camera: depth (DEPTH, UINT16 mm or FLOAT32 m), label (LABEL, INT16), [rgb (RGB,
+//! UINT8)]. Every header carries `seq`, the render's `utime` and the camera name as frame_name.
 juggler::image_array_t to_image_array(const CameraImages& img, std::int32_t seq);
 
 //! Channel name of a camera: "CAMERA_<name>".

@@ -23,8 +23,10 @@ std::string test_scene_xml(const std::vector<CameraConfig>& cameras, const TestS
       << "<geom name=\"ball" << i << "_geom\" type=\"sphere\" size=\"" << opt.ball_radius_m
       << "\" mass=\"0.024\" rgba=\"1 0.45 0 1\"/></body>\n";
   if (opt.gripper_box)
-    s << "    <body name=\"gripper\" mocap=\"true\" pos=\"0 0 0.8\"><geom name=\"gripper_box\" type=\"box\" size=\""
-      << opt.gripper_half_size_m.x() << ' ' << opt.gripper_half_size_m.y() << ' ' << opt.gripper_half_size_m.z()
+    s << "    <body name=\"gripper\" mocap=\"true\" pos=\"0 0 0.8\"><geom name=\"gripper_box\" type=\"box\" "
+         "size=\""
+      << opt.gripper_half_size_m.x() << ' ' << opt.gripper_half_size_m.y() << ' '
+      << opt.gripper_half_size_m.z()
       << "\" contype=\"0\" conaffinity=\"0\" rgba=\"0.3 0.3 0.35 1\"/></body>\n";
   s << "  </worldbody>\n</mujoco>\n";
   return s.str();
@@ -46,7 +48,8 @@ mjModel* load_model_from_string(const std::string& xml) {
   return m;
 }
 
-void set_ball_state(const mjModel* m, mjData* d, int i, const Eigen::Vector3d& pos_m, const Eigen::Vector3d& vel_mps) {
+void set_ball_state(const mjModel* m, mjData* d, int i, const Eigen::Vector3d& pos_m,
+                    const Eigen::Vector3d& vel_mps) {
   const std::string name = "ball" + std::to_string(i);
   const int body = mj_name2id(m, mjOBJ_BODY, name.c_str());
   if (body < 0) throw std::runtime_error("no body " + name);

@@ -16,9 +16,9 @@ namespace juggler::sim {
 struct TestSceneOptions {
   int num_balls = 3;
   double ball_radius_m = 0.02;
-  bool gripper_box = true;                                 //!< a mocap box body "gripper" (robot label)
+  bool gripper_box = true;                                //!< a mocap box body "gripper" (robot label)
   Eigen::Vector3d gripper_half_size_m{0.03, 0.06, 0.04};  //!< [m]
-  int offwidth = 640, offheight = 480;                     //!< offscreen buffer [px]
+  int offwidth = 640, offheight = 480;                    //!< offscreen buffer [px]
 };
 
 //! MJCF text: floor, balls "ball<i>" (free joints, orange), optional mocap box "gripper", and the cameras.

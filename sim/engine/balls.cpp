@@ -11,10 +11,14 @@ bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 const char* phase_name(BallPhase p) {
   switch (p) {
-    case BallPhase::kIdle: return "idle";
-    case BallPhase::kFlight: return "flight";
-    case BallPhase::kHeld: return "held";
-    case BallPhase::kDropped: return "dropped";
+    case BallPhase::kIdle:
+      return "idle";
+    case BallPhase::kFlight:
+      return "flight";
+    case BallPhase::kHeld:
+      return "held";
+    case BallPhase::kDropped:
+      return "dropped";
   }
   return "?";
 }
@@ -56,14 +60,16 @@ std::string Engine::check_control(const ControlRequest& req) const {
     case ControlType::kLaunch:
     case ControlType::kLaunchToGripper:
       if (!finite3(req.pos) || !finite3(req.vel)) return "non-finite position or velocity";
-      if (req.ball_id >= n || req.ball_id < -1) return "ball_id " + std::to_string(req.ball_id) + " out of range";
+      if (req.ball_id >= n || req.ball_id < -1)
+        return "ball_id " + std::to_string(req.ball_id) + " out of range";
       if (req.type == ControlType::kLaunch && (req.pos.z() < 0 || req.pos.norm() > 10))
         return "launch position outside the cell";
       if (req.type == ControlType::kLaunch && req.vel.norm() > 30) return "launch speed above 30 m/s";
       return "";
     case ControlType::kPerturb:
       if (!finite3(req.vel) || req.vel.norm() > 30) return "bad velocity change";
-      if (req.ball_id >= n || req.ball_id < -1) return "ball_id " + std::to_string(req.ball_id) + " out of range";
+      if (req.ball_id >= n || req.ball_id < -1)
+        return "ball_id " + std::to_string(req.ball_id) + " out of range";
       return "";
   }
   return "unknown control type " + std::to_string(static_cast<int>(req.type));
@@ -77,7 +83,8 @@ std::string Engine::control(const ControlRequest& req) {
       if (req.seed < 0) return "negative seed";
       if (req.seed != 0) cfg_.seed = static_cast<uint64_t>(req.seed);
       reset_state();
-      emit(EventType::kReset, -1, -1, grasp_point(), Eigen::Vector3d::Zero(), "seed " + std::to_string(cfg_.seed));
+      emit(EventType::kReset, -1, -1, grasp_point(), Eigen::Vector3d::Zero(),
+           "seed " + std::to_string(cfg_.seed));
       return "";
     case ControlType::kPause:
     case ControlType::kResume:
@@ -85,7 +92,8 @@ std::string Engine::control(const ControlRequest& req) {
     case ControlType::kLaunch:
     case ControlType::kLaunchToGripper: {
       if (!finite3(req.pos) || !finite3(req.vel)) return "non-finite position or velocity";
-      if (req.ball_id >= n || req.ball_id < -1) return "ball_id " + std::to_string(req.ball_id) + " out of range";
+      if (req.ball_id >= n || req.ball_id < -1)
+        return "ball_id " + std::to_string(req.ball_id) + " out of range";
       const int id = req.ball_id >= 0 ? req.ball_id : free_ball();
       if (id < 0) return "no free ball (all in flight or held)";
       Eigen::Vector3d from = req.pos, vel = req.vel;
@@ -105,7 +113,8 @@ std::string Engine::control(const ControlRequest& req) {
     }
     case ControlType::kPerturb: {
       if (!finite3(req.vel) || req.vel.norm() > 30) return "bad velocity change";
-      if (req.ball_id >= n || req.ball_id < -1) return "ball_id " + std::to_string(req.ball_id) + " out of range";
+      if (req.ball_id >= n || req.ball_id < -1)
+        return "ball_id " + std::to_string(req.ball_id) + " out of range";
       for (int i = 0; i < n; ++i) {
         if (req.ball_id >= 0 && i != req.ball_id) continue;
         if (req.ball_id < 0 && balls_[i].phase == BallPhase::kIdle) continue;
@@ -134,10 +143,14 @@ void Engine::scan_contacts() {
       continue;
     }
     auto& t = track_[a];
-    if (other == ix_.finger_geom[0]) t.touch_left = true;
-    else if (other == ix_.finger_geom[1]) t.touch_right = true;
-    else if (other == ix_.floor_geom) t.touch_floor = true;
-    else if (std::find(ix_.arm_geoms.begin(), ix_.arm_geoms.end(), other) != ix_.arm_geoms.end()) t.touch_arm = true;
+    if (other == ix_.finger_geom[0])
+      t.touch_left = true;
+    else if (other == ix_.finger_geom[1])
+      t.touch_right = true;
+    else if (other == ix_.floor_geom)
+      t.touch_floor = true;
+    else if (std::find(ix_.arm_geoms.begin(), ix_.arm_geoms.end(), other) != ix_.arm_geoms.end())
+      t.touch_arm = true;
     if (t.touch_floor && (balls_[a].phase == BallPhase::kFlight || balls_[a].phase == BallPhase::kHeld)) {
       const std::string was = phase_name(balls_[a].phase);
       balls_[a].phase = BallPhase::kDropped;
@@ -161,10 +174,11 @@ void Engine::update_balls() {
       if (ball_contact_now_[k] && !ball_contact_prev_[k] && balls_[j].phase != BallPhase::kIdle)
         emit(EventType::kBallContact, i, j, 0.5 * (b.pos + ball_pos(j)), b.vel, "ball-ball contact");
     }
-    if (t.touch_arm && !t.prev_touch_arm) emit(EventType::kArmCollision, i, -1, b.pos, b.vel, "ball hit the arm");
+    if (t.touch_arm && !t.prev_touch_arm)
+      emit(EventType::kArmCollision, i, -1, b.pos, b.vel, "ball hit the arm");
     t.prev_touch_arm = t.touch_arm;
-    // Contacts with a squeezing finger flicker period to period (the WSG's force loop): a finger touched within
-    // events.contact_hold_ms still holds the ball.
+    // Contacts with a squeezing finger flicker period to period (the WSG's force loop): a finger touched
+    // within events.contact_hold_ms still holds the ball.
     t.since_left = t.touch_left ? 0 : t.since_left + 1;
     t.since_right = t.touch_right ? 0 : t.since_right + 1;
     const double hold_ms = cfg_.events.contact_hold_ms;
@@ -172,7 +186,8 @@ void Engine::update_balls() {
     if (b.phase == BallPhase::kFlight) {
       // resting: between both fingers for catch_ms, moving against the grasp point at most catch_speed_mps on
       // average over that time (a squeezed ball vibrates in the soft contacts at up to 0.3 m/s, a few um: its
-      // instantaneous speed would miss a third of the catches; a ball sliding through the fingers still fails)
+      // instantaneous speed would miss a third of the catches; a ball sliding through the fingers still
+      // fails)
       const Eigen::Vector3d rel = b.pos - gp;
       if (!both) {
         t.rest_periods = 0;
@@ -199,12 +214,14 @@ void Engine::update_balls() {
         t.rest_periods = 0;
         std::string detail = "left the fingers";
         if (cfg_.faults.release_velocity_sigma > 0) {  // fault knob: perturb the release velocity
-          const Eigen::Vector3d dv = release_perturbation(b.vel, cfg_.faults.release_velocity_sigma, fault_rng_);
+          const Eigen::Vector3d dv =
+              release_perturbation(b.vel, cfg_.faults.release_velocity_sigma, fault_rng_);
           mjtNum* v = d_->qvel + ix_.ball_dof[i];
           for (int k = 0; k < 3; ++k) v[k] += dv(k);
           b.vel += dv;
           ++releases_perturbed_;
-          detail += "; velocity perturbed by " + std::to_string(static_cast<int>(std::lround(1e3 * dv.norm()))) + " mm/s";
+          detail += "; velocity perturbed by " +
+                    std::to_string(static_cast<int>(std::lround(1e3 * dv.norm()))) + " mm/s";
         }
         emit(EventType::kRelease, i, -1, b.pos, b.vel, detail);
       }
@@ -230,7 +247,8 @@ void Engine::check_arm_floor() {
     }
   }
   if (below && !arm_floor_prev_)
-    emit(EventType::kArmCollision, -1, -1, grasp_point(), Eigen::Vector3d::Zero(), which + " touches the floor");
+    emit(EventType::kArmCollision, -1, -1, grasp_point(), Eigen::Vector3d::Zero(),
+         which + " touches the floor");
   arm_floor_prev_ = below;
 }
 

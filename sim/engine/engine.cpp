@@ -84,7 +84,8 @@ void Engine::reset_state() {
   for (int k = 0; k < 2; ++k) d_->qpos[ix_.finger_qpos[k]] = half;
   wsg_ref_half_m_ = half;
   wsg_ref_vel_ = 0;
-  wsg_move_ = WsgMove{cfg_.wsg.initial_opening_mm, cfg_.wsg.initial_force_n, cfg_.robot.gripper.speed_max_mm_s};
+  wsg_move_ =
+      WsgMove{cfg_.wsg.initial_opening_mm, cfg_.wsg.initial_force_n, cfg_.robot.gripper.speed_max_mm_s};
   wsg_driver_.restart();  // the gripper's driver process starts with the cell (it homes first)
   finger_force_ = {0, 0};
   mj_forward(m_.get(), d_.get());
@@ -134,7 +135,8 @@ JointVector Engine::gravity_torque(std::array<double, 2>& finger_gravity) {
     return -a.dot(Eigen::Vector3d(c[0] - p[0], c[1] - p[1], c[2] - p[2]).cross(f));
   };
   JointVector g;
-  for (int i = 0; i < kNumJoints; ++i) g(i) = joint_gravity(ix_.arm_body[i], m_->body_jntadr[ix_.arm_body[i]]);
+  for (int i = 0; i < kNumJoints; ++i)
+    g(i) = joint_gravity(ix_.arm_body[i], m_->body_jntadr[ix_.arm_body[i]]);
   for (int k = 0; k < 2; ++k) {
     const int jnt = m_->dof_jntid[ix_.finger_dof[k]];
     finger_gravity[k] = joint_gravity(m_->jnt_bodyid[jnt], jnt);
@@ -158,7 +160,8 @@ std::string Engine::submit_arm_command(const ArmCommand& cmd) {
     return "";
   }
   if (cmd.utime < 0 || cmd.utime > utime_)
-    return "utime " + std::to_string(cmd.utime) + " is not a status time (now " + std::to_string(utime_) + ")";
+    return "utime " + std::to_string(cmd.utime) + " is not a status time (now " + std::to_string(utime_) +
+           ")";
   if (cmd.has_positions) {
     if (!finite(cmd.q_rad)) return "non-finite joint_position";
     for (int i = 0; i < kNumJoints; ++i) {
@@ -172,22 +175,24 @@ std::string Engine::submit_arm_command(const ArmCommand& cmd) {
   if (cmd.has_torques && !finite(cmd.tau_nm)) return "non-finite joint_torque";
   if (utime_ - cmd.utime > static_cast<int64_t>(cfg_.fri.command_max_age_ms * 1000)) {
     // The robot takes a command for the cycle it answers: one computed from a status this old (a client that
-    // stalled and is answering its backlog) would drive today's arm with yesterday's state. Not a fresh command:
-    // it neither keeps the session commanding nor restarts it.
+    // stalled and is answering its backlog) would drive today's arm with yesterday's state. Not a fresh
+    // command: it neither keeps the session commanding nor restarts it.
     last_ignored_ = Ignored::kLate;
-    return "late: answers the status of " + std::to_string((utime_ - cmd.utime) / 1000) + " ms ago (fri.command_max_age_ms " +
-           fmt(cfg_.fri.command_max_age_ms, 0) + ")";
+    return "late: answers the status of " + std::to_string((utime_ - cmd.utime) / 1000) +
+           " ms ago (fri.command_max_age_ms " + fmt(cfg_.fri.command_max_age_ms, 0) + ")";
   }
   if (cmd.utime == last_answered_utime_ && !session_.latched()) {
     // One client answers each status once: a second answer is a second commander (a forged or stray client).
     // Obeying either would let the stranger drive the arm; the robot brakes and stays braked until a reset.
-    const std::string detail = "second commander: two IIWA_COMMANDs answered the status of t = " +
-                               fmt(cmd.utime * 1e-6, 3) + " s (another process is commanding the arm)";
+    const std::string detail =
+        "second commander: two IIWA_COMMANDs answered the status of t = " + fmt(cmd.utime * 1e-6, 3) +
+        " s (another process is commanding the arm)";
     latch_fault(Fault::kSecondCommander, detail);
     std::fprintf(stderr, "juggler-sim: FAULT %s\n", detail.c_str());
     return detail;
   }
-  const std::string why = session_.on_command(utime_, cmd.has_torques ? CommandMode::kTorque : CommandMode::kPosition);
+  const std::string why =
+      session_.on_command(utime_, cmd.has_torques ? CommandMode::kTorque : CommandMode::kPosition);
   if (!why.empty()) {
     if (why.rfind("start guard", 0) == 0) last_ignored_ = Ignored::kStartGuard;
     return why;
@@ -200,7 +205,8 @@ std::string Engine::submit_arm_command(const ArmCommand& cmd) {
 
 std::string Engine::submit_wsg_command(const WsgCommand& cmd) {
   const auto& g = cfg_.robot.gripper;
-  if (!std::isfinite(cmd.target_mm) || !std::isfinite(cmd.force_n)) return "non-finite target_position_mm or force";
+  if (!std::isfinite(cmd.target_mm) || !std::isfinite(cmd.force_n))
+    return "non-finite target_position_mm or force";
   if (emulates_wsg_driver()) {
     // drake-schunk-driver checks nothing (it caps the target at the stroke and takes |force|, capped at the
     // overdrive force); what it cannot pass on (a non-finite value) is refused above. A homing driver is not
@@ -278,9 +284,11 @@ void Engine::apply_arm_control(const JointVector& g) {
 void Engine::apply_wsg_control(const std::array<double, 2>& finger_gravity) {
   const auto& g = cfg_.robot.gripper;
   const double dt = m_->opt.timestep;
-  const double target = std::clamp(0.5e-3 * wsg_move_.target_gap_mm, 0.5e-3 * g.stroke_min_mm, 0.5e-3 * g.stroke_max_mm);
+  const double target =
+      std::clamp(0.5e-3 * wsg_move_.target_gap_mm, 0.5e-3 * g.stroke_min_mm, 0.5e-3 * g.stroke_max_mm);
   const double force = std::clamp(wsg_move_.force_n, g.force_min_n, g.force_max_n);
-  // Reference: trapezoidal profile, speed <= the move's (at most speed_max), acceleration <= accel_max (per finger half).
+  // Reference: trapezoidal profile, speed <= the move's (at most speed_max), acceleration <= accel_max (per
+  // finger half).
   const double vmax = 0.5e-3 * std::clamp(wsg_move_.speed_mm_s, g.speed_min_mm_s, g.speed_max_mm_s);
   const double amax = 0.5e-3 * g.accel_max_mm_s2;
   const double err = target - wsg_ref_half_m_;
@@ -295,7 +303,8 @@ void Engine::apply_wsg_control(const std::array<double, 2>& finger_gravity) {
   // One motor: the servo acts on the mean half opening; the coupling (an equality) keeps them symmetric.
   const double h = 0.5 * (d_->qpos[ix_.finger_qpos[0]] + d_->qpos[ix_.finger_qpos[1]]);
   const double v = 0.5 * (d_->qvel[ix_.finger_dof[0]] + d_->qvel[ix_.finger_dof[1]]);
-  const double f = std::clamp(cfg_.wsg.kp_n_m * (wsg_ref_half_m_ - h) + cfg_.wsg.kd_ns_m * (vref - v), -force, force);
+  const double f =
+      std::clamp(cfg_.wsg.kp_n_m * (wsg_ref_half_m_ - h) + cfg_.wsg.kd_ns_m * (vref - v), -force, force);
   for (int k = 0; k < 2; ++k) {
     finger_force_[k] = f;
     d_->qfrc_applied[ix_.finger_dof[k]] = f + finger_gravity[k];
@@ -315,8 +324,8 @@ void Engine::check_speed_fault() {
   for (int i = 0; i < kNumJoints; ++i) {
     const double lim = cfg_.fri.speed_fault_factor * cfg_.robot.profile.velocity_rad_s(i);
     if (std::abs(qd(i)) > lim) {
-      const std::string detail = "joint " + std::to_string(i + 1) + " speed " + fmt(std::abs(qd(i)), 2) +
-                                 " rad/s > " + fmt(lim, 2);
+      const std::string detail =
+          "joint " + std::to_string(i + 1) + " speed " + fmt(std::abs(qd(i)), 2) + " rad/s > " + fmt(lim, 2);
       latch_fault(Fault::kJointSpeed, detail);
       return;
     }
@@ -325,7 +334,9 @@ void Engine::check_speed_fault() {
 
 void Engine::physics_substep() {
   if (session_.brakes()) lock_arm();
-  mj_step1(m_.get(), d_.get());  // positions and velocities: kinematics, com, subtree masses (Euler: step1+step2 = step)
+  mj_step1(
+      m_.get(),
+      d_.get());  // positions and velocities: kinematics, com, subtree masses (Euler: step1+step2 = step)
   std::array<double, 2> fg{};
   const JointVector g = gravity_torque(fg);
   if (session_.brakes()) {
@@ -347,7 +358,8 @@ void Engine::physics_substep() {
 
 void Engine::step_period() {
   if (emulates_driver() && driver_.running())  // the driver answers every FRI packet, LCM command or not
-    session_.on_command(utime_, cfg_.driver.app == KukaApp::kPosition ? CommandMode::kPosition : CommandMode::kTorque);
+    session_.on_command(
+        utime_, cfg_.driver.app == KukaApp::kPosition ? CommandMode::kPosition : CommandMode::kTorque);
   const bool fresh = emulates_driver() ? driver_.running() : cmd_fresh_;
   const auto tr = session_.update(utime_, fresh);
   cmd_fresh_ = false;
@@ -392,7 +404,8 @@ void Engine::update_status() {
   arm_status_.tau_commanded_nm = -tau_overlay_;
   for (int i = 0; i < kNumJoints; ++i) arm_status_.tau_external_nm(i) = d_->qfrc_constraint[ix_.arm_dof[i]];
   if (emulates_driver() && driver_.running()) {
-    // Through the driver: host-clock utime (-1 while its filter settles), its filtered velocity, its safety check.
+    // Through the driver: host-clock utime (-1 while its filter settles), its filtered velocity, its safety
+    // check.
     const bool safe = driver_.on_robot_state(utime_, q, arm_status_.tau_external_nm);
     arm_status_.utime = driver_.status_utime();
     arm_status_.qd_est_rad_s = driver_.velocity();

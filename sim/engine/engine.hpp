@@ -11,9 +11,9 @@
 #include "sim/engine/fri_session.hpp"
 #include "sim/engine/iiwa_driver.hpp"
 #include "sim/engine/sim_config.hpp"
-#include "sim/model/sim_model.hpp"
 #include "sim/engine/sim_types.hpp"
 #include "sim/engine/wsg_driver.hpp"
+#include "sim/model/sim_model.hpp"
 
 namespace juggler::sim {
 
@@ -31,7 +31,8 @@ class Engine {
   std::string submit_arm_command(const ArmCommand& cmd);
   //! Why the last arm command not taken was ignored rather than rejected as malformed.
   enum class Ignored { kNo, kStartGuard, kLate };
-  //! kStartGuard: refused only by the start guard; kLate: it answers a status older than fri.command_max_age_ms.
+  //! kStartGuard: refused only by the start guard; kLate: it answers a status older than
+  //! fri.command_max_age_ms.
   Ignored last_ignored() const { return last_ignored_; }
   //! Offers a SCHUNK_WSG_COMMAND; returns "" if accepted, else the reason. Through the emulated
   //! drake-schunk-driver a well-formed command is "" even when the homing driver does not hear it (counted).
@@ -47,8 +48,8 @@ class Engine {
 
   const ArmStatus& arm_status() const { return arm_status_; }
   const WsgStatus& wsg_status() const { return wsg_status_; }
-  //! SCHUNK_WSG_STATUS goes out for the current instant: every clock.wsg_status_period_us (ideal), or when the
-  //! emulated drake-schunk-driver ran a pass (its loop; none while it homes).
+  //! SCHUNK_WSG_STATUS goes out for the current instant: every clock.wsg_status_period_us (ideal), or when
+  //! the emulated drake-schunk-driver ran a pass (its loop; none while it homes).
   bool wsg_status_due() const { return wsg_status_due_; }
   //! The WSG's LCM client is drake-schunk-driver emulated (wsg_driver.model drake_schunk_driver).
   bool emulates_wsg_driver() const { return cfg_.wsg_driver.model == WsgDriverModel::kDrake; }
@@ -56,7 +57,8 @@ class Engine {
   //! SCHUNK_WSG_COMMANDs the emulated driver did not hear (it was homing, not yet subscribed).
   int64_t wsg_commands_lost() const { return wsg_commands_lost_; }
   const FriState& fri_state() const { return session_.state(); }
-  //! The FRI client: drake-iiwa-driver emulated (driver.model drake_iiwa_driver) or the simulator's ideal one.
+  //! The FRI client: drake-iiwa-driver emulated (driver.model drake_iiwa_driver) or the simulator's ideal
+  //! one.
   bool emulates_driver() const { return cfg_.driver.model == DriverModel::kDrake; }
   //! The emulated driver (its clock, telemetry, exit reason); meaningful when emulates_driver().
   const IiwaDriver& driver() const { return driver_; }
@@ -118,15 +120,16 @@ class Engine {
   int64_t utime_ = 0;
   int64_t steps_ = 0;
   std::mt19937_64 rng_;
-  std::mt19937_64 fault_rng_;   // release perturbations (own stream: turning faults on keeps launches identical)
+  std::mt19937_64
+      fault_rng_;  // release perturbations (own stream: turning faults on keeps launches identical)
   int64_t releases_perturbed_ = 0;
 
   FriSession session_;
   IiwaDriver driver_;
-  DriverCommand driver_cmd_;   // what the emulated driver sends the robot this period
-  ArmCommand cmd_;           // latest accepted command
-  bool cmd_fresh_ = false;   // a command arrived since the last step
-  JointVector q_hold_;       // set-point before the first command / while braked
+  DriverCommand driver_cmd_;                     // what the emulated driver sends the robot this period
+  ArmCommand cmd_;                               // latest accepted command
+  bool cmd_fresh_ = false;                       // a command arrived since the last step
+  JointVector q_hold_;                           // set-point before the first command / while braked
   JointVector tau_motor_ = JointVector::Zero();  // last applied (saturated) joint torque
   JointVector tau_overlay_ = JointVector::Zero();
   JointVector q_prev_status_;
@@ -134,11 +137,11 @@ class Engine {
   int64_t last_answered_utime_ = -1;  //!< [us] the status the newest accepted command answered
 
   WsgDriver wsg_driver_;
-  WsgMove wsg_move_;                 // what the gripper servos to: the command (ideal) or the driver's last move
+  WsgMove wsg_move_;  // what the gripper servos to: the command (ideal) or the driver's last move
   bool wsg_status_due_ = false;
   int64_t wsg_commands_lost_ = 0;
-  double wsg_ref_half_m_ = 0.055;    // servo reference per finger [m] (speed and acceleration limited)
-  double wsg_ref_vel_ = 0;           // [m/s]
+  double wsg_ref_half_m_ = 0.055;         // servo reference per finger [m] (speed and acceleration limited)
+  double wsg_ref_vel_ = 0;                // [m/s]
   std::array<double, 2> finger_force_{};  // [N] servo force per finger (without gravity compensation)
 
   std::vector<BallState> balls_;
@@ -146,13 +149,14 @@ class Engine {
     bool touch_left = false, touch_right = false, touch_floor = false, touch_arm = false;
     bool prev_touch_arm = false;
     int rest_periods = 0, off_periods = 0;
-    Eigen::Vector3d rest_from = Eigen::Vector3d::Zero();  //!< [m] ball - grasp point when both fingers took it
+    Eigen::Vector3d rest_from =
+        Eigen::Vector3d::Zero();                      //!< [m] ball - grasp point when both fingers took it
     int since_left = 1 << 20, since_right = 1 << 20;  // periods since the ball last touched each finger
   };
   std::vector<BallTrack> track_;
   std::vector<char> ball_contact_prev_, ball_contact_now_;  // num_balls^2 pair flags
   bool arm_floor_prev_ = false;
-  std::vector<int> geom_ball_;      // geom id -> ball index, -1 for other geoms
+  std::vector<int> geom_ball_;                            // geom id -> ball index, -1 for other geoms
   Eigen::Vector3d grasp_prev_ = Eigen::Vector3d::Zero();  // grasp point at the start of the period
 
   ArmStatus arm_status_;

@@ -16,7 +16,8 @@ std::uint64_t mix(std::uint64_t x) {
 bool drop_packet(std::uint64_t seed, DropStream stream, std::int64_t utime, double fraction) {
   if (!(fraction > 0)) return false;
   if (fraction >= 1) return true;
-  const std::uint64_t h = mix(mix(seed ^ (static_cast<std::uint64_t>(stream) << 56)) ^ static_cast<std::uint64_t>(utime));
+  const std::uint64_t h =
+      mix(mix(seed ^ (static_cast<std::uint64_t>(stream) << 56)) ^ static_cast<std::uint64_t>(utime));
   const double u = static_cast<double>(h >> 11) * 0x1.0p-53;  // uniform in [0, 1)
   return u < fraction;
 }

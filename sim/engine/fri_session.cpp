@@ -2,7 +2,9 @@
 
 namespace juggler::sim {
 
-FriSession::FriSession(const FriConfig& cfg, int64_t period_us) : cfg_(cfg), period_us_(period_us) { reset(0); }
+FriSession::FriSession(const FriConfig& cfg, int64_t period_us) : cfg_(cfg), period_us_(period_us) {
+  reset(0);
+}
 
 void FriSession::reset(int64_t now_us) {
   state_ = FriState();
@@ -17,8 +19,7 @@ void FriSession::reset(int64_t now_us) {
 std::string FriSession::on_command(int64_t now_us, CommandMode mode) {
   if (now_us < guard_until_us_)
     return "start guard: command " + std::to_string((guard_until_us_ - now_us) / 1000) + " ms too early";
-  if (latched())
-    return "fault latched (" + state_.fault_detail + "); send SIM_CONTROL RESET";
+  if (latched()) return "fault latched (" + state_.fault_detail + "); send SIM_CONTROL RESET";
   if (active() && mode != state_.mode) return "command mode change while commanding";
   if (!active()) state_.mode = mode;
   last_command_us_ = now_us;
@@ -33,8 +34,10 @@ FriSession::Transition FriSession::update(int64_t now_us, bool fresh) {
   window_[window_pos_] = fresh;
   window_pos_ = (window_pos_ + 1) % static_cast<int>(window_.size());
   const double rate = window_count_ / static_cast<double>(window_.size());
-  state_.quality = rate >= 0.95 ? Quality::kExcellent : rate >= 0.8 ? Quality::kGood : rate >= 0.5 ? Quality::kFair
-                                                                                                  : Quality::kPoor;
+  state_.quality = rate >= 0.95  ? Quality::kExcellent
+                   : rate >= 0.8 ? Quality::kGood
+                   : rate >= 0.5 ? Quality::kFair
+                                 : Quality::kPoor;
   state_.command_age_ms = last_command_us_ < 0 ? -1 : (now_us - last_command_us_) * 1e-3;
   steady_ = fresh ? steady_ + 1 : 0;
 
@@ -43,7 +46,8 @@ FriSession::Transition FriSession::update(int64_t now_us, bool fresh) {
       state_.session = Session::kMonitoringReady;
       state_.brakes = true;
       state_.fault = Fault::kCommandTimeout;
-      state_.fault_detail = "no command for " + std::to_string(static_cast<int>(state_.command_age_ms)) + " ms";
+      state_.fault_detail =
+          "no command for " + std::to_string(static_cast<int>(state_.command_age_ms)) + " ms";
       steady_ = 0;
       t.timed_out = true;
     }
@@ -60,8 +64,9 @@ FriSession::Transition FriSession::update(int64_t now_us, bool fresh) {
       state_.session = Session::kMonitoringReady;
     }
   }
-  t.changed = before.session != state_.session || before.mode != state_.mode || before.quality != state_.quality ||
-              before.brakes != state_.brakes || before.fault != state_.fault;
+  t.changed = before.session != state_.session || before.mode != state_.mode ||
+              before.quality != state_.quality || before.brakes != state_.brakes ||
+              before.fault != state_.fault;
   return t;
 }
 

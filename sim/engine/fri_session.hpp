@@ -24,9 +24,9 @@ class FriSession {
 
   //! What update() changed.
   struct Transition {
-    bool activated = false;   //!< entered COMMANDING_ACTIVE (brakes released)
-    bool timed_out = false;   //!< command timeout: brakes on, back to MONITORING_READY
-    bool changed = false;     //!< session state, mode or quality changed
+    bool activated = false;  //!< entered COMMANDING_ACTIVE (brakes released)
+    bool timed_out = false;  //!< command timeout: brakes on, back to MONITORING_READY
+    bool changed = false;    //!< session state, mode or quality changed
   };
   //! Once per period before stepping; `fresh`: a command was accepted since the last update.
   Transition update(int64_t now_us, bool fresh);

@@ -10,9 +10,12 @@ int64_t app_period_us(KukaApp app) { return app == KukaApp::kTorqueOnly ? 1000 :
 
 const char* app_name(KukaApp app) {
   switch (app) {
-    case KukaApp::kTorqueOnly: return "torque_only";
-    case KukaApp::kTorque: return "torque";
-    case KukaApp::kPosition: return "position";
+    case KukaApp::kTorqueOnly:
+      return "torque_only";
+    case KukaApp::kTorque:
+      return "torque";
+    case KukaApp::kPosition:
+      return "position";
   }
   return "?";
 }
@@ -27,13 +30,17 @@ bool parse_app(const std::string& name, KukaApp& out) {
 }
 
 bool parse_driver_model(const std::string& name, DriverModel& out) {
-  if (name == "ideal") out = DriverModel::kIdeal;
-  else if (name == "drake_iiwa_driver") out = DriverModel::kDrake;
-  else return false;
+  if (name == "ideal")
+    out = DriverModel::kIdeal;
+  else if (name == "drake_iiwa_driver")
+    out = DriverModel::kDrake;
+  else
+    return false;
   return true;
 }
 
-IiwaDriver::IiwaDriver(const IiwaDriverConfig& cfg, const JointVector& lower_rad, const JointVector& upper_rad)
+IiwaDriver::IiwaDriver(const IiwaDriverConfig& cfg, const JointVector& lower_rad,
+                       const JointVector& upper_rad)
     : cfg_(cfg), lower_(lower_rad), upper_(upper_rad) {
   // The driver's first-order filter: val = alpha val + (1 - alpha) input, alpha = 1 - dt / (dt + RC).
   const double rc = 1.0 / (2 * M_PI * cfg_.velocity_cutoff_hz);
@@ -61,8 +68,10 @@ bool IiwaDriver::on_command(int64_t now_us, const ArmCommand& cmd) {
   const auto guard_us = static_cast<int64_t>(cfg_.start_command_guard_s * 1e6);
   if (first_status_us_ < 0 || now_us - first_status_us_ < guard_us) {
     char why[160];
-    std::snprintf(why, sizeof why, "first command received within guard time (%.3f s after the first status, guard %.3f s)",
-                  first_status_us_ < 0 ? 0.0 : (now_us - first_status_us_) * 1e-6, cfg_.start_command_guard_s);
+    std::snprintf(why, sizeof why,
+                  "first command received within guard time (%.3f s after the first status, guard %.3f s)",
+                  first_status_us_ < 0 ? 0.0 : (now_us - first_status_us_) * 1e-6,
+                  cfg_.start_command_guard_s);
     exit_reason_ = why;
     return false;
   }
@@ -75,7 +84,8 @@ bool IiwaDriver::on_command(int64_t now_us, const ArmCommand& cmd) {
 
 void IiwaDriver::on_commanding_entered(const JointVector& q) {
   q_entry_ = q;
-  if (entered_before_ && !cfg_.restart_fri) inhibited_ = true;  // something went wrong: hold, ignore LCM for good
+  if (entered_before_ && !cfg_.restart_fri)
+    inhibited_ = true;  // something went wrong: hold, ignore LCM for good
   entered_before_ = true;
 }
 
@@ -84,11 +94,13 @@ DriverCommand IiwaDriver::command(int64_t now_us, const JointVector& q_measured)
   out.q_rad = q_entry_;
   if (inhibited_) return out;
   const bool torque_only = cfg_.app == KukaApp::kTorqueOnly;
-  const bool fresh = have_command_ && (!torque_only || now_us - cmd_received_us_ <= static_cast<int64_t>(cfg_.command_expire_s * 1e6));
+  const bool fresh = have_command_ && (!torque_only || now_us - cmd_received_us_ <=
+                                                           static_cast<int64_t>(cfg_.command_expire_s * 1e6));
   if (fresh) {
     out.source = DriverCommand::Source::kLcm;
     for (int i = 0; i < kNumJoints; ++i)
-      out.q_rad(i) = std::clamp(cmd_.q_rad(i), lower_(i) + cfg_.joint_limit_margin_rad, upper_(i) - cfg_.joint_limit_margin_rad);
+      out.q_rad(i) = std::clamp(cmd_.q_rad(i), lower_(i) + cfg_.joint_limit_margin_rad,
+                                upper_(i) - cfg_.joint_limit_margin_rad);
     if (!cmd_.has_positions) out.q_rad = q_measured;
     if (cmd_.has_torques) out.tau_nm = cmd_.tau_nm;
     return out;
@@ -101,11 +113,13 @@ DriverCommand IiwaDriver::command(int64_t now_us, const JointVector& q_measured)
   }
   out.source = DriverCommand::Source::kExpiredHold;
   out.q_rad = q_measured;
-  out.tau_nm = cfg_.hold_kp.cwiseProduct(q_expired_hold_ - q_measured) - cfg_.hold_kd.cwiseProduct(qd_filtered_);
+  out.tau_nm =
+      cfg_.hold_kp.cwiseProduct(q_expired_hold_ - q_measured) - cfg_.hold_kd.cwiseProduct(qd_filtered_);
   return out;
 }
 
-bool IiwaDriver::on_robot_state(int64_t robot_utime, const JointVector& q_measured, const JointVector& tau_external_nm) {
+bool IiwaDriver::on_robot_state(int64_t robot_utime, const JointVector& q_measured,
+                                const JointVector& tau_external_nm) {
   if (!running()) return false;
   if (first_status_us_ < 0) first_status_us_ = robot_utime;
   // Velocity: the filtered difference of measured positions over the robot clock's step.
@@ -126,8 +140,8 @@ bool IiwaDriver::on_robot_state(int64_t robot_utime, const JointVector& q_measur
   for (int i = 0; i < kNumJoints; ++i) {
     if (std::abs(tau_external_nm(i)) > cfg_.ext_torque_limit_nm(i)) {
       char why[160];
-      std::snprintf(why, sizeof why, "unsafe state: joint %d external torque %.2f Nm beyond the limit %.2f", i + 1,
-                    tau_external_nm(i), cfg_.ext_torque_limit_nm(i));
+      std::snprintf(why, sizeof why, "unsafe state: joint %d external torque %.2f Nm beyond the limit %.2f",
+                    i + 1, tau_external_nm(i), cfg_.ext_torque_limit_nm(i));
       exit_reason_ = why;
       return false;
     }

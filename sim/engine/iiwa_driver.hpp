@@ -42,27 +42,30 @@ bool parse_driver_model(const std::string& name, DriverModel& out);
 struct IiwaDriverConfig {
   DriverModel model = DriverModel::kIdeal;
   KukaApp app = KukaApp::kTorqueOnly;
-  double start_command_guard_s = 0.25;   //!< --start_command_guard: a command this soon after the first status: exit
-  double command_expire_s = 0.05;        //!< --command_expire (TorqueOnly): older commands give way to the hold PD
+  double start_command_guard_s =
+      0.25;  //!< --start_command_guard: a command this soon after the first status: exit
+  double command_expire_s = 0.05;  //!< --command_expire (TorqueOnly): older commands give way to the hold PD
   JointVector hold_kp = (JointVector() << 1000, 1000, 1000, 500, 500, 500, 500).finished();  //!< [Nm/rad]
-  JointVector hold_kd = (JointVector() << 50, 50, 50, 50, 35, 35, 35).finished();          //!< [Nm s/rad]
+  JointVector hold_kd = (JointVector() << 50, 50, 50, 50, 35, 35, 35).finished();            //!< [Nm s/rad]
   //! [Nm] --ext_trq_limit 60 x [1, 1, 1, 0.5, 0.2, 0.2, 0.1]: |external torque| above this on any joint: exit
   JointVector ext_torque_limit_nm = drake_driver_ext_torque_limit_nm();
-  bool restart_fri = false;              //!< --restart_fri: follow LCM again after the session re-entered commanding
-  int clock_sync_samples = 200;          //!< statuses before the host-clock filter is trusted (utime -1 until then)
-  int64_t host_clock_offset_us = 0;      //!< [us] host clock minus robot clock (the robot clock is sim time)
-  double velocity_cutoff_hz = 40;        //!< velocity low-pass cut-off ...
-  double velocity_filter_dt_s = 0.005;   //!< ... designed for this step (the driver's fixed kTimeStep, whatever the app)
-  double joint_limit_margin_rad = 0.017453292519943295;  //!< commanded positions clamped 1 deg inside the ranges
+  bool restart_fri = false;      //!< --restart_fri: follow LCM again after the session re-entered commanding
+  int clock_sync_samples = 200;  //!< statuses before the host-clock filter is trusted (utime -1 until then)
+  int64_t host_clock_offset_us = 0;  //!< [us] host clock minus robot clock (the robot clock is sim time)
+  double velocity_cutoff_hz = 40;    //!< velocity low-pass cut-off ...
+  double velocity_filter_dt_s =
+      0.005;  //!< ... designed for this step (the driver's fixed kTimeStep, whatever the app)
+  double joint_limit_margin_rad =
+      0.017453292519943295;  //!< commanded positions clamped 1 deg inside the ranges
   //! [Nm/rad] the Torque app's joint stiffness (the TorqueOnly app: 0)
   JointVector app_stiffness_nm_rad = (JointVector() << 1000, 1000, 1000, 500, 500, 500, 500).finished();
-  double app_damping_ratio = 1.0;        //!< the Torque app's joint damping ratio
+  double app_damping_ratio = 1.0;  //!< the Torque app's joint damping ratio
 };
 
 //! What the driver sends the robot this period.
 struct DriverCommand {
-  JointVector q_rad = JointVector::Zero();    //!< position set-point (ignored by the robot at zero stiffness)
-  JointVector tau_nm = JointVector::Zero();   //!< torque overlay (TORQUE mode)
+  JointVector q_rad = JointVector::Zero();   //!< position set-point (ignored by the robot at zero stiffness)
+  JointVector tau_nm = JointVector::Zero();  //!< torque overlay (TORQUE mode)
   enum class Source : int8_t { kEntryHold, kLcm, kExpiredHold } source = Source::kEntryHold;
 };
 

@@ -23,9 +23,9 @@ double positive(const ConfigNode& n) {
 }
 
 void load_fri(const ConfigNode& f, FriConfig& c) {
-  f.check_keys({"command_timeout_ms", "start_guard_s", "steady_commands", "stiffness_nm_rad", "damping_nms_rad",
-                "position_stiffness_nm_rad", "position_damping_nms_rad", "speed_fault_factor", "position_margin_rad",
-                "command_max_age_ms"});
+  f.check_keys({"command_timeout_ms", "start_guard_s", "steady_commands", "stiffness_nm_rad",
+                "damping_nms_rad", "position_stiffness_nm_rad", "position_damping_nms_rad",
+                "speed_fault_factor", "position_margin_rad", "command_max_age_ms"});
   c.command_timeout_ms = positive(f["command_timeout_ms"]);
   c.start_guard_s = f["start_guard_s"].as_double();
   if (c.start_guard_s < 0) f["start_guard_s"].fail("must be >= 0");
@@ -45,16 +45,20 @@ void load_fri(const ConfigNode& f, FriConfig& c) {
 }
 
 void load_driver(const ConfigNode& n, IiwaDriverConfig& c) {
-  n.check_keys({"model", "app", "start_command_guard_s", "command_expire_s", "ext_trq_limit_nm", "restart_fri",
-                "clock_sync_samples", "host_clock_offset_s", "velocity_cutoff_hz", "hold_kp_nm_rad", "hold_kd_nms_rad"});
+  n.check_keys({"model", "app", "start_command_guard_s", "command_expire_s", "ext_trq_limit_nm",
+                "restart_fri", "clock_sync_samples", "host_clock_offset_s", "velocity_cutoff_hz",
+                "hold_kp_nm_rad", "hold_kd_nms_rad"});
   if (n.has("hold_kp_nm_rad")) c.hold_kp = joints(n["hold_kp_nm_rad"]);
   if (n.has("hold_kd_nms_rad")) c.hold_kd = joints(n["hold_kd_nms_rad"]);
   const std::string model = n["model"].as_string();
-  if (!parse_driver_model(model, c.model)) n["model"].fail("expected 'ideal' or 'drake_iiwa_driver', found '" + model + "'");
+  if (!parse_driver_model(model, c.model))
+    n["model"].fail("expected 'ideal' or 'drake_iiwa_driver', found '" + model + "'");
   const std::string app = n.get("app", std::string("torque_only"));
-  if (!parse_app(app, c.app)) n["app"].fail("expected 'torque_only', 'torque' or 'position', found '" + app + "'");
+  if (!parse_app(app, c.app))
+    n["app"].fail("expected 'torque_only', 'torque' or 'position', found '" + app + "'");
   c.start_command_guard_s = n.get("start_command_guard_s", c.start_command_guard_s);
-  if (!(c.start_command_guard_s >= 0 && c.start_command_guard_s <= 10)) n["start_command_guard_s"].fail("must be in [0, 10] s");
+  if (!(c.start_command_guard_s >= 0 && c.start_command_guard_s <= 10))
+    n["start_command_guard_s"].fail("must be in [0, 10] s");
   c.command_expire_s = n.get("command_expire_s", c.command_expire_s);
   if (!(c.command_expire_s > 0 && c.command_expire_s <= 1)) n["command_expire_s"].fail("must be in (0, 1] s");
   if (n.has("ext_trq_limit_nm")) {
@@ -65,12 +69,15 @@ void load_driver(const ConfigNode& n, IiwaDriverConfig& c) {
   }
   c.restart_fri = n.get("restart_fri", c.restart_fri);
   c.clock_sync_samples = n.get("clock_sync_samples", c.clock_sync_samples);
-  if (c.clock_sync_samples < 1 || c.clock_sync_samples > 100000) n["clock_sync_samples"].fail("must be in [1, 100000]");
+  if (c.clock_sync_samples < 1 || c.clock_sync_samples > 100000)
+    n["clock_sync_samples"].fail("must be in [1, 100000]");
   const double offset_s = n.get("host_clock_offset_s", 0.0);
-  if (!(offset_s >= 0 && offset_s < 4e9)) n["host_clock_offset_s"].fail("must be in [0, 4e9) s (epoch seconds fit)");
+  if (!(offset_s >= 0 && offset_s < 4e9))
+    n["host_clock_offset_s"].fail("must be in [0, 4e9) s (epoch seconds fit)");
   c.host_clock_offset_us = static_cast<int64_t>(std::llround(offset_s * 1e6));
   c.velocity_cutoff_hz = n.get("velocity_cutoff_hz", c.velocity_cutoff_hz);
-  if (!(c.velocity_cutoff_hz > 0 && c.velocity_cutoff_hz <= 1000)) n["velocity_cutoff_hz"].fail("must be in (0, 1000] Hz");
+  if (!(c.velocity_cutoff_hz > 0 && c.velocity_cutoff_hz <= 1000))
+    n["velocity_cutoff_hz"].fail("must be in (0, 1000] Hz");
 }
 
 void load_wsg_driver(const ConfigNode& n, WsgDriverConfig& c) {
@@ -82,14 +89,16 @@ void load_wsg_driver(const ConfigNode& n, WsgDriverConfig& c) {
     n["model"].fail("expected 'ideal' or 'drake_schunk_driver', found '" + model + "'");
   auto ms = [&](const char* key, int64_t def_us, double lo, double hi) {
     const double v = n.get(key, def_us * 1e-3);
-    if (!(v >= lo && v <= hi)) n[key].fail("must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] ms");
+    if (!(v >= lo && v <= hi))
+      n[key].fail("must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] ms");
     return static_cast<int64_t>(std::llround(v * 1e3));
   };
   c.loop_period_us = ms("loop_ms", c.loop_period_us, 1, 1000);  // usleep(50000) stock; a pass needs a period
   c.gripper_update_period_us = ms("gripper_update_ms", c.gripper_update_period_us, 0, 1000);  // 0: every step
   c.home_settle_us = ms("home_settle_ms", c.home_settle_us, 0, 10000);
   c.force_deadband_n = n.get("force_deadband_n", c.force_deadband_n);
-  if (!(c.force_deadband_n >= 0 && c.force_deadband_n <= 80)) n["force_deadband_n"].fail("must be in [0, 80] N");
+  if (!(c.force_deadband_n >= 0 && c.force_deadband_n <= 80))
+    n["force_deadband_n"].fail("must be in [0, 80] N");
   c.base_offset_mm = n.get("base_offset_mm", c.base_offset_mm);
   if (!(c.base_offset_mm >= 0 && c.base_offset_mm <= 50)) n["base_offset_mm"].fail("must be in [0, 50] mm");
   c.max_force_n = n.get("max_force_n", c.max_force_n);
@@ -99,18 +108,23 @@ void load_wsg_driver(const ConfigNode& n, WsgDriverConfig& c) {
   if (!(timeout_s > 0 && timeout_s <= 60)) n["home_timeout_s"].fail("must be in (0, 60] s");
   c.home_timeout_us = static_cast<int64_t>(std::llround(timeout_s * 1e6));
   c.home_rest_speed_mm_s = n.get("home_rest_speed_mm_s", c.home_rest_speed_mm_s);
-  if (!(c.home_rest_speed_mm_s > 0 && c.home_rest_speed_mm_s <= 100)) n["home_rest_speed_mm_s"].fail("must be in (0, 100] mm/s");
+  if (!(c.home_rest_speed_mm_s > 0 && c.home_rest_speed_mm_s <= 100))
+    n["home_rest_speed_mm_s"].fail("must be in (0, 100] mm/s");
   c.home_force_n = n.get("home_force_n", c.home_force_n);
-  if (!(c.home_force_n >= 5 && c.home_force_n <= 80)) n["home_force_n"].fail("must be in [5, 80] N (the WSG 50's grip force)");
+  if (!(c.home_force_n >= 5 && c.home_force_n <= 80))
+    n["home_force_n"].fail("must be in [5, 80] N (the WSG 50's grip force)");
   c.speed_from_pushes = n.get("speed_from_pushes", c.speed_from_pushes);
   c.speed_resolution_mm_s = n.get("speed_resolution_mm_s", c.speed_resolution_mm_s);
-  if (!(c.speed_resolution_mm_s >= 0 && c.speed_resolution_mm_s <= 10)) n["speed_resolution_mm_s"].fail("must be in [0, 10] mm/s");
+  if (!(c.speed_resolution_mm_s >= 0 && c.speed_resolution_mm_s <= 10))
+    n["speed_resolution_mm_s"].fail("must be in [0, 10] mm/s");
 }
 
 void load_clock(const ConfigNode& n, ClockConfig& c) {
-  n.check_keys({"mode", "period_us", "wsg_status_period_us", "lockstep_timeout_s", "lockstep_drop_after", "participants", "duration_s"});
+  n.check_keys({"mode", "period_us", "wsg_status_period_us", "lockstep_timeout_s", "lockstep_drop_after",
+                "participants", "duration_s"});
   const std::string mode = n["mode"].as_string();
-  if (mode != "lockstep" && mode != "realtime") n["mode"].fail("expected 'lockstep' or 'realtime', found '" + mode + "'");
+  if (mode != "lockstep" && mode != "realtime")
+    n["mode"].fail("expected 'lockstep' or 'realtime', found '" + mode + "'");
   c.lockstep = mode == "lockstep";
   c.period_us = n["period_us"].as_int();
   c.wsg_status_period_us = n.get("wsg_status_period_us", static_cast<int>(c.wsg_status_period_us));
@@ -142,8 +156,9 @@ CameraSpec load_camera(const ConfigNode& n) {
 }  // namespace
 
 SimConfig load_sim_config(const ConfigNode& root) {
-  root.check_keys({"robot", "profile", "initial_q_deg", "seed", "lcm_url", "timestep_s", "contact_timeconst_s",
-                   "floor", "clock", "fri", "driver", "wsg", "wsg_driver", "balls", "launcher", "events", "cameras", "faults"});
+  root.check_keys({"robot", "profile", "initial_q_deg", "seed", "lcm_url", "timestep_s",
+                   "contact_timeconst_s", "floor", "clock", "fri", "driver", "wsg", "wsg_driver", "balls",
+                   "launcher", "events", "cameras", "faults"});
   SimConfig c;
   c.robot_name = root["robot"].as_string();
   c.profile = root["profile"].as_string();
@@ -219,10 +234,12 @@ void finish_sim_config(SimConfig& c) {
   c.robot = load_robot(c.robot_name, c.profile);  // throws ConfigError naming the robot / profile
   const std::string where = "sim config: ";
   if (c.clock.period_us != 1000 && c.clock.period_us != 2000 && c.clock.period_us != 5000)
-    throw ConfigError(where + "clock.period_us: expected 1000, 2000 or 5000, found " + std::to_string(c.clock.period_us));
+    throw ConfigError(where + "clock.period_us: expected 1000, 2000 or 5000, found " +
+                      std::to_string(c.clock.period_us));
   if (c.driver.model == DriverModel::kDrake && c.clock.period_us != app_period_us(c.driver.app))
     throw ConfigError(where + "clock.period_us: the " + app_name(c.driver.app) + " app runs FRI at " +
-                      std::to_string(app_period_us(c.driver.app)) + " us, found " + std::to_string(c.clock.period_us));
+                      std::to_string(app_period_us(c.driver.app)) + " us, found " +
+                      std::to_string(c.clock.period_us));
   const double ratio = c.clock.period_us * 1e-6 / c.model.timestep_s;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1)
     throw ConfigError(where + "timestep_s: the FRI period must be a whole number of timesteps");
@@ -237,14 +254,16 @@ void finish_sim_config(SimConfig& c) {
   const auto& f = c.faults;
   for (double v : {f.drop_status_fraction, f.drop_command_fraction, f.release_velocity_sigma})
     if (!(v >= 0 && v <= 1))
-      throw ConfigError(where + "faults: drop fractions and release_velocity_sigma must be in [0, 1], found " +
+      throw ConfigError(where +
+                        "faults: drop fractions and release_velocity_sigma must be in [0, 1], found " +
                         std::to_string(v));
   const auto& g = c.robot.gripper;
   if (c.wsg.initial_opening_mm < g.stroke_min_mm || c.wsg.initial_opening_mm > g.stroke_max_mm)
     throw ConfigError(where + "wsg.initial_opening_mm: outside the stroke");
-  c.wsg_driver.stroke_mm = g.stroke_max_mm;        // the driver reads the gripper's limits from the gripper
+  c.wsg_driver.stroke_mm = g.stroke_max_mm;  // the driver reads the gripper's limits from the gripper
   c.wsg_driver.max_speed_mm_s = g.speed_max_mm_s;
-  c.wsg_driver.host_clock_offset_us = c.driver.model == DriverModel::kDrake ? c.driver.host_clock_offset_us : 0;
+  c.wsg_driver.host_clock_offset_us =
+      c.driver.model == DriverModel::kDrake ? c.driver.host_clock_offset_us : 0;
   if (c.wsg_driver.model == WsgDriverModel::kDrake && c.wsg_driver.loop_period_us < c.clock.period_us)
     throw ConfigError(where + "wsg_driver.loop_ms: shorter than the simulator's period (" +
                       std::to_string(c.clock.period_us) + " us): a pass runs at most once per period");

@@ -6,45 +6,45 @@
 #include <vector>
 
 #include "daemon/common/config.hpp"
+#include "daemon/common/robot_description.hpp"
 #include "sim/engine/faults.hpp"
 #include "sim/engine/iiwa_driver.hpp"
-#include "daemon/common/robot_description.hpp"
-#include "sim/model/sim_model.hpp"
 #include "sim/engine/wsg_driver.hpp"
+#include "sim/model/sim_model.hpp"
 
 namespace juggler::sim {
 
 //! The robot's FRI-side behaviour.
 struct FriConfig {
-  double command_timeout_ms = 50;     //!< [ms] of sim time without a command -> brakes, back to monitoring
-  double start_guard_s = 0.25;        //!< [s] commands this soon after the first status are ignored
-  double command_max_age_ms = 10;     //!< [ms] a command answering an older status is late: ignored
-  int steady_commands = 5;            //!< consecutive periods with a command before COMMANDING_ACTIVE
-  JointVector stiffness_nm_rad;       //!< TORQUE mode joint impedance (0 = torque-only)
-  JointVector damping_nms_rad;        //!< TORQUE mode joint damping
+  double command_timeout_ms = 50;  //!< [ms] of sim time without a command -> brakes, back to monitoring
+  double start_guard_s = 0.25;     //!< [s] commands this soon after the first status are ignored
+  double command_max_age_ms = 10;  //!< [ms] a command answering an older status is late: ignored
+  int steady_commands = 5;         //!< consecutive periods with a command before COMMANDING_ACTIVE
+  JointVector stiffness_nm_rad;    //!< TORQUE mode joint impedance (0 = torque-only)
+  JointVector damping_nms_rad;     //!< TORQUE mode joint damping
   JointVector position_stiffness_nm_rad;  //!< POSITION mode servo
   JointVector position_damping_nms_rad;
-  double speed_fault_factor = 1.0;    //!< fault when |qd| > factor * profile velocity limit
-  double position_margin_rad = 0.0;   //!< commanded positions may exceed the joint range by this much
+  double speed_fault_factor = 1.0;   //!< fault when |qd| > factor * profile velocity limit
+  double position_margin_rad = 0.0;  //!< commanded positions may exceed the joint range by this much
 };
 
 //! WSG 50 servo.
 struct WsgConfig {
-  double kp_n_m = 5000;               //!< [N/m] finger position gain
-  double kd_ns_m = 30;                //!< [N s/m]
+  double kp_n_m = 5000;  //!< [N/m] finger position gain
+  double kd_ns_m = 30;   //!< [N s/m]
   double initial_opening_mm = 110;
   double initial_force_n = 40;
 };
 
 //! Clock and lockstep.
 struct ClockConfig {
-  bool lockstep = false;              //!< false: real time
-  int64_t period_us = 1000;           //!< FRI period: 1000, 2000 or 5000
+  bool lockstep = false;                //!< false: real time
+  int64_t period_us = 1000;             //!< FRI period: 1000, 2000 or 5000
   int64_t wsg_status_period_us = 5000;  //!< SCHUNK_WSG_STATUS period (drake-schunk-driver: 50 ms)
-  double lockstep_timeout_s = 0.2;    //!< [s] wall-clock wait for answers before stepping on
-  int lockstep_drop_after = 3;        //!< consecutive timeouts after which a participant is not waited for
+  double lockstep_timeout_s = 0.2;      //!< [s] wall-clock wait for answers before stepping on
+  int lockstep_drop_after = 3;          //!< consecutive timeouts after which a participant is not waited for
   std::vector<std::string> participants{"controller"};  //!< "controller" answers with IIWA_COMMAND
-  double duration_s = 0;              //!< [s] sim time to run; 0 = forever
+  double duration_s = 0;                                //!< [s] sim time to run; 0 = forever
 };
 
 //! Launcher of balls.
@@ -56,31 +56,32 @@ struct LauncherConfig {
 
 //! Event detection thresholds.
 struct EventConfig {
-  double catch_ms = 20;               //!< [ms] resting between both fingers before CATCH
-  double release_ms = 10;             //!< [ms] off a finger before RELEASE
-  double catch_speed_mps = 0.2;       //!< [m/s] max mean speed relative to the grasp point over catch_ms
-  double contact_hold_ms = 5;         //!< [ms] a finger touched this recently still counts as touching
+  double catch_ms = 20;          //!< [ms] resting between both fingers before CATCH
+  double release_ms = 10;        //!< [ms] off a finger before RELEASE
+  double catch_speed_mps = 0.2;  //!< [m/s] max mean speed relative to the grasp point over catch_ms
+  double contact_hold_ms = 5;    //!< [ms] a finger touched this recently still counts as touching
 };
 
 //! Everything juggler-sim needs.
 struct SimConfig {
   std::string robot_name = "iiwa7";
   std::string profile = "manufacturer";
-  RobotDescription robot;             //!< loaded from robot_name / profile
+  RobotDescription robot;  //!< loaded from robot_name / profile
   JointVector initial_q_rad;
   uint64_t seed = 1;
-  std::string lcm_url;                //!< empty: LCM's default (udpm)
+  std::string lcm_url;  //!< empty: LCM's default (udpm)
   ModelOptions model;
   FriConfig fri;
-  IiwaDriverConfig driver;            //!< the FRI client: the simulator's ideal one or drake-iiwa-driver emulated
+  IiwaDriverConfig driver;  //!< the FRI client: the simulator's ideal one or drake-iiwa-driver emulated
   WsgConfig wsg;
-  //! The WSG's LCM client: the simulator's ideal one or drake-schunk-driver emulated (its stroke and speed are
-  //! the robot description's gripper's, its host clock drake-iiwa-driver's when that is emulated: one host)
+  //! The WSG's LCM client: the simulator's ideal one or drake-schunk-driver emulated (its stroke and speed
+  //! are the robot description's gripper's, its host clock drake-iiwa-driver's when that is emulated: one
+  //! host)
   WsgDriverConfig wsg_driver;
   ClockConfig clock;
   LauncherConfig launcher;
   EventConfig events;
-  FaultConfig faults;                 //!< injected faults (all off by default)
+  FaultConfig faults;  //!< injected faults (all off by default)
 };
 
 //! Reads a sim config; every value has a default except what the file names wrongly. Throws ConfigError.

@@ -7,9 +7,12 @@
 namespace juggler::sim {
 
 bool parse_wsg_driver_model(const std::string& name, WsgDriverModel& out) {
-  if (name == "ideal") out = WsgDriverModel::kIdeal;
-  else if (name == "drake_schunk_driver") out = WsgDriverModel::kDrake;
-  else return false;
+  if (name == "ideal")
+    out = WsgDriverModel::kIdeal;
+  else if (name == "drake_schunk_driver")
+    out = WsgDriverModel::kDrake;
+  else
+    return false;
   return true;
 }
 
@@ -49,7 +52,8 @@ WsgDriver::Pass WsgDriver::step(int64_t now_us, const GripperState& g) {
   if (up <= 0 || next_update_us_ < 0 || now_us >= next_update_us_) {
     const GripperState before = seen_;
     seen_ = g;
-    if (cfg_.speed_from_pushes && pushed_us_ >= 0 && now_us > pushed_us_)  // the encoder's change since the last push
+    if (cfg_.speed_from_pushes && pushed_us_ >= 0 &&
+        now_us > pushed_us_)  // the encoder's change since the last push
       seen_.speed_mm_s = (g.gap_mm - before.gap_mm) / (1e-6 * static_cast<double>(now_us - pushed_us_));
     pushed_us_ = now_us;
     const double res = cfg_.speed_resolution_mm_s;

@@ -1,9 +1,9 @@
-// drake-schunk-driver, emulated: the LCM client between SCHUNK_WSG_COMMAND / SCHUNK_WSG_STATUS and the WSG 50.
-// At start it homes the fingers (closed, then open) before it listens to LCM; then it loops: one pass, a
-// 50 ms sleep. A pass takes the newest command (or the all-zero one if none came yet), decides from the
-// gripper's last pushed state (20 ms updates) whether to send the gripper a new move, and publishes a status
-// in base separation with the force negated unless the fingers open. Pure logic on sim time; no physics,
-// no LCM.
+// drake-schunk-driver, emulated: the LCM client between SCHUNK_WSG_COMMAND / SCHUNK_WSG_STATUS and the
+// WSG 50. At start it homes the fingers (closed, then open) before it listens to LCM; then it loops: one
+// pass, a 50 ms sleep. A pass takes the newest command (or the all-zero one if none came yet), decides from
+// the gripper's last pushed state (20 ms updates) whether to send the gripper a new move, and publishes a
+// status in base separation with the force negated unless the fingers open. Pure logic on sim time; no
+// physics, no LCM.
 #pragma once
 
 #include <cstdint>
@@ -31,23 +31,25 @@ struct GripperState {
 //! drake-schunk-driver's constants, the WSG 50's limits as it reads them, and the emulation's own knobs.
 struct WsgDriverConfig {
   WsgDriverModel model = WsgDriverModel::kIdeal;  //!< whether the engine puts this driver in the loop
-  int64_t loop_period_us = 50000;         //!< [us] sleep after each pass (stock usleep(50000))
-  int64_t gripper_update_period_us = 20000;  //!< [us] the WSG pushes width/speed/force this often; 0: every step
-  double force_deadband_n = 5;            //!< [N] resend when |commanded - measured force| exceeds this
-  double stroke_mm = 110;                 //!< [mm] commanded base separation capped here (WSG 50 stroke)
-  double max_force_n = 120;               //!< [N] commanded force capped here (WSG 50 overdrive force)
-  double max_speed_mm_s = 420;            //!< [mm/s] every move runs at this speed (WSG 50 maximum)
-  double base_offset_mm = 7;              //!< [mm] base separation minus finger gap (~110 vs ~103, hard fingers)
-  int64_t host_clock_offset_us = 0;       //!< [us] host clock minus sim time (status utime is the host clock)
-  bool home_at_start = true;              //!< home (close, then open) before listening to LCM
-  int64_t home_timeout_us = 4000000;      //!< [us] the driver waits this long for each homing reply, then goes on
+  int64_t loop_period_us = 50000;                 //!< [us] sleep after each pass (stock usleep(50000))
+  int64_t gripper_update_period_us =
+      20000;                          //!< [us] the WSG pushes width/speed/force this often; 0: every step
+  double force_deadband_n = 5;        //!< [N] resend when |commanded - measured force| exceeds this
+  double stroke_mm = 110;             //!< [mm] commanded base separation capped here (WSG 50 stroke)
+  double max_force_n = 120;           //!< [N] commanded force capped here (WSG 50 overdrive force)
+  double max_speed_mm_s = 420;        //!< [mm/s] every move runs at this speed (WSG 50 maximum)
+  double base_offset_mm = 7;          //!< [mm] base separation minus finger gap (~110 vs ~103, hard fingers)
+  int64_t host_clock_offset_us = 0;   //!< [us] host clock minus sim time (status utime is the host clock)
+  bool home_at_start = true;          //!< home (close, then open) before listening to LCM
+  int64_t home_timeout_us = 4000000;  //!< [us] the driver waits this long for each homing reply, then goes on
   // Emulation choices (not in the driver): when the gripper would reply to a homing move, and its force.
-  int64_t home_settle_us = 100000;        //!< [us] a homing leg is done after the fingers rested this long
-  double home_rest_speed_mm_s = 1;        //!< [mm/s] |speed| at or below this is at rest
-  double home_force_n = 40;               //!< [N] force of the homing moves (the gripper's own default)
-  //! The gripper's pushed speed is its opening's change since the previous push over that interval (an encoder
-  //! difference), not the instantaneous rate: the simulated fingers squeezing a ball vibrate in the soft contacts
-  //! at up to 150 mm/s over micrometres, which the WSG's speed at rest on a ball (0) does not show.
+  int64_t home_settle_us = 100000;  //!< [us] a homing leg is done after the fingers rested this long
+  double home_rest_speed_mm_s = 1;  //!< [mm/s] |speed| at or below this is at rest
+  double home_force_n = 40;         //!< [N] force of the homing moves (the gripper's own default)
+  //! The gripper's pushed speed is its opening's change since the previous push over that interval (an
+  //! encoder difference), not the instantaneous rate: the simulated fingers squeezing a ball vibrate in the
+  //! soft contacts at up to 150 mm/s over micrometres, which the WSG's speed at rest on a ball (0) does not
+  //! show.
   bool speed_from_pushes = true;
   //! [mm/s] ... rounded to this (0: unrounded): a squeezed ball's fingers creep, and a WSG at rest reports 0.
   double speed_resolution_mm_s = 0.1;
@@ -99,9 +101,9 @@ class WsgDriver {
   Phase phase_ = Phase::kStart;
   WsgCommand command_;
   double executing_target_mm_ = 0;
-  GripperState seen_;                 // the gripper's last pushed update
+  GripperState seen_;  // the gripper's last pushed update
   int64_t next_update_us_ = -1;
-  int64_t pushed_us_ = -1;            // when seen_ was pushed
+  int64_t pushed_us_ = -1;  // when seen_ was pushed
   int64_t next_pass_us_ = 0;
   int64_t leg_start_us_ = 0, rest_since_us_ = -1;
 };

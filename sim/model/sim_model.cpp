@@ -9,7 +9,6 @@
 namespace juggler::sim {
 namespace {
 
-
 std::string v3(const Eigen::Vector3d& v) {
   std::ostringstream s;
   s << std::setprecision(17) << v.x() << ' ' << v.y() << ' ' << v.z();
@@ -24,8 +23,8 @@ std::string num(double x) {
 
 std::string full_inertia(const Eigen::Matrix3d& I) {
   std::ostringstream s;
-  s << std::setprecision(17) << I(0, 0) << ' ' << I(1, 1) << ' ' << I(2, 2) << ' ' << I(0, 1) << ' ' << I(0, 2)
-    << ' ' << I(1, 2);
+  s << std::setprecision(17) << I(0, 0) << ' ' << I(1, 1) << ' ' << I(2, 2) << ' ' << I(0, 1) << ' '
+    << I(0, 2) << ' ' << I(1, 2);
   return s.str();
 }
 
@@ -50,7 +49,8 @@ void check_options(const ModelOptions& o) {
   if (!(o.balls.friction >= 0 && o.balls.friction <= 3)) bad("balls.friction must be in [0, 3]");
   for (const auto& c : o.cameras) {
     if (c.name.empty()) bad("camera without a name");
-    if (c.width <= 0 || c.height <= 0 || c.width > 4096 || c.height > 4096) bad("camera " + c.name + ": bad size");
+    if (c.width <= 0 || c.height <= 0 || c.width > 4096 || c.height > 4096)
+      bad("camera " + c.name + ": bad size");
     if (!(c.fovy_deg > 1 && c.fovy_deg < 179)) bad("camera " + c.name + ": fovy_deg must be in (1, 179)");
     if ((c.lookat - c.pos).norm() < 1e-6) bad("camera " + c.name + ": lookat equals pos");
   }
@@ -60,8 +60,8 @@ void gripper_xml(std::ostringstream& x, const RobotDescription& robot, const std
   const auto& g = robot.gripper;
   const double max_half = 0.5e-3 * g.stroke_max_mm;
   x << ind << "<body name=\"wsg_body\" pos=\"" << v3(robot.flange) << "\">\n";
-  x << ind << "  <inertial pos=\"" << v3(g.body_com) << "\" mass=\"" << num(g.body_mass_kg) << "\" fullinertia=\""
-    << full_inertia(g.body_inertia) << "\"/>\n";
+  x << ind << "  <inertial pos=\"" << v3(g.body_com) << "\" mass=\"" << num(g.body_mass_kg)
+    << "\" fullinertia=\"" << full_inertia(g.body_inertia) << "\"/>\n";
   x << ind << "  <geom name=\"wsg_palm\" class=\"robot\" type=\"box\" size=\"" << v3(g.body_half_size)
     << "\" pos=\"0 0 " << num(g.body_half_size.z()) << "\" rgba=\"0.3 0.3 0.35 1\"/>\n";
   x << ind << "  <site name=\"grasp_point\" pos=\"" << v3(g.grasp_point) << "\" size=\"0.005\"/>\n";
@@ -78,8 +78,8 @@ void gripper_xml(std::ostringstream& x, const RobotDescription& robot, const std
       << " 0 0\" limited=\"true\" range=\"0 " << num(max_half) << "\"/>\n";
     x << ind << "    <inertial pos=\"" << v3(centre) << "\" mass=\"" << num(m) << "\" diaginertia=\"" << v3(I)
       << "\"/>\n";
-    x << ind << "    <geom name=\"wsg_finger_" << names[k] << "\" class=\"robot\" type=\"box\" pos=\"" << v3(centre)
-      << "\" size=\"" << v3(g.finger_half_size) << "\" rgba=\"0.6 0.6 0.65 1\"/>\n";
+    x << ind << "    <geom name=\"wsg_finger_" << names[k] << "\" class=\"robot\" type=\"box\" pos=\""
+      << v3(centre) << "\" size=\"" << v3(g.finger_half_size) << "\" rgba=\"0.6 0.6 0.65 1\"/>\n";
     x << ind << "  </body>\n";
   }
   x << ind << "</body>\n";
@@ -94,7 +94,8 @@ double damping_ratio_for_restitution(double e) {
 
 std::string make_mjcf(const RobotDescription& robot, const ModelOptions& o) {
   check_options(o);
-  int offw = o.cameras.empty() ? 640 : 1, offh = o.cameras.empty() ? 480 : 1;  // MuJoCo's default without cameras
+  int offw = o.cameras.empty() ? 640 : 1,
+      offh = o.cameras.empty() ? 480 : 1;  // MuJoCo's default without cameras
   for (const auto& c : o.cameras) {
     offw = std::max(offw, c.width);
     offh = std::max(offh, c.height);
@@ -124,10 +125,12 @@ std::string make_mjcf(const RobotDescription& robot, const ModelOptions& o) {
   x << "    <light pos=\"0 0 3\" dir=\"0 0 -1\" directional=\"true\"/>\n";
   // the floor lies mount_height_m below the base, which stands on a pedestal (balls bounce off both)
   const double floor_z = -robot.mount_height_m;
-  if (o.floor) x << "    <geom name=\"floor\" type=\"plane\" pos=\"0 0 " << num(floor_z) << "\" size=\"5 5 0.1\" rgba=\"0.5 0.55 0.5 1\"/>\n";
+  if (o.floor)
+    x << "    <geom name=\"floor\" type=\"plane\" pos=\"0 0 " << num(floor_z)
+      << "\" size=\"5 5 0.1\" rgba=\"0.5 0.55 0.5 1\"/>\n";
   if (robot.mount_height_m > 0)
-    x << "    <geom name=\"pedestal\" class=\"robot\" type=\"cylinder\" fromto=\"0 0 " << num(floor_z) << " 0 0 0\" size=\""
-      << num(robot.pedestal_radius_m) << "\" rgba=\"0.35 0.35 0.38 1\"/>\n";
+    x << "    <geom name=\"pedestal\" class=\"robot\" type=\"cylinder\" fromto=\"0 0 " << num(floor_z)
+      << " 0 0 0\" size=\"" << num(robot.pedestal_radius_m) << "\" rgba=\"0.35 0.35 0.38 1\"/>\n";
   for (const auto& c : o.cameras)
     x << "    <camera name=\"" << c.name << "\" pos=\"" << v3(c.pos) << "\" xyaxes=\"" << camera_axes(c)
       << "\" fovy=\"" << num(c.fovy_deg) << "\"/>\n";
@@ -140,8 +143,9 @@ std::string make_mjcf(const RobotDescription& robot, const ModelOptions& o) {
     x << ind << "  <inertial pos=\"" << v3(j.com) << "\" mass=\"" << num(j.mass_kg) << "\" fullinertia=\""
       << full_inertia(j.inertia) << "\"/>\n";
     const Eigen::Vector3d tip = i + 1 < kNumJoints ? robot.joints[i + 1].origin : robot.flange;
-    x << ind << "  <geom name=\"iiwa_link_" << i + 1 << "_capsule\" class=\"robot\" type=\"capsule\" fromto=\"0 0 0 "
-      << v3(tip) << "\" size=\"" << num(j.radius_m) << "\" rgba=\"0.9 0.45 0.1 1\"/>\n";
+    x << ind << "  <geom name=\"iiwa_link_" << i + 1
+      << "_capsule\" class=\"robot\" type=\"capsule\" fromto=\"0 0 0 " << v3(tip) << "\" size=\""
+      << num(j.radius_m) << "\" rgba=\"0.9 0.45 0.1 1\"/>\n";
     if (i + 1 == kNumJoints) gripper_xml(x, robot, ind + "  ");
     ind += "  ";
   }
@@ -152,17 +156,20 @@ std::string make_mjcf(const RobotDescription& robot, const ModelOptions& o) {
   const double r = o.balls.radius_m, mb = o.balls.mass_kg, Ib = 0.4 * mb * r * r;
   for (int i = 0; i < o.balls.count; ++i) {
     // Parked on the floor, out of the way, until launched.
-    x << "    <body name=\"ball_" << i << "\" pos=\"-1.0 " << num(-0.5 + 0.1 * i) << ' ' << num(floor_z + r) << "\">\n";
+    x << "    <body name=\"ball_" << i << "\" pos=\"-1.0 " << num(-0.5 + 0.1 * i) << ' ' << num(floor_z + r)
+      << "\">\n";
     x << "      <freejoint name=\"ball_" << i << "_free\"/>\n";
-    x << "      <inertial pos=\"0 0 0\" mass=\"" << num(mb) << "\" diaginertia=\"" << num(Ib) << ' ' << num(Ib) << ' '
-      << num(Ib) << "\"/>\n";
+    x << "      <inertial pos=\"0 0 0\" mass=\"" << num(mb) << "\" diaginertia=\"" << num(Ib) << ' '
+      << num(Ib) << ' ' << num(Ib) << "\"/>\n";
     x << "      <geom name=\"ball_" << i << "\" class=\"ball\" size=\"" << num(r) << "\"/>\n";
     x << "    </body>\n";
   }
   x << "  </worldbody>\n";
   // The WSG's fingers are driven by one motor through a belt: they move symmetrically.
-  x << "  <equality><joint name=\"wsg_coupling\" joint1=\"wsg_finger_left_slide\" joint2=\"wsg_finger_right_slide\" "
-       "polycoef=\"0 1 0 0 0\" solref=\"" << num(std::max(0.002, 4 * o.timestep_s)) << " 1\"/></equality>\n";
+  x << "  <equality><joint name=\"wsg_coupling\" joint1=\"wsg_finger_left_slide\" "
+       "joint2=\"wsg_finger_right_slide\" "
+       "polycoef=\"0 1 0 0 0\" solref=\""
+    << num(std::max(0.002, 4 * o.timestep_s)) << " 1\"/></equality>\n";
   x << "</mujoco>\n";
   return x.str();
 }
@@ -189,7 +196,8 @@ ModelPtr build_model(const RobotDescription& robot, const ModelOptions& options)
 ModelIndex index_model(const mjModel* m, int num_balls, const std::vector<CameraSpec>& cameras) {
   auto id = [m](mjtObj type, const std::string& name) {
     const int i = mj_name2id(m, type, name.c_str());
-    if (i < 0) throw std::runtime_error("sim model: no " + std::string(mju_type2Str(type)) + " named " + name);
+    if (i < 0)
+      throw std::runtime_error("sim model: no " + std::string(mju_type2Str(type)) + " named " + name);
     return i;
   };
   ModelIndex ix;

@@ -41,18 +41,23 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "random seed (launcher noise)");
   app.add_option("--period-us", period_us, "FRI period: 1000, 2000 or 5000");
   app.add_option("--balls", balls, "number of balls")->check(CLI::Range(0, 16));
-  app.add_option("--duration", duration, "sim seconds to run (0 = forever)")->check(juggler::cli::non_negative_finite());
-  app.add_option("--lcm-url", lcm_url, "LCM provider URL of the robot bus (the drivers' channels, cameras, ball states)");
+  app.add_option("--duration", duration, "sim seconds to run (0 = forever)")
+      ->check(juggler::cli::non_negative_finite());
+  app.add_option("--lcm-url", lcm_url,
+                 "LCM provider URL of the robot bus (the drivers' channels, cameras, ball states)");
   app.add_option("--lab-lcm-url", lab_url,
-                 "LCM provider URL of the lab bus (SIM_*, BALL_TRUTH, IIWA_FRI_STATE, LOCKSTEP_ACK; default: the robot bus)");
+                 "LCM provider URL of the lab bus (SIM_*, BALL_TRUTH, IIWA_FRI_STATE, LOCKSTEP_ACK; default: "
+                 "the robot bus)");
   app.add_option("--participants", participants, "lockstep participants, comma separated ('none' for none)");
   bool cameras_on = false, truth_states = false, feeder = false;
   std::string camera_config = juggler::config_dir() + "/perception.yaml";
   app.add_flag("--truth-ball-states", truth_states,
                "also publish the true balls as BALL_STATE (source truth): the lab's ground-truth adapter");
-  app.add_flag("--feeder", feeder, "launch the balls the planner asks for on BALL_FEED_REQUEST (the lab's ball feeder)");
+  app.add_flag("--feeder", feeder,
+               "launch the balls the planner asks for on BALL_FEED_REQUEST (the lab's ball feeder)");
   app.add_flag("--cameras", cameras_on, "render and publish CAMERA_<name> (overrides cameras.enabled)");
-  app.add_option("--camera-config", camera_config, "camera rig: section 'cameras' of this file (docs/perception.md)");
+  app.add_option("--camera-config", camera_config,
+                 "camera rig: section 'cameras' of this file (docs/perception.md)");
   double camera_noise = -1;
   app.add_option("--camera-noise", camera_noise, "depth noise scale (0: off, 1: the config's model)")
       ->check(CLI::Range(0.0, 10.0));
@@ -64,12 +69,16 @@ int main(int argc, char** argv) {
                  "fault: relative std dev of each ball's velocity at RELEASE (faults.release_velocity_sigma)")
       ->check(CLI::Range(0.0, 1.0));
   std::string driver, kuka_app;
-  app.add_option("--driver", driver, "FRI client: ideal (the simulator's own) | drake_iiwa_driver (emulated; docs/sim.md)");
-  app.add_option("--app", kuka_app, "with drake_iiwa_driver: the KUKA app, torque_only (1 ms) | torque | position (5 ms)");
+  app.add_option("--driver", driver,
+                 "FRI client: ideal (the simulator's own) | drake_iiwa_driver (emulated; docs/sim.md)");
+  app.add_option("--app", kuka_app,
+                 "with drake_iiwa_driver: the KUKA app, torque_only (1 ms) | torque | position (5 ms)");
   std::string wsg_driver;
   double wsg_loop_ms = -1;
-  app.add_option("--wsg-driver", wsg_driver, "WSG client: ideal (the simulator's own) | drake_schunk_driver (emulated; docs/sim.md)");
-  app.add_option("--wsg-loop-ms", wsg_loop_ms, "with drake_schunk_driver: its loop period in ms (stock 50)")->check(CLI::Range(1.0, 1000.0));
+  app.add_option("--wsg-driver", wsg_driver,
+                 "WSG client: ideal (the simulator's own) | drake_schunk_driver (emulated; docs/sim.md)");
+  app.add_option("--wsg-loop-ms", wsg_loop_ms, "with drake_schunk_driver: its loop period in ms (stock 50)")
+      ->check(CLI::Range(1.0, 1000.0));
   CLI11_PARSE(app, argc, argv);
 
   juggler::sim::SimConfig cfg;
@@ -85,18 +94,21 @@ int main(int argc, char** argv) {
       throw juggler::ConfigError("--driver: expected ideal or drake_iiwa_driver, found '" + driver + "'");
     if (!kuka_app.empty()) {
       if (!juggler::sim::parse_app(kuka_app, cfg.driver.app))
-        throw juggler::ConfigError("--app: expected torque_only, torque or position, found '" + kuka_app + "'");
+        throw juggler::ConfigError("--app: expected torque_only, torque or position, found '" + kuka_app +
+                                   "'");
       cfg.clock.period_us = juggler::sim::app_period_us(cfg.driver.app);  // the app sets the FRI period
     }
     if (period_us > 0) cfg.clock.period_us = period_us;
     if (!wsg_driver.empty() && !juggler::sim::parse_wsg_driver_model(wsg_driver, cfg.wsg_driver.model))
-      throw juggler::ConfigError("--wsg-driver: expected ideal or drake_schunk_driver, found '" + wsg_driver + "'");
+      throw juggler::ConfigError("--wsg-driver: expected ideal or drake_schunk_driver, found '" + wsg_driver +
+                                 "'");
     if (wsg_loop_ms > 0) cfg.wsg_driver.loop_period_us = std::llround(wsg_loop_ms * 1e3);
     if (balls >= 0) cfg.model.balls.count = balls;
     if (duration >= 0) cfg.clock.duration_s = duration;
     if (!lcm_url.empty()) cfg.lcm_url = lcm_url;
     if (app.count("--participants")) cfg.clock.participants = split(participants);
-    if (drop_fraction >= 0) cfg.faults.drop_status_fraction = cfg.faults.drop_command_fraction = drop_fraction;
+    if (drop_fraction >= 0)
+      cfg.faults.drop_status_fraction = cfg.faults.drop_command_fraction = drop_fraction;
     if (release_sigma >= 0) cfg.faults.release_velocity_sigma = release_sigma;
     if (cameras_on || app.count("--camera-config") || std::ifstream(camera_config).good()) {
       rig = juggler::sim::load_camera_rig_config_file(camera_config);
@@ -121,30 +133,38 @@ int main(int argc, char** argv) {
     g_runner = &runner;
     std::unique_ptr<juggler::sim::CameraPublisher> cameras;
     if (rig.enabled) {  // CAMERA HOOK: synchronous in lockstep, on a render thread in real time
-      cameras = std::make_unique<juggler::sim::CameraPublisher>(engine.model(), rig, runner.publisher(), !cfg.clock.lockstep);
+      cameras = std::make_unique<juggler::sim::CameraPublisher>(engine.model(), rig, runner.publisher(),
+                                                                !cfg.clock.lockstep);
       runner.set_camera_hook([&](int64_t utime) { cameras->step(engine.data(), utime); });
       std::fprintf(stderr, "juggler-sim: %zu cameras at %.0f Hz (%s)\n", rig.cameras.size(), rig.rate_hz,
                    camera_config.c_str());
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    std::fprintf(stderr, "juggler-sim: %s (%s), %s, period %lld us, %d balls, seed %llu\n", cfg.robot.model.c_str(),
-                 cfg.profile.c_str(), cfg.clock.lockstep ? "lockstep" : "realtime",
+    std::fprintf(stderr, "juggler-sim: %s (%s), %s, period %lld us, %d balls, seed %llu\n",
+                 cfg.robot.model.c_str(), cfg.profile.c_str(), cfg.clock.lockstep ? "lockstep" : "realtime",
                  static_cast<long long>(cfg.clock.period_us), cfg.model.balls.count,
                  static_cast<unsigned long long>(cfg.seed));
-    if (cfg.faults.drop_status_fraction > 0 || cfg.faults.drop_command_fraction > 0 || cfg.faults.release_velocity_sigma > 0)
-      std::fprintf(stderr, "juggler-sim: faults on: drop %.4f of statuses, %.4f of commands; release velocity sigma %.4f\n",
-                   cfg.faults.drop_status_fraction, cfg.faults.drop_command_fraction, cfg.faults.release_velocity_sigma);
+    if (cfg.faults.drop_status_fraction > 0 || cfg.faults.drop_command_fraction > 0 ||
+        cfg.faults.release_velocity_sigma > 0)
+      std::fprintf(
+          stderr,
+          "juggler-sim: faults on: drop %.4f of statuses, %.4f of commands; release velocity sigma %.4f\n",
+          cfg.faults.drop_status_fraction, cfg.faults.drop_command_fraction,
+          cfg.faults.release_velocity_sigma);
     runner.run();
     const auto& s = runner.stats();
     const auto& f = cfg.faults;
     if (f.drop_status_fraction > 0 || f.drop_command_fraction > 0 || f.release_velocity_sigma > 0)
-      std::fprintf(stderr, "juggler-sim: faults: %lld statuses dropped, %lld commands dropped, %lld releases perturbed\n",
-                   static_cast<long long>(s.statuses_dropped), static_cast<long long>(s.commands_dropped),
-                   static_cast<long long>(engine.releases_perturbed()));
-    std::fprintf(stderr, "juggler-sim: %.3f s simulated in %.3f s (x%.2f), %lld overruns, %lld lockstep timeouts\n",
-                 s.sim_s, s.wall_s, s.wall_s > 0 ? s.sim_s / s.wall_s : 0.0, static_cast<long long>(s.overruns),
-                 static_cast<long long>(s.lockstep_timeouts));
+      std::fprintf(
+          stderr,
+          "juggler-sim: faults: %lld statuses dropped, %lld commands dropped, %lld releases perturbed\n",
+          static_cast<long long>(s.statuses_dropped), static_cast<long long>(s.commands_dropped),
+          static_cast<long long>(engine.releases_perturbed()));
+    std::fprintf(stderr,
+                 "juggler-sim: %.3f s simulated in %.3f s (x%.2f), %lld overruns, %lld lockstep timeouts\n",
+                 s.sim_s, s.wall_s, s.wall_s > 0 ? s.sim_s / s.wall_s : 0.0,
+                 static_cast<long long>(s.overruns), static_cast<long long>(s.lockstep_timeouts));
     g_runner = nullptr;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "juggler-sim: %s\n", e.what());

@@ -3,8 +3,8 @@
 #include <poll.h>
 
 #include <algorithm>
-#include <stdexcept>
 #include <cstdio>
+#include <stdexcept>
 #include <thread>
 
 namespace juggler::sim {
@@ -20,8 +20,14 @@ double seconds(std::chrono::steady_clock::duration d) { return std::chrono::dura
 
 }  // namespace
 
-Runner::Runner(Engine& engine, const std::string& lcm_url, const std::string& lab_url, const ClockConfig& clock)
-    : engine_(engine), lcm_(lcm_url), out_(lcm_url), lab_in_(&lcm_), lab_out_(&out_), clock_(clock),
+Runner::Runner(Engine& engine, const std::string& lcm_url, const std::string& lab_url,
+               const ClockConfig& clock)
+    : engine_(engine),
+      lcm_(lcm_url),
+      out_(lcm_url),
+      lab_in_(&lcm_),
+      lab_out_(&out_),
+      clock_(clock),
       iiwa_msg_(make_iiwa_status()) {
   if (!lcm_.good() || !out_.good())
     throw std::runtime_error("LCM is not available at '" + lcm_url +
@@ -74,9 +80,10 @@ void Runner::count_arm_command(const std::string& why) {
   } else if (engine_.last_ignored() == Engine::Ignored::kStartGuard) {
     ++stats_.commands_guarded;  // drake-iiwa-driver ignores these silently; not a malformed command
   } else if (engine_.last_ignored() == Engine::Ignored::kLate) {
-    if (++stats_.commands_late <= 3 || stats_.commands_late % 1000 == 0)  // a stalled client sends them by the hundred
-      std::fprintf(stderr, "juggler-sim: ignored late IIWA_COMMAND #%lld: %s\n", static_cast<long long>(stats_.commands_late),
-                   why.c_str());
+    if (++stats_.commands_late <= 3 ||
+        stats_.commands_late % 1000 == 0)  // a stalled client sends them by the hundred
+      std::fprintf(stderr, "juggler-sim: ignored late IIWA_COMMAND #%lld: %s\n",
+                   static_cast<long long>(stats_.commands_late), why.c_str());
   } else {
     reject(kArmCommand, why);
   }
@@ -134,13 +141,15 @@ void Runner::on_feed_request(const lcm::ReceiveBuffer* rbuf, const std::string& 
 }
 
 void Runner::take_control(const std::string& channel, ControlRequest req) {
-  std::string why = engine_.check_control(req);  // refuse bad requests now, not when (if ever) their time comes
+  std::string why =
+      engine_.check_control(req);  // refuse bad requests now, not when (if ever) their time comes
   if (!why.empty()) return reject(channel, why);
   if (clock_.lockstep && req.utime > engine_.utime()) {
     if (scheduled_.size() >= 1000) return reject(channel, "1000 requests already scheduled");
     // applied at that sim time (deterministic); after those scheduled for the same time
-    const auto at = std::upper_bound(scheduled_.begin(), scheduled_.end(), req,
-                                     [](const ControlRequest& a, const ControlRequest& b) { return a.utime < b.utime; });
+    const auto at =
+        std::upper_bound(scheduled_.begin(), scheduled_.end(), req,
+                         [](const ControlRequest& a, const ControlRequest& b) { return a.utime < b.utime; });
     scheduled_.insert(at, req);
     return;
   }
@@ -168,7 +177,8 @@ void Runner::on_ack(const lcm::ReceiveBuffer* rbuf, const std::string& channel) 
   if (!why.empty()) return reject(channel, why);
   // An answer by the utime of the status now out (the emulated driver's clock: host time, -1 while it
   // settles) answers this instant; any other is sim time (cameras' frames). The controller answers here only
-  // while it does not command (the driver's start guard, its clock not synced); its commands answer otherwise.
+  // while it does not command (the driver's start guard, its clock not synced); its commands answer
+  // otherwise.
   const bool answers_now = status_out_ && utime == iiwa_msg_.utime;
   if (!answers_now && utime < 0) return reject(channel, "negative utime " + std::to_string(utime));
   for (auto& p : participants_)
@@ -223,8 +233,8 @@ void Runner::publish_events() {
 
 void Runner::publish_fri_state(bool force) {
   const FriState& s = engine_.fri_state();
-  const bool changed = s.session != last_fri_.session || s.quality != last_fri_.quality || s.mode != last_fri_.mode ||
-                       s.brakes != last_fri_.brakes || s.fault != last_fri_.fault;
+  const bool changed = s.session != last_fri_.session || s.quality != last_fri_.quality ||
+                       s.mode != last_fri_.mode || s.brakes != last_fri_.brakes || s.fault != last_fri_.fault;
   if (!force && !changed && last_fri_utime_ >= 0 && engine_.utime() - last_fri_utime_ < 10000) return;
   to_lcm(s, fri_msg_);
   fri_msg_.utime = engine_.utime();
@@ -290,7 +300,8 @@ bool Runner::all_answered() const {
 }
 
 void Runner::wait_for_answers() {
-  const auto timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(clock_.lockstep_timeout_s));
+  const auto timeout =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(clock_.lockstep_timeout_s));
   if (status_dropped_now() || (all_answered() && engine_.utime() % (10 * engine_.period_us()) == 0)) {
     // A dropped status (fault knob) is answered by nobody: step on as if the answers were missing.
     // Nobody to wait for: still take SIM_CONTROL and commands, without blocking (every 10 periods).
@@ -335,7 +346,8 @@ int Runner::run() {
   const auto period = std::chrono::microseconds(engine_.period_us());
   last_sim_status_wall_ = start;
   last_sim_status_utime_ = start_utime;
-  const int64_t end_utime = clock_.duration_s > 0 ? start_utime + static_cast<int64_t>(clock_.duration_s * 1e6) : -1;
+  const int64_t end_utime =
+      clock_.duration_s > 0 ? start_utime + static_cast<int64_t>(clock_.duration_s * 1e6) : -1;
   auto deadline = start;
   while (!stop_) {
     if (paused_) {

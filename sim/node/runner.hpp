@@ -2,11 +2,10 @@
 // engine on a real-time or a lockstep clock (protocol in docs/sim.md).
 #pragma once
 
-#include <lcm/lcm-cpp.hpp>
-
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <memory>
 #include <string>
@@ -19,20 +18,20 @@ namespace juggler::sim {
 
 //! Counters of one run.
 struct RunStats {
-  int64_t periods = 0;               //!< FRI periods stepped
-  double wall_s = 0;                 //!< [s] wall time of run()
-  double sim_s = 0;                  //!< [s] sim time advanced
-  int64_t overruns = 0;              //!< real time: periods published late
-  int64_t lockstep_timeouts = 0;     //!< lockstep: answers that did not come within the wait timeout
+  int64_t periods = 0;            //!< FRI periods stepped
+  double wall_s = 0;              //!< [s] wall time of run()
+  double sim_s = 0;               //!< [s] sim time advanced
+  int64_t overruns = 0;           //!< real time: periods published late
+  int64_t lockstep_timeouts = 0;  //!< lockstep: answers that did not come within the wait timeout
   int64_t commands_accepted = 0;
-  int64_t commands_guarded = 0;      //!< ignored by the start command guard
-  int64_t commands_late = 0;         //!< ignored: they answer a status older than fri.command_max_age_ms
-  int64_t statuses_dropped = 0;      //!< IIWA_STATUS not sent (faults.drop_status_fraction)
-  int64_t commands_dropped = 0;      //!< IIWA_COMMAND received and ignored (faults.drop_command_fraction)
+  int64_t commands_guarded = 0;  //!< ignored by the start command guard
+  int64_t commands_late = 0;     //!< ignored: they answer a status older than fri.command_max_age_ms
+  int64_t statuses_dropped = 0;  //!< IIWA_STATUS not sent (faults.drop_status_fraction)
+  int64_t commands_dropped = 0;  //!< IIWA_COMMAND received and ignored (faults.drop_command_fraction)
   std::map<std::string, int64_t> rejected;  //!< per channel
   std::string last_rejection;
-  std::vector<float> answer_us;      //!< lockstep: wall time from status publish to the controller's answer
-  double wait_s = 0;                 //!< [s] wall time spent waiting for lockstep answers
+  std::vector<float> answer_us;  //!< lockstep: wall time from status publish to the controller's answer
+  double wait_s = 0;             //!< [s] wall time spent waiting for lockstep answers
 };
 
 //! Runs an Engine on an LCM bus.
@@ -40,11 +39,11 @@ class Runner {
  public:
   //! Two buses. The robot bus (`lcm_url`, "" = default) carries what a real cell has: the drivers' channels
   //! (IIWA_STATUS, IIWA_STATUS_TELEMETRY, SCHUNK_WSG_STATUS out; IIWA_COMMAND, SCHUNK_WSG_COMMAND in), the
-  //! cameras, the relayed true balls (BALL_STATE) and BALL_FEED_REQUEST. The lab bus (`lab_url`; "" or the same
-  //! URL: one bus for both) carries what exists only because the world is simulated: SIM_STATUS, SIM_EVENT,
-  //! BALL_TRUTH, IIWA_FRI_STATE out; SIM_CONTROL and LOCKSTEP_ACK in. Each bus has a subscribing instance and
-  //! a publish-only one (measured: publishing through an instance with a receive socket costs about twice as
-  //! much). Throws std::runtime_error if LCM is not available.
+  //! cameras, the relayed true balls (BALL_STATE) and BALL_FEED_REQUEST. The lab bus (`lab_url`; "" or the
+  //! same URL: one bus for both) carries what exists only because the world is simulated: SIM_STATUS,
+  //! SIM_EVENT, BALL_TRUTH, IIWA_FRI_STATE out; SIM_CONTROL and LOCKSTEP_ACK in. Each bus has a subscribing
+  //! instance and a publish-only one (measured: publishing through an instance with a receive socket costs
+  //! about twice as much). Throws std::runtime_error if LCM is not available.
   Runner(Engine& engine, const std::string& lcm_url, const std::string& lab_url, const ClockConfig& clock);
 
   //! Answers every status in-process instead of a controller over LCM (benchmarks).
@@ -55,7 +54,8 @@ class Runner {
   void set_publish_ball_truth(bool on) { publish_truth_ = on; }
   //! Also publish the true balls as BALL_STATE (source "truth") every period: the lab's ground-truth adapter.
   void set_publish_truth_states(bool on) { publish_truth_states_ = on; }
-  //! Serve BALL_FEED_REQUEST: launch each requested ball (the lab's ball feeder; SIM_CONTROL LAUNCH semantics).
+  //! Serve BALL_FEED_REQUEST: launch each requested ball (the lab's ball feeder; SIM_CONTROL LAUNCH
+  //! semantics).
   void enable_feeder();
   //! Called after every physics period with the sim time [us] (the CAMERA HOOK; sim/cameras renders there).
   void set_camera_hook(std::function<void(int64_t utime)> hook) { camera_hook_ = std::move(hook); }
@@ -73,8 +73,8 @@ class Runner {
     std::string name;
     int64_t answered_utime = -1;
     int misses = 0;
-    bool joined = false;   // answered at least once (before that, the sim waits without a timeout)
-    bool absent = false;   // dropped after lockstep_drop_after consecutive timeouts
+    bool joined = false;  // answered at least once (before that, the sim waits without a timeout)
+    bool absent = false;  // dropped after lockstep_drop_after consecutive timeouts
   };
 
   void on_arm_command(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
@@ -99,20 +99,20 @@ class Runner {
   int handle_ready(const timespec* timeout);
   bool all_answered() const;
   bool status_dropped_now() const { return dropped_utime_ == engine_.utime(); }
-  bool status_out_ = false;          // the IIWA_STATUS of this period went out (not dropped, the driver runs)
+  bool status_out_ = false;  // the IIWA_STATUS of this period went out (not dropped, the driver runs)
   void wait_for_answers();
 
   Engine& engine_;
-  lcm::LCM lcm_;      // robot bus: subscriptions
-  lcm::LCM out_;      // robot bus: publishing only
+  lcm::LCM lcm_;                                        // robot bus: subscriptions
+  lcm::LCM out_;                                        // robot bus: publishing only
   std::unique_ptr<lcm::LCM> lab_own_in_, lab_own_out_;  // the lab bus when it has a URL of its own
-  lcm::LCM* lab_in_;  // lab bus: subscriptions (lcm_ when both buses are one)
-  lcm::LCM* lab_out_; // lab bus: publishing only (out_ when both buses are one)
+  lcm::LCM* lab_in_;   // lab bus: subscriptions (lcm_ when both buses are one)
+  lcm::LCM* lab_out_;  // lab bus: publishing only (out_ when both buses are one)
   ClockConfig clock_;
   std::function<ArmCommand(const ArmStatus&)> responder_;
   std::function<void(int64_t)> camera_hook_;
   std::vector<Participant> participants_;
-  std::vector<ControlRequest> scheduled_;   // SIM_CONTROL with a future utime (lockstep)
+  std::vector<ControlRequest> scheduled_;  // SIM_CONTROL with a future utime (lockstep)
   std::atomic<bool> stop_{false};
   bool paused_ = false;
   bool publish_truth_ = true, publish_truth_states_ = false;

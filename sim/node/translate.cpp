@@ -1,11 +1,10 @@
 #include "sim/node/translate.hpp"
 
-#include "msgs/wire.hpp"
-
-#include <limits>
-
 #include <cstring>
+#include <limits>
 #include <sstream>
+
+#include "msgs/wire.hpp"
 
 namespace juggler::sim {
 namespace {
@@ -19,8 +18,8 @@ std::string check_hash(const void* data, int size) {
   const int64_t h = read_be64(static_cast<const uint8_t*>(data));
   if (h != Msg::getHash()) {
     std::ostringstream s;
-    s << "unknown fingerprint 0x" << std::hex << static_cast<uint64_t>(h) << " (expected " << Msg::getTypeName()
-      << " 0x" << static_cast<uint64_t>(Msg::getHash()) << ")";
+    s << "unknown fingerprint 0x" << std::hex << static_cast<uint64_t>(h) << " (expected "
+      << Msg::getTypeName() << " 0x" << static_cast<uint64_t>(Msg::getHash()) << ")";
     return s.str();
   }
   return "";
@@ -49,11 +48,13 @@ std::string decode_arm_command(const void* data, int size, ArmCommand& out) {
   const auto* p = static_cast<const uint8_t*>(data);
   if (size < 8 + 8 + 4) return "truncated iiwa_command_t";
   const int32_t nj = read_be32(p + 16);
-  if (nj != 0 && nj != kNumJoints) return "num_joints = " + std::to_string(nj) + " (expected 7, or 0 for torque-only)";
+  if (nj != 0 && nj != kNumJoints)
+    return "num_joints = " + std::to_string(nj) + " (expected 7, or 0 for torque-only)";
   const int off = 20 + 8 * nj;
   if (size < off + 4) return "truncated iiwa_command_t";
   const int32_t nt = read_be32(p + off);
-  if (nt != 0 && nt != kNumJoints) return "num_torques = " + std::to_string(nt) + " (expected 7, or 0 for position)";
+  if (nt != 0 && nt != kNumJoints)
+    return "num_torques = " + std::to_string(nt) + " (expected 7, or 0 for position)";
   iiwa_command_t msg;
   why = decode(data, size, msg);
   if (!why.empty()) return why;
@@ -92,15 +93,16 @@ std::string decode_control(const void* data, int size, ControlRequest& out) {
   return "";
 }
 
-// Decodes a message whose one string's 4-byte length sits at byte `at`: the generated decoder trusts the length's
-// sign (INT_MIN would read 2 GB past the buffer), so it is checked against the bytes first.
+// Decodes a message whose one string's 4-byte length sits at byte `at`: the generated decoder trusts the
+// length's sign (INT_MIN would read 2 GB past the buffer), so it is checked against the bytes first.
 template <typename Msg>
 std::string decode_with_string(const void* data, int size, int at, const char* field, Msg& msg) {
   std::string why = check_hash<Msg>(data, size);
   if (!why.empty()) return why;
   if (size < at + 4) return std::string("truncated ") + Msg::getTypeName();
   const int32_t len = read_be32(static_cast<const uint8_t*>(data) + at);
-  if (len < 1 || len > size - at - 4) return std::string(field) + " string length " + std::to_string(len) + " does not fit";
+  if (len < 1 || len > size - at - 4)
+    return std::string(field) + " string length " + std::to_string(len) + " does not fit";
   return decode(data, size, msg);
 }
 
@@ -120,7 +122,8 @@ std::string decode_feed_request(const void* data, int size, ControlRequest& out)
 
 std::string decode_ack(const void* data, int size, int64_t& utime, std::string& participant) {
   lockstep_ack_t msg{};
-  const std::string why = decode_with_string(data, size, 16, "participant", msg);  // fingerprint, utime, then it
+  const std::string why =
+      decode_with_string(data, size, 16, "participant", msg);  // fingerprint, utime, then it
   if (!why.empty()) return why;
   utime = msg.utime;
   participant = msg.participant;
@@ -131,9 +134,9 @@ iiwa_status_t make_iiwa_status() {
   iiwa_status_t s;
   s.utime = 0;
   s.num_joints = kNumJoints;
-  for (auto* v : {&s.joint_position_measured, &s.joint_velocity_estimated, &s.joint_position_commanded,
-                  &s.joint_position_ipo, &s.joint_torque_measured, &s.joint_torque_commanded,
-                  &s.joint_torque_external})
+  for (auto* v :
+       {&s.joint_position_measured, &s.joint_velocity_estimated, &s.joint_position_commanded,
+        &s.joint_position_ipo, &s.joint_torque_measured, &s.joint_torque_commanded, &s.joint_torque_external})
     v->assign(kNumJoints, 0.0);
   return s;
 }

@@ -41,8 +41,8 @@ void to_lcm(const WsgStatus& s, schunk_wsg_status_t& out);
 void to_lcm(const FriState& s, fri_state_t& out);
 void to_lcm(int64_t utime, const std::vector<BallState>& balls, ball_truth_t& out);
 void to_lcm(const SimEvent& e, sim_event_t& out);
-//! The true balls as BALL_STATE (source "truth", no covariance): those in flight and in the gripper (the lab's
-//! ground-truth adapter: a robot-side reader sees what perception would give, exactly).
+//! The true balls as BALL_STATE (source "truth", no covariance): those in flight and in the gripper (the
+//! lab's ground-truth adapter: a robot-side reader sees what perception would give, exactly).
 void to_ball_states(int64_t utime, const std::vector<BallState>& balls, ball_state_t& out);
 
 //! An iiwa_command_t from an ArmCommand (for responders and tests).

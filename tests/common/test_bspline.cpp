@@ -1,8 +1,8 @@
-#include "daemon/common/bspline.hpp"
-
 #include <gtest/gtest.h>
 
 #include <random>
+
+#include "daemon/common/bspline.hpp"
 
 using juggler::BSpline;
 

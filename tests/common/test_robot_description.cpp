@@ -27,7 +27,8 @@ TEST(RobotDescription, LoadsBothArmsAndProfiles) {
 
 TEST(RobotDescription, ManufacturerLinkOffsets) {
   // Straight up at q = 0: base->A2, A2->A4, A4->A6, A6->flange (FACTS.md).
-  for (auto [name, a2, a4, a6] : {std::tuple{"iiwa7", 0.34, 0.74, 1.14}, std::tuple{"iiwa14", 0.36, 0.78, 1.18}}) {
+  for (auto [name, a2, a4, a6] :
+       {std::tuple{"iiwa7", 0.34, 0.74, 1.14}, std::tuple{"iiwa14", 0.36, 0.78, 1.18}}) {
     const auto r = load_robot(name);
     double z = 0;
     std::array<double, 7> zj{};
@@ -72,7 +73,8 @@ TEST(RobotDescription, BadConfigNamesKeyAndReason) {
     load_robot(bad, "manufacturer");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("torque_nm[0]: a limit must be at most 1000"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("torque_nm[0]: a limit must be at most 1000"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -58,14 +58,16 @@ TEST_P(RobotModel, KdlAgreesWithMujoco) {
   const JointVector vmax = f.robot.profile.velocity_rad_s, amax = f.robot.profile.acceleration_rad_s2;
   std::vector<mjtNum> jacp(3 * f.m->nv), jacr(3 * f.m->nv), tau(f.m->nv);
   for (int trial = 0; trial < 200; ++trial) {
-    const JointVector q = random_in(rng, lo, hi), qd = random_in(rng, -vmax, vmax), qdd = random_in(rng, -amax, amax);
+    const JointVector q = random_in(rng, lo, hi), qd = random_in(rng, -vmax, vmax),
+                      qdd = random_in(rng, -amax, amax);
     set_state(f, q, qd, qdd);
 
     const Eigen::Isometry3d T = kin.grasp_pose(q);
     for (int r = 0; r < 3; ++r) {
       EXPECT_NEAR(f.d->site_xpos[3 * f.ix.grasp_site + r], T.translation()(r), 1e-6) << "trial " << trial;
       for (int c = 0; c < 3; ++c)
-        EXPECT_NEAR(f.d->site_xmat[9 * f.ix.grasp_site + 3 * r + c], T.linear()(r, c), 1e-6) << "trial " << trial;
+        EXPECT_NEAR(f.d->site_xmat[9 * f.ix.grasp_site + 3 * r + c], T.linear()(r, c), 1e-6)
+            << "trial " << trial;
     }
 
     mj_jacSite(f.m.get(), f.d.get(), jacp.data(), jacr.data(), f.ix.grasp_site);

@@ -27,6 +27,7 @@ TEST(Stats, InPlaceOnAPrefixOfAFixedArray) {
   a[0] = 3;
   a[1] = 1;
   a[2] = 2;
-  EXPECT_EQ(percentile_in_place(a.begin(), a.begin() + 3, 0.5), 2);  // the 9s after the prefix are not looked at
+  EXPECT_EQ(percentile_in_place(a.begin(), a.begin() + 3, 0.5),
+            2);  // the 9s after the prefix are not looked at
   EXPECT_EQ(percentile_in_place(a.begin(), a.begin(), 0.5), 0);
 }

@@ -12,11 +12,13 @@ namespace juggler::test {
 using namespace juggler::controller;
 
 inline RobotDescription robot7() { return load_robot("iiwa7", "manufacturer"); }
-inline ControllerConfig config() { return load_controller_config_file(JUGGLER_SOURCE_DIR "/configs/controller.yaml"); }
+inline ControllerConfig config() {
+  return load_controller_config_file(JUGGLER_SOURCE_DIR "/configs/controller.yaml");
+}
 
 //! A degree-5 segment from rest at q0 to rest at q1 over `duration_s`, starting at `start_utime`.
-inline SegmentInput rest_to_rest(std::int64_t id, std::int64_t start_utime, const JointVector& q0, const JointVector& q1,
-                                 double duration_s, int n = 12) {
+inline SegmentInput rest_to_rest(std::int64_t id, std::int64_t start_utime, const JointVector& q0,
+                                 const JointVector& q1, double duration_s, int n = 12) {
   SegmentInput s;
   s.segment_id = id;
   s.start_utime = start_utime;
@@ -43,7 +45,8 @@ inline PlanInput one_segment_plan(std::int64_t plan_id, const SegmentInput& s) {
 }
 
 //! A status at `utime` with the arm at q (at rest unless qd given).
-inline RobotState state(std::int64_t utime, const JointVector& q, const JointVector& qd = JointVector::Zero()) {
+inline RobotState state(std::int64_t utime, const JointVector& q,
+                        const JointVector& qd = JointVector::Zero()) {
   RobotState s;
   s.utime = utime;
   s.q = q;

@@ -5,14 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <thread>
-#include <chrono>
 
 #include "daemon/controller/control_law.hpp"
 #include "daemon/controller/controller_node.hpp"
-#include "tests/controller/helpers.hpp"
 #include "daemon/controller/translate.hpp"
+#include "tests/controller/helpers.hpp"
 
 extern "C" {
 void* __libc_malloc(size_t);
@@ -23,11 +23,12 @@ void __libc_free(void*);
 }
 
 namespace {
-thread_local bool t_counting = false;      // this thread's allocations are counted ...
-std::atomic<bool> g_counting_on{true};     // ... while this is set
+thread_local bool t_counting = false;   // this thread's allocations are counted ...
+std::atomic<bool> g_counting_on{true};  // ... while this is set
 std::atomic<long> g_allocations{0};
 inline void count() {
-  if (t_counting && g_counting_on.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (t_counting && g_counting_on.load(std::memory_order_relaxed))
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
 
@@ -108,8 +109,12 @@ TEST(Allocations, NoneInThousandsOfCyclesAfterActivation) {
   p1.events.push_back(GripperEvent{600'000, 40, 30, 0, true, false});
   p1.events.push_back(GripperEvent{1'700'000, 100, 30, 0, false, false});
   PreparedPlan* plan1 = prepare_plan(p1, cfg, robot7()).release();
-  PreparedPlan* plan2 = prepare_plan(one_segment_plan(2, rest_to_rest(2, 2'100'000, target, home(), 2.0)), cfg, robot7()).release();
-  PreparedPlan* bad = prepare_plan(one_segment_plan(3, rest_to_rest(3, 1'000'000, home(), target, 2.0)), cfg, robot7()).release();
+  PreparedPlan* plan2 =
+      prepare_plan(one_segment_plan(2, rest_to_rest(2, 2'100'000, target, home(), 2.0)), cfg, robot7())
+          .release();
+  PreparedPlan* bad =
+      prepare_plan(one_segment_plan(3, rest_to_rest(3, 1'000'000, home(), target, 2.0)), cfg, robot7())
+          .release();
   ASSERT_EQ(plan1->rejection, "");
 
   // Pre-encode all status bytes (the simulator's side), with a small tracking error and a wobble.
@@ -121,7 +126,8 @@ TEST(Allocations, NoneInThousandsOfCyclesAfterActivation) {
     Command dc;
     dry.update(state(1000, home()), dc);
     auto d1 = prepare_plan(p1, cfg, robot7());
-    auto d2 = prepare_plan(one_segment_plan(2, rest_to_rest(2, 2'100'000, target, home(), 2.0)), cfg, robot7());
+    auto d2 =
+        prepare_plan(one_segment_plan(2, rest_to_rest(2, 2'100'000, target, home(), 2.0)), cfg, robot7());
     dry.submit(d1.get());
     for (int i = 0; i < cycles; ++i) {
       const std::int64_t t = 1000 + 1000 * i;
@@ -211,8 +217,8 @@ TEST(Allocations, NoneInTheRealLoopOverLcm) {
   ASSERT_TRUE(pub.good());
   // The first statuses go out at the period without waiting: the controller holds its first command for
   // timeouts.first_command_after_s (0.5 s) and answers none of them. After that the feeder runs in step with
-  // the loop: status k goes out once the command answering status k-1 is back (or after 1 s: a lost datagram),
-  // so a descheduled thread on a loaded machine costs time, never cycles.
+  // the loop: status k goes out once the command answering status k-1 is back (or after 1 s: a lost
+  // datagram), so a descheduled thread on a loaded machine costs time, never cycles.
   std::int64_t answered_utime = -1;
   struct Answer {
     std::int64_t* utime;

@@ -6,9 +6,9 @@
 #include <kdl/chaindynparam.hpp>
 #include <random>
 
+#include "daemon/common/robot_kdl.hpp"
 #include "daemon/controller/control_law.hpp"
 #include "tests/controller/helpers.hpp"
-#include "daemon/common/robot_kdl.hpp"
 
 using namespace juggler;
 using namespace juggler::controller;
@@ -69,8 +69,8 @@ TEST(ControlLaw, FeedforwardMatchesNumericalDerivativeOfMomentum) {
   cfg.robot_compensates_gravity = false;
   ControlLaw law(rob, cfg);
   RobotKinematics kin(rob);
-  const auto plan =
-      prepare_plan(one_segment_plan(1, rest_to_rest(1, 0, home(), home() + JointVector::Constant(0.5), 2.0)), cfg, rob);
+  const auto plan = prepare_plan(
+      one_segment_plan(1, rest_to_rest(1, 0, home(), home() + JointVector::Constant(0.5), 2.0)), cfg, rob);
   ASSERT_EQ(plan->rejection, "");
   const auto& seg = plan->segments[0];
   const double h = 1e-5;
@@ -106,7 +106,8 @@ TEST(ControlLaw, HeldBallAddsItsWeight) {
   cfg.robot_compensates_gravity = false;
   ControlLaw law(rob, cfg);
   RobotKinematics kin(rob);
-  // Arm horizontal along x (joint 2 at 90 deg): the ball's weight acts on joint 2 with the lever of the grasp point.
+  // Arm horizontal along x (joint 2 at 90 deg): the ball's weight acts on joint 2 with the lever of the grasp
+  // point.
   JointVector q = JointVector::Zero();
   q(1) = M_PI / 2;
   const JointVector z = JointVector::Zero();
@@ -130,8 +131,8 @@ TEST(ControlLaw, PdActsOnTheTrackingError) {
 }
 
 TEST(ControlLaw, TheRobotsDampingRatioIsCompensatedAtTheMeasuredPose) {
-  // KUKA's joint impedance damps qd with D_i = 2 ratio sqrt(K_i M_ii(q)): the overlay adds D(q) qd_des, from the
-  // arm's inertia where it is measured (a stretched arm's joint 1 is damped more than a folded one's).
+  // KUKA's joint impedance damps qd with D_i = 2 ratio sqrt(K_i M_ii(q)): the overlay adds D(q) qd_des, from
+  // the arm's inertia where it is measured (a stretched arm's joint 1 is damped more than a folded one's).
   const auto rob = robot7();
   auto with = load_controller_config_file(JUGGLER_SOURCE_DIR "/configs/cells/torque.yaml");
   auto without = with;
@@ -151,7 +152,9 @@ TEST(ControlLaw, TheRobotsDampingRatioIsCompensatedAtTheMeasuredPose) {
     const JointVector diff = a.torque(des, state(0, q), false) - b.torque(des, state(0, q), false);
     const Eigen::MatrixXd m = kin.mass_matrix(q);
     for (int i = 0; i < kNumJoints; ++i)
-      EXPECT_NEAR(diff(i), 2 * with.robot_damping_ratio * std::sqrt(with.robot_stiffness(i) * m(i, i)) * 0.5, 1e-9) << i;
+      EXPECT_NEAR(diff(i), 2 * with.robot_damping_ratio * std::sqrt(with.robot_stiffness(i) * m(i, i)) * 0.5,
+                  1e-9)
+          << i;
     d1[k++] = diff(0);
   }
   EXPECT_GT(d1[1], 1.5 * d1[0]);

@@ -4,10 +4,10 @@
 
 #include <random>
 
-#include "daemon/controller/control_law.hpp"
-#include "tests/controller/helpers.hpp"
 #include "daemon/common/robot_kdl.hpp"
+#include "daemon/controller/control_law.hpp"
 #include "sim/model/sim_model.hpp"
+#include "tests/controller/helpers.hpp"
 
 using namespace juggler;
 using namespace juggler::controller;
@@ -47,8 +47,8 @@ TEST(ControlLawMujoco, FeedforwardMatchesMjRne) {
       mj_rne(m.get(), d.get(), 1, tau.data());
       const JointVector ff = law.feedforward(q, qd, qdd, false);
       for (int i = 0; i < kNumJoints; ++i)
-        EXPECT_NEAR(ff(i), tau[ix.arm_dof[i]], 1e-6) << "joint " << i + 1 << " trial " << trial << " gravity in overlay "
-                                                   << !robot_gravity;
+        EXPECT_NEAR(ff(i), tau[ix.arm_dof[i]], 1e-6)
+            << "joint " << i + 1 << " trial " << trial << " gravity in overlay " << !robot_gravity;
       if (HasFailure()) return;
     }
   }

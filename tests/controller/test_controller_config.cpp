@@ -55,7 +55,8 @@ TEST(ControllerConfig, SafetyKnobsHaveUpperBoundsAndTheFileMustBeComplete) {
 
 TEST(ControllerConfig, TheCellsLoadAndTheDriverKnobsAreChecked) {
   for (const char* cell : {"torque_only", "torque"}) {
-    const auto c = load_controller_config_file(std::string(JUGGLER_SOURCE_DIR "/configs/cells/") + cell + ".yaml");
+    const auto c =
+        load_controller_config_file(std::string(JUGGLER_SOURCE_DIR "/configs/cells/") + cell + ".yaml");
     EXPECT_GE(c.first_command_after_s, 0.3) << cell;
     EXPECT_GT(c.tracking_error_fault_rad, 0) << cell;
   }
@@ -63,16 +64,21 @@ TEST(ControllerConfig, TheCellsLoadAndTheDriverKnobsAreChecked) {
   // the cells' drake-schunk-driver speaks base separation; the simulator's ideal WSG the finger gap
   for (const char* cell : {"torque_only", "torque"})
     EXPECT_EQ(load_controller_config_file(std::string(JUGGLER_SOURCE_DIR "/configs/cells/") + cell + ".yaml")
-                  .gripper.base_offset_mm, 7) << cell;
-  EXPECT_EQ(load_controller_config_file(JUGGLER_SOURCE_DIR "/configs/controller.yaml").gripper.base_offset_mm, 0);
+                  .gripper.base_offset_mm,
+              7)
+        << cell;
+  EXPECT_EQ(load_controller_config_file(JUGGLER_SOURCE_DIR "/configs/controller.yaml").gripper.base_offset_mm,
+            0);
   EXPECT_NE(error_of("gripper: {base_offset_mm: -1}").find("gripper.base_offset_mm: must be in [0, 50] mm"),
             std::string::npos);
   EXPECT_NE(error_of("gripper: {offset_mm: 7}").find("offset_mm"), std::string::npos);
   // the driver's start guard is 0.25 s: a first command sooner makes it exit
-  EXPECT_NE(error_of("timeouts: {first_command_after_s: 0.1}").find("timeouts.first_command_after_s"), std::string::npos);
+  EXPECT_NE(error_of("timeouts: {first_command_after_s: 0.1}").find("timeouts.first_command_after_s"),
+            std::string::npos);
   EXPECT_NE(error_of("tolerances: {tracking_error_fault_rad: 1}").find("tolerances.tracking_error_fault_rad"),
             std::string::npos);
-  EXPECT_NE(error_of("dynamics: {robot_damping_ratio: 1}").find("robot_stiffness_nm_per_rad"), std::string::npos);
+  EXPECT_NE(error_of("dynamics: {robot_damping_ratio: 1}").find("robot_stiffness_nm_per_rad"),
+            std::string::npos);
   EXPECT_NE(error_of("dynamics: {robot_damping_ratio: 3, robot_stiffness_nm_per_rad: [1, 1, 1, 1, 1, 1, 1]}")
                 .find("dynamics.robot_damping_ratio"),
             std::string::npos);

@@ -1,26 +1,25 @@
 // Integration: juggler-sim and juggler-controller as real processes over real udpm LCM (a private
 // multicast port per test, so parallel runs on this machine do not cross). This program publishes the PLAN.
 #include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 
+#include <atomic>
+#include <cmath>
+#include <fstream>
 #include <juggler/controller_status_t.hpp>
 #include <juggler/fri_state_t.hpp>
 #include <juggler/iiwa_command_t.hpp>
 #include <juggler/iiwa_status_t.hpp>
 #include <juggler/plan_t.hpp>
-
-#include <atomic>
-#include <cmath>
-#include <fstream>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <mutex>
 #include <sstream>
 #include <thread>
 
-#include "tests/controller/helpers.hpp"
-#include "tests/controller/process.hpp"
 #include "daemon/controller/controller_node.hpp"
 #include "daemon/controller/translate.hpp"
+#include "tests/controller/helpers.hpp"
+#include "tests/controller/process.hpp"
 
 using namespace juggler;
 using namespace juggler::controller;
@@ -114,8 +113,8 @@ struct Bus {
 // A smooth trajectory through the workspace: every joint swings with peak speed `speed_fraction` of its
 // profile limit (a common 4 rad/s angular frequency keeps the accelerations inside the limits), with
 // smooth ramps at both ends; a degree-5 B-spline through the samples at the Greville abscissae.
-SegmentInput swing(std::int64_t id, std::int64_t start_utime, const JointVector& q0, const RobotDescription& rob,
-                   double duration_s, double speed_fraction) {
+SegmentInput swing(std::int64_t id, std::int64_t start_utime, const JointVector& q0,
+                   const RobotDescription& rob, double duration_s, double speed_fraction) {
   const double w = 4.0, ramp = 1.2;
   const int n = static_cast<int>(duration_s / 0.02) + 6;
   SegmentInput s;
@@ -166,11 +165,12 @@ struct Rig {
   std::string sim_log;
   Rig(bool lockstep, const std::string& controller_config = "") {
     bus = std::make_unique<Bus>(url);
-    const std::string log = ::testing::TempDir() + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    const std::string log =
+        ::testing::TempDir() + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
     sim_log = log + "_sim.log";
     sim = std::make_unique<Process>("juggler-sim",
-                                    std::vector<std::string>{lockstep ? "--lockstep" : "--realtime", "--lcm-url", url,
-                                                             "--balls", "0", "--seed", "1"},
+                                    std::vector<std::string>{lockstep ? "--lockstep" : "--realtime",
+                                                             "--lcm-url", url, "--balls", "0", "--seed", "1"},
                                     sim_log);
     std::vector<std::string> args{"--lcm-url", url, "--rt", "ignore"};
     // A lockstep simulator waits for every answer, also while the controller does not command yet (its first
@@ -183,8 +183,8 @@ struct Rig {
   bool wait_commanding() {
     return bus->wait_for(
         [&] {
-          return bus->ctrl_count > 0 && bus->ctrl.lifecycle == controller_status_t::LIFECYCLE_ACTIVE && !bus->fri.empty() &&
-                 bus->fri.back().session_state == fri_state_t::SESSION_COMMANDING_ACTIVE;
+          return bus->ctrl_count > 0 && bus->ctrl.lifecycle == controller_status_t::LIFECYCLE_ACTIVE &&
+                 !bus->fri.empty() && bus->fri.back().session_state == fri_state_t::SESSION_COMMANDING_ACTIVE;
         },
         20s);
   }
@@ -214,24 +214,28 @@ TEST(Integration, TracksASwingNearTheSpeedLimitsWithin1mradRms) {
   const std::int64_t end = start + static_cast<std::int64_t>(duration * 1e6);
   // Mid-way, a malformed plan (decreasing knots) and a discontinuous one: both rejected with their reason,
   // the current plan kept.
-  ASSERT_TRUE(rig.bus->wait_for([&] { return !rig.bus->statuses.empty() && rig.bus->statuses.back().utime > start + 1'000'000; }, 30s));
+  ASSERT_TRUE(rig.bus->wait_for(
+      [&] { return !rig.bus->statuses.empty() && rig.bus->statuses.back().utime > start + 1'000'000; }, 30s));
   PlanInput bad = one_segment_plan(2, swing(2, rig.bus->now() + 100'000, q0, rob, 1.0, 0.5));
   std::swap(bad.segments[0].knots[8], bad.segments[0].knots[9]);
   rig.publish(bad);
   ASSERT_TRUE(rig.bus->wait_for([&] { return rig.bus->ctrl.plans_rejected >= 1; }, 10s));
   {
     std::lock_guard<std::mutex> l(rig.bus->mu);
-    EXPECT_NE(rig.bus->ctrl.last_rejection.find("knots decrease"), std::string::npos) << rig.bus->ctrl.last_rejection;
+    EXPECT_NE(rig.bus->ctrl.last_rejection.find("knots decrease"), std::string::npos)
+        << rig.bus->ctrl.last_rejection;
   }
-  rig.publish(one_segment_plan(3, rest_to_rest(3, rig.bus->now() + 100'000, q0, q0, 1.0)));  // from q0: a jump
+  rig.publish(
+      one_segment_plan(3, rest_to_rest(3, rig.bus->now() + 100'000, q0, q0, 1.0)));  // from q0: a jump
   ASSERT_TRUE(rig.bus->wait_for([&] { return rig.bus->ctrl.plans_rejected >= 2; }, 10s));
   {
     std::lock_guard<std::mutex> l(rig.bus->mu);
-    EXPECT_NE(rig.bus->ctrl.last_rejection.find("discontinuous splice"), std::string::npos) << rig.bus->ctrl.last_rejection;
+    EXPECT_NE(rig.bus->ctrl.last_rejection.find("discontinuous splice"), std::string::npos)
+        << rig.bus->ctrl.last_rejection;
     EXPECT_EQ(rig.bus->ctrl.active_segment_id, 1);
   }
-  ASSERT_TRUE(rig.bus->wait_for([&] { return !rig.bus->statuses.empty() && rig.bus->statuses.back().utime > end + 1'000'000; },
-                                60s))
+  ASSERT_TRUE(rig.bus->wait_for(
+      [&] { return !rig.bus->statuses.empty() && rig.bus->statuses.back().utime > end + 1'000'000; }, 60s))
       << "simulation did not reach the end of the plan";
   std::lock_guard<std::mutex> l(rig.bus->mu);
   EXPECT_EQ(rig.bus->ctrl.plans_accepted, 1) << rig.bus->ctrl.last_rejection;
@@ -256,9 +260,20 @@ TEST(Integration, TracksASwingNearTheSpeedLimitsWithin1mradRms) {
   ASSERT_GT(n, 3500);
   const JointVector rms = (sq / n).cwiseSqrt();
   const JointVector speed_ratio = peak_speed.cwiseQuotient(rob.profile.velocity_rad_s);
-  std::printf("tracking RMS [mrad]: %s\npeak speed / limit: %s\n",
-              [&] { std::ostringstream o; o << (rms * 1e3).transpose(); return o.str(); }().c_str(),
-              [&] { std::ostringstream o; o << speed_ratio.transpose(); return o.str(); }().c_str());
+  std::printf(
+      "tracking RMS [mrad]: %s\npeak speed / limit: %s\n",
+      [&] {
+        std::ostringstream o;
+        o << (rms * 1e3).transpose();
+        return o.str();
+      }()
+          .c_str(),
+      [&] {
+        std::ostringstream o;
+        o << speed_ratio.transpose();
+        return o.str();
+      }()
+          .c_str());
   EXPECT_GT(speed_ratio.minCoeff(), 0.8);
   for (int j = 0; j < kNumJoints; ++j) EXPECT_LE(rms(j), 1e-3) << "joint " << j + 1;
   // Every status after activation answered by exactly one command of the same utime: 7 positions, 7 torques.
@@ -327,7 +342,8 @@ TEST(Integration, KillNineEngagesTheBrakesWithinTheCommandTimeout) {
   ASSERT_TRUE(rig.wait_commanding());
   std::this_thread::sleep_for(300ms);
   rig.ctrl->kill9();
-  ASSERT_TRUE(rig.bus->wait_for([&] { return !rig.bus->fri.empty() && rig.bus->fri.back().brakes_engaged; }, 3s))
+  ASSERT_TRUE(
+      rig.bus->wait_for([&] { return !rig.bus->fri.empty() && rig.bus->fri.back().brakes_engaged; }, 3s))
       << "brakes never engaged";
   std::lock_guard<std::mutex> l(rig.bus->mu);
   const std::int64_t last_cmd = rig.bus->commands.back().utime;
@@ -355,7 +371,8 @@ TEST(Url, FollowsLcmDefaultUrlWhenNoneIsGiven) {
   const std::string saved = old ? old : "";
   setenv("LCM_DEFAULT_URL", "udpm://239.255.76.99:7699?ttl=0", 1);
   EXPECT_EQ(with_receive_buffer(""), "udpm://239.255.76.99:7699?ttl=0&recv_buf_size=2097152");
-  EXPECT_EQ(with_receive_buffer("udpm://239.255.76.98:7698"), "udpm://239.255.76.98:7698?recv_buf_size=2097152");
+  EXPECT_EQ(with_receive_buffer("udpm://239.255.76.98:7698"),
+            "udpm://239.255.76.98:7698?recv_buf_size=2097152");
   EXPECT_EQ(with_receive_buffer("memq://"), "memq://");
   unsetenv("LCM_DEFAULT_URL");
   EXPECT_EQ(with_receive_buffer(""), "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152");

@@ -202,10 +202,11 @@ TEST(PlanSplice, RunningOutComesSmoothlyToRestAndHolds) {
     prev_q = r.cmd.q_rad;
   }
   EXPECT_EQ(r.c.status().mode, Mode::kHold);
-  EXPECT_LT(max_dv, 0.02);     // [rad/s] per 1 ms cycle: no step in velocity
-  EXPECT_LT(max_acc, 1.0);     // within the profile's acceleration (the plan itself ended at 0.91 of it)
+  EXPECT_LT(max_dv, 0.02);  // [rad/s] per 1 ms cycle: no step in velocity
+  EXPECT_LT(max_acc, 1.0);  // within the profile's acceleration (the plan itself ended at 0.91 of it)
   EXPECT_LT(r.c.desired().qd.norm(), 1e-12);
-  EXPECT_GT((prev_q - home()).cwiseAbs().minCoeff(), 0.1);  // it stopped beyond the plan's end, not back at home
+  EXPECT_GT((prev_q - home()).cwiseAbs().minCoeff(),
+            0.1);  // it stopped beyond the plan's end, not back at home
 }
 
 TEST(StopTrajectory, StopsFromSpeedWithinTheAccelerationBudget) {
@@ -220,7 +221,8 @@ TEST(StopTrajectory, StopsFromSpeedWithinTheAccelerationBudget) {
   EXPECT_LT((s0.q - from.q).norm() + (s0.qd - from.qd).norm() + (s0.qdd - from.qdd).norm(), 1e-9);
   double worst = 0;
   for (std::int64_t t = 1'000'000; t <= st.end_utime(); t += 1000)
-    worst = std::max(worst, st.sample(t).qdd.cwiseQuotient(rob.profile.acceleration_rad_s2).cwiseAbs().maxCoeff());
+    worst = std::max(worst,
+                     st.sample(t).qdd.cwiseQuotient(rob.profile.acceleration_rad_s2).cwiseAbs().maxCoeff());
   EXPECT_LT(worst, 0.51);
   const auto end = st.sample(st.end_utime());
   EXPECT_LT(end.qd.norm() + end.qdd.norm(), 1e-9);
@@ -281,8 +283,9 @@ TEST(Gripper, EventsAreSentAtTheirTimeAndSwitchTheHeldMass) {
 }
 
 TEST(Gripper, TargetsGoOutAsTheCellsDriverTakesThemAndLeadTheirTime) {
-  // drake-schunk-driver takes base separation: the finger gap of the plan plus the cell's gripper.base_offset_mm;
-  // it picks a command up at its next loop pass, so the cell sends each one half of gripper.driver_loop_ms early
+  // drake-schunk-driver takes base separation: the finger gap of the plan plus the cell's
+  // gripper.base_offset_mm; it picks a command up at its next loop pass, so the cell sends each one half of
+  // gripper.driver_loop_ms early
   auto cfg = config();
   cfg.gripper.base_offset_mm = 7;
   cfg.gripper.driver_loop_ms = 10;

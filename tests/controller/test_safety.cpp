@@ -5,8 +5,8 @@
 #include <fstream>
 #include <limits>
 
-#include "tests/controller/helpers.hpp"
 #include "daemon/controller/safety.hpp"
+#include "tests/controller/helpers.hpp"
 
 using namespace juggler;
 using namespace juggler::controller;
@@ -112,7 +112,7 @@ TEST(Lifecycle, LockstepStaleOnlyFromTheRobotClock) {
   ASSERT_TRUE(c.update(state(1000, home()), cmd));
   EXPECT_FALSE(c.watchdog(5'000'000, 0));  // 5 s of wall time without a status
   EXPECT_EQ(c.status().lifecycle, Lifecycle::kActive);
-  EXPECT_FALSE(c.robot_clock_gap(2000, 1000));                          // the next period
+  EXPECT_FALSE(c.robot_clock_gap(2000, 1000));                                 // the next period
   EXPECT_FALSE(c.robot_clock_gap(1000 + cfg.status_timeout_ms * 1000, 1000));  // exactly the timeout
   EXPECT_EQ(c.status().lifecycle, Lifecycle::kActive);
   EXPECT_TRUE(c.robot_clock_gap(900'000, 1000));
@@ -121,8 +121,9 @@ TEST(Lifecycle, LockstepStaleOnlyFromTheRobotClock) {
   expect_stale_then_latched(c, 900'000, braked);
 }
 
-// The robot braked (its status without an interpolator position: brakes, a fault, no commanding state) while a plan ran: the
-// controller lets the plan go, latches the braked pose, and takes no plan until the robot commands again.
+// The robot braked (its status without an interpolator position: brakes, a fault, no commanding state) while
+// a plan ran: the controller lets the plan go, latches the braked pose, and takes no plan until the robot
+// commands again.
 TEST(Lifecycle, RobotStoppedDropsThePlanAndHoldsTheBrakedPose) {
   const auto cfg = config();
   Controller c(cfg, robot7());
@@ -135,7 +136,8 @@ TEST(Lifecycle, RobotStoppedDropsThePlanAndHoldsTheBrakedPose) {
   JointVector target = home();
   target(0) += 0.5;
   // accepted plans belong to the controller, retired ones to the caller (deleted at the end)
-  PreparedPlan* plan = prepare_plan(one_segment_plan(1, rest_to_rest(1, 2000, home(), target, 1.0)), cfg, robot7()).release();
+  PreparedPlan* plan =
+      prepare_plan(one_segment_plan(1, rest_to_rest(1, 2000, home(), target, 1.0)), cfg, robot7()).release();
   ASSERT_TRUE(c.submit(plan));
   for (std::int64_t t = 2000; t <= 300'000; t += 1000) ASSERT_TRUE(c.update(state(t, c.desired().q), cmd));
   EXPECT_EQ(c.status().mode, Mode::kTracking);
@@ -149,9 +151,12 @@ TEST(Lifecycle, RobotStoppedDropsThePlanAndHoldsTheBrakedPose) {
   for (std::int64_t t = 301'000; t <= 800'000; t += 1000) ASSERT_TRUE(c.update(state(t, braked), cmd));
   EXPECT_EQ(c.status().mode, Mode::kHold);
   EXPECT_LT((cmd.q_rad - braked).norm(), 1e-15);
-  PreparedPlan* next = prepare_plan(one_segment_plan(2, rest_to_rest(2, 801'000, braked, home(), 1.0)), cfg, robot7()).release();
+  PreparedPlan* next =
+      prepare_plan(one_segment_plan(2, rest_to_rest(2, 801'000, braked, home(), 1.0)), cfg, robot7())
+          .release();
   EXPECT_FALSE(c.submit(next));
-  EXPECT_NE(std::string(c.status().last_rejection).find("not commanding"), std::string::npos) << c.status().last_rejection;
+  EXPECT_NE(std::string(c.status().last_rejection).find("not commanding"), std::string::npos)
+      << c.status().last_rejection;
   EXPECT_EQ(c.status().rejected_plan_id, 2);
   EXPECT_EQ(c.status().rejection_reason, RejectReason::kNotReady);
   c.set_robot_commanding(true);  // brakes released: plans are taken again, from the pose held

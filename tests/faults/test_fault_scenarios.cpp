@@ -34,8 +34,8 @@ json run_scenario(const std::string& scenario, int* rc, std::string* log) {
   std::error_code ec;
   std::filesystem::create_directories(JUGGLER_TEST_OUT, ec);
   std::filesystem::remove_all(out, ec);
-  *rc = juggler::proc::run({JUGGLER_RUN_BIN, scenario, "--no-plot", "--max-wall-s", "55", "--min-catches", "0",
-                            "--lcm-url", private_url(), "--out", out},
+  *rc = juggler::proc::run({JUGGLER_RUN_BIN, scenario, "--no-plot", "--max-wall-s", "55", "--min-catches",
+                            "0", "--lcm-url", private_url(), "--out", out},
                            {*log}, {}, true);
   std::ifstream in(out + "/summary.json");
   if (!in) return nullptr;
@@ -134,7 +134,6 @@ TEST(FaultScenarios, PlannerKilledMidRunIsRestartedAndTheRunGoesOn) {
   EXPECT_EQ(rc, 0) << "see " << log;
 }
 
-
 TEST(FaultScenarios, StalledControllerIsBrakedAndResumesWithoutTheBacklog) {
   int rc = 0;
   std::string log;
@@ -150,9 +149,9 @@ TEST(FaultScenarios, StalledControllerIsBrakedAndResumesWithoutTheBacklog) {
   for (const auto& e : f.at("observed").at("exits")) EXPECT_TRUE(e.at("at_stop").get<bool>()) << e.dump();
   const auto& b = f.at("observed").at("before");
   const auto& a = f.at("observed").at("after");
-  // The robot braked on the command timeout; the statuses that had queued up (hundreds in a 1 s stall) were not
-  // acted on: the controller skipped them (its catch-up), and the robot ignored any late answer that got through;
-  // it commands again at the end without a fault; the controller came back on the braked pose.
+  // The robot braked on the command timeout; the statuses that had queued up (hundreds in a 1 s stall) were
+  // not acted on: the controller skipped them (its catch-up), and the robot ignored any late answer that got
+  // through; it commands again at the end without a fault; the controller came back on the braked pose.
   EXPECT_GT(j.at("sim").at("brakes_events").get<long>(), 0);
   const long skipped = a.at("controller").at("backlog_statuses").get<long>() -
                        b.at("controller").at("backlog_statuses").get<long>();
@@ -160,7 +159,8 @@ TEST(FaultScenarios, StalledControllerIsBrakedAndResumesWithoutTheBacklog) {
   EXPECT_GT(skipped + late, 100) << "skipped " << skipped << ", late " << late;
   EXPECT_FALSE(a.at("fri").at("brakes_engaged").get<bool>());
   EXPECT_EQ(a.at("fri").at("fault").get<int>(), 0) << a.at("fri").at("fault_detail");
-  EXPECT_GT(a.at("controller").at("activations").get<long>(), b.at("controller").at("activations").get<long>());
+  EXPECT_GT(a.at("controller").at("activations").get<long>(),
+            b.at("controller").at("activations").get<long>());
   EXPECT_EQ(a.at("controller").at("faults").get<long>(), b.at("controller").at("faults").get<long>());
   EXPECT_GE(f.at("observed").at("catches_after").get<int>(), 5) << "juggling did not resume";
   EXPECT_TRUE(j.at("faults").at("survived").get<bool>());

@@ -1,28 +1,27 @@
 // Faults as real processes over udpm LCM (a private port per test): juggler-sim --lockstep with dropped
 // packets, juggler-inject at 2 kHz on every channel, and juggler-replay-check on an lcm-logger recording.
 #include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 #include <spawn.h>
 
+#include <cmath>
+#include <cstdio>
 #include <juggler/controller_status_t.hpp>
 #include <juggler/fri_state_t.hpp>
 #include <juggler/iiwa_command_t.hpp>
 #include <juggler/iiwa_status_t.hpp>
 #include <juggler/plan_t.hpp>
 #include <juggler/sim_status_t.hpp>
-
-#include <cmath>
-#include <cstdio>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <mutex>
 #include <set>
 #include <thread>
 
+#include "daemon/common/subprocess.hpp"
 #include "daemon/controller/controller_node.hpp"
+#include "daemon/controller/translate.hpp"
 #include "tests/controller/helpers.hpp"  // tests/controller: plans
 #include "tests/controller/process.hpp"  // tests/controller: child processes
-#include "daemon/common/subprocess.hpp"
-#include "daemon/controller/translate.hpp"
 
 extern char** environ;
 
@@ -33,7 +32,9 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::string private_url() { return "udpm://239.255.76.67:" + std::to_string(8000 + getpid() % 150) + "?ttl=0"; }
+std::string private_url() {
+  return "udpm://239.255.76.67:" + std::to_string(8000 + getpid() % 150) + "?ttl=0";
+}
 
 // Decodes a message only when it is exactly one well-formed Msg (the bus carries injected garbage).
 template <typename Msg>
@@ -62,14 +63,17 @@ struct Observer {
   }
   void on_sim(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     sim_status_t m;
-    if (!safe_decode(rbuf, m) || m.steps < 0 || !std::isfinite(m.realtime_factor) || m.num_rejected > 20) return;
+    if (!safe_decode(rbuf, m) || m.steps < 0 || !std::isfinite(m.realtime_factor) || m.num_rejected > 20)
+      return;
     std::lock_guard<std::mutex> l(mu);
     sim = m;
     ++sim_count;
   }
   void on_ctrl(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     controller_status_t m;
-    if (!safe_decode(rbuf, m) || m.lifecycle < 0 || m.lifecycle > 3 || !std::isfinite(m.tracking_error_rad[0])) return;
+    if (!safe_decode(rbuf, m) || m.lifecycle < 0 || m.lifecycle > 3 ||
+        !std::isfinite(m.tracking_error_rad[0]))
+      return;
     std::lock_guard<std::mutex> l(mu);
     ctrl = m;
     ++ctrl_count;
@@ -78,10 +82,13 @@ struct Observer {
     // LCM 1.3.1's generated decoder trusts a string length's sign: INT_MIN reads 2 GB past the buffer.
     const auto* p = static_cast<const std::uint8_t*>(rbuf->data);
     if (rbuf->data_size < 25) return;
-    const std::int32_t len = static_cast<std::int32_t>(static_cast<std::uint32_t>(p[21]) << 24 | p[22] << 16 | p[23] << 8 | p[24]);
+    const std::int32_t len =
+        static_cast<std::int32_t>(static_cast<std::uint32_t>(p[21]) << 24 | p[22] << 16 | p[23] << 8 | p[24]);
     if (len < 1 || len > static_cast<std::int32_t>(rbuf->data_size) - 25) return;
     fri_state_t m;
-    if (!safe_decode(rbuf, m) || m.session_state < 0 || m.session_state > 4 || !std::isfinite(m.command_age_ms)) return;
+    if (!safe_decode(rbuf, m) || m.session_state < 0 || m.session_state > 4 ||
+        !std::isfinite(m.command_age_ms))
+      return;
     std::lock_guard<std::mutex> l(mu);
     fri = m;
     brakes_seen_after_active |= commanding && m.brakes_engaged;
@@ -91,8 +98,8 @@ struct Observer {
     char why[kReasonLength];
     iiwa_status_t m;
     RobotState s;
-    if (!check_status_bytes(rbuf->data, static_cast<int>(rbuf->data_size), why, sizeof why) || !safe_decode(rbuf, m) ||
-        !from_lcm(m, s, why, sizeof why) || s.utime > 1'000'000'000)
+    if (!check_status_bytes(rbuf->data, static_cast<int>(rbuf->data_size), why, sizeof why) ||
+        !safe_decode(rbuf, m) || !from_lcm(m, s, why, sizeof why) || s.utime > 1'000'000'000)
       return;
     std::lock_guard<std::mutex> l(mu);
     if (s.utime >= utime) {
@@ -145,12 +152,13 @@ struct Rig {
     std::vector<std::string> a{"--lockstep", "--lcm-url", url, "--balls", "0", "--seed", "1"};
     a.insert(a.end(), sim_args.begin(), sim_args.end());
     sim = std::make_unique<Process>("juggler-sim", a, log_base() + "_sim.log");
-    ctrl = std::make_unique<Process>("juggler-controller",
-                                     std::vector<std::string>{"--lcm-url", url, "--rt", "ignore", "--lockstep"},
-                                     log_base() + "_controller.log");
+    ctrl = std::make_unique<Process>(
+        "juggler-controller", std::vector<std::string>{"--lcm-url", url, "--rt", "ignore", "--lockstep"},
+        log_base() + "_controller.log");
   }
   bool wait_commanding() {
-    return bus->wait_for([&] { return bus->ctrl_count > 0 && bus->ctrl.lifecycle == 2 && bus->commanding; }, 20s);
+    return bus->wait_for([&] { return bus->ctrl_count > 0 && bus->ctrl.lifecycle == 2 && bus->commanding; },
+                         20s);
   }
   // A rest-to-rest move of every joint by `delta_rad` from the held pose, starting 0.3 s from now.
   JointVector publish_move(double delta_rad, double duration_s, int64_t* end_utime) {
@@ -192,11 +200,12 @@ TEST(Faults, DroppedPacketsInLockstepCostOnlyMissedCycles) {
   std::lock_guard<std::mutex> l(rig.bus->mu);
   const auto& s = rig.bus->sim;
   const auto& c = rig.bus->ctrl;
-  std::printf("sim: %lld statuses dropped, %lld commands dropped, %lld lockstep timeouts, %lld commands accepted\n"
-              "controller: %lld cycles, %lld missed, %lld faults, plans accepted %lld\n",
-              (long long)s.statuses_dropped, (long long)s.commands_dropped, (long long)s.lockstep_timeouts,
-              (long long)s.commands_accepted, (long long)c.cycles, (long long)c.missed_cycles, (long long)c.faults,
-              (long long)c.plans_accepted);
+  std::printf(
+      "sim: %lld statuses dropped, %lld commands dropped, %lld lockstep timeouts, %lld commands accepted\n"
+      "controller: %lld cycles, %lld missed, %lld faults, plans accepted %lld\n",
+      (long long)s.statuses_dropped, (long long)s.commands_dropped, (long long)s.lockstep_timeouts,
+      (long long)s.commands_accepted, (long long)c.cycles, (long long)c.missed_cycles, (long long)c.faults,
+      (long long)c.plans_accepted);
   // about 1 % of ~4000 periods each way
   EXPECT_GT(s.statuses_dropped, 10);
   EXPECT_GT(s.commands_dropped, 10);
@@ -216,7 +225,9 @@ TEST(Faults, InjectionAtHighRateCrashesNothingAndIsCounted) {
   int64_t end = 0;
   const JointVector q1 = rig.publish_move(0.3, 4.0, &end);
   std::string out;
-  const int rc = run({bin_dir() + "/juggler-inject", "--lcm-url", rig.url, "--seconds", "3", "--rate", "2000", "--seed", "5"}, out);
+  const int rc = run({bin_dir() + "/juggler-inject", "--lcm-url", rig.url, "--seconds", "3", "--rate", "2000",
+                      "--seed", "5"},
+                     out);
   std::printf("%s", out.c_str());
   ASSERT_EQ(rc, 0) << out;
   ASSERT_TRUE(rig.wait_sim_time(end + 500'000, 60s)) << "the lockstep clock stalled";
@@ -226,13 +237,14 @@ TEST(Faults, InjectionAtHighRateCrashesNothingAndIsCounted) {
   std::lock_guard<std::mutex> l(rig.bus->mu);
   auto& b = *rig.bus;
   const auto& c = b.ctrl;
-  std::printf("sim rejected: IIWA_COMMAND %lld, SCHUNK_WSG_COMMAND %lld, SIM_CONTROL %lld, LOCKSTEP_ACK %lld; "
-              "lockstep timeouts %lld\ncontroller: messages rejected %lld, plans rejected %lld, plans accepted %lld, "
-              "faults %lld, activations %lld, missed cycles %lld\n",
-              (long long)b.rejected("IIWA_COMMAND"), (long long)b.rejected("SCHUNK_WSG_COMMAND"),
-              (long long)b.rejected("SIM_CONTROL"), (long long)b.rejected("LOCKSTEP_ACK"),
-              (long long)b.sim.lockstep_timeouts, (long long)c.messages_rejected, (long long)c.plans_rejected,
-              (long long)c.plans_accepted, (long long)c.faults, (long long)c.activations, (long long)c.missed_cycles);
+  std::printf(
+      "sim rejected: IIWA_COMMAND %lld, SCHUNK_WSG_COMMAND %lld, SIM_CONTROL %lld, LOCKSTEP_ACK %lld; "
+      "lockstep timeouts %lld\ncontroller: messages rejected %lld, plans rejected %lld, plans accepted %lld, "
+      "faults %lld, activations %lld, missed cycles %lld\n",
+      (long long)b.rejected("IIWA_COMMAND"), (long long)b.rejected("SCHUNK_WSG_COMMAND"),
+      (long long)b.rejected("SIM_CONTROL"), (long long)b.rejected("LOCKSTEP_ACK"),
+      (long long)b.sim.lockstep_timeouts, (long long)c.messages_rejected, (long long)c.plans_rejected,
+      (long long)c.plans_accepted, (long long)c.faults, (long long)c.activations, (long long)c.missed_cycles);
   // 6000 messages over 18 channels: about 330 on each
   for (const char* ch : {"IIWA_COMMAND", "SCHUNK_WSG_COMMAND", "SIM_CONTROL", "LOCKSTEP_ACK"})
     EXPECT_GT(b.rejected(ch), 100) << ch;
@@ -285,7 +297,8 @@ TEST(Faults, ReplayCheckPassesOnARecordedRunAndFailsOnACorruptedCommand) {
       ASSERT_TRUE(scan.good());
       while (const lcm::LogEvent* e = scan.readNextEvent()) {
         iiwa_status_t st;
-        if (e->channel == "IIWA_STATUS" && st.decode(e->data, 0, e->datalen) > 0) logged_status.insert(st.utime);
+        if (e->channel == "IIWA_STATUS" && st.decode(e->data, 0, e->datalen) > 0)
+          logged_status.insert(st.utime);
       }
     }
     lcm::LogFile in(log, "r"), outlog(bad, "w");
@@ -296,8 +309,8 @@ TEST(Faults, ReplayCheckPassesOnARecordedRunAndFailsOnACorruptedCommand) {
       std::vector<std::uint8_t> bytes(static_cast<const std::uint8_t*>(e->data),
                                       static_cast<const std::uint8_t*>(e->data) + e->datalen);
       iiwa_command_t m;
-      if (e->channel == "IIWA_COMMAND" && m.decode(e->data, 0, e->datalen) > 0 && m.utime >= end - 750'000 && !changed &&
-          logged_status.count(m.utime)) {
+      if (e->channel == "IIWA_COMMAND" && m.decode(e->data, 0, e->datalen) > 0 && m.utime >= end - 750'000 &&
+          !changed && logged_status.count(m.utime)) {
         ++n;
         m.joint_torque[3] += 1e-6;
         bytes.resize(static_cast<std::size_t>(m.getEncodedSize()));

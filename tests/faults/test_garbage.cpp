@@ -1,10 +1,8 @@
 // juggler-inject's messages against the real receivers' decoding and checks, in-process: the simulator's
-// (translate + engine) and the controller's (byte checks, translate, core, plan preparation) refuse every one,
-// while the well-formed templates they are made from would be accepted (so the checks are not vacuous); and
-// daemon/bus's checked decoding (planner, perception) survives every one.
+// (translate + engine) and the controller's (byte checks, translate, core, plan preparation) refuse every
+// one, while the well-formed templates they are made from would be accepted (so the checks are not vacuous);
+// and daemon/bus's checked decoding (planner, perception) survives every one.
 #include <gtest/gtest.h>
-
-#include <limits>
 
 #include <climits>
 #include <cstring>
@@ -15,13 +13,14 @@
 #include <juggler/image_array_t.hpp>
 #include <juggler/schunk_wsg_status_t.hpp>
 #include <juggler/sim_event_t.hpp>
+#include <limits>
 
 #include "daemon/bus/checked_subscriptions.hpp"
 #include "daemon/controller/controller.hpp"
-#include "sim/engine/engine.hpp"
-#include "tools/inject/garbage.hpp"
 #include "daemon/controller/translate.hpp"  // two files of this name: both by path
+#include "sim/engine/engine.hpp"
 #include "sim/node/translate.hpp"
+#include "tools/inject/garbage.hpp"
 
 namespace {
 
@@ -133,8 +132,9 @@ TEST(Garbage, TheControllerRefusesEveryInjectedStatusAndPlan) {
   EXPECT_GT(ctl.status().messages_rejected, 0);
 }
 
-// Whether the robot follows commands comes with each status, as drake-iiwa-driver sends it: joint_position_ipo
-// all finite in the commanding session states, all NaN otherwise. Anything between is garbage, never a state.
+// Whether the robot follows commands comes with each status, as drake-iiwa-driver sends it:
+// joint_position_ipo all finite in the commanding session states, all NaN otherwise. Anything between is
+// garbage, never a state.
 TEST(Garbage, TheInterpolatorPositionSaysWhetherTheRobotCommandsAndAMixIsRejected) {
   iiwa_status_t m = sim::make_iiwa_status();  // every array sized, zeros
   m.utime = 1000;

@@ -1,8 +1,8 @@
 // One ball juggled in closed loop: juggler-run on configs/scenarios/one_ball_max.yaml (iiwa 7, manufacturer
 // profile, lockstep, ground-truth ball states) for a short simulated time; summary.json must show the
 // catches in a row, zero limit violations and no process failure. The same with perception in the loop
-// (configs/scenarios/perception_one_ball.yaml: depth cameras -> juggler-perception -> BALL_STATE, default noise):
-// at least 30 catches in a row.
+// (configs/scenarios/perception_one_ball.yaml: depth cameras -> juggler-perception -> BALL_STATE, default
+// noise): at least 30 catches in a row.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "daemon/common/subprocess.hpp"
 #include "tools/launch/bus_guard.hpp"
 #include "tools/lcmtypes/log_reader.hpp"
-#include "daemon/common/subprocess.hpp"
 
 namespace {
 // one ball caught at least 50 times in a row (beat 1.0 s, the first catch at ~1.7 s; longer runs keep going
@@ -26,16 +26,24 @@ namespace {
 constexpr int kMinCatchesInARow = 50;
 constexpr double kSimulatedS = 56;
 
-// juggler-run SCENARIO for `seconds` (lockstep) into JUGGLER_TEST_OUT/SCENARIO; its summary.json (empty when none)
-// and the exit status. `extra` are further arguments.
-nlohmann::json run_scenario(const std::string& scenario, double seconds, int min_catches, const std::vector<std::string>& extra,
-                            int* rc, std::string* out) {
+// juggler-run SCENARIO for `seconds` (lockstep) into JUGGLER_TEST_OUT/SCENARIO; its summary.json (empty when
+// none) and the exit status. `extra` are further arguments.
+nlohmann::json run_scenario(const std::string& scenario, double seconds, int min_catches,
+                            const std::vector<std::string>& extra, int* rc, std::string* out) {
   *out = std::string(JUGGLER_TEST_OUT) + "/" + scenario;
   std::error_code ec;
   std::filesystem::remove_all(*out, ec);
   std::filesystem::create_directories(JUGGLER_TEST_OUT, ec);
-  std::vector<std::string> cmd = {JUGGLER_RUN_BIN, scenario, "--lockstep", "--seconds", std::to_string(seconds),
-                                  "--no-plot", "--min-catches", std::to_string(min_catches), "--out", *out};
+  std::vector<std::string> cmd = {JUGGLER_RUN_BIN,
+                                  scenario,
+                                  "--lockstep",
+                                  "--seconds",
+                                  std::to_string(seconds),
+                                  "--no-plot",
+                                  "--min-catches",
+                                  std::to_string(min_catches),
+                                  "--out",
+                                  *out};
   cmd.insert(cmd.end(), extra.begin(), extra.end());
   *rc = juggler::proc::run(cmd, {*out + ".log"}, {}, true);
   std::ifstream in(*out + "/summary.json");
@@ -56,7 +64,8 @@ void expect_clean_run(const nlohmann::json& j, int rc, const std::string& out) {
 }  // namespace
 
 TEST(Juggling, OneBallLockstepCatchesInARow) {
-  // LCM's default group (juggler-controller does not read LCM_DEFAULT_URL): ctest RESOURCE_LOCK juggling_lockstep
+  // LCM's default group (juggler-controller does not read LCM_DEFAULT_URL): ctest RESOURCE_LOCK
+  // juggling_lockstep
   int rc = 0;
   std::string out;
   const auto j = run_scenario("one_ball_max", kSimulatedS, kMinCatchesInARow, {}, &rc, &out);
@@ -72,20 +81,21 @@ TEST(Juggling, OneBallLockstepCatchesInARow) {
   ASSERT_EQ(juggler::proc::run({JUGGLER_RUN_BIN, "--score", out}, {out + "/rescored.json"}, {}, true), 0);
   std::ifstream in(out + "/rescored.json");
   const auto again = nlohmann::json::parse(in);
-  for (const char* k : {"catches", "max_consecutive_catches", "planner_drops", "releases", "drops", "limit_violations",
-                        "release_late_ms", "catch_position_error_rms_mm", "controller", "planner", "scenario"})
+  for (const char* k :
+       {"catches", "max_consecutive_catches", "planner_drops", "releases", "drops", "limit_violations",
+        "release_late_ms", "catch_position_error_rms_mm", "controller", "planner", "scenario"})
     EXPECT_EQ(again.at(k), j.at(k)) << k;
 }
 
-// Perception in the loop, lockstep, on its own udpm group (a port from the pid; the 4 MB receive buffer keeps the
-// recorder from dropping camera frames). The first catch comes at about 3.4 s, then one every 0.84 s: 40 s hold
-// about 43 catches (the simulator's CATCH events, which summary.json counts, flag a catch by a squeezed ball's
-// mean speed against the grasp point, not its vibrating instantaneous one).
-// About 1.5-2 min of wall time on the 2-core machine.
+// Perception in the loop, lockstep, on its own udpm group (a port from the pid; the 4 MB receive buffer keeps
+// the recorder from dropping camera frames). The first catch comes at about 3.4 s, then one every 0.84 s: 40
+// s hold about 43 catches (the simulator's CATCH events, which summary.json counts, flag a catch by a
+// squeezed ball's mean speed against the grasp point, not its vibrating instantaneous one). About 1.5-2 min
+// of wall time on the 2-core machine.
 namespace {
 void expect_perception_run(const std::string& scenario, double seconds, int target, int balls) {
-  const std::string url = "udpm://239.255.76.68:" + std::to_string(30000 + getpid() % 20000) +
-                          "?ttl=0&recv_buf_size=4194304";
+  const std::string url =
+      "udpm://239.255.76.68:" + std::to_string(30000 + getpid() % 20000) + "?ttl=0&recv_buf_size=4194304";
   int rc = 0;
   std::string out;
   const auto j = run_scenario(scenario, seconds, target, {"--lcm-url", url}, &rc, &out);
@@ -156,17 +166,19 @@ TEST(Juggling, TorqueOnlyCellCatchesInARowAndTheRobotSideHearsNoLabChannel) {
     if (line.find(" subscribes") == std::string::npos) continue;
     if (line.rfind("[controller]", 0) != 0 && line.rfind("[planner]", 0) != 0) continue;
     ++robot_side;
-    for (const char* lab : {"SIM_STATUS", "SIM_EVENT", "SIM_CONTROL", "BALL_TRUTH", "IIWA_FRI_STATE", "LOCKSTEP_ACK",
-                            "BALL_FEED_REQUEST", "IIWA_STATUS_TELEMETRY"})
+    for (const char* lab : {"SIM_STATUS", "SIM_EVENT", "SIM_CONTROL", "BALL_TRUTH", "IIWA_FRI_STATE",
+                            "LOCKSTEP_ACK", "BALL_FEED_REQUEST", "IIWA_STATUS_TELEMETRY"})
       EXPECT_EQ(line.find(lab), std::string::npos) << lab << " in: " << line;
   }
-  EXPECT_GE(robot_side, 2) << "the controller and the planner each print the channels they subscribe to; see " << out << ".log";
+  EXPECT_GE(robot_side, 2) << "the controller and the planner each print the channels they subscribe to; see "
+                           << out << ".log";
   EXPECT_EQ(ss.str().find("iiwa driver exited"), std::string::npos) << "see " << out << ".log";
   // Two buses: the robot bus's log holds no lab channel, the lab bus's (its own URL) holds the simulation's.
   const std::string lab_url = j.at("lab_lcm_url");
   EXPECT_NE(lab_url, url);
   std::map<std::string, long> robot_bus, lab_bus;
-  for (auto [path, seen] : {std::pair{out + "/run.lcmlog", &robot_bus}, std::pair{out + "/run.lab.lcmlog", &lab_bus}}) {
+  for (auto [path, seen] :
+       {std::pair{out + "/run.lcmlog", &robot_bus}, std::pair{out + "/run.lab.lcmlog", &lab_bus}}) {
     juggler::lcmtypes::LogFileReader log(path);
     while (const auto* e = log.next())
       if (e->channel != "LCM_SELF_TEST") ++(*seen)[e->channel];  // liblcm's own, on every bus
@@ -175,7 +187,8 @@ TEST(Juggling, TorqueOnlyCellCatchesInARowAndTheRobotSideHearsNoLabChannel) {
     EXPECT_FALSE(juggler::launch::is_lab_channel(channel)) << channel << " x" << n << " on the robot bus";
   for (const auto& [channel, n] : lab_bus)
     EXPECT_TRUE(juggler::launch::is_lab_channel(channel)) << channel << " x" << n << " on the lab bus";
-  for (const char* ch : {"IIWA_STATUS", "IIWA_COMMAND", "SCHUNK_WSG_STATUS", "PLAN", "BALL_STATE", "CONTROLLER_STATUS"})
+  for (const char* ch :
+       {"IIWA_STATUS", "IIWA_COMMAND", "SCHUNK_WSG_STATUS", "PLAN", "BALL_STATE", "CONTROLLER_STATUS"})
     EXPECT_GT(robot_bus[ch], 0) << ch << " not on the robot bus";
   for (const char* ch : {"SIM_STATUS", "SIM_EVENT", "BALL_TRUTH", "LOCKSTEP_ACK"})
     EXPECT_GT(lab_bus[ch], 0) << ch << " not on the lab bus";

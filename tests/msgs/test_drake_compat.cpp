@@ -2,6 +2,7 @@
 // fingerprints, and bytes encoded by one decode with the other, field by field, in both directions.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <drake/lcmt_header.hpp>
 #include <drake/lcmt_iiwa_command.hpp>
 #include <drake/lcmt_iiwa_status.hpp>
@@ -16,8 +17,6 @@
 #include <juggler/image_t.hpp>
 #include <juggler/schunk_wsg_command_t.hpp>
 #include <juggler/schunk_wsg_status_t.hpp>
-
-#include <cstdint>
 #include <vector>
 
 namespace {

@@ -154,10 +154,19 @@ TEST(CameraRig, NoiseIsSeededAndGrowsWithDepth) {
     const double zt = truth[0].depth_m[k], zn = a[0].depth_m[k];
     if (zt <= 0) continue;
     ++valid;
-    if (zn <= 0) { ++missing; continue; }
+    if (zn <= 0) {
+      ++missing;
+      continue;
+    }
     const double e = zn - zt;
-    if (zt < 2.2) { near_sq += e * e; ++near_n; }
-    if (zt > 3.0) { far_sq += e * e; ++far_n; }
+    if (zt < 2.2) {
+      near_sq += e * e;
+      ++near_n;
+    }
+    if (zt > 3.0) {
+      far_sq += e * e;
+      ++far_n;
+    }
   }
   ASSERT_GT(near_n, 100);
   ASSERT_GT(far_n, 100);

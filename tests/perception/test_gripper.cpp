@@ -1,8 +1,8 @@
 // The gripper as perception sees it: exclusion boxes around the WSG, holding inferred from the opening.
 #include <gtest/gtest.h>
 
-#include "daemon/perception/gripper.hpp"
 #include "daemon/common/robot_kdl.hpp"
+#include "daemon/perception/gripper.hpp"
 
 using namespace juggler;
 using namespace juggler::perception;
@@ -24,7 +24,8 @@ TEST(Gripper, BoxesCoverTheFingersButNotTheHeldBall) {
   };
   // Points of the held ball's surface facing outwards (away from the fingers) are kept.
   const Eigen::Vector3d c = grasp.translation();
-  for (const Eigen::Vector3d& dir : {Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 0, 1)})
+  for (const Eigen::Vector3d& dir :
+       {Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 0, 1)})
     EXPECT_FALSE(inside(c + 0.019 * (grasp.linear() * dir)));
   // The finger pads (just outside the ball along the grasp frame's x) and the palm are removed.
   EXPECT_TRUE(inside(c + grasp.linear() * Eigen::Vector3d(0.025, 0, 0)));
@@ -40,10 +41,10 @@ TEST(Gripper, HoldingOnlyWhenSqueezingAtTheBallsWidth) {
     return gripper_state(pose, still, opening_mm, force_n, 0.02, 8, 2).holding;
   };
   EXPECT_TRUE(holding(39.0, 15));
-  EXPECT_FALSE(holding(110.0, 0));  // open
-  EXPECT_FALSE(holding(2.0, 40));   // closed on nothing, target 0
-  EXPECT_FALSE(holding(34.0, 0));   // closed on nothing at a target near the ball's width: no grip force
-  EXPECT_FALSE(holding(44.0, 0.1)); // closing, passing the ball's width
+  EXPECT_FALSE(holding(110.0, 0));   // open
+  EXPECT_FALSE(holding(2.0, 40));    // closed on nothing, target 0
+  EXPECT_FALSE(holding(34.0, 0));    // closed on nothing at a target near the ball's width: no grip force
+  EXPECT_FALSE(holding(44.0, 0.1));  // closing, passing the ball's width
   // drake-schunk-driver: the force negated unless the fingers open, so a ball held still reads negative
   EXPECT_TRUE(holding(39.0, -15));
   EXPECT_FALSE(holding(44.0, -0.1));

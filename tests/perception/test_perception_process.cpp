@@ -1,13 +1,8 @@
 // juggler-perception as a process over real udpm LCM: bad input, a camera that stops, a thrown ball
-// tracked; and (when juggler-sim is built) the closed loop: the simulator's cameras in lockstep, a ball thrown
-// through the view and one held in the gripper, every frame set scored against BALL_TRUTH at its utime.
+// tracked; and (when juggler-sim is built) the closed loop: the simulator's cameras in lockstep, a ball
+// thrown through the view and one held in the gripper, every frame set scored against BALL_TRUTH at its
+// utime.
 #include <gtest/gtest.h>
-#include <juggler/ball_state_t.hpp>
-#include <juggler/ball_truth_t.hpp>
-#include <juggler/iiwa_status_t.hpp>
-#include <juggler/perception_status_t.hpp>
-#include <juggler/schunk_wsg_command_t.hpp>
-#include <juggler/sim_control_t.hpp>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,25 +10,31 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <deque>
-#include <mutex>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <functional>
+#include <juggler/ball_state_t.hpp>
+#include <juggler/ball_truth_t.hpp>
+#include <juggler/iiwa_status_t.hpp>
+#include <juggler/perception_status_t.hpp>
+#include <juggler/schunk_wsg_command_t.hpp>
+#include <juggler/sim_control_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 #include <map>
+#include <mutex>
 #include <set>
 #include <thread>
 
-#include "daemon/perception/ballistic_run.hpp"
-#include "sim/cameras/camera_rig.hpp"
-#include "sim/cameras/image_translate.hpp"
 #include "daemon/common/robot_kdl.hpp"
 #include "daemon/common/subprocess.hpp"
-#include "tools/run/perception_score.hpp"
-#include "tests/sim/sim_process.hpp"
-#include "sim/cameras/test_scene.hpp"
+#include "daemon/perception/ballistic_run.hpp"
 #include "daemon/perception/translate.hpp"
+#include "sim/cameras/camera_rig.hpp"
+#include "sim/cameras/image_translate.hpp"
+#include "sim/cameras/test_scene.hpp"
+#include "tests/sim/sim_process.hpp"
+#include "tools/run/perception_score.hpp"
 
 using namespace juggler;
 
@@ -53,9 +54,15 @@ struct Listener {
   std::vector<ball_state_t> states;
   std::vector<perception_status_t> status;
   std::map<std::int64_t, ball_truth_t> truth;
-  void on_state(const lcm::ReceiveBuffer*, const std::string&, const ball_state_t* m) { states.push_back(*m); }
-  void on_status(const lcm::ReceiveBuffer*, const std::string&, const perception_status_t* m) { status.push_back(*m); }
-  void on_truth(const lcm::ReceiveBuffer*, const std::string&, const ball_truth_t* m) { truth[m->utime] = *m; }
+  void on_state(const lcm::ReceiveBuffer*, const std::string&, const ball_state_t* m) {
+    states.push_back(*m);
+  }
+  void on_status(const lcm::ReceiveBuffer*, const std::string&, const perception_status_t* m) {
+    status.push_back(*m);
+  }
+  void on_truth(const lcm::ReceiveBuffer*, const std::string&, const ball_truth_t* m) {
+    truth[m->utime] = *m;
+  }
 };
 
 void pump(lcm::LCM& lcm, double seconds) {
@@ -145,9 +152,9 @@ TEST(PerceptionProcess, CarriesOnThroughBadInputAndAStoppedCamera) {
 // ---- Closed loop: juggler-sim --cameras --lockstep with juggler-perception as a lockstep participant ----
 
 //! Everything the closed-loop run publishes that the scoring needs; ball pixels of each camera frame from the
-//! label images (to know when a ball is visible). A thread of its own only receives (copies the messages into a
-//! queue, answers IIWA_STATUS through on_status): 27 MB/s of images must not overflow the socket while the test
-//! decodes them on a loaded machine.
+//! label images (to know when a ball is visible). A thread of its own only receives (copies the messages into
+//! a queue, answers IIWA_STATUS through on_status): 27 MB/s of images must not overflow the socket while the
+//! test decodes them on a loaded machine.
 struct ClosedLoopBus {
   struct Raw {
     std::string channel;
@@ -157,7 +164,8 @@ struct ClosedLoopBus {
 
   explicit ClosedLoopBus(const std::string& url)
       : lcm(url),
-        cams(perception::load_camera_models(ConfigNode::load_file(config_dir() + "/perception.yaml")["cameras"])),
+        cams(perception::load_camera_models(
+            ConfigNode::load_file(config_dir() + "/perception.yaml")["cameras"])),
         scorer(cams) {
     for (const char* ch : {"CAMERA_.*", "BALL_STATE", "BALL_TRUTH", "PERCEPTION_STATUS"})
       lcm.subscribe(ch, &ClosedLoopBus::on_message, this);
@@ -248,21 +256,21 @@ struct ClosedLoopBus {
 
 //! What one closed-loop run gave.
 struct ClosedLoopResult {
-  run::StateScore score;  //!< every BALL_STATE against BALL_TRUTH at its utime
-  int frame_sets = 0;            //!< camera frame sets (utimes of the image arrays)
-  int sets_without_state = 0;    //!< frame sets for which no BALL_STATE of that utime came
-  int visible = 0;               //!< ball-frames with the ball visible (from its third visible set on) or held
-  int missed = 0;                //!< of those, without an estimate within 20 mm
-  int thrown_n = 0;              //!< frames of the thrown ball (ballistic throughout; the dropped one bounces)
+  run::StateScore score;       //!< every BALL_STATE against BALL_TRUTH at its utime
+  int frame_sets = 0;          //!< camera frame sets (utimes of the image arrays)
+  int sets_without_state = 0;  //!< frame sets for which no BALL_STATE of that utime came
+  int visible = 0;             //!< ball-frames with the ball visible (from its third visible set on) or held
+  int missed = 0;              //!< of those, without an estimate within 20 mm
+  int thrown_n = 0;            //!< frames of the thrown ball (ballistic throughout; the dropped one bounces)
   double thrown_vel_sq = 0;
   double thrown_vel_rms() const { return thrown_n ? std::sqrt(thrown_vel_sq / thrown_n) : -1; }
   double sim_s = 0, wall_s = 0;
 };
 
-//! A ball thrown through the cameras' view (ball 0, SIM_CONTROL LAUNCH at 0.3 s); the gripper closed on nothing
-//! at 0.45 s and opened at 0.75 s; a ball dropped into it (ball 1, at 1.0 s; it bounces on the palm), closed on
-//! at 1.45 s and held. The arm stays braked (no controller). Perception is the simulator's only lockstep
-//! participant.
+//! A ball thrown through the cameras' view (ball 0, SIM_CONTROL LAUNCH at 0.3 s); the gripper closed on
+//! nothing at 0.45 s and opened at 0.75 s; a ball dropped into it (ball 1, at 1.0 s; it bounces on the palm),
+//! closed on at 1.45 s and held. The arm stays braked (no controller). Perception is the simulator's only
+//! lockstep participant.
 ClosedLoopResult run_closed_loop(double noise, int salt) {
   const std::string url = sim::test::private_lcm_url(salt) + "&recv_buf_size=4194304";
   ClosedLoopBus bus(url);
@@ -346,7 +354,8 @@ ClosedLoopResult run_closed_loop(double noise, int salt) {
       int px = 0;
       for (int c = 0; c < 3; ++c) px = std::max(px, bus.ball_pixels(c, pixels[c], p, t.radius[b]));
       visible_run[b] = px >= 20 ? visible_run[b] + 1 : 0;
-      // From its third visible frame set on (the track's confirmation), and throughout while held, seen or not.
+      // From its third visible frame set on (the track's confirmation), and throughout while held, seen or
+      // not.
       if (!held && visible_run[b] < 3) continue;
       ++r.visible;
       double d = 1;
@@ -360,21 +369,27 @@ ClosedLoopResult run_closed_loop(double noise, int salt) {
         for (int k = 0; k < 3; ++k) r.thrown_vel_sq += std::pow(s.velocity[nearest][k] - t.velocity[b][k], 2);
       }
       if (d > 0.02 && ++r.missed <= 5)
-        std::printf("  ball %d %s at t %.3f (%d px): nearest estimate %.0f mm away\n", b, held ? "held" : "in flight",
-                    utime * 1e-6, px, 1e3 * d);
+        std::printf("  ball %d %s at t %.3f (%d px): nearest estimate %.0f mm away\n", b,
+                    held ? "held" : "in flight", utime * 1e-6, px, 1e3 * d);
     }
   }
   const auto& sc = r.score;
-  auto pct = [&](double q) { return sc.latency_ms.empty() ? -1.0 : sc.latency_ms[static_cast<std::size_t>(q * (sc.latency_ms.size() - 1))]; };
-  std::printf("closed loop, noise %.0f: %.2f s simulated in %.1f s wall; %d frame sets, %ld BALL_STATE (%.1f per "
-              "simulated s), %d sets without a state\n  %d ball-frames visible or held, %d missed; flight: %ld, position "
-              "rms %.2f mm (max %.2f), velocity rms %.3f m/s (the thrown ball's %.3f m/s); held: %ld (%ld flagged held), rms %.2f mm (max %.2f); "
-              "%ld id changes, %ld spurious\n  latency last frame received -> BALL_STATE received p50 %.2f ms, p99 "
-              "%.2f ms; pipeline (PERCEPTION_STATUS) p50 %.2f ms, p99 %.2f ms\n",
-              noise, r.sim_s, r.wall_s, r.frame_sets, sc.states, sc.rate_hz(), r.sets_without_state, r.visible,
-              r.missed, sc.flight_matched, sc.flight_rms_mm(), 1e3 * sc.flight_pos_max, sc.flight_vel_rms_mps(),
-              r.thrown_vel_rms(), sc.held_matched, sc.held_flagged, sc.held_rms_mm(), 1e3 * sc.held_pos_max, sc.id_changes, sc.spurious,
-              pct(0.5), pct(0.99), bus.status.latency_ms_p50, bus.status.latency_ms_p99);
+  auto pct = [&](double q) {
+    return sc.latency_ms.empty() ? -1.0
+                                 : sc.latency_ms[static_cast<std::size_t>(q * (sc.latency_ms.size() - 1))];
+  };
+  std::printf(
+      "closed loop, noise %.0f: %.2f s simulated in %.1f s wall; %d frame sets, %ld BALL_STATE (%.1f per "
+      "simulated s), %d sets without a state\n  %d ball-frames visible or held, %d missed; flight: %ld, "
+      "position "
+      "rms %.2f mm (max %.2f), velocity rms %.3f m/s (the thrown ball's %.3f m/s); held: %ld (%ld flagged "
+      "held), rms %.2f mm (max %.2f); "
+      "%ld id changes, %ld spurious\n  latency last frame received -> BALL_STATE received p50 %.2f ms, p99 "
+      "%.2f ms; pipeline (PERCEPTION_STATUS) p50 %.2f ms, p99 %.2f ms\n",
+      noise, r.sim_s, r.wall_s, r.frame_sets, sc.states, sc.rate_hz(), r.sets_without_state, r.visible,
+      r.missed, sc.flight_matched, sc.flight_rms_mm(), 1e3 * sc.flight_pos_max, sc.flight_vel_rms_mps(),
+      r.thrown_vel_rms(), sc.held_matched, sc.held_flagged, sc.held_rms_mm(), 1e3 * sc.held_pos_max,
+      sc.id_changes, sc.spurious, pct(0.5), pct(0.99), bus.status.latency_ms_p50, bus.status.latency_ms_p99);
   return r;
 }
 
@@ -387,7 +402,8 @@ void expect_closed_loop(double noise, int salt, double position_rms_mm, double t
   EXPECT_EQ(r.sets_without_state, 0);
   EXPECT_EQ(r.score.states, r.frame_sets);
   EXPECT_NEAR(r.score.rate_hz(), 60, 0.5);
-  EXPECT_LE(r.score.states_without_truth, 5);  // BALL_TRUTH (1 kHz) this busy receiver lost: those sets are not scored
+  EXPECT_LE(r.score.states_without_truth,
+            5);  // BALL_TRUTH (1 kHz) this busy receiver lost: those sets are not scored
   EXPECT_GE(r.visible, 120);
   EXPECT_EQ(r.missed, 0);
   EXPECT_GE(r.score.flight_matched, 80);

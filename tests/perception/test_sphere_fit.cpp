@@ -13,8 +13,8 @@ namespace {
 
 // Points of the cap of a sphere (centre c, radius r) seen from `eye`, within `half_angle` of the direction to
 // the eye, optionally cut by a plane (the gripper hides part of the ball).
-Points cap(const Eigen::Vector3d& c, double r, const Eigen::Vector3d& eye, double half_angle, int n, double sigma,
-           std::mt19937& rng, bool cut = false) {
+Points cap(const Eigen::Vector3d& c, double r, const Eigen::Vector3d& eye, double half_angle, int n,
+           double sigma, std::mt19937& rng, bool cut = false) {
   std::normal_distribution<double> g(0, 1);
   const Eigen::Vector3d axis = (eye - c).normalized();
   Points pts;
@@ -90,8 +90,8 @@ TEST(SphereFit, CovarianceReflectsNoiseAndTooFewPointsFail) {
   EXPECT_FALSE(fit_sphere_ransac(Points(clean.begin(), clean.begin() + 3), eye, prm, rng).ok);
 }
 
-// Two cameras' caps of one ball, one near with little noise and one far with four times its sigma: weighted by
-// the points' variances the fit is nearer the centre than the plain one (over 200 seeded trials), and its
+// Two cameras' caps of one ball, one near with little noise and one far with four times its sigma: weighted
+// by the points' variances the fit is nearer the centre than the plain one (over 200 seeded trials), and its
 // covariance matches the spread of the weighted centres (within a factor 2 on the trace).
 TEST(SphereFit, WeightedByPointNoiseBeatsThePlainFitAndStatesItsSpread) {
   std::mt19937 rng(11);
@@ -113,8 +113,8 @@ TEST(SphereFit, WeightedByPointNoiseBeatsThePlainFitAndStatesItsSpread) {
     e2_weighted += (weighted.center - c).squaredNorm();
     trace_cov += weighted.covariance.trace();
   }
-  EXPECT_LT(e2_weighted, 0.6 * e2_plain) << "rms plain " << std::sqrt(e2_plain / trials) << " weighted "
-                                         << std::sqrt(e2_weighted / trials);
+  EXPECT_LT(e2_weighted, 0.6 * e2_plain)
+      << "rms plain " << std::sqrt(e2_plain / trials) << " weighted " << std::sqrt(e2_weighted / trials);
   const double ratio = (trace_cov / trials) / (e2_weighted / trials);
   EXPECT_GT(ratio, 0.5);
   EXPECT_LT(ratio, 2.0);

@@ -43,7 +43,8 @@ TEST(Tracker, BallisticVelocityConverges) {
   const Eigen::Vector3d p0(0.4, 0, 0.8), v0(0.3, -0.2, 3.0);
   for (int k = 0; k <= 30; ++k) {
     const double t = k / 60.0;
-    tr.update(static_cast<std::int64_t>(t * 1e6), {det(ballistic(p0, v0, t) + Eigen::Vector3d(g(rng), g(rng), g(rng)))});
+    tr.update(static_cast<std::int64_t>(t * 1e6),
+              {det(ballistic(p0, v0, t) + Eigen::Vector3d(g(rng), g(rng), g(rng)))});
   }
   ASSERT_EQ(tr.num_confirmed(), 1);
   const Track& t = tr.tracks()[0];
@@ -65,16 +66,18 @@ TEST(Tracker, CrossingBallsKeepTheirIds) {
     if (k % 2) std::swap(d[0], d[1]);  // detection order carries no identity
     tr.update(static_cast<std::int64_t>(t * 1e6), d);
     if (k == 5) {
-      for (const auto& tk : tr.tracks())
-        ((tk.x.x() < 0.3) ? id_a : id_b) = tk.id;
+      for (const auto& tk : tr.tracks()) ((tk.x.x() < 0.3) ? id_a : id_b) = tk.id;
     }
   }
   ASSERT_EQ(tr.num_confirmed(), 2);
   ASSERT_NE(id_a, -1);
   for (const auto& tk : tr.tracks()) {
-    if (tk.id == id_a) EXPECT_GT(tk.x.x(), 0.3);  // a moved to +x
-    else if (tk.id == id_b) EXPECT_LT(tk.x.x(), 0.3);
-    else ADD_FAILURE() << "unexpected new track " << tk.id;
+    if (tk.id == id_a)
+      EXPECT_GT(tk.x.x(), 0.3);  // a moved to +x
+    else if (tk.id == id_b)
+      EXPECT_LT(tk.x.x(), 0.3);
+    else
+      ADD_FAILURE() << "unexpected new track " << tk.id;
   }
 }
 

@@ -1,5 +1,5 @@
-// The planner's ball book: states checked and counted, the next ball to catch, the ball in the hand, a measured
-// flight combined with the thrown one, and when a state is good enough to plan from.
+// The planner's ball book: states checked and counted, the next ball to catch, the ball in the hand, a
+// measured flight combined with the thrown one, and when a state is good enough to plan from.
 #include <gtest/gtest.h>
 
 #include "daemon/planner/ball_book.hpp"
@@ -93,7 +93,8 @@ TEST(BallBook, AMeasuredFlightIsCombinedWithTheThrownOneUnderPerception) {
   EXPECT_EQ(book.prior_for(10, 1.2), nullptr) << "another ball";
   // a noisy state 10 mm off the thrown flight at t = 1.2 s
   const Eigen::Vector3d on = thrown.position(1.2), v = thrown.velocity(1.2);
-  book.take({flying(9, 1.2, on + Eigen::Vector3d(0.01, 0, 0), v, perception_spread())}, 1.2, true, kHandAtOrigin);
+  book.take({flying(9, 1.2, on + Eigen::Vector3d(0.01, 0, 0), v, perception_spread())}, 1.2, true,
+            kHandAtOrigin);
   ASSERT_TRUE(book.has(9));
   EXPECT_GE(book.fused_d2(9), 0);
   const double off = (book.flight(9).position(1.2) - on).x();
@@ -110,8 +111,8 @@ TEST(BallBook, AStateIsSettledWhenItsCatchPointIsKnownWellEnoughOrTheCatchIsNear
   BallBookConfig cfg;
   cfg.settle_sigma_m = 0.003;
   BallBook book{cfg};
-  book.take({flying(1, 1.0, {0, 0, 1}, {0, 0, 0}, perception_spread()), flying(2, 1.0, {0, 0, 1}, {0, 0, 0})}, 1.0,
-            true, kHandAtOrigin);
+  book.take({flying(1, 1.0, {0, 0, 1}, {0, 0, 0}, perception_spread()), flying(2, 1.0, {0, 0, 1}, {0, 0, 0})},
+            1.0, true, kHandAtOrigin);
   EXPECT_FALSE(book.settled(1, 1.45, 1.0, 0.2)) << "10 mm, 0.1 m/s spread 0.45 s ahead";
   EXPECT_TRUE(book.settled(1, 1.45, 1.3, 0.2)) << "the catch within the lead: plan with what there is";
   EXPECT_GT(book.catch_sigma(1, 1.45), 0.01);

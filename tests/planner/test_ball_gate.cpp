@@ -1,10 +1,10 @@
 // The settle gate: a catch is planned from a measured ball state once its predicted catch point is good
 // to a few mm, or when there is no time left to wait.
-#include "daemon/planner/ball_gate.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "daemon/planner/ball_gate.hpp"
 
 using namespace juggler::planner;
 
@@ -31,7 +31,8 @@ TEST(BallGate, PredictedSigmaGrowsWithTheVelocitySpreadAlongTheWorstAxis) {
   EXPECT_NEAR(predicted_position_sigma(P, 0.25), std::hypot(0.001, 0.020 * 0.25), 1e-12);
   // a filter's position and velocity errors are positively correlated: they add
   const Matrix6d Pc = state_cov({0.001, 0.001, 0.001}, {0.0, 0.020, 0.0}, 0.8);
-  EXPECT_NEAR(predicted_position_sigma(Pc, 0.25), std::sqrt(1e-6 + 2 * 0.25 * 0.8 * 0.001 * 0.020 + std::pow(0.005, 2)), 1e-12);
+  EXPECT_NEAR(predicted_position_sigma(Pc, 0.25),
+              std::sqrt(1e-6 + 2 * 0.25 * 0.8 * 0.001 * 0.020 + std::pow(0.005, 2)), 1e-12);
   // a rotated covariance (the worst direction off the axes) is found
   Matrix6d Pr = Matrix6d::Zero();
   Pr.topLeftCorner<3, 3>() << 2e-6, 1e-6, 0, 1e-6, 2e-6, 0, 0, 0, 1e-7;
@@ -75,7 +76,8 @@ Eigen::Matrix<double, 6, 1> state_of(const BallFlight& f, double t) {
 TEST(BallGate, MeasurementWithoutCovarianceIsTakenAlone) {
   const BallFlight prior{{0.85, 0.04, 0.49}, {0.0, 0.1, -1.7}, 2.0};
   const BallFlight truth{{0.86, 0.05, 0.80}, {0.02, 0.1, 1.0}, 1.8};
-  const auto f = fuse_with_prior(truth, Matrix6d::Zero(), prior, state_cov({0.003, 0.003, 0.003}, {0.03, 0.03, 0.03}), 22.5);
+  const auto f = fuse_with_prior(truth, Matrix6d::Zero(), prior,
+                                 state_cov({0.003, 0.003, 0.003}, {0.03, 0.03, 0.03}), 22.5);
   EXPECT_FALSE(f.used_prior);
   EXPECT_EQ(f.flight.p0, truth.p0);
   EXPECT_EQ(f.flight.v0, truth.v0);
@@ -104,7 +106,8 @@ TEST(BallGate, PriorStatedAtTheCatchIsCarriedBackAndWeighed) {
   // an equally certain, consistent pair: the mean is halfway and the covariance halves (a Kalman update)
   const auto h = fuse_with_prior(BallFlight{real.p0, real.v0, 2.0}, Pn, planned, Pn, 22.5);
   ASSERT_TRUE(h.used_prior);
-  EXPECT_NEAR((state_of(h.flight, 2.0) - 0.5 * (state_of(real, 2.0) + state_of(planned, 2.0))).norm(), 0, 1e-12);
+  EXPECT_NEAR((state_of(h.flight, 2.0) - 0.5 * (state_of(real, 2.0) + state_of(planned, 2.0))).norm(), 0,
+              1e-12);
   EXPECT_NEAR((h.P - 0.5 * Pn).norm(), 0, 1e-15);
 }
 
@@ -115,10 +118,12 @@ TEST(BallGate, ReleaseWorseThanUsualHandsOverToTheMeasurement) {
   const double tm = 1.8;
   auto fused_offset = [&](double off_m) {
     const BallFlight real{planned.p0 + Eigen::Vector3d(off_m, 0, 0), planned.v0, 2.0};
-    const auto f = fuse_with_prior(BallFlight{real.position(tm), real.velocity(tm), tm}, Pm, planned, Pn, 22.5);
+    const auto f =
+        fuse_with_prior(BallFlight{real.position(tm), real.velocity(tm), tm}, Pm, planned, Pn, 22.5);
     return std::make_pair(f, f.flight.position(2.0).x() - planned.p0.x());
   };
-  // 4 mm off: within the prior, weighed in (the measurement, 0.2 s ahead, is worth about as much as the prior)
+  // 4 mm off: within the prior, weighed in (the measurement, 0.2 s ahead, is worth about as much as the
+  // prior)
   const auto [near, x_near] = fused_offset(0.004);
   EXPECT_TRUE(near.used_prior);
   EXPECT_LE(near.mahalanobis2, 22.5);
@@ -140,8 +145,8 @@ TEST(BallGate, ReleaseWorseThanUsualHandsOverToTheMeasurement) {
   EXPECT_NEAR(x_far, 0.2, 1e-9);
 }
 
-// A held ball's seat: along the closing axis the fingers centre it (what perception sees off there is dropped),
-// along the pads and the gripper axis it is kept.
+// A held ball's seat: along the closing axis the fingers centre it (what perception sees off there is
+// dropped), along the pads and the gripper axis it is kept.
 TEST(BallGate, SeatInHandDropsTheClosingAxis) {
   const Eigen::Vector3d grasp(0.85, 0.0, 0.49);
   const Eigen::Vector3d closing = Eigen::Vector3d(1, 1, 0).normalized();
@@ -153,8 +158,8 @@ TEST(BallGate, SeatInHandDropsTheClosingAxis) {
   EXPECT_NEAR(seat.z(), -0.002, 1e-12);
 }
 
-// The seat at a release, less the mean of the earlier releases': zero at the first release; a ball seen only long
-// before the release (or after it) gives nothing; the mean follows the seats.
+// The seat at a release, less the mean of the earlier releases': zero at the first release; a ball seen only
+// long before the release (or after it) gives nothing; the mean follows the seats.
 TEST(BallGate, SeatTrackerGivesTheReleaseSeatLessTheUsualOne) {
   SeatTracker st(0.5, 0.1);
   Eigen::Vector3d dev;

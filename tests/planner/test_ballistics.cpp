@@ -1,10 +1,9 @@
-#include "daemon/planner/ballistics.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "daemon/common/robot_kdl.hpp"
+#include "daemon/planner/ballistics.hpp"
 
 using namespace juggler::planner;
 using juggler::kGravity;
@@ -51,7 +50,8 @@ TEST(Ballistics, PredictionFromAMeasuredState) {
   const BallFlight release{{0.5, 0, 1.0}, {0.05, -0.02, 3.0}, 10.0};
   const double tm = 10.2;
   const BallFlight measured{release.position(tm), release.velocity(tm), tm};
-  for (double t = 10.0; t < 10.7; t += 0.05) EXPECT_NEAR((measured.position(t) - release.position(t)).norm(), 0, 1e-12);
+  for (double t = 10.0; t < 10.7; t += 0.05)
+    EXPECT_NEAR((measured.position(t) - release.position(t)).norm(), 0, 1e-12);
   const double dt = time_to_descend_to(release, 1.0);
   EXPECT_NEAR(dt, 2 * 3.0 / kGravity, 1e-12);
   EXPECT_LT(time_to_descend_to(release, 5.0), 0);  // never that high
@@ -69,9 +69,14 @@ TEST(Ballistics, SeparationOfTwoFlights) {
 TEST(Ballistics, BallStateChecks) {
   const Eigen::Vector3d o = Eigen::Vector3d::Zero();
   EXPECT_EQ(check_ball_state({0, 0, 1}, {0, 0, 1}, 1.0, 1.0, 0.005, 0.2, 15, o, 4), "");
-  EXPECT_NE(check_ball_state({0, 0, NAN}, {0, 0, 1}, 1.0, 1.0, 0.005, 0.2, 15, o, 4).find("non-finite"), std::string::npos);
-  EXPECT_NE(check_ball_state({0, 0, 1}, {0, 0, 1}, 1.1, 1.0, 0.005, 0.2, 15, o, 4).find("future"), std::string::npos);
-  EXPECT_NE(check_ball_state({0, 0, 1}, {0, 0, 1}, 0.5, 1.0, 0.005, 0.2, 15, o, 4).find("old"), std::string::npos);
-  EXPECT_NE(check_ball_state({0, 0, 1}, {0, 0, 40}, 1.0, 1.0, 0.005, 0.2, 15, o, 4).find("impossible"), std::string::npos);
-  EXPECT_NE(check_ball_state({9, 0, 1}, {0, 0, 1}, 1.0, 1.0, 0.005, 0.2, 15, o, 4).find("workspace"), std::string::npos);
+  EXPECT_NE(check_ball_state({0, 0, NAN}, {0, 0, 1}, 1.0, 1.0, 0.005, 0.2, 15, o, 4).find("non-finite"),
+            std::string::npos);
+  EXPECT_NE(check_ball_state({0, 0, 1}, {0, 0, 1}, 1.1, 1.0, 0.005, 0.2, 15, o, 4).find("future"),
+            std::string::npos);
+  EXPECT_NE(check_ball_state({0, 0, 1}, {0, 0, 1}, 0.5, 1.0, 0.005, 0.2, 15, o, 4).find("old"),
+            std::string::npos);
+  EXPECT_NE(check_ball_state({0, 0, 1}, {0, 0, 40}, 1.0, 1.0, 0.005, 0.2, 15, o, 4).find("impossible"),
+            std::string::npos);
+  EXPECT_NE(check_ball_state({9, 0, 1}, {0, 0, 1}, 1.0, 1.0, 0.005, 0.2, 15, o, 4).find("workspace"),
+            std::string::npos);
 }

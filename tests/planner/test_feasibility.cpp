@@ -54,9 +54,9 @@ TEST(Feasibility, EmptyPhaseAccelerationMatchesTheNominalTail) {
     for (double D : {0.05, 0.2}) EXPECT_GE(empty_phase_accel_mps2(balls, 0.8, D), balls * kGravity);
 }
 
-// Every joint at its acceleration limit in the helpful direction gives a catching hand (gripper within 30 deg of
-// up) less than 2 g vertically under the manufacturer profile: no two-ball one-hand pattern; the seed's
-// 50 rad/s^2 give several g.
+// Every joint at its acceleration limit in the helpful direction gives a catching hand (gripper within 30 deg
+// of up) less than 2 g vertically under the manufacturer profile: no two-ball one-hand pattern; the seed's 50
+// rad/s^2 give several g.
 TEST(Feasibility, ManufacturerAccelerationsCannotTurnTwoBallsAround) {
   for (const char* profile : {"manufacturer", "seed"}) {
     PlannerConfig cfg;
@@ -66,7 +66,7 @@ TEST(Feasibility, ManufacturerAccelerationsCannotTurnTwoBallsAround) {
     EXPECT_GT(cap.samples, 5000);
     EXPECT_LE(cap.gripper_up_mps2, cap.any_mps2);
     if (std::string(profile) == "manufacturer") {
-      EXPECT_GT(cap.gripper_up_mps2, kGravity);      // one ball: possible
+      EXPECT_GT(cap.gripper_up_mps2, kGravity);  // one ball: possible
       EXPECT_LT(cap.gripper_up_mps2, 2 * kGravity) << profile;
     } else {
       EXPECT_GT(cap.gripper_up_mps2, 4 * kGravity) << profile;

@@ -1,7 +1,7 @@
 // The juggle supervisor as a plain step(input) -> outputs, with the real planner core: it waits for the
-// controller to hold the arm on a commanding robot, moves to the catch configuration, asks for a ball, plans the
-// catch of a ball falling toward the hand, stops when the ball states show it fell past the hand, starts over
-// when the controller re-latches, and acts only on rejections of its own plans.
+// controller to hold the arm on a commanding robot, moves to the catch configuration, asks for a ball, plans
+// the catch of a ball falling toward the hand, stops when the ball states show it fell past the hand, starts
+// over when the controller re-latches, and acts only on rejections of its own plans.
 #include <gtest/gtest.h>
 
 #include "daemon/planner/juggle_supervisor.hpp"
@@ -120,8 +120,8 @@ TEST(JuggleSupervisor, AtTheCatchPoseItAsksForABallAndPlansTheCatchOfOneFallingT
   EXPECT_EQ(st.failures, 0);
   EXPECT_EQ(st.solve_ms.size(), 1u);
 
-  // the ball is missed: its states show it falling past the hand (0.25 m below the catch height); the arm stops
-  // where it is (a stop plan), and a new ball is asked for after the delay
+  // the ball is missed: its states show it falling past the hand (0.25 m below the catch height); the arm
+  // stops where it is (a stop plan), and a new ball is asked for after the delay
   const double zc = r.sup->nominal().p_catch.z();
   BallsSeen fell = r.seen(ball);
   fell.balls[0].p.z() = zc - 0.1;

@@ -68,8 +68,9 @@ TEST(PlannerCore, WindowsModelKeepsTheBallBetweenThePadsWhileTheFingersMove) {
   const auto& n = pl.nominal();
   EXPECT_GT(n.w_catch_s, 0.05);  // 10 mm of finger travel at <= 420 mm/s, 5000 mm/s^2
   EXPECT_NEAR(n.lead_catch_s, 0.5 * n.w_catch_s, 1e-12);
-  // the hand moves with the ball over a window centred on the throw instant (release_free_ms) and the pads let
-  // it go at the window's end: the fingers start opening one release window (finger time to the gap) before
+  // the hand moves with the ball over a window centred on the throw instant (release_free_ms) and the pads
+  // let it go at the window's end: the fingers start opening one release window (finger time to the gap)
+  // before
   EXPECT_GT(n.w_release_s, 0.01);
   EXPECT_NEAR(n.lead_release_s, f.cfg.gripper.release_window_s() - 0.5 * n.w_release_s, 1e-6);
   EXPECT_GT(n.lead_release_s, 0.0);
@@ -84,7 +85,8 @@ TEST(PlannerCore, WindowsModelKeepsTheBallBetweenThePadsWhileTheFingersMove) {
     const auto s = n.cycle.sample(t, 0);
     const auto R = pl.arm().rotation(s.q);
     const Eigen::Vector3d e = R.transpose() * (w.ball.position(t) - pl.arm().position(s.q));
-    for (int i = 0; i < 3; ++i) EXPECT_LE(std::abs(e(i)), f.cfg.catch_box_m(i) + 1e-9) << "t " << t << " axis " << i;
+    for (int i = 0; i < 3; ++i)
+      EXPECT_LE(std::abs(e(i)), f.cfg.catch_box_m(i) + 1e-9) << "t " << t << " axis " << i;
   }
   // at the catch instant the hand moves with the ball and accelerates downward (not exactly at g: the box)
   const auto c = n.cycle.sample(0, 2);
@@ -99,12 +101,15 @@ TEST(PlannerCore, WindowsModelKeepsTheBallBetweenThePadsWhileTheFingersMove) {
   EXPECT_NEAR(wr.t1_s - wr.t0_s, n.w_release_s, 1e-9);
   for (double t = wr.t0_s; t <= wr.t1_s; t += 1e-3) {
     const auto s = n.cycle.sample(t, 0);
-    const Eigen::Vector3d e = pl.arm().rotation(s.q).transpose() * (wr.ball.position(t) - pl.arm().position(s.q));
-    for (int i = 0; i < 3; ++i) EXPECT_LE(std::abs(e(i)), f.cfg.catch_box_m(i) + 1e-9) << "t " << t << " axis " << i;
+    const Eigen::Vector3d e =
+        pl.arm().rotation(s.q).transpose() * (wr.ball.position(t) - pl.arm().position(s.q));
+    for (int i = 0; i < 3; ++i)
+      EXPECT_LE(std::abs(e(i)), f.cfg.catch_box_m(i) + 1e-9) << "t " << t << " axis " << i;
   }
   const auto r = n.cycle.sample(0.5, 2);
   const Eigen::Vector3d ar = pl.arm().jacobian_v(r.q) * r.qdd + pl.arm().velocity_product(r.q, r.qd);
-  EXPECT_LT((ar - Eigen::Vector3d(0, 0, -kGravity)).norm(), 8.0 / (n.w_release_s * n.w_release_s) * f.cfg.catch_box_m.norm());
+  EXPECT_LT((ar - Eigen::Vector3d(0, 0, -kGravity)).norm(),
+            8.0 / (n.w_release_s * n.w_release_s) * f.cfg.catch_box_m.norm());
   // a ball that comes in sideways (3 cm off) is refused, not caught with the fingers in its way
   Plan bad = n.cycle;
   bad.windows[0].ball.p0.x() += 0.03;
@@ -128,7 +133,8 @@ TEST(PlannerCore, WindowsModelGripperEventsAtTheFingerTimes) {
   EXPECT_GE(r.plan.events[0].t_s, r.plan.t_begin() - 1e-9);
   EXPECT_LT(r.plan.events[0].t_s + f.cfg.gripper.preshape_s(), r.plan.events[1].t_s + 1e-6);
   EXPECT_TRUE(r.plan.events[1].close);
-  EXPECT_NEAR(r.plan.events[1].t_s, r.t_catch_s - 0.5 * n.w_catch_s, 1e-6);  // fingers reach the ball at t + w/2
+  EXPECT_NEAR(r.plan.events[1].t_s, r.t_catch_s - 0.5 * n.w_catch_s,
+              1e-6);  // fingers reach the ball at t + w/2
   EXPECT_FALSE(r.plan.events[2].close);
   EXPECT_DOUBLE_EQ(r.plan.events[2].width_mm, f.cfg.gripper.release_width_mm);
   EXPECT_FALSE(r.plan.events[3].close);  // back to the catch opening before the next catch
@@ -234,10 +240,11 @@ TEST(PlannerCore, AimCorrectionLearnsAReleaseBias) {
   ASSERT_EQ(pl.learn_release(off), "");
   const Nominal& n = pl.nominal();
   ASSERT_TRUE(n.ok) << n.why;
-  const Eigen::Vector3d expect(f.cfg.aim_gain * off.x() / n.flight_s, f.cfg.aim_gain * off.y() / n.flight_s, 0);
+  const Eigen::Vector3d expect(f.cfg.aim_gain * off.x() / n.flight_s, f.cfg.aim_gain * off.y() / n.flight_s,
+                               0);
   EXPECT_LT((n.aim - expect).norm(), 1e-12);
   EXPECT_LT((n.ballistic.v_throw - v_throw).norm(), 1e-12);  // the ball's flight is the nominal one
-  const auto rb = n.cycle.sample(n.spec.dwell_s, 1);  // the throw instant
+  const auto rb = n.cycle.sample(n.spec.dwell_s, 1);         // the throw instant
   const Eigen::Vector3d hand = pl.arm().jacobian_v(rb.q) * rb.qd;
   EXPECT_LT((hand - (v_throw - n.aim)).norm(), 1e-6);
   EXPECT_TRUE(n.cycle_check.ok()) << n.cycle_check.first_violation;
@@ -349,8 +356,8 @@ TEST(LimitCheckerFloor, LinksAndGripperKeptAboveTheFloor) {
   // on its pedestal the floor lies mount_height_m lower
   LimitChecker mounted(f.robot, f.cfg.ball_mass_kg, f.cfg.ball_radius_m);
   ASSERT_GT(f.robot.mount_height_m, 0.0);
-  EXPECT_NEAR(mounted.floor_clearance(JointVector::Zero()), 0.1575 - f.robot.joints[0].radius_m + f.robot.mount_height_m,
-              1e-9);
+  EXPECT_NEAR(mounted.floor_clearance(JointVector::Zero()),
+              0.1575 - f.robot.joints[0].radius_m + f.robot.mount_height_m, 1e-9);
   // folded down toward the floor: below it, and a plan through that pose is refused
   JointVector down = JointVector::Zero();
   down(1) = 110 * M_PI / 180;
@@ -362,7 +369,7 @@ TEST(LimitCheckerFloor, LinksAndGripperKeptAboveTheFloor) {
   CheckOptions co;
   co.floor_clearance_m = 0.02;
   const auto rep = ck.check(r.plan, co);
-  EXPECT_FALSE(rep.ok());       // ... but not above the floor
+  EXPECT_FALSE(rep.ok());  // ... but not above the floor
   EXPECT_LT(rep.min_floor_clearance_m, 0.0);
   EXPECT_NE(rep.first_violation.find("floor"), std::string::npos) << rep.first_violation;
   EXPECT_TRUE(ck.check(r.plan).ok());  // not checked unless asked for
@@ -395,8 +402,8 @@ TEST(PlannerCore, SeveralBallsUseTheirOwnPosture) {
   EXPECT_GE(n.min_separation_m, 2 * f.cfg.ball_radius_m + f.cfg.separation_margin_m);
   EXPECT_TRUE(n.cycle_check.ok()) << n.cycle_check.first_violation;
   EXPECT_GE(n.cycle_check.margin_torque, 0.0);
-  // 0.2 s empty: no time to open wide; the widest opening from which the fingers are back at the catch opening
-  // before they close on the next ball
+  // 0.2 s empty: no time to open wide; the widest opening from which the fingers are back at the catch
+  // opening before they close on the next ball
   const auto& g = f.cfg.gripper;
   EXPECT_GT(n.release_width_mm, g.open_width_mm);
   EXPECT_LT(n.release_width_mm, g.release_width_mm);
@@ -408,8 +415,8 @@ TEST(PlannerCore, SeveralBallsUseTheirOwnPosture) {
 }
 
 namespace {
-// A re-plan of the two-ball pattern (seed profile) after the nominal throw at t = 0, for the next ball reaching
-// the catch height `offset` (world x, y) from the aim point.
+// A re-plan of the two-ball pattern (seed profile) after the nominal throw at t = 0, for the next ball
+// reaching the catch height `offset` (world x, y) from the aim point.
 ReplanRequest two_ball_replan(const Nominal& n, const Eigen::Vector2d& offset) {
   const Eigen::Vector3d dv(offset.x() / n.flight_s, offset.y() / n.flight_s, 0);
   const BallFlight ball{n.p_throw, n.ballistic.v_throw + dv, n.empty_s - n.flight_s};
@@ -446,20 +453,23 @@ TEST(PlannerCore, ReplanKeepsClearOfTheBallJustThrown) {
   rq.released_id = 0;
   const auto clear = pl.replan(rq);
   ASSERT_TRUE(clear.ok) << clear.why;
-  // the same ball leaving 0.4 m/s along the fingers' closing axis: it reaches a finger within the clearance time
+  // the same ball leaving 0.4 m/s along the fingers' closing axis: it reaches a finger within the clearance
+  // time
   rq.released.v0 += 0.4 * pl.arm().rotation(pl.config().q_throw).col(0);
   const auto hit = pl.replan(rq);
   EXPECT_FALSE(hit.ok);
   EXPECT_NE(hit.why.find("hit the ball just thrown"), std::string::npos) << "[" << hit.why << "]";
   // ... unless the plan in force comes at least as near to that ball (the measured flight is off the planned
   // one): a re-plan only may not be worse than what runs anyway
-  const double replanned = pl.thrown_clearance_ratio(clear.plan, rq.released, rq.released_id, rq.t_released_s);
+  const double replanned =
+      pl.thrown_clearance_ratio(clear.plan, rq.released, rq.released_id, rq.t_released_s);
   EXPECT_GT(replanned, 1.0);
   rq.released_ratio_in_force = replanned + 0.5;
   const auto no_worse = pl.replan(rq);
   ASSERT_TRUE(no_worse.ok) << no_worse.why;
   EXPECT_LE(pl.thrown_clearance_ratio(no_worse.plan, rq.released, 0, 0.0), rq.released_ratio_in_force);
-  EXPECT_GT(pl.thrown_clearance_ratio(n.tail, rq.released, 0, 0.0), 1.0);  // the nominal tail would hit it too
+  EXPECT_GT(pl.thrown_clearance_ratio(n.tail, rq.released, 0, 0.0),
+            1.0);  // the nominal tail would hit it too
 }
 
 // The two-ball nominal uses nearly all of joint 6's acceleration in its return: a re-plan absorbs a catch far

@@ -14,8 +14,8 @@
 #include <lcm/lcm-cpp.hpp>
 #include <thread>
 
-#include "daemon/common/subprocess.hpp"
 #include "daemon/common/bspline.hpp"
+#include "daemon/common/subprocess.hpp"
 
 namespace {
 struct Sink {
@@ -24,7 +24,9 @@ struct Sink {
   void on_plan(const lcm::ReceiveBuffer*, const std::string&, const juggler::plan_t* m) {
     if (plans++ == 0) first = *m;
   }
-  void on_status(const lcm::ReceiveBuffer*, const std::string&, const juggler::planner_status_t*) { ++statuses; }
+  void on_status(const lcm::ReceiveBuffer*, const std::string&, const juggler::planner_status_t*) {
+    ++statuses;
+  }
 };
 }  // namespace
 
@@ -38,8 +40,9 @@ TEST(PlannerProcess, MovesToTheCatchPostureAndReports) {
   ASSERT_GT(pid, 0);
   juggler::iiwa_status_t s{};
   s.num_joints = 7;
-  for (auto* v : {&s.joint_position_measured, &s.joint_velocity_estimated, &s.joint_position_commanded,
-                  &s.joint_position_ipo, &s.joint_torque_measured, &s.joint_torque_commanded, &s.joint_torque_external})
+  for (auto* v :
+       {&s.joint_position_measured, &s.joint_velocity_estimated, &s.joint_position_commanded,
+        &s.joint_position_ipo, &s.joint_torque_measured, &s.joint_torque_commanded, &s.joint_torque_external})
     v->assign(7, 0.0);
   s.joint_position_measured[1] = 0.2;
   juggler::controller_status_t c{};

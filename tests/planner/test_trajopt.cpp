@@ -1,8 +1,8 @@
-#include "daemon/planner/trajopt.hpp"
-
 #include <gtest/gtest.h>
 
 #include <random>
+
+#include "daemon/planner/trajopt.hpp"
 
 using namespace juggler;
 using namespace juggler::planner;
@@ -92,7 +92,8 @@ TEST(TrajOpt, InfeasibleReportsTheBindingLimit) {
   b.q.setConstant(1.0);
   const auto r = solve_segment(0.5, a, b, L);  // 2 rad in 0.5 s at 1 rad/s: impossible
   EXPECT_FALSE(r.ok);
-  EXPECT_TRUE(r.binding == LimitKind::Velocity || r.binding == LimitKind::Acceleration) << limit_name(r.binding);
+  EXPECT_TRUE(r.binding == LimitKind::Velocity || r.binding == LimitKind::Acceleration)
+      << limit_name(r.binding);
   EXPECT_GE(r.binding_joint, 0);
   EXPECT_FALSE(r.why.empty());
 }

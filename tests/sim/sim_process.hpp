@@ -6,6 +6,7 @@
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <chrono>
 #include <cstdio>
@@ -24,7 +25,6 @@
 #include <lcm/lcm-cpp.hpp>
 #include <string>
 #include <thread>
-#include <yaml-cpp/yaml.h>
 #include <vector>
 
 namespace juggler::sim::test {
@@ -85,7 +85,8 @@ class SimProcess {
   //! Waits for the child to exit by itself; returns its exit code or -1 on timeout.
   int wait(double timeout_s) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (running() && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    while (running() && std::chrono::steady_clock::now() < end)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     if (running()) return -1;
     return WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
   }
@@ -123,12 +124,18 @@ struct Bus {
   }
   void on_fri(const lcm::ReceiveBuffer*, const std::string&, const fri_state_t* m) { fri.push_back(*m); }
   void on_event(const lcm::ReceiveBuffer*, const std::string&, const sim_event_t* m) { events.push_back(*m); }
-  void on_sim_status(const lcm::ReceiveBuffer*, const std::string&, const sim_status_t* m) { sim_status.push_back(*m); }
-  void on_truth(const lcm::ReceiveBuffer*, const std::string&, const ball_truth_t* m) { truth = *m; ++truths; }
+  void on_sim_status(const lcm::ReceiveBuffer*, const std::string&, const sim_status_t* m) {
+    sim_status.push_back(*m);
+  }
+  void on_truth(const lcm::ReceiveBuffer*, const std::string&, const ball_truth_t* m) {
+    truth = *m;
+    ++truths;
+  }
   void on_wsg(const lcm::ReceiveBuffer*, const std::string&, const schunk_wsg_status_t* m) { wsg = *m; }
 
   //! Handles messages for up to `seconds` or until `done()`; returns done().
-  bool spin(double seconds, const std::function<bool()>& done = [] { return false; }) {
+  bool spin(
+      double seconds, const std::function<bool()>& done = [] { return false; }) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
     while (std::chrono::steady_clock::now() < end) {
       if (done()) return true;

@@ -70,8 +70,10 @@ TEST(Balls, FastBallDoesNotTunnelThroughAFinger) {
     mjModel* m = e.mutable_model();
     for (int k = 0; k < 3; ++k) m->opt.gravity[k] = 0;
     const int g = e.index().finger_geom[1];  // right finger, outer face at +x of its frame
-    const Eigen::Vector3d c(e.data()->geom_xpos[3 * g], e.data()->geom_xpos[3 * g + 1], e.data()->geom_xpos[3 * g + 2]);
-    const Eigen::Vector3d x(e.data()->geom_xmat[9 * g], e.data()->geom_xmat[9 * g + 3], e.data()->geom_xmat[9 * g + 6]);
+    const Eigen::Vector3d c(e.data()->geom_xpos[3 * g], e.data()->geom_xpos[3 * g + 1],
+                            e.data()->geom_xpos[3 * g + 2]);
+    const Eigen::Vector3d x(e.data()->geom_xmat[9 * g], e.data()->geom_xmat[9 * g + 3],
+                            e.data()->geom_xmat[9 * g + 6]);
     ControlRequest shot;
     shot.type = ControlType::kLaunch;
     shot.ball_id = 0;

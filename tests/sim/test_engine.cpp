@@ -47,7 +47,8 @@ TEST(FriSessionEngine, GravityCompensationEqualsKdlGravity) {
       Engine e(cfg);
       e.step_period();
       const JointVector g = kin.gravity(cfg.initial_q_rad);
-      EXPECT_LT((-e.arm_status().tau_measured_nm - g).cwiseAbs().maxCoeff(), 1e-9) << name << " trial " << trial;
+      EXPECT_LT((-e.arm_status().tau_measured_nm - g).cwiseAbs().maxCoeff(), 1e-9)
+          << name << " trial " << trial;
     }
   }
 }
@@ -124,7 +125,8 @@ TEST(FriSessionEngine, TorquesSaturateAtTheProfileLimits) {
   const JointVector lim = cfg.robot.profile.torque_nm;
   for (int i = 0; i < kNumJoints; ++i) {
     const double sign = c.tau_nm(i) > 0 ? 1 : -1;
-    EXPECT_DOUBLE_EQ(e.arm_status().tau_measured_nm(i), -sign * lim(i)) << "joint " << i + 1;  // negated (Drake)
+    EXPECT_DOUBLE_EQ(e.arm_status().tau_measured_nm(i), -sign * lim(i))
+        << "joint " << i + 1;  // negated (Drake)
     EXPECT_DOUBLE_EQ(e.arm_status().tau_commanded_nm(i), -c.tau_nm(i));
   }
 }
@@ -180,7 +182,6 @@ TEST(FriSessionEngine, PositionModeTracks) {
   }
   EXPECT_LT((e.arm_status().q_rad - target).cwiseAbs().maxCoeff(), 2e-3);
 }
-
 
 TEST(FriSessionEngine, JointRangesAreHardStops) {
   SimConfig cfg = default_config();
@@ -303,8 +304,8 @@ TEST(FriSessionEngine, LateCommandsNeitherKeepNorRestartTheSession) {
 }
 
 TEST(FriSessionEngine, ASecondCommanderBrakesTheArmAtOnceAndIsNamed) {
-  // Two IIWA_COMMANDs answering one status: another process commands the arm. The robot obeys neither from then
-  // on: the brakes engage in the same period (well within 10 ms) and stay on until a reset.
+  // Two IIWA_COMMANDs answering one status: another process commands the arm. The robot obeys neither from
+  // then on: the brakes engage in the same period (well within 10 ms) and stay on until a reset.
   Engine e(default_config());
   const JointVector q0 = e.arm_status().q_rad;
   ASSERT_GT(activate(e, q0), 0);
@@ -319,7 +320,9 @@ TEST(FriSessionEngine, ASecondCommanderBrakesTheArmAtOnceAndIsNamed) {
   EXPECT_EQ(e.fri_state().fault, Fault::kSecondCommander);
   EXPECT_NE(e.fri_state().fault_detail.find("second commander"), std::string::npos);
   bool event = false;
-  for (const auto& ev : e.take_events()) event = event || (ev.type == EventType::kFault && ev.detail.find("second commander") != std::string::npos);
+  for (const auto& ev : e.take_events())
+    event =
+        event || (ev.type == EventType::kFault && ev.detail.find("second commander") != std::string::npos);
   EXPECT_TRUE(event) << "no FAULT event names the second commander";
   // latched: fresh commands from either are refused, the arm stays where it was
   for (int k = 0; k < 200; ++k) {

@@ -25,7 +25,8 @@ TEST(Faults, PacketDropsAreSeededStatelessAndHitTheFraction) {
   EXPECT_LT(both, 60);  // the streams are independent (expected 20)
   int other_seed = 0;
   for (int k = 0; k < 2000; ++k)
-    other_seed += drop_packet(7, DropStream::kStatus, 1000LL * k, 0.5) != drop_packet(8, DropStream::kStatus, 1000LL * k, 0.5);
+    other_seed += drop_packet(7, DropStream::kStatus, 1000LL * k, 0.5) !=
+                  drop_packet(8, DropStream::kStatus, 1000LL * k, 0.5);
   EXPECT_GT(other_seed, 800);
   for (int k = 0; k < 1000; ++k) {
     EXPECT_FALSE(drop_packet(7, DropStream::kStatus, k, 0.0));
@@ -117,7 +118,8 @@ TEST(Faults, ConfigSectionIsReadAndCheckedNamingTheKey) {
       ConfigNode::parse(with("release_velocity_sigma: 0 ", "release_velocity_sigma: 0.02 "), "sim.yaml"));
   EXPECT_EQ(on.faults.release_velocity_sigma, 0.02);
   try {
-    load_sim_config(ConfigNode::parse(with("drop_status_fraction: 0 ", "drop_status_fraction: 1.5 "), "sim.yaml"));
+    load_sim_config(
+        ConfigNode::parse(with("drop_status_fraction: 0 ", "drop_status_fraction: 1.5 "), "sim.yaml"));
     ADD_FAILURE() << "accepted a fraction of 1.5";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("drop_status_fraction"), std::string::npos) << e.what();

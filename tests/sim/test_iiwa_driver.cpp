@@ -52,8 +52,10 @@ TEST(IiwaDriver, StatusUtimeIsMinusOneUntilTheClockFilterSettlesThenTheHostClock
   int unsynced = 0;
   for (int k = 0; k < 300; ++k) {
     ASSERT_TRUE(d.on_robot_state(1000 * k, JointVector::Zero(), JointVector::Zero()));
-    if (d.status_utime() == -1) ++unsynced;
-    else EXPECT_EQ(d.status_utime(), 1000 * k + cfg.host_clock_offset_us);
+    if (d.status_utime() == -1)
+      ++unsynced;
+    else
+      EXPECT_EQ(d.status_utime(), 1000 * k + cfg.host_clock_offset_us);
   }
   EXPECT_EQ(unsynced, cfg.clock_sync_samples - 1);
   EXPECT_EQ(d.robot_utime(), 299000);
@@ -163,7 +165,7 @@ TEST(IiwaDriverEngine, TheSessionGoesActiveWithoutACommandAndTheArmHolds) {
   EXPECT_EQ(e.fri_state().session, Session::kCommandingActive);
   EXPECT_FALSE(e.fri_state().brakes);
   EXPECT_TRUE(e.publishes_status());
-  EXPECT_EQ(e.arm_status().utime, e.utime());  // synced (offset 0)
+  EXPECT_EQ(e.arm_status().utime, e.utime());                          // synced (offset 0)
   EXPECT_LT((e.arm_status().q_rad - q0).cwiseAbs().maxCoeff(), 0.01);  // the driver's hold PD keeps the pose
 }
 
@@ -192,7 +194,8 @@ TEST(IiwaDriverEngine, AStaleCommandIsAppliedOnWithoutBrakesInTheTorqueApp) {
   for (int k = 0; k < 200; ++k) e.step_period();  // 1 s without another command
   EXPECT_FALSE(e.fri_state().brakes);
   EXPECT_EQ(e.fri_state().session, Session::kCommandingActive);
-  EXPECT_LT((e.arm_status().q_rad - q0).cwiseAbs().maxCoeff(), 0.01);  // the app's impedance holds the set-point
+  EXPECT_LT((e.arm_status().q_rad - q0).cwiseAbs().maxCoeff(),
+            0.01);  // the app's impedance holds the set-point
 }
 
 TEST(IiwaDriverEngine, TheAppSetsThePeriod) {

@@ -1,11 +1,10 @@
 // juggler-sim as a real process over real udpm LCM: status period, gravity hold, command timeout, start
 // guard, torque saturation, a ball in the closed gripper, lockstep reproducibility, malformed commands.
 #include <cmath>
+#include <juggler/lockstep_ack_t.hpp>
 
 #include "daemon/common/robot_kdl.hpp"
 #include "tests/sim/sim_process.hpp"
-
-#include <juggler/lockstep_ack_t.hpp>
 
 namespace juggler::sim::test {
 namespace {
@@ -30,11 +29,12 @@ TEST(SimProcess, StatusEveryPeriod) {
       gaps += bus.statuses[i].utime - bus.statuses[i - 1].utime != period;
     EXPECT_LE(gaps, 2) << "utime steps other than the period";  // allow a lost datagram or two
     const std::size_t n = bus.statuses.size();
-    const double wall = std::chrono::duration<double>(bus.status_wall.back() - bus.status_wall[n / 4]).count();
+    const double wall =
+        std::chrono::duration<double>(bus.status_wall.back() - bus.status_wall[n / 4]).count();
     const double mean_period_us = 1e6 * wall / static_cast<double>(n - 1 - n / 4);
     EXPECT_NEAR(mean_period_us, period, 0.1 * period);
     EXPECT_EQ(bus.statuses.back().num_joints, 7);
-    EXPECT_GE(bus.sim_status.size(), 8u);   // 10 Hz
+    EXPECT_GE(bus.sim_status.size(), 8u);  // 10 Hz
     EXPECT_LE(bus.sim_status.size(), 20u);
     ASSERT_NE(last_fri(bus), nullptr);
     EXPECT_EQ(last_fri(bus)->session_state, fri_state_t::SESSION_MONITORING_READY);
@@ -45,10 +45,13 @@ TEST(SimProcess, StatusEveryPeriod) {
 
 TEST(SimProcess, StartGuardThenGravityHoldsTheArmInTorqueMode) {
   const std::string url = private_lcm_url(1);
-  const std::string cfg = temp_config([](YAML::Node& n) {
-    n["fri"]["stiffness_nm_rad"] = std::vector<double>(7, 0.0);  // torque-only: gravity compensation alone
-    n["fri"]["damping_nms_rad"] = std::vector<double>(7, 0.0);
-  }, "gravity");
+  const std::string cfg = temp_config(
+      [](YAML::Node& n) {
+        n["fri"]["stiffness_nm_rad"] =
+            std::vector<double>(7, 0.0);  // torque-only: gravity compensation alone
+        n["fri"]["damping_nms_rad"] = std::vector<double>(7, 0.0);
+      },
+      "gravity");
   Bus bus(url);
   std::vector<double> q0;
   int64_t first_active = -1;
@@ -98,8 +101,9 @@ TEST(SimProcess, CommandTimeoutEngagesTheBrakes) {
   auto args = base_args(url);
   args.push_back("--realtime");
   SimProcess sim(args);
-  ASSERT_TRUE(bus.spin(3, [&] { return last_fri(bus) && bus.fri.back().session_state == fri_state_t::SESSION_COMMANDING_ACTIVE; }))
-      << "never reached COMMANDING_ACTIVE";
+  ASSERT_TRUE(bus.spin(3, [&] {
+    return last_fri(bus) && bus.fri.back().session_state == fri_state_t::SESSION_COMMANDING_ACTIVE;
+  })) << "never reached COMMANDING_ACTIVE";
   EXPECT_FALSE(bus.fri.back().brakes_engaged);
   bus.spin(0.2);
   answering = false;  // the controller dies
@@ -116,7 +120,8 @@ TEST(SimProcess, CommandTimeoutEngagesTheBrakes) {
   EXPECT_LE((f.utime - last_answer) * 1e-3, 80.0);
   bus.spin(0.1);
   bool brake_event = false;
-  for (std::size_t i = before; i < bus.events.size(); ++i) brake_event |= bus.events[i].type == sim_event_t::TYPE_BRAKES;
+  for (std::size_t i = before; i < bus.events.size(); ++i)
+    brake_event |= bus.events[i].type == sim_event_t::TYPE_BRAKES;
   EXPECT_TRUE(brake_event);
   // Held by the brakes: positions do not change any more.
   const auto a = bus.statuses.back().joint_position_measured;
@@ -132,7 +137,8 @@ TEST(SimProcess, TorquesSaturateAtTheProfileLimits) {
   int64_t kick_at = -1;
   bus.responder = [&](const iiwa_status_t& s) {
     if (q0.empty()) q0 = s.joint_position_measured;
-    active = active || (last_fri(bus) && bus.fri.back().session_state == fri_state_t::SESSION_COMMANDING_ACTIVE);
+    active =
+        active || (last_fri(bus) && bus.fri.back().session_state == fri_state_t::SESSION_COMMANDING_ACTIVE);
     std::vector<double> tau = zeros();
     if (active && kick_at < 0) kick_at = s.utime;
     if (kick_at >= 0 && s.utime == kick_at) tau = {500, -500, 500, -500, 500, -500, 500};
@@ -163,7 +169,8 @@ TEST(SimProcess, BallDroppedIntoTheClosedGripperStaysHeld) {
   int64_t active_at = -1;
   bus.responder = [&](const iiwa_status_t& s) {
     if (q0.empty()) q0 = s.joint_position_measured;
-    if (active_at < 0 && last_fri(bus) && bus.fri.back().session_state == fri_state_t::SESSION_COMMANDING_ACTIVE)
+    if (active_at < 0 && last_fri(bus) &&
+        bus.fri.back().session_state == fri_state_t::SESSION_COMMANDING_ACTIVE)
       active_at = s.utime;
     if (active_at >= 0 && !launched) {
       JointVector q;
@@ -285,7 +292,8 @@ TEST(SimProcess, MalformedCommandsAreRejectedAndCounted) {
   for (int i = 0; i < st.num_rejected; ++i) counts[st.rejected_channel[i]] = st.rejected_count[i];
   EXPECT_EQ(counts["IIWA_COMMAND"], 4);
   EXPECT_EQ(counts["SCHUNK_WSG_COMMAND"], 1);
-  EXPECT_NE(st.last_rejection.find("SCHUNK_WSG_COMMAND: target_position_mm"), std::string::npos) << st.last_rejection;
+  EXPECT_NE(st.last_rejection.find("SCHUNK_WSG_COMMAND: target_position_mm"), std::string::npos)
+      << st.last_rejection;
   EXPECT_EQ(st.commands_accepted, 0);
   const int64_t t = bus.statuses.back().utime;
   bus.spin(0.2);
@@ -293,14 +301,15 @@ TEST(SimProcess, MalformedCommandsAreRejectedAndCounted) {
   EXPECT_EQ(bus.statuses.back().joint_position_measured, s.joint_position_measured);
 }
 
-
 TEST(SimProcess, LockstepWaitsForEveryParticipantAndStepsOnWithoutTheDead) {
   const std::string url = private_lcm_url(6);
-  const std::string cfg = temp_config([](YAML::Node& n) {
-    // 0.2 s: long enough that a live responder descheduled on a loaded machine is not taken for dead.
-    n["clock"]["lockstep_timeout_s"] = 0.2;
-    n["clock"]["participants"] = std::vector<std::string>{"controller", "planner"};
-  }, "participants");
+  const std::string cfg = temp_config(
+      [](YAML::Node& n) {
+        // 0.2 s: long enough that a live responder descheduled on a loaded machine is not taken for dead.
+        n["clock"]["lockstep_timeout_s"] = 0.2;
+        n["clock"]["participants"] = std::vector<std::string>{"controller", "planner"};
+      },
+      "participants");
   Bus bus(url);
   std::vector<double> q0;
   int64_t max_status = 0;
@@ -355,7 +364,8 @@ TEST(SimProcess, PauseStopsTheClock) {
 }
 
 TEST(SimProcess, BadConfigFailsAtStartNamingTheKey) {
-  const std::string cfg = temp_config([](YAML::Node& n) { n["clock"].remove("lockstep_timeout_s"); }, "badcfg");
+  const std::string cfg =
+      temp_config([](YAML::Node& n) { n["clock"].remove("lockstep_timeout_s"); }, "badcfg");
   const std::string err = "/tmp/juggler_sim_test_" + std::to_string(getpid()) + "_stderr.txt";
   auto run = [&](const std::vector<std::string>& args) {
     SimProcess p(args, err);

@@ -40,25 +40,31 @@ TEST(Translate, RejectsMalformedCommands) {
   m.num_joints = 6;
   m.joint_position.resize(6);
   auto buf = encode(m);
-  EXPECT_NE(decode_arm_command(buf.data(), static_cast<int>(buf.size()), c).find("num_joints = 6"), std::string::npos);
+  EXPECT_NE(decode_arm_command(buf.data(), static_cast<int>(buf.size()), c).find("num_joints = 6"),
+            std::string::npos);
   m = good();
   m.num_torques = 3;
   m.joint_torque.resize(3);
   buf = encode(m);
-  EXPECT_NE(decode_arm_command(buf.data(), static_cast<int>(buf.size()), c).find("num_torques = 3"), std::string::npos);
+  EXPECT_NE(decode_arm_command(buf.data(), static_cast<int>(buf.size()), c).find("num_torques = 3"),
+            std::string::npos);
   buf = encode(good());
   buf[18] = 0xff;  // num_joints high byte: negative
-  EXPECT_NE(decode_arm_command(buf.data(), static_cast<int>(buf.size()), c).find("num_joints"), std::string::npos);
+  EXPECT_NE(decode_arm_command(buf.data(), static_cast<int>(buf.size()), c).find("num_joints"),
+            std::string::npos);
   buf = encode(good());
-  EXPECT_NE(decode_arm_command(buf.data(), static_cast<int>(buf.size()) - 5, c).find("truncated"), std::string::npos);
+  EXPECT_NE(decode_arm_command(buf.data(), static_cast<int>(buf.size()) - 5, c).find("truncated"),
+            std::string::npos);
   buf[0] ^= 0x5a;
-  EXPECT_NE(decode_arm_command(buf.data(), static_cast<int>(buf.size()), c).find("unknown fingerprint"), std::string::npos);
+  EXPECT_NE(decode_arm_command(buf.data(), static_cast<int>(buf.size()), c).find("unknown fingerprint"),
+            std::string::npos);
   EXPECT_NE(decode_arm_command(buf.data(), 3, c), "");
   // A WSG command on the arm channel: wrong fingerprint.
   schunk_wsg_command_t w{};
   std::vector<uint8_t> wb(w.getEncodedSize());
   w.encode(wb.data(), 0, static_cast<int>(wb.size()));
-  EXPECT_NE(decode_arm_command(wb.data(), static_cast<int>(wb.size()), c).find("unknown fingerprint"), std::string::npos);
+  EXPECT_NE(decode_arm_command(wb.data(), static_cast<int>(wb.size()), c).find("unknown fingerprint"),
+            std::string::npos);
   WsgCommand wc;
   EXPECT_EQ(decode_wsg_command(wb.data(), static_cast<int>(wb.size()), wc), "");
   ControlRequest r;
@@ -66,9 +72,9 @@ TEST(Translate, RejectsMalformedCommands) {
   ctl.type = 42;
   std::vector<uint8_t> cb(ctl.getEncodedSize());
   ctl.encode(cb.data(), 0, static_cast<int>(cb.size()));
-  EXPECT_NE(decode_control(cb.data(), static_cast<int>(cb.size()), r).find("unknown SIM_CONTROL type"), std::string::npos);
+  EXPECT_NE(decode_control(cb.data(), static_cast<int>(cb.size()), r).find("unknown SIM_CONTROL type"),
+            std::string::npos);
 }
-
 
 TEST(Translate, AFeedRequestIsALaunchAtItsTimeAndABadStringIsRefused) {
   ball_feed_request_t m{};
@@ -88,7 +94,8 @@ TEST(Translate, AFeedRequestIsALaunchAtItsTimeAndABadStringIsRefused) {
   EXPECT_DOUBLE_EQ(r.vel.y(), -1.0);
   // the string's length (at byte 72) claims more than there is
   buf[72] = 0x7f;
-  EXPECT_NE(decode_feed_request(buf.data(), static_cast<int>(buf.size()), r).find("what string length"), std::string::npos);
+  EXPECT_NE(decode_feed_request(buf.data(), static_cast<int>(buf.size()), r).find("what string length"),
+            std::string::npos);
   EXPECT_NE(decode_feed_request(buf.data(), 40, r), "");
 }
 

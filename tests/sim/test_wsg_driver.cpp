@@ -20,9 +20,13 @@ WsgDriverConfig bare() {
   return c;
 }
 
-GripperState at(double gap_mm, double force_n = 0, double speed_mm_s = 0) { return {gap_mm, force_n, speed_mm_s}; }
+GripperState at(double gap_mm, double force_n = 0, double speed_mm_s = 0) {
+  return {gap_mm, force_n, speed_mm_s};
+}
 
-WsgCommand cmd(double target_mm, double force_n, int64_t utime = 0) { return WsgCommand{utime, target_mm, force_n}; }
+WsgCommand cmd(double target_mm, double force_n, int64_t utime = 0) {
+  return WsgCommand{utime, target_mm, force_n};
+}
 
 //! Steps every dt_us over [t0, t1) with a fixed gripper state; returns the times of the passes.
 std::vector<int64_t> pass_times(WsgDriver& d, int64_t t0, int64_t t1, int64_t dt_us, const GripperState& g) {
@@ -109,9 +113,9 @@ TEST(WsgDriver, PositionIsReportedAndCommandedAsBaseSeparation) {
   d.on_command(cmd(60, 40));
   const auto p = d.step(0, at(50, 0, 0));
   ASSERT_TRUE(p.ran && p.moved);
-  EXPECT_DOUBLE_EQ(p.status.position_mm, 57);      // gap + 7 mm
-  EXPECT_DOUBLE_EQ(p.move.target_gap_mm, 53);      // commanded base separation - 7 mm
-  EXPECT_DOUBLE_EQ(p.move.speed_mm_s, 420);        // always at full speed
+  EXPECT_DOUBLE_EQ(p.status.position_mm, 57);  // gap + 7 mm
+  EXPECT_DOUBLE_EQ(p.move.target_gap_mm, 53);  // commanded base separation - 7 mm
+  EXPECT_DOUBLE_EQ(p.move.speed_mm_s, 420);    // always at full speed
   WsgDriverConfig c = bare();
   c.base_offset_mm = 0;
   WsgDriver flush(c);
@@ -157,7 +161,7 @@ TEST(WsgDriver, TheGrippersSpeedIsItsOpeningsChangeBetweenPushes) {
     const auto p = d.step(now, at(40 - (odd ? 0 : 0.5e-3), 10, odd ? 150.0 : -150.0));
     if (!p.ran || now == 0) continue;  // the first push has no previous one: the rate at that instant
     ++passes;
-    EXPECT_EQ(p.status.speed_mm_s, 0.0) << "t = " << now;  // at rest for the WSG ...
+    EXPECT_EQ(p.status.speed_mm_s, 0.0) << "t = " << now;      // at rest for the WSG ...
     EXPECT_DOUBLE_EQ(p.status.force_n, -10) << "t = " << now;  // ... so the force reads negative
   }
   EXPECT_EQ(passes, 5);
@@ -217,7 +221,7 @@ TEST(WsgDriver, OnlyADirectionReversalResendsAPosition) {
   int64_t now = 0;
   WsgDriver d = holding(&now);
   const GripperState held = at(30, 40, 0);  // base 37, executing 20: closing
-  for (double t : {10.0, 30.0, 36.9}) {       // still below the current position: not sent
+  for (double t : {10.0, 30.0, 36.9}) {     // still below the current position: not sent
     d.on_command(cmd(t, 40));
     EXPECT_FALSE(next_pass(d, &now, held).moved) << t;
     EXPECT_DOUBLE_EQ(d.executing_target_mm(), 20);

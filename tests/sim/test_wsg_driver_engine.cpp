@@ -1,6 +1,6 @@
 // The engine with drake-schunk-driver emulated in front of the WSG (wsg_driver.model drake_schunk_driver):
-// homing before it listens, status at its loop in base separation with the force's sign, commands picked up at
-// its next pass, the fingers servoed to its moves; the ideal WSG as it was; the section's config checks.
+// homing before it listens, status at its loop in base separation with the force's sign, commands picked up
+// at its next pass, the fingers servoed to its moves; the ideal WSG as it was; the section's config checks.
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -49,9 +49,10 @@ TEST(WsgDriverEngine, HomesClosedThenOpenAndHearsNothingMeanwhile) {
   Engine e(cfg);
   EXPECT_TRUE(e.emulates_wsg_driver());
   EXPECT_TRUE(e.wsg_driver().homing());
-  EXPECT_EQ(e.submit_wsg_command({0, 50.0, 20.0}), "");  // not refused: lost, the driver is not subscribed yet
+  EXPECT_EQ(e.submit_wsg_command({0, 50.0, 20.0}),
+            "");  // not refused: lost, the driver is not subscribed yet
   EXPECT_EQ(e.wsg_commands_lost(), 1);
-  EXPECT_LT(home(e), 0.5);  // closed ...
+  EXPECT_LT(home(e), 0.5);          // closed ...
   EXPECT_TRUE(e.wsg_status_due());  // ... then open, and its first pass at once
   const double open_gap = cfg.robot.gripper.stroke_max_mm - cfg.wsg_driver.base_offset_mm;
   EXPECT_NEAR(gap_mm(e), open_gap, 0.5);
@@ -96,7 +97,7 @@ TEST(WsgDriverEngine, ACommandMovesTheFingersFromTheNextPassOn) {
     if (gap_mm(e) < open_gap - 0.01) moved_at = e.utime();
   }
   ASSERT_GT(moved_at, 0);
-  EXPECT_GT(moved_at, pass + 20000);  // nothing before the next pass, 19 ms after the command ...
+  EXPECT_GT(moved_at, pass + 20000);         // nothing before the next pass, 19 ms after the command ...
   EXPECT_LE(moved_at, pass + 20000 + 6000);  // ... then at once (5000 mm/s^2 from rest)
   for (int k = 0; k < 400; ++k) e.step_period();
   EXPECT_NEAR(gap_mm(e), 60.0, 0.5);
@@ -112,7 +113,8 @@ TEST(WsgDriverEngine, AHeldBallReadsAsBaseSeparationWithANegativeForce) {
   drop.ball_id = 0;
   drop.pos = e.grasp_point() + Eigen::Vector3d(0, 0, 0.15);
   ASSERT_EQ(e.control(drop), "");
-  for (int k = 0; k < 600; ++k) e.step_period();  // the arm is braked (no arm command): it settles on the palm
+  for (int k = 0; k < 600; ++k)
+    e.step_period();  // the arm is braked (no arm command): it settles on the palm
   ASSERT_EQ(e.submit_wsg_command({e.utime(), cfg.wsg_driver.base_offset_mm, 40.0}), "");  // close to 0 mm gap
   bool closing_seen = false;
   for (int k = 0; k < 600; ++k) {
@@ -127,7 +129,8 @@ TEST(WsgDriverEngine, AHeldBallReadsAsBaseSeparationWithANegativeForce) {
   EXPECT_TRUE(closing_seen);
   EXPECT_EQ(e.balls()[0].phase, BallPhase::kHeld);
   EXPECT_EQ(count(e.take_events(), EventType::kCatch), 1);
-  EXPECT_NEAR(e.wsg_status().position_mm, 40.0 + cfg.wsg_driver.base_offset_mm, 2.0);  // the 40 mm ball + 7 mm
+  EXPECT_NEAR(e.wsg_status().position_mm, 40.0 + cfg.wsg_driver.base_offset_mm,
+              2.0);                           // the 40 mm ball + 7 mm
   EXPECT_EQ(e.wsg_status().speed_mm_s, 0.0);  // at rest on the ball, as the WSG reports it
   EXPECT_NEAR(e.wsg_status().force_n, -40.0, 1.0);
   // Opening (a reversal: the driver sends it although the force is unchanged) lets the ball go.

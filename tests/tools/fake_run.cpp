@@ -4,11 +4,10 @@
 // WSG status at 100 Hz, FRI state, SIM_STATUS, and every 0.25 s one message of every project type on
 // ONE_<type>.
 #include <CLI/CLI.hpp>
-#include <lcm/lcm-cpp.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <lcm/lcm-cpp.hpp>
 #include <thread>
 
 #include "all_msgs.hpp"
@@ -16,10 +15,10 @@
 namespace {
 
 constexpr double kPi = 3.14159265358979;
-constexpr double kReleaseZ = 1.0;     // [m]
-constexpr double kThrowSpeed = 3.0;   // [m/s]
+constexpr double kReleaseZ = 1.0;    // [m]
+constexpr double kThrowSpeed = 3.0;  // [m/s]
 constexpr double kG = 9.81;
-constexpr double kCycle = 1.0;        // [s] release to release
+constexpr double kCycle = 1.0;  // [s] release to release
 
 juggler::iiwa_status_t make_status(int64_t utime) {
   const double t = 1e-6 * static_cast<double>(utime);

@@ -1,10 +1,10 @@
 // Test helpers: start real processes (own process group), wait with a timeout, read their output files.
 #pragma once
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include <fcntl.h>
 
 #include <chrono>
 #include <fstream>
@@ -23,7 +23,8 @@ struct Proc {
 };
 
 //! Starts `args` with stdout/stderr redirected to files ("" keeps the test's); own process group.
-inline Proc spawn(const std::vector<std::string>& args, const std::string& out = "", const std::string& err = "") {
+inline Proc spawn(const std::vector<std::string>& args, const std::string& out = "",
+                  const std::string& err = "") {
   Proc p;
   p.pid = fork();
   if (p.pid == 0) {

@@ -1,7 +1,6 @@
 // LogReader on intact, truncated, corrupted, empty and missing logs (written with lcm::LogFile), and a run's
 // robot and lab logs read as one.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -16,7 +15,8 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string temp_log(const std::string& tag) {
-  return (fs::temp_directory_path() / ("juggler_test_" + tag + "_" + std::to_string(getpid()) + ".lcmlog")).string();
+  return (fs::temp_directory_path() / ("juggler_test_" + tag + "_" + std::to_string(getpid()) + ".lcmlog"))
+      .string();
 }
 
 //! Writes `n` events of 100 bytes on channel "CH<i%3>"; returns the file size.
@@ -103,7 +103,10 @@ TEST(LogReader, MissingEmptyAndForeignFilesFailClearly) {
   } catch (const LogError& e) {
     EXPECT_NE(std::string(e.what()).find("empty"), std::string::npos);
   }
-  { std::ofstream f(path); f << "this is not an LCM log, just some text\n"; }
+  {
+    std::ofstream f(path);
+    f << "this is not an LCM log, just some text\n";
+  }
   LogReader r(path);
   try {
     r.next();
@@ -118,7 +121,7 @@ TEST(LogReader, TheLabLogBesideARunsLogIsReadWithItInTimeOrder) {
   const auto path = temp_log("merged");
   const auto lab = lab_log_path(path);
   EXPECT_EQ(lab.substr(lab.size() - 11), ".lab.lcmlog");
-  write_log(path, 20);                  // robot bus: 1.000 s, 1.001 s, ...
+  write_log(path, 20);                 // robot bus: 1.000 s, 1.001 s, ...
   write_log(lab, 10, 1000500, "LAB");  // lab bus: 1.0005 s, 1.0015 s, ...
   LogReader r(path);
   EXPECT_TRUE(r.has_lab_log());
@@ -129,7 +132,7 @@ TEST(LogReader, TheLabLogBesideARunsLogIsReadWithItInTimeOrder) {
   }
   ASSERT_EQ(seen.size(), 30u);
   for (std::size_t i = 1; i < seen.size(); ++i) EXPECT_LE(seen[i - 1].first, seen[i].first) << i;
-  EXPECT_TRUE(seen[1].second);   // 1.0005 s: the lab's first, between the robot's first two
+  EXPECT_TRUE(seen[1].second);  // 1.0005 s: the lab's first, between the robot's first two
   EXPECT_FALSE(seen.back().second);
   EXPECT_EQ(r.events_read(), 30);
   EXPECT_EQ(r.good_end(), r.file_size());

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "tools/logtools/figure.hpp"
 #include "msgs/lcm_schema.hpp"
+#include "tools/logtools/figure.hpp"
 #include "tools/logtools/log_summary.hpp"
 #include "tools/logtools/metadata.hpp"
 #include "tools/logtools/run_data.hpp"

@@ -2,16 +2,16 @@
 // juggler-record's log plays with lcm-logplayer; juggler-replay's output records with lcm-logger.
 #include <regex>
 
-#include "tools/logtools/metadata.hpp"
 #include "tests/tools/tools_env.hpp"
+#include "tools/logtools/metadata.hpp"
 
 using namespace toolstest;
 
 namespace {
 
 //! Records the bus with the real lcm-logger while `play` runs; returns the new log's path.
-std::string log_while(ToolsTest* t, const std::string& name, const std::vector<std::string>& play, double extra_s,
-                      const std::string& dir) {
+std::string log_while(ToolsTest* t, const std::string& name, const std::vector<std::string>& play,
+                      double extra_s, const std::string& dir) {
   const std::string log = dir + "/" + name;
   auto logger = testproc::spawn({"lcm-logger", "-f", "-q", log}, dir + "/" + name + ".logger.out");
   ToolsTest::wait_until_logging(log);
@@ -53,7 +53,8 @@ TEST_F(ToolsTest, RecordThenReplayBothWaysThroughTheRealLcmTools) {
   // Metadata beside the log.
   const auto meta = juggler::tools::read_metadata(log);
   ASSERT_TRUE(meta.is_object());
-  EXPECT_EQ(meta["git"]["revision"].get<std::string>().size() == 40 || meta["git"]["revision"] == "unknown", true);
+  EXPECT_EQ(meta["git"]["revision"].get<std::string>().size() == 40 || meta["git"]["revision"] == "unknown",
+            true);
   EXPECT_FALSE(meta["configs"].empty());
   EXPECT_FALSE(meta["msgs"].empty());
   EXPECT_TRUE(meta.contains("start_time_utc") && meta.contains("end_time_utc"));
@@ -63,7 +64,8 @@ TEST_F(ToolsTest, RecordThenReplayBothWaysThroughTheRealLcmTools) {
   EXPECT_EQ(meta["channels"]["IIWA_STATUS"].get<int64_t>(), original.at("IIWA_STATUS"));
 
   // Our log through Debian's lcm-logplayer into Debian's lcm-logger.
-  const auto via_logplayer = decode_all(log_while(this, "logplayer.lcmlog", {"lcm-logplayer", "-s", "2", log}, 0, dir_.string()));
+  const auto via_logplayer =
+      decode_all(log_while(this, "logplayer.lcmlog", {"lcm-logplayer", "-s", "2", log}, 0, dir_.string()));
   // UDP on a loaded 2-core machine loses a few messages of a 1 kHz stream now and then (seen: 0.4-1.5 %).
   expect_counts_close(original, via_logplayer, 0.95);
 
@@ -72,7 +74,8 @@ TEST_F(ToolsTest, RecordThenReplayBothWaysThroughTheRealLcmTools) {
       log_while(this, "replay.lcmlog", {bin("juggler-replay"), "-q", "--speed", "2", log}, 0, dir_.string()));
   expect_counts_close(original, via_replay, 0.95);
   const auto filtered = decode_all(log_while(
-      this, "filtered.lcmlog", {bin("juggler-replay"), "-q", "--speed", "4", "--channels", "IIWA_.*", log}, 0, dir_.string()));
+      this, "filtered.lcmlog", {bin("juggler-replay"), "-q", "--speed", "4", "--channels", "IIWA_.*", log}, 0,
+      dir_.string()));
   for (const auto& [ch, n] : filtered)
     if (ch != "PROBE") {
       EXPECT_TRUE(std::regex_match(ch, std::regex("IIWA_.*"))) << ch;
@@ -80,9 +83,10 @@ TEST_F(ToolsTest, RecordThenReplayBothWaysThroughTheRealLcmTools) {
   EXPECT_GE(filtered.at("IIWA_STATUS"), 0.95 * static_cast<double>(original.at("IIWA_STATUS")));
 
   // --loop plays the log again and again until interrupted.
-  const auto looped = decode_all(log_while(
-      this, "looped.lcmlog", {bin("juggler-replay"), "-q", "--speed", "8", "--loop", "--channels", "SIM_EVENT", log},
-      1.5, dir_.string()));
+  const auto looped = decode_all(
+      log_while(this, "looped.lcmlog",
+                {bin("juggler-replay"), "-q", "--speed", "8", "--loop", "--channels", "SIM_EVENT", log}, 1.5,
+                dir_.string()));
   EXPECT_GE(looped.at("SIM_EVENT"), 3 * original.at("SIM_EVENT"));
 }
 

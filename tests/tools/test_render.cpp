@@ -11,7 +11,8 @@ using namespace toolstest;
 TEST_F(ToolsTest, RenderWritesAnMp4WhoseFramesReadBack) {
   const std::string log = record_fake_run("run.lcmlog", 1.0);
   const std::string mp4 = path("out/run.mp4");
-  ASSERT_EQ(testproc::run({bin("juggler-render"), log, "--out", mp4, "--width", "320", "--height", "240", "--fps", "20"},
+  ASSERT_EQ(testproc::run({bin("juggler-render"), log, "--out", mp4, "--width", "320", "--height", "240",
+                           "--fps", "20"},
                           90, path("render.out"), path("render.err")),
             0)
       << testproc::read_file(path("render.err"));

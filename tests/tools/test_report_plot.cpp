@@ -1,7 +1,7 @@
 // juggler-report and juggler-plot on a recorded run: counts, catches/drops, controller timing, errors,
 // truncated and corrupt logs; PNG figures of the expected sizes with something drawn on them.
-#include <random>
 #include <opencv2/imgcodecs.hpp>
+#include <random>
 
 #include "tests/tools/tools_env.hpp"
 
@@ -24,7 +24,8 @@ double ink(const cv::Mat& img) {
 
 TEST_F(ToolsTest, ReportAndPlotOfARecordedRun) {
   const std::string log = record_fake_run("run.lcmlog", 2.0);
-  ASSERT_EQ(testproc::run({bin("juggler-report"), "--json", log}, 30, path("report.json"), path("report.err")), 0)
+  ASSERT_EQ(
+      testproc::run({bin("juggler-report"), "--json", log}, 30, path("report.json"), path("report.err")), 0)
       << testproc::read_file(path("report.err"));
   const auto r = nlohmann::json::parse(testproc::read_file(path("report.json")));
   EXPECT_TRUE(r["complete"].get<bool>());
@@ -39,14 +40,17 @@ TEST_F(ToolsTest, ReportAndPlotOfARecordedRun) {
   EXPECT_GT(r["controller"]["reports"].get<int>(), 50);
   EXPECT_NEAR(r["controller"]["compute_us_p50"].get<double>(), 35.0, 1e-9);
   bool rejection = false;
-  for (const auto& e : r["errors"]) rejection |= e.get<std::string>().find("non-finite joint_torque[2]") != std::string::npos;
+  for (const auto& e : r["errors"])
+    rejection |= e.get<std::string>().find("non-finite joint_torque[2]") != std::string::npos;
   EXPECT_TRUE(rejection) << r["errors"].dump();
 
   ASSERT_EQ(testproc::run({bin("juggler-report"), log}, 30, path("report.txt")), 0);
   const std::string text = testproc::read_file(path("report.txt"));
   EXPECT_NE(text.find("1 catches, 2 releases, 1 drops"), std::string::npos) << text;
 
-  ASSERT_EQ(testproc::run({bin("juggler-plot"), log, "--out", path("plots")}, 60, path("plot.out"), path("plot.err")), 0)
+  ASSERT_EQ(testproc::run({bin("juggler-plot"), log, "--out", path("plots")}, 60, path("plot.out"),
+                          path("plot.err")),
+            0)
       << testproc::read_file(path("plot.err"));
   const std::map<std::string, cv::Size> expected = {{"joints.png", {1800, 2000}},
                                                     {"torques.png", {1600, 1400}},
@@ -83,7 +87,8 @@ TEST_F(ToolsTest, TruncatedLogGivesPartialReportAndClearMessage) {
   // The text report says it too, and plot still draws the readable part (exit 3).
   ASSERT_EQ(testproc::run({bin("juggler-report"), cut}, 30, path("cut.txt"), path("cut2.err")), 3);
   EXPECT_NE(testproc::read_file(path("cut.txt")).find("WARNING: log"), std::string::npos);
-  EXPECT_EQ(testproc::run({bin("juggler-plot"), cut, "--out", path("plots")}, 60, path("p.out"), path("p.err")), 3);
+  EXPECT_EQ(
+      testproc::run({bin("juggler-plot"), cut, "--out", path("plots")}, 60, path("p.out"), path("p.err")), 3);
   EXPECT_TRUE(fs::exists(path("plots/joints.png")));
 }
 
@@ -101,9 +106,10 @@ TEST_F(ToolsTest, MissingCorruptLogsAndHelp) {
 
 namespace {
 
-//! Damage of one kind to a copy of `base`: 0 truncation, 1 a length field of one event rewritten, 2 random bytes.
-std::vector<char> damaged_copy(const std::vector<char>& base, const std::vector<int64_t>& events, std::mt19937& rng,
-                               int kind) {
+//! Damage of one kind to a copy of `base`: 0 truncation, 1 a length field of one event rewritten, 2 random
+//! bytes.
+std::vector<char> damaged_copy(const std::vector<char>& base, const std::vector<int64_t>& events,
+                               std::mt19937& rng, int kind) {
   std::vector<char> b = base;
   auto pick = [&rng](int64_t n) { return std::uniform_int_distribution<int64_t>(0, n - 1)(rng); };
   if (kind == 0) {
@@ -116,7 +122,8 @@ std::vector<char> damaged_copy(const std::vector<char>& base, const std::vector<
     for (int i = 0; i < 4; ++i) b[static_cast<std::size_t>(at + i)] = static_cast<char>(v >> (24 - 8 * i));
   } else {
     const int64_t n = 1 + pick(16);
-    for (int64_t i = 0; i < n; ++i) b[static_cast<std::size_t>(pick(static_cast<int64_t>(b.size())))] = static_cast<char>(rng());
+    for (int64_t i = 0; i < n; ++i)
+      b[static_cast<std::size_t>(pick(static_cast<int64_t>(b.size())))] = static_cast<char>(rng());
   }
   return b;
 }
@@ -128,9 +135,9 @@ void write_bytes(const std::string& path, const std::vector<char>& b) {
 
 }  // namespace
 
-// 10 000 damaged copies of a recorded log (truncations, rewritten length fields, random bytes): the reader never
-// crashes or reads past the file and accounts for it as damage; report, plot and replay, run as processes on a
-// share of them, exit 0 or 3 (saying "damaged"), never crash.
+// 10 000 damaged copies of a recorded log (truncations, rewritten length fields, random bytes): the reader
+// never crashes or reads past the file and accounts for it as damage; report, plot and replay, run as
+// processes on a share of them, exit 0 or 3 (saying "damaged"), never crash.
 TEST_F(ToolsTest, FuzzedLogsNeverCrashAToolAndAreCalledDamaged) {
   const std::string log = record_fake_run("run.lcmlog", 0.5);
   std::vector<char> base;
@@ -168,9 +175,9 @@ TEST_F(ToolsTest, FuzzedLogsNeverCrashAToolAndAreCalledDamaged) {
     }
     if (i % 200 == 0) {  // the tools themselves, as processes
       ++tool_runs;
-      for (const std::vector<std::string>& cmd :
-           {std::vector<std::string>{bin("juggler-report"), f}, {bin("juggler-plot"), f, "--out", path("fuzzplots")},
-            {bin("juggler-replay"), f, "--speed", "0", "-q"}}) {
+      for (const std::vector<std::string>& cmd : {std::vector<std::string>{bin("juggler-report"), f},
+                                                  {bin("juggler-plot"), f, "--out", path("fuzzplots")},
+                                                  {bin("juggler-replay"), f, "--speed", "0", "-q"}}) {
         const int rc = testproc::run(cmd, 60, path("fuzz.out"), path("fuzz.err"));
         const std::string err = testproc::read_file(path("fuzz.err"));
         ASSERT_TRUE(rc == 0 || rc == 3) << cmd[0] << " case " << i << " exit " << rc << ": " << err;
@@ -180,7 +187,9 @@ TEST_F(ToolsTest, FuzzedLogsNeverCrashAToolAndAreCalledDamaged) {
       }
     }
   }
-  std::printf("fuzz: 10000 cases, %d damaged and read past the damage, %d with nothing readable left, %d tool runs x 3\n",
-              damaged, unreadable, tool_runs);
+  std::printf(
+      "fuzz: 10000 cases, %d damaged and read past the damage, %d with nothing readable left, %d tool runs x "
+      "3\n",
+      damaged, unreadable, tool_runs);
   EXPECT_GT(damaged, 5000);
 }

@@ -1,16 +1,15 @@
 // juggler-run's summary from a synthetic log: the catch point scored against the ball at the catch instant
 // (ground truth taken back to it; a point announced only after its instant not scored), the release velocity
-// against the plan at the release event's instant, both whatever ids the planner's ball source gives the balls
-// (perception's track ids are not the simulator's).
+// against the plan at the release event's instant, both whatever ids the planner's ball source gives the
+// balls (perception's track ids are not the simulator's).
 #include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 #include <unistd.h>
 
+#include <cmath>
 #include <juggler/ball_truth_t.hpp>
 #include <juggler/planner_status_t.hpp>
 #include <juggler/sim_event_t.hpp>
-
-#include <cmath>
+#include <lcm/lcm-cpp.hpp>
 #include <string>
 
 #include "daemon/common/robot_description.hpp"

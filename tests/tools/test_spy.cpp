@@ -6,8 +6,9 @@
 using namespace toolstest;
 
 TEST_F(ToolsTest, SpySeesAndDecodesEveryProjectType) {
-  auto spy = testproc::spawn({bin("juggler-spy"), "--once", "--seconds", "3", "--json", "--channel", "IIWA_STATUS"},
-                             path("spy.json"), path("spy.err"));
+  auto spy =
+      testproc::spawn({bin("juggler-spy"), "--once", "--seconds", "3", "--json", "--channel", "IIWA_STATUS"},
+                      path("spy.json"), path("spy.err"));
   testproc::sleep_s(0.8);
   ASSERT_EQ(testproc::run({bin("juggler-test-fakerun"), "--seconds", "1"}, 20, path("fake.out")), 0);
   ASSERT_TRUE(testproc::wait_for(spy, 20));
@@ -41,7 +42,8 @@ TEST_F(ToolsTest, SpySeesAndDecodesEveryProjectType) {
 }
 
 TEST_F(ToolsTest, SpyTextSnapshotAndBadArguments) {
-  auto spy = testproc::spawn({bin("juggler-spy"), "--once", "--seconds", "2"}, path("spy.txt"), path("spy.err"));
+  auto spy =
+      testproc::spawn({bin("juggler-spy"), "--once", "--seconds", "2"}, path("spy.txt"), path("spy.err"));
   testproc::sleep_s(0.5);
   ASSERT_EQ(testproc::run({bin("juggler-test-fakerun"), "--seconds", "0.5"}, 20, path("fake.out")), 0);
   ASSERT_TRUE(testproc::wait_for(spy, 20));
@@ -50,7 +52,10 @@ TEST_F(ToolsTest, SpyTextSnapshotAndBadArguments) {
   EXPECT_NE(text.find("juggler.iiwa_status_t"), std::string::npos) << text;
   EXPECT_EQ(testproc::run({bin("juggler-spy"), "--help"}, 10, path("help.txt")), 0);
   EXPECT_NE(testproc::read_file(path("help.txt")).find("--channel"), std::string::npos);
-  EXPECT_NE(testproc::run({bin("juggler-spy"), "--json"}, 10, "", path("err.txt")), 0);  // --json needs --once
-  EXPECT_NE(testproc::run({bin("juggler-spy"), "--once", "--msgs-dir", "/nonexistent"}, 10, "", path("err2.txt")), 0);
+  EXPECT_NE(testproc::run({bin("juggler-spy"), "--json"}, 10, "", path("err.txt")),
+            0);  // --json needs --once
+  EXPECT_NE(
+      testproc::run({bin("juggler-spy"), "--once", "--msgs-dir", "/nonexistent"}, 10, "", path("err2.txt")),
+      0);
   EXPECT_NE(testproc::read_file(path("err2.txt")).find("/nonexistent"), std::string::npos);
 }

@@ -2,18 +2,17 @@
 #pragma once
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <filesystem>
-#include <map>
-#include <string>
-
 #include <juggler/lockstep_ack_t.hpp>
 #include <lcm/lcm-cpp.hpp>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
 
+#include "tests/tools/proc.hpp"
 #include "tools/lcmtypes/lcm_decode.hpp"
 #include "tools/lcmtypes/log_reader.hpp"
-#include "tests/tools/proc.hpp"
 
 namespace toolstest {
 
@@ -26,7 +25,8 @@ class ToolsTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("juggler_tools_") + info->name() + "_" + std::to_string(getpid()));
+    dir_ = fs::temp_directory_path() /
+           (std::string("juggler_tools_") + info->name() + "_" + std::to_string(getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     url_ = testproc::private_lcm_url(static_cast<int>(std::hash<std::string>{}(info->name()) % 97));
@@ -40,8 +40,9 @@ class ToolsTest : public ::testing::Test {
   //! Records `seconds` of the fake run with juggler-record; returns the log path.
   std::string record_fake_run(const std::string& name, double seconds) {
     const std::string log = path(name);
-    auto rec = testproc::spawn({bin("juggler-record"), "--out", log, "--seconds", std::to_string(seconds + 1.6), "-q"},
-                               path(name + ".record.out"), path(name + ".record.err"));
+    auto rec = testproc::spawn(
+        {bin("juggler-record"), "--out", log, "--seconds", std::to_string(seconds + 1.6), "-q"},
+        path(name + ".record.out"), path(name + ".record.err"));
     wait_until_logging(log);
     EXPECT_EQ(testproc::run({bin("juggler-test-fakerun"), "--seconds", std::to_string(seconds)}, seconds + 20,
                             path(name + ".fake.out")),

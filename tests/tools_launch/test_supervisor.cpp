@@ -1,5 +1,3 @@
-#include "tools/launch/supervisor.hpp"
-
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -9,11 +7,13 @@
 #include <fstream>
 
 #include "tools/launch/scenario.hpp"
+#include "tools/launch/supervisor.hpp"
 
 using namespace juggler::launch;
 
 namespace {
-ProcessSpec sh(const std::string& name, const std::string& script, Restart r = Restart::kNever, bool ends = false) {
+ProcessSpec sh(const std::string& name, const std::string& script, Restart r = Restart::kNever,
+               bool ends = false) {
   ProcessSpec p;
   p.name = name;
   p.argv = {"/bin/sh", "-c", script};
@@ -92,9 +92,10 @@ TEST(Scenario, BadKeysAreNamed) {
 }
 
 TEST(Scenario, SubstitutesVariablesAndIncludes) {
-  std::ofstream("/tmp/juggler_base.yaml") << "robot: iiwa14\nprocesses:\n  - {name: sim, cmd: [juggler-sim, --robot, "
-                                             "'${robot}', --seed, '${seed}'], ends_run: true}\n"
-                                             "  - {name: perception, cmd: [juggler-perception], when: {ball_source: perception}}\n";
+  std::ofstream("/tmp/juggler_base.yaml")
+      << "robot: iiwa14\nprocesses:\n  - {name: sim, cmd: [juggler-sim, --robot, "
+         "'${robot}', --seed, '${seed}'], ends_run: true}\n"
+         "  - {name: perception, cmd: [juggler-perception], when: {ball_source: perception}}\n";
   std::ofstream("/tmp/juggler_top.yaml") << "include: juggler_base.yaml\nname: top\nseed: 42\n";
   const auto s = load_scenario("/tmp/juggler_top.yaml");
   ASSERT_EQ(s.processes.size(), 1u);  // perception only with ball_source: perception
@@ -107,9 +108,11 @@ TEST(Scenario, TheDriverCellsRunTheWsgDriverAtTheirLoopAndTheSimCellTheIdealWsg)
   // the controller is told the same loop (it sends gripper commands half of it early), 0 for the ideal WSG
   const std::string f = "/tmp/juggler_wsg_scenario.yaml";
   auto argv = [&](const std::string& keys) {
-    std::ofstream(f) << "name: w\n" << keys << "processes:\n  - {name: sim, cmd: [juggler-sim, --wsg-driver, "
-                                                 "'${wsg_driver}', --wsg-loop-ms, '${wsg_loop_ms}', "
-                                                 "--gripper-loop-ms, '${gripper_loop_ms}']}\n";
+    std::ofstream(f) << "name: w\n"
+                     << keys
+                     << "processes:\n  - {name: sim, cmd: [juggler-sim, --wsg-driver, "
+                        "'${wsg_driver}', --wsg-loop-ms, '${wsg_loop_ms}', "
+                        "--gripper-loop-ms, '${gripper_loop_ms}']}\n";
     const auto s = load_scenario(f);
     return s.processes.at(0).argv[2] + " " + s.processes.at(0).argv[4] + " " + s.processes.at(0).argv[6];
   };
@@ -162,7 +165,9 @@ TEST(Supervisor, FaultsFireOnTheSimulatedClockAndStartDeferredProcesses) {
   f.process = "inject";
   f.at_sim_s = 5.0;  // the clock below reaches 5 s after 0.5 s of wall time
   const auto t0 = std::chrono::steady_clock::now();
-  auto clock = [t0] { return 10.0 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto clock = [t0] {
+    return 10.0 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   Supervisor s({sh("sim", "sleep 1.2; exit 0", Restart::kNever, true), inject}, {f}, "", clock);
   const auto out = s.run(10);
   EXPECT_EQ(out.exit_code, 0) << out.failed_process << " " << out.reason;
@@ -212,9 +217,9 @@ TEST(Scenario, FaultKindsBecomeArgumentsProcessesAndSignals) {
   const auto s = load_scenario("/tmp/juggler_fault_top.yaml");
   unsetenv("LCM_DEFAULT_URL");
   ASSERT_EQ(s.processes.size(), 3u);
-  const std::vector<std::string> sim = {"juggler-sim",     "--lcm-url", "udpm://239.255.76.70:7001?ttl=0",
-                                        "--drop-fraction", "0.01",      "--release-sigma",
-                                        "0.02"};
+  const std::vector<std::string> sim = {
+      "juggler-sim",     "--lcm-url", "udpm://239.255.76.70:7001?ttl=0", "--drop-fraction", "0.01",
+      "--release-sigma", "0.02"};
   EXPECT_EQ(s.processes[0].argv, sim);
   EXPECT_EQ(s.processes[2].name, "inject");
   EXPECT_TRUE(s.processes[2].deferred);
@@ -233,7 +238,8 @@ TEST(Scenario, FaultKindsBecomeArgumentsProcessesAndSignals) {
   EXPECT_EQ(s.faults[4].process, "inject");
 
   auto fails_naming = [](const std::string& faults, const std::string& word) {
-    std::ofstream("/tmp/juggler_fault_bad.yaml") << "include: juggler_fault_base.yaml\nname: f\nfaults:\n" << faults;
+    std::ofstream("/tmp/juggler_fault_bad.yaml") << "include: juggler_fault_base.yaml\nname: f\nfaults:\n"
+                                                 << faults;
     try {
       load_scenario("/tmp/juggler_fault_bad.yaml");
       ADD_FAILURE() << "accepted: " << faults;

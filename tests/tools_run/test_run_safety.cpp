@@ -1,19 +1,20 @@
-// juggler-run against hostile-but-fair use, with the real process graph (simulator, controller, planner, lcm-logger
-// on udpm): text from a scenario or a flag never reaches a shell, a killed or hung-up run leaves no child behind,
-// a run refuses a bus that is in use, and two runs started side by side with no URL each juggle on their own.
+// juggler-run against hostile-but-fair use, with the real process graph (simulator, controller, planner,
+// lcm-logger on udpm): text from a scenario or a flag never reaches a shell, a killed or hung-up run leaves
+// no child behind, a run refuses a bus that is in use, and two runs started side by side with no URL each
+// juggle on their own.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <signal.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <thread>
 
-#include "tools/launch/bus_guard.hpp"
-#include "tests/tools/proc.hpp"  // tests/tools: child processes in their own group
 #include "daemon/common/subprocess.hpp"
+#include "tests/tools/proc.hpp"  // tests/tools: child processes in their own group
+#include "tools/launch/bus_guard.hpp"
 
 namespace fs = std::filesystem;
 
@@ -45,8 +46,9 @@ bool alive(pid_t pid) {
 
 //! Starts juggler-run on one_ball_max and waits until the planner (the last process) is up; returns its pids.
 std::vector<pid_t> start_run(testproc::Proc* run, const fs::path& out, const std::string& log) {
-  *run = testproc::spawn({JUGGLER_RUN_BIN, "one_ball_max", "--seconds", "60", "--no-plot", "--out", out.string()}, log,
-                         log + ".err");
+  *run = testproc::spawn(
+      {JUGGLER_RUN_BIN, "one_ball_max", "--seconds", "60", "--no-plot", "--out", out.string()}, log,
+      log + ".err");
   std::vector<pid_t> pids;
   for (int i = 0; i < 200 && pids.size() < 5; ++i) {
     testproc::sleep_s(0.05);
@@ -86,14 +88,16 @@ TEST(RunSafety, ShellTextInAScenarioNameOrTheOutputFolderRunsNothing) {
   int rc = testproc::run({JUGGLER_RUN_BIN, scen.string(), "--seconds", "1", "--no-plot"}, 60,
                          (root / "name.log").string(), (root / "name.err").string());
   EXPECT_EQ(rc, 2);
-  EXPECT_NE(testproc::read_file((root / "name.err").string()).find("may hold only letters"), std::string::npos)
+  EXPECT_NE(testproc::read_file((root / "name.err").string()).find("may hold only letters"),
+            std::string::npos)
       << testproc::read_file((root / "name.err").string());
   EXPECT_FALSE(fs::exists(marker1));
 
   // an output folder with a quote is a folder with a quote; the plot is made there too (no --no-plot)
   const fs::path out = root / ("out'; touch " + marker2.string() + "; echo '");
-  rc = testproc::run({JUGGLER_RUN_BIN, "one_ball_max", "--seconds", "2", "--min-catches", "0", "--out", out.string()},
-                     120, (root / "out.log").string(), (root / "out.err").string());
+  rc = testproc::run(
+      {JUGGLER_RUN_BIN, "one_ball_max", "--seconds", "2", "--min-catches", "0", "--out", out.string()}, 120,
+      (root / "out.log").string(), (root / "out.err").string());
   EXPECT_EQ(rc, 0) << testproc::read_file((root / "out.log").string());
   EXPECT_FALSE(fs::exists(marker2));
   EXPECT_TRUE(fs::exists(out / "summary.json"));
@@ -107,7 +111,7 @@ TEST(RunSafety, KillKillOfTheRunLeavesNoChildAliveAfterOneSecond) {
   const std::string log = (out_root() / "killed.log").string();
   const auto pids = start_run(&run, out, log);
   ASSERT_EQ(pids.size(), 5u) << testproc::read_file(log);  // lcm-logger a bus, sim, controller, planner
-  testproc::sleep_s(1.0);                                   // juggling under way
+  testproc::sleep_s(1.0);                                  // juggling under way
   kill(run.pid, SIGKILL);
   testproc::wait_for(run, 5);
   expect_no_child_left(pids, 1.0);
@@ -129,17 +133,18 @@ TEST(RunSafety, HangupStopsTheRunLikeCtrlC) {
 
 TEST(RunSafety, ARunRefusesABusThatIsInUse) {
   const std::string url = juggler::launch::private_lcm_url(static_cast<unsigned>(getpid()) + 3);
-  testproc::Proc talker = testproc::spawn({JUGGLER_INJECT_BIN, "--lcm-url", url, "--seconds", "20", "--rate", "200"},
-                                          "/dev/null", "/dev/null");
+  testproc::Proc talker = testproc::spawn(
+      {JUGGLER_INJECT_BIN, "--lcm-url", url, "--seconds", "20", "--rate", "200"}, "/dev/null", "/dev/null");
   testproc::sleep_s(0.5);
   const std::string log = (out_root() / "busy.log").string();
-  const int rc = testproc::run({JUGGLER_RUN_BIN, "one_ball_max", "--seconds", "2", "--no-plot", "--lcm-url", url,
-                                "--out", (out_root() / "busy").string()},
+  const int rc = testproc::run({JUGGLER_RUN_BIN, "one_ball_max", "--seconds", "2", "--no-plot", "--lcm-url",
+                                url, "--out", (out_root() / "busy").string()},
                                60, log, log + ".err");
   testproc::signal_group(talker, SIGKILL);
   testproc::wait_for(talker, 5);
   EXPECT_EQ(rc, 2);
-  EXPECT_NE(testproc::read_file(log + ".err").find("is in use"), std::string::npos) << testproc::read_file(log + ".err");
+  EXPECT_NE(testproc::read_file(log + ".err").find("is in use"), std::string::npos)
+      << testproc::read_file(log + ".err");
 }
 
 TEST(RunSafety, TwoRunsSideBySideWithNoUrlEachJuggleOnTheirOwnBus) {
@@ -148,7 +153,8 @@ TEST(RunSafety, TwoRunsSideBySideWithNoUrlEachJuggleOnTheirOwnBus) {
   const fs::path oa = out_root() / "side_a", ob = out_root() / "side_b";
   fs::remove_all(oa);
   fs::remove_all(ob);
-  const std::vector<std::string> args = {"one_ball_max", "--seconds", "16", "--no-plot", "--min-catches", "10"};
+  const std::vector<std::string> args = {"one_ball_max", "--seconds",     "16",
+                                         "--no-plot",    "--min-catches", "10"};
   auto with_out = [&](const fs::path& o) {
     std::vector<std::string> v = {JUGGLER_RUN_BIN};
     v.insert(v.end(), args.begin(), args.end());
@@ -171,11 +177,14 @@ TEST(RunSafety, TwoRunsSideBySideWithNoUrlEachJuggleOnTheirOwnBus) {
 }
 
 namespace {
-bool sh(const std::vector<std::string>& argv) { return juggler::proc::run(argv, {"/dev/null"}, {"/dev/null"}) == 0; }
+bool sh(const std::vector<std::string>& argv) {
+  return juggler::proc::run(argv, {"/dev/null"}, {"/dev/null"}) == 0;
+}
 }  // namespace
 
-// The bus across a network link (configs/scenarios/two_hosts.yaml): simulator and controller here, the planner in
-// the network namespace juggler_cell_b joined by a veth pair, the run's group routed over the link, ttl=1.
+// The bus across a network link (configs/scenarios/two_hosts.yaml): simulator and controller here, the
+// planner in the network namespace juggler_cell_b joined by a veth pair, the run's group routed over the
+// link, ttl=1.
 TEST(RunSafety, TwoHostsOverAVethLinkJuggle) {
   if (geteuid() != 0 || !sh({"ip", "-V"})) GTEST_SKIP() << "needs root and iproute2 (network namespaces)";
   const std::string group = "239.255.77.77";
@@ -197,15 +206,15 @@ TEST(RunSafety, TwoHostsOverAVethLinkJuggle) {
   ASSERT_TRUE(sh(in_b({"ip", "addr", "add", "10.213.7.2/24", "dev", "jcell_b"})));
   ASSERT_TRUE(sh(in_b({"ip", "link", "set", "jcell_b", "up"})));
   ASSERT_TRUE(sh(in_b({"ip", "link", "set", "lo", "up"})));
-  ASSERT_TRUE(sh({"ip", "route", "add", group + "/32", "dev", "jcell_a"}));  // only this group crosses the link
+  ASSERT_TRUE(
+      sh({"ip", "route", "add", group + "/32", "dev", "jcell_a"}));  // only this group crosses the link
   ASSERT_TRUE(sh(in_b({"ip", "route", "add", "224.0.0.0/4", "dev", "jcell_b"})));
-  const std::string url = "udpm://" + group + ":" +
-                          std::to_string(24000 + getpid() % 1000) + "?ttl=1";
+  const std::string url = "udpm://" + group + ":" + std::to_string(24000 + getpid() % 1000) + "?ttl=1";
   const fs::path out = out_root() / "two_hosts";
   fs::remove_all(out);
   const std::string log = out.string() + ".log";
-  const int rc = testproc::run({JUGGLER_RUN_BIN, "two_hosts", "--seconds", "56", "--no-plot", "--min-catches", "50",
-                                "--lcm-url", url, "--out", out.string()},
+  const int rc = testproc::run({JUGGLER_RUN_BIN, "two_hosts", "--seconds", "56", "--no-plot", "--min-catches",
+                                "50", "--lcm-url", url, "--out", out.string()},
                                280, log, log + ".err");
   cleanup();
   nlohmann::json j;

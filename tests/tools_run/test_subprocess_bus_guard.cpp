@@ -1,7 +1,6 @@
-// Unit tests of the pieces that keep runs safe and apart: child processes from an argv (no shell), the free-port
-// check and the private URL, and the busy-bus refusal (memq-free: real udpm sockets on loopback).
+// Unit tests of the pieces that keep runs safe and apart: child processes from an argv (no shell), the
+// free-port check and the private URL, and the busy-bus refusal (memq-free: real udpm sockets on loopback).
 #include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 #include <unistd.h>
 
 #include <atomic>
@@ -9,11 +8,12 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <lcm/lcm-cpp.hpp>
 #include <regex>
 #include <thread>
 
-#include "tools/launch/bus_guard.hpp"
 #include "daemon/common/subprocess.hpp"
+#include "tools/launch/bus_guard.hpp"
 
 namespace fs = std::filesystem;
 using namespace juggler;
@@ -94,7 +94,8 @@ TEST(BusGuard, ExplicitThenEnvironmentThenPrivate) {
   unsetenv("LCM_DEFAULT_URL");
   EXPECT_EQ(launch::choose_lcm_url("udpm://239.255.76.67:23456?ttl=0"), "udpm://239.255.76.67:23456?ttl=0");
   EXPECT_STREQ(std::getenv("LCM_DEFAULT_URL"), "udpm://239.255.76.67:23456?ttl=0");
-  EXPECT_EQ(launch::choose_lcm_url(""), "udpm://239.255.76.67:23456?ttl=0");  // inherited from the environment
+  EXPECT_EQ(launch::choose_lcm_url(""),
+            "udpm://239.255.76.67:23456?ttl=0");  // inherited from the environment
   unsetenv("LCM_DEFAULT_URL");
   const std::string a = launch::choose_lcm_url("");
   EXPECT_NE(a.find("udpm://239.255.76.67:"), std::string::npos);
@@ -126,9 +127,11 @@ TEST(BusGuard, ABusWithTrafficIsRefusedAndNamed) {
 }
 
 TEST(BusGuard, LabChannelsAreTheSimulationsOwn) {
-  for (const char* c : {"SIM_STATUS", "SIM_EVENT", "SIM_CONTROL", "BALL_TRUTH", "IIWA_FRI_STATE", "LOCKSTEP_ACK"})
+  for (const char* c :
+       {"SIM_STATUS", "SIM_EVENT", "SIM_CONTROL", "BALL_TRUTH", "IIWA_FRI_STATE", "LOCKSTEP_ACK"})
     EXPECT_TRUE(juggler::launch::is_lab_channel(c)) << c;
-  for (const char* c : {"IIWA_STATUS", "IIWA_COMMAND", "IIWA_STATUS_TELEMETRY", "SCHUNK_WSG_STATUS", "SCHUNK_WSG_COMMAND",
-                        "PLAN", "CONTROLLER_STATUS", "PLANNER_STATUS", "BALL_STATE", "BALL_FEED_REQUEST", "CAMERA_LEFT"})
+  for (const char* c :
+       {"IIWA_STATUS", "IIWA_COMMAND", "IIWA_STATUS_TELEMETRY", "SCHUNK_WSG_STATUS", "SCHUNK_WSG_COMMAND",
+        "PLAN", "CONTROLLER_STATUS", "PLANNER_STATUS", "BALL_STATE", "BALL_FEED_REQUEST", "CAMERA_LEFT"})
     EXPECT_FALSE(juggler::launch::is_lab_channel(c)) << c;
 }

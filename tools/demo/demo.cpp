@@ -20,14 +20,14 @@
 #include <string>
 #include <vector>
 
-#include "daemon/common/subprocess.hpp"
 #include "daemon/common/robot_kdl.hpp"
+#include "daemon/common/subprocess.hpp"
 
 namespace {
 
 const char* event_name(int8_t t) {
-  static const char* names[] = {"LAUNCH", "CATCH", "RELEASE", "DROP", "BALL_CONTACT", "ARM_COLLISION",
-                                "FAULT", "BRAKES", "SESSION", "RESET"};
+  static const char* names[] = {"LAUNCH",        "CATCH", "RELEASE", "DROP",    "BALL_CONTACT",
+                                "ARM_COLLISION", "FAULT", "BRAKES",  "SESSION", "RESET"};
   return t >= 0 && t < 10 ? names[t] : "?";
 }
 
@@ -75,7 +75,8 @@ struct Demo {
     for (int k = 0; k < 3; ++k) c.position[k] = p(k);
     lcm->publish("SIM_CONTROL", &c);
     dropped_at = s.utime;
-    std::printf("t = %6.3f s  drop a ball from %.0f mm above the grasp point\n", s.utime * 1e-6, 1e3 * drop_height_m);
+    std::printf("t = %6.3f s  drop a ball from %.0f mm above the grasp point\n", s.utime * 1e-6,
+                1e3 * drop_height_m);
   }
   void close_gripper(int64_t utime) {
     juggler::schunk_wsg_command_t w{};
@@ -95,7 +96,9 @@ struct Demo {
                 e->detail.c_str());
   }
   void on_truth(const lcm::ReceiveBuffer*, const std::string&, const juggler::ball_truth_t* t) { truth = *t; }
-  void on_wsg(const lcm::ReceiveBuffer*, const std::string&, const juggler::schunk_wsg_status_t* w) { wsg = *w; }
+  void on_wsg(const lcm::ReceiveBuffer*, const std::string&, const juggler::schunk_wsg_status_t* w) {
+    wsg = *w;
+  }
 };
 
 std::string sibling(const std::string& name) {
@@ -135,8 +138,8 @@ int main(int argc, char** argv) {
   lcm.subscribe("SCHUNK_WSG_STATUS", &Demo::on_wsg, &demo);
 
   const std::string sim = sibling("juggler-sim");
-  std::vector<std::string> args = {sim, realtime ? "--realtime" : "--lockstep", "--robot", robot, "--duration",
-                                   std::to_string(seconds)};
+  std::vector<std::string> args = {
+      sim, realtime ? "--realtime" : "--lockstep", "--robot", robot, "--duration", std::to_string(seconds)};
   if (!url.empty()) args.insert(args.end(), {"--lcm-url", url});
   std::printf("juggler-demo: %s, %s, arm held in FRI torque mode with a zero overlay\n", desc.model.c_str(),
               realtime ? "real time" : "lockstep");
@@ -170,11 +173,12 @@ int main(int argc, char** argv) {
   std::printf("\nafter %.3f s of sim time:\n", demo.last_utime * 1e-6);
   std::printf("  ball 0: %s, %.1f mm from the grasp point (x %.1f, y %.1f, z %.1f mm)\n",
               held ? "HELD" : "NOT held", 1e3 * rel.norm(), 1e3 * rel.x(), 1e3 * rel.y(), 1e3 * rel.z());
-  std::printf("  gripper: opening %.1f mm, force %.1f N\n", demo.wsg.actual_position_mm, demo.wsg.actual_force);
+  std::printf("  gripper: opening %.1f mm, force %.1f N\n", demo.wsg.actual_position_mm,
+              demo.wsg.actual_force);
   std::printf("  arm: max tracking error %.2e rad over %.3f s of COMMANDING_ACTIVE\n", demo.max_error_rad,
               demo.active_at >= 0 ? (demo.last_utime - demo.active_at) * 1e-6 : 0.0);
   const bool ok = caught && held && !dropped && rel.norm() < 0.015 && demo.max_error_rad < 1e-3;
-  std::printf("juggler-demo: %s\n", ok ? "OK: the arm held its pose and the gripper holds the ball"
-                                       : "FAILED");
+  std::printf("juggler-demo: %s\n",
+              ok ? "OK: the arm held its pose and the gripper holds the ball" : "FAILED");
   return ok ? 0 : 1;
 }

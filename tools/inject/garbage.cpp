@@ -1,5 +1,6 @@
 #include "tools/inject/garbage.hpp"
 
+#include <cmath>
 #include <juggler/ball_state_t.hpp>
 #include <juggler/ball_truth_t.hpp>
 #include <juggler/controller_status_t.hpp>
@@ -16,8 +17,6 @@
 #include <juggler/sim_control_t.hpp>
 #include <juggler/sim_event_t.hpp>
 #include <juggler/sim_status_t.hpp>
-
-#include <cmath>
 #include <limits>
 
 namespace juggler::inject {
@@ -42,8 +41,9 @@ iiwa_status_t status_template() {
   iiwa_status_t m;
   m.utime = 1000000;
   m.num_joints = kJ;
-  for (auto* v : {&m.joint_position_measured, &m.joint_velocity_estimated, &m.joint_position_commanded,
-                  &m.joint_position_ipo, &m.joint_torque_measured, &m.joint_torque_commanded, &m.joint_torque_external})
+  for (auto* v :
+       {&m.joint_position_measured, &m.joint_velocity_estimated, &m.joint_position_commanded,
+        &m.joint_position_ipo, &m.joint_torque_measured, &m.joint_torque_commanded, &m.joint_torque_external})
     v->assign(kJ, 0.1);
   return m;
 }
@@ -132,7 +132,8 @@ image_array_t camera_template(const std::string& channel) {
   return m;
 }
 
-// Byte offset of an array count (or a string length) in the template's encoding; -1: none (use trailing bytes).
+// Byte offset of an array count (or a string length) in the template's encoding; -1: none (use trailing
+// bytes).
 int count_offset(const std::string& ch) {
   if (ch == "IIWA_STATUS" || ch == "IIWA_COMMAND" || ch == "BALL_TRUTH" || ch == "LOCKSTEP_ACK" ||
       ch == "PERCEPTION_STATUS" || ch == "PLANNER_STATUS")
@@ -150,21 +151,27 @@ int count_offset(const std::string& ch) {
 
 const char* to_string(Flaw f) {
   switch (f) {
-    case Flaw::kRandomBytes: return "random bytes";
-    case Flaw::kWrongFingerprint: return "wrong fingerprint";
-    case Flaw::kTruncated: return "truncated";
-    case Flaw::kNonFinite: return "non-finite value";
-    case Flaw::kOutOfRange: return "out-of-range value";
-    case Flaw::kWrongSizes: return "wrong sizes";
+    case Flaw::kRandomBytes:
+      return "random bytes";
+    case Flaw::kWrongFingerprint:
+      return "wrong fingerprint";
+    case Flaw::kTruncated:
+      return "truncated";
+    case Flaw::kNonFinite:
+      return "non-finite value";
+    case Flaw::kOutOfRange:
+      return "out-of-range value";
+    case Flaw::kWrongSizes:
+      return "wrong sizes";
   }
   return "?";
 }
 
 std::vector<std::string> project_channels() {
-  return {"IIWA_STATUS",   "IIWA_COMMAND", "SCHUNK_WSG_STATUS", "SCHUNK_WSG_COMMAND", "PLAN",
-          "BALL_STATE",    "BALL_TRUTH",   "SIM_CONTROL",       "LOCKSTEP_ACK",       "IIWA_FRI_STATE",
-          "SIM_EVENT",     "SIM_STATUS",   "CONTROLLER_STATUS", "PLANNER_STATUS",     "PERCEPTION_STATUS",
-          "CAMERA_front",  "CAMERA_left",  "CAMERA_right"};
+  return {"IIWA_STATUS",  "IIWA_COMMAND", "SCHUNK_WSG_STATUS", "SCHUNK_WSG_COMMAND", "PLAN",
+          "BALL_STATE",   "BALL_TRUTH",   "SIM_CONTROL",       "LOCKSTEP_ACK",       "IIWA_FRI_STATE",
+          "SIM_EVENT",    "SIM_STATUS",   "CONTROLLER_STATUS", "PLANNER_STATUS",     "PERCEPTION_STATUS",
+          "CAMERA_front", "CAMERA_left",  "CAMERA_right"};
 }
 
 Flaw GarbageMaker::any_flaw() { return static_cast<Flaw>(pick(kNumFlaws)); }
@@ -178,7 +185,8 @@ std::vector<std::uint8_t> GarbageMaker::random_bytes() {
 double GarbageMaker::bad_double(bool non_finite) {
   if (non_finite) {
     const double v[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
-                        -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::signaling_NaN()};
+                        -std::numeric_limits<double>::infinity(),
+                        std::numeric_limits<double>::signaling_NaN()};
     return v[pick(4)];
   }
   const double v[] = {1e3, -1e3, 1e9, -1e300, 1e300};
@@ -247,58 +255,83 @@ std::vector<std::uint8_t> GarbageMaker::bad_values(const std::string& ch, bool n
   const double bad = bad_double(nf);
   if (ch == "IIWA_STATUS") {
     auto m = status_template();
-    std::vector<double>* arrays[] = {&m.joint_position_measured, &m.joint_velocity_estimated,
-                                     &m.joint_position_commanded, &m.joint_position_ipo, &m.joint_torque_measured,
-                                     &m.joint_torque_commanded, &m.joint_torque_external};
-    if (nf) (*arrays[pick(7)])[pick(kJ)] = bad;
-    else if (pick(3) == 0) m.utime = -1 - pick(1000000);
-    else (*arrays[pick(2)])[pick(kJ)] = bad;  // measured position or velocity far beyond anything physical
+    std::vector<double>* arrays[] = {&m.joint_position_measured,  &m.joint_velocity_estimated,
+                                     &m.joint_position_commanded, &m.joint_position_ipo,
+                                     &m.joint_torque_measured,    &m.joint_torque_commanded,
+                                     &m.joint_torque_external};
+    if (nf)
+      (*arrays[pick(7)])[pick(kJ)] = bad;
+    else if (pick(3) == 0)
+      m.utime = -1 - pick(1000000);
+    else
+      (*arrays[pick(2)])[pick(kJ)] = bad;  // measured position or velocity far beyond anything physical
     return encode(m);
   }
   if (ch == "IIWA_COMMAND") {
     auto m = command_template();
-    if (!nf && pick(3) == 0) m.utime = pick(2) ? -1 - pick(1000000) : std::int64_t{1} << 60;
-    else (pick(2) || !nf ? m.joint_position : m.joint_torque)[pick(kJ)] = bad;
+    if (!nf && pick(3) == 0)
+      m.utime = pick(2) ? -1 - pick(1000000) : std::int64_t{1} << 60;
+    else
+      (pick(2) || !nf ? m.joint_position : m.joint_torque)[pick(kJ)] = bad;
     return encode(m);
   }
   if (ch == "SCHUNK_WSG_STATUS") {
     schunk_wsg_status_t m{1000000, 50.0, 0.0, 0.0};
-    if (nf) (pick(3) == 0 ? m.actual_position_mm : pick(2) ? m.actual_force : m.actual_speed_mm_per_s) = bad;
-    else m.utime = -1 - pick(1000000);
+    if (nf)
+      (pick(3) == 0 ? m.actual_position_mm : pick(2) ? m.actual_force : m.actual_speed_mm_per_s) = bad;
+    else
+      m.utime = -1 - pick(1000000);
     return encode(m);
   }
   if (ch == "SCHUNK_WSG_COMMAND") {
     schunk_wsg_command_t m{1000000, 50.0, 40.0};
-    if (pick(2)) m.target_position_mm = nf ? bad : (pick(2) ? 111 + pick(10000) : -1 - pick(1000));
-    else m.force = nf ? bad : (pick(2) ? 81 + pick(10000) : -1 - pick(1000));
+    if (pick(2))
+      m.target_position_mm = nf ? bad : (pick(2) ? 111 + pick(10000) : -1 - pick(1000));
+    else
+      m.force = nf ? bad : (pick(2) ? 81 + pick(10000) : -1 - pick(1000));
     return encode(m);
   }
   if (ch == "PLAN") {
     auto m = plan_template();
     auto& s = m.segments[0];
     if (nf) {
-      if (pick(2)) s.knots[pick(static_cast<int>(s.knots.size()))] = bad;
-      else s.control_points[pick(s.num_control_points)][pick(kJ)] = bad;
+      if (pick(2))
+        s.knots[pick(static_cast<int>(s.knots.size()))] = bad;
+      else
+        s.control_points[pick(s.num_control_points)][pick(kJ)] = bad;
     } else {
       switch (pick(4)) {
-        case 0: s.control_points[pick(s.num_control_points)][pick(kJ)] = bad; break;  // beyond the ranges
-        case 1: std::swap(s.knots[6], s.knots[7]); s.knots[6] = 2.0; break;            // knots decrease
-        case 2: s.degree = pick(2) ? 0 : 99; break;                                     // knots vs points
-        default: m.events[0].target_width_mm = 500 + pick(1000); break;                 // beyond the stroke
+        case 0:
+          s.control_points[pick(s.num_control_points)][pick(kJ)] = bad;
+          break;  // beyond the ranges
+        case 1:
+          std::swap(s.knots[6], s.knots[7]);
+          s.knots[6] = 2.0;
+          break;  // knots decrease
+        case 2:
+          s.degree = pick(2) ? 0 : 99;
+          break;  // knots vs points
+        default:
+          m.events[0].target_width_mm = 500 + pick(1000);
+          break;  // beyond the stroke
       }
     }
     return encode(m);
   }
   if (ch == "BALL_STATE") {
     auto m = ball_state_template();
-    if (nf || pick(2)) m.position[0][pick(3)] = bad;
-    else m.utime = -1 - pick(1000000);
+    if (nf || pick(2))
+      m.position[0][pick(3)] = bad;
+    else
+      m.utime = -1 - pick(1000000);
     return encode(m);
   }
   if (ch == "BALL_TRUTH") {
     auto m = ball_truth_template();
-    if (nf || pick(2)) m.velocity[0][pick(3)] = bad;
-    else m.phase[0] = static_cast<std::int8_t>(10 + pick(100));
+    if (nf || pick(2))
+      m.velocity[0][pick(3)] = bad;
+    else
+      m.phase[0] = static_cast<std::int8_t>(10 + pick(100));
     return encode(m);
   }
   if (ch == "SIM_CONTROL") {
@@ -311,10 +344,21 @@ std::vector<std::uint8_t> GarbageMaker::bad_values(const std::string& ch, bool n
       if (m.type == sim_control_t::TYPE_PERTURB) m.velocity[pick(3)] = bad;
     } else {
       switch (pick(4)) {
-        case 0: m.type = static_cast<std::int8_t>(pick(2) ? 6 + pick(100) : -1 - pick(100)); break;
-        case 1: m.type = sim_control_t::TYPE_PERTURB; m.velocity[pick(3)] = 1e3; break;
-        case 2: m.type = sim_control_t::TYPE_RESET; m.seed = -1 - pick(1000); break;
-        default: m.type = sim_control_t::TYPE_LAUNCH; m.ball_id = pick(2) ? -2 - pick(100) : 1000 + pick(100); break;
+        case 0:
+          m.type = static_cast<std::int8_t>(pick(2) ? 6 + pick(100) : -1 - pick(100));
+          break;
+        case 1:
+          m.type = sim_control_t::TYPE_PERTURB;
+          m.velocity[pick(3)] = 1e3;
+          break;
+        case 2:
+          m.type = sim_control_t::TYPE_RESET;
+          m.seed = -1 - pick(1000);
+          break;
+        default:
+          m.type = sim_control_t::TYPE_LAUNCH;
+          m.ball_id = pick(2) ? -2 - pick(100) : 1000 + pick(100);
+          break;
       }
     }
     return encode(m);
@@ -330,54 +374,74 @@ std::vector<std::uint8_t> GarbageMaker::bad_values(const std::string& ch, bool n
     auto m = camera_template(ch);
     auto& im = m.images[0];
     switch (pick(4)) {
-      case 0: im.width = -1 - pick(1000); break;
-      case 1: im.height = 100000 + pick(1000); break;
-      case 2: im.pixel_format = static_cast<std::int8_t>(20 + pick(100)); break;
-      default: im.row_stride = 1; break;
+      case 0:
+        im.width = -1 - pick(1000);
+        break;
+      case 1:
+        im.height = 100000 + pick(1000);
+        break;
+      case 2:
+        im.pixel_format = static_cast<std::int8_t>(20 + pick(100));
+        break;
+      default:
+        im.row_stride = 1;
+        break;
     }
     return encode(m);
   }
   if (ch == "IIWA_FRI_STATE") {
     fri_state_t m{};
     m.utime = 1000000;
-    if (nf) m.command_age_ms = bad;
-    else m.session_state = static_cast<std::int8_t>(10 + pick(100));
+    if (nf)
+      m.command_age_ms = bad;
+    else
+      m.session_state = static_cast<std::int8_t>(10 + pick(100));
     return encode(m);
   }
   if (ch == "SIM_EVENT") {
     sim_event_t m{};
     m.utime = 1000000;
     m.ball_id = m.other_id = -1;
-    if (nf) m.position[pick(3)] = bad;
-    else m.type = static_cast<std::int8_t>(20 + pick(100));
+    if (nf)
+      m.position[pick(3)] = bad;
+    else
+      m.type = static_cast<std::int8_t>(20 + pick(100));
     return encode(m);
   }
   if (ch == "SIM_STATUS") {
     sim_status_t m{};
     m.utime = 1000000;
-    if (nf) m.realtime_factor = bad;
-    else m.steps = -1 - pick(1000);
+    if (nf)
+      m.realtime_factor = bad;
+    else
+      m.steps = -1 - pick(1000);
     return encode(m);
   }
   if (ch == "CONTROLLER_STATUS") {
     controller_status_t m{};
     m.utime = 1000000;
-    if (nf) m.tracking_error_rad[pick(kJ)] = bad;
-    else m.lifecycle = static_cast<std::int8_t>(10 + pick(100));
+    if (nf)
+      m.tracking_error_rad[pick(kJ)] = bad;
+    else
+      m.lifecycle = static_cast<std::int8_t>(10 + pick(100));
     return encode(m);
   }
   if (ch == "PLANNER_STATUS") {
     planner_status_t m{};
     m.utime = 1000000;
-    if (nf) m.solve_ms_p50 = bad;
-    else m.utime = -1 - pick(1000);
+    if (nf)
+      m.solve_ms_p50 = bad;
+    else
+      m.utime = -1 - pick(1000);
     return encode(m);
   }
   if (ch == "PERCEPTION_STATUS") {
     perception_status_t m{};
     m.utime = 1000000;
-    if (nf) m.latency_ms_p50 = bad;
-    else m.num_tracks = -1 - pick(1000);
+    if (nf)
+      m.latency_ms_p50 = bad;
+    else
+      m.num_tracks = -1 - pick(1000);
     return encode(m);
   }
   return random_bytes();
@@ -391,11 +455,18 @@ std::vector<std::uint8_t> GarbageMaker::wrong_sizes(const std::string& ch) {
     for (int i = 0; i < extra; ++i) b.push_back(static_cast<std::uint8_t>(rng_()));
     return b;
   }
-  const std::int32_t counts[] = {-1, std::numeric_limits<std::int32_t>::min(), std::numeric_limits<std::int32_t>::max(),
-                                 6, 8, 1000000, 0, 3};
+  const std::int32_t counts[] = {-1,
+                                 std::numeric_limits<std::int32_t>::min(),
+                                 std::numeric_limits<std::int32_t>::max(),
+                                 6,
+                                 8,
+                                 1000000,
+                                 0,
+                                 3};
   if (static_cast<std::size_t>(at) + 4 > b.size()) return b;
   std::int32_t was = 0;
-  for (int i = 0; i < 4; ++i) was = static_cast<std::int32_t>((static_cast<std::uint32_t>(was) << 8) | b[at + i]);
+  for (int i = 0; i < 4; ++i)
+    was = static_cast<std::int32_t>((static_cast<std::uint32_t>(was) << 8) | b[at + i]);
   std::int32_t now = counts[pick(8)];
   if (now == was) now = was + 1 + pick(5);  // always a different count than the bytes hold
   put_be32(b, static_cast<std::size_t>(at), now);
@@ -404,12 +475,14 @@ std::vector<std::uint8_t> GarbageMaker::wrong_sizes(const std::string& ch) {
 
 std::vector<std::uint8_t> GarbageMaker::make(const std::string& channel, Flaw flaw) {
   switch (flaw) {
-    case Flaw::kRandomBytes: return random_bytes();
+    case Flaw::kRandomBytes:
+      return random_bytes();
     case Flaw::kWrongFingerprint: {
       auto b = valid(channel);
       // another project type's fingerprint (the receiver must not decode it as its own) or a random one
-      const std::int64_t others[] = {iiwa_status_t::getHash(), iiwa_command_t::getHash(), plan_t::getHash(),
-                                     sim_control_t::getHash(), lockstep_ack_t::getHash(), image_array_t::getHash()};
+      const std::int64_t others[] = {iiwa_status_t::getHash(),  iiwa_command_t::getHash(),
+                                     plan_t::getHash(),         sim_control_t::getHash(),
+                                     lockstep_ack_t::getHash(), image_array_t::getHash()};
       std::int64_t h = pick(3) ? others[pick(6)] : static_cast<std::int64_t>(rng_());
       std::int64_t own = 0;
       for (int i = 0; i < 8 && i < static_cast<int>(b.size()); ++i) own = (own << 8) | b[i];
@@ -423,9 +496,12 @@ std::vector<std::uint8_t> GarbageMaker::make(const std::string& channel, Flaw fl
       b.resize(b.empty() ? 0 : static_cast<std::size_t>(pick(static_cast<int>(b.size()))));
       return b;
     }
-    case Flaw::kNonFinite: return bad_values(channel, true);
-    case Flaw::kOutOfRange: return bad_values(channel, false);
-    case Flaw::kWrongSizes: return wrong_sizes(channel);
+    case Flaw::kNonFinite:
+      return bad_values(channel, true);
+    case Flaw::kOutOfRange:
+      return bad_values(channel, false);
+    case Flaw::kWrongSizes:
+      return wrong_sizes(channel);
   }
   return random_bytes();
 }

@@ -12,11 +12,12 @@ namespace juggler::inject {
 //! What is wrong with a message.
 enum class Flaw : int {
   kRandomBytes = 0,   //!< random length, random content
-  kWrongFingerprint,  //!< a valid message of the channel's type under another type's (or a random) fingerprint
+  kWrongFingerprint,  //!< a valid message of the channel's type under another type's (or a random)
+                      //!< fingerprint
   kTruncated,         //!< a valid message cut short
   kNonFinite,         //!< a valid type with NaN or Inf in a value its receiver reads
-  kOutOfRange,        //!< a valid type with a value out of range (negative utime, beyond the joint ranges, ...)
-  kWrongSizes,        //!< an array count (or string length) that does not match the bytes, or trailing bytes
+  kOutOfRange,  //!< a valid type with a value out of range (negative utime, beyond the joint ranges, ...)
+  kWrongSizes,  //!< an array count (or string length) that does not match the bytes, or trailing bytes
 };
 constexpr int kNumFlaws = 6;
 
@@ -37,7 +38,7 @@ class GarbageMaker {
 
  private:
   std::vector<std::uint8_t> random_bytes();
-  std::vector<std::uint8_t> valid(const std::string& channel);             // a plausible, well-formed message
+  std::vector<std::uint8_t> valid(const std::string& channel);  // a plausible, well-formed message
   std::vector<std::uint8_t> bad_values(const std::string& channel, bool non_finite);
   std::vector<std::uint8_t> wrong_sizes(const std::string& channel);
   double bad_double(bool non_finite);

@@ -1,11 +1,10 @@
 // juggler-inject: publishes malformed messages at a high rate on every project channel (fault injection;
 // docs/sim.md "Faults"). Every receiver must refuse them, count them and keep running.
 #include <CLI/CLI.hpp>
-#include <lcm/lcm-cpp.hpp>
-
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -28,8 +27,9 @@ std::vector<std::string> split(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"juggler-inject: malformed messages on every project channel (random bytes, wrong fingerprints, "
-               "truncated messages, NaN/Inf, out-of-range values, wrong array sizes)"};
+  CLI::App app{
+      "juggler-inject: malformed messages on every project channel (random bytes, wrong fingerprints, "
+      "truncated messages, NaN/Inf, out-of-range values, wrong array sizes)"};
   double seconds = 5, rate_hz = 2000;
   std::string channels, lcm_url, lab_url;
   std::uint64_t seed = 1;
@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
   app.add_option("--channels", channels, "comma-separated channels (default: every project channel)");
   app.add_option("--seed", seed, "random seed (same seed, same messages)");
   app.add_option("--lcm-url", lcm_url, "LCM URL of the robot bus (default: LCM's)");
-  app.add_option("--lab-lcm-url", lab_url, "LCM URL of the lab bus, where the simulation's own channels go (default: the robot bus)");
+  app.add_option("--lab-lcm-url", lab_url,
+                 "LCM URL of the lab bus, where the simulation's own channels go (default: the robot bus)");
   CLI11_PARSE(app, argc, argv);
 
   const auto list = channels.empty() ? juggler::inject::project_channels() : split(channels);
@@ -49,7 +50,8 @@ int main(int argc, char** argv) {
   lcm::LCM lcm(lcm_url);
   lcm::LCM lab(lab_url.empty() ? lcm_url : lab_url);
   if (!lcm.good() || !lab.good()) {
-    std::fprintf(stderr, "juggler-inject: LCM is not available at '%s' / '%s'\n", lcm_url.c_str(), lab_url.c_str());
+    std::fprintf(stderr, "juggler-inject: LCM is not available at '%s' / '%s'\n", lcm_url.c_str(),
+                 lab_url.c_str());
     return 2;
   }
   std::signal(SIGINT, on_signal);
@@ -61,16 +63,17 @@ int main(int argc, char** argv) {
   long sent = 0, failed = 0;
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
-  const auto end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  const auto end =
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
   const auto period = std::chrono::duration<double>(1.0 / rate_hz);
-  std::fprintf(stderr, "juggler-inject: %zu channels, %.0f msg/s for %.1f s, seed %llu\n", list.size(), rate_hz, seconds,
-               static_cast<unsigned long long>(seed));
+  std::fprintf(stderr, "juggler-inject: %zu channels, %.0f msg/s for %.1f s, seed %llu\n", list.size(),
+               rate_hz, seconds, static_cast<unsigned long long>(seed));
   while (!g_stop) {
     const auto now = Clock::now();
     if (now >= end) break;
     // Catch up in bursts when the scheduler was late, so the mean rate holds.
     const long due = static_cast<long>(std::chrono::duration<double>(now - start) / period) + 1;
-    for (; sent + failed < due && !g_stop; ) {
+    for (; sent + failed < due && !g_stop;) {
       const std::string& ch = list[pick() % list.size()];
       const auto flaw = maker.any_flaw();
       const auto bytes = maker.make(ch, flaw);
@@ -83,13 +86,15 @@ int main(int argc, char** argv) {
         ++failed;
       }
     }
-    std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(period * (sent + failed)));
+    std::this_thread::sleep_until(start +
+                                  std::chrono::duration_cast<Clock::duration>(period * (sent + failed)));
   }
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-  std::printf("juggler-inject: sent %ld malformed messages in %.2f s (%.0f msg/s), %ld publish failures\n", sent, wall,
-              wall > 0 ? sent / wall : 0.0, failed);
+  std::printf("juggler-inject: sent %ld malformed messages in %.2f s (%.0f msg/s), %ld publish failures\n",
+              sent, wall, wall > 0 ? sent / wall : 0.0, failed);
   for (int f = 0; f < juggler::inject::kNumFlaws; ++f)
-    std::printf("  %-20s %ld\n", juggler::inject::to_string(static_cast<juggler::inject::Flaw>(f)), per_flaw[f]);
+    std::printf("  %-20s %ld\n", juggler::inject::to_string(static_cast<juggler::inject::Flaw>(f)),
+                per_flaw[f]);
   for (const auto& [ch, n] : per_channel) std::printf("  %-20s %ld\n", ch.c_str(), n);
   return 0;
 }

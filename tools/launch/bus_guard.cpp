@@ -1,16 +1,16 @@
 #include "tools/launch/bus_guard.hpp"
-#include "daemon/common/lcm_url.hpp"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include <lcm/lcm-cpp.hpp>
-
 #include <chrono>
 #include <cstdlib>
+#include <lcm/lcm-cpp.hpp>
 #include <stdexcept>
+
+#include "daemon/common/lcm_url.hpp"
 
 namespace juggler::launch {
 
@@ -31,9 +31,11 @@ std::string private_lcm_url(unsigned salt) {
   const unsigned start = (salt * 2654435761u) % kCount;
   for (int i = 0; i < kCount; ++i) {
     const int port = kFirst + static_cast<int>((start + 7919u * static_cast<unsigned>(i)) % kCount);
-    if (udp_port_free(port) && udp_port_free(port + 1)) return lcm_url::on_port(port);  // the lab bus: port + 1
+    if (udp_port_free(port) && udp_port_free(port + 1))
+      return lcm_url::on_port(port);  // the lab bus: port + 1
   }
-  throw std::runtime_error("no two free UDP ports side by side in 20000-32000 for a private robot and lab bus");
+  throw std::runtime_error(
+      "no two free UDP ports side by side in 20000-32000 for a private robot and lab bus");
 }
 
 std::string choose_lcm_url(const std::string& explicit_url) {
@@ -67,7 +69,8 @@ std::string lab_url_from_environment(const std::string& robot_url) {
 }
 
 bool is_lab_channel(const std::string& channel) {
-  for (const char* c : {"SIM_STATUS", "SIM_EVENT", "SIM_CONTROL", "BALL_TRUTH", "IIWA_FRI_STATE", "LOCKSTEP_ACK"})
+  for (const char* c :
+       {"SIM_STATUS", "SIM_EVENT", "SIM_CONTROL", "BALL_TRUTH", "IIWA_FRI_STATE", "LOCKSTEP_ACK"})
     if (channel == c) return true;
   return false;
 }
@@ -83,7 +86,8 @@ std::map<std::string, long> bus_traffic(const std::string& url, double listen_s)
   lcm.subscribe(".*", &Counter::on, &counter);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(listen_s);
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
     if (left.count() <= 0) break;
     lcm.handleTimeout(static_cast<int>(left.count()));
   }
@@ -100,10 +104,11 @@ void require_quiet_bus(const std::string& url, double listen_s) {
     list += ch + " x" + std::to_string(n);
     total += n;
   }
-  throw std::runtime_error("the bus " + url + " is in use (" + std::to_string(total) + " messages in " +
-                           std::to_string(listen_s).substr(0, 4) + " s: " + list +
-                           "): another run, or the processes of one, is on it. Stop it, or leave --lcm-url out "
-                           "so that this run takes a private port");
+  throw std::runtime_error(
+      "the bus " + url + " is in use (" + std::to_string(total) + " messages in " +
+      std::to_string(listen_s).substr(0, 4) + " s: " + list +
+      "): another run, or the processes of one, is on it. Stop it, or leave --lcm-url out "
+      "so that this run takes a private port");
 }
 
 }  // namespace juggler::launch

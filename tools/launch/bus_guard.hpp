@@ -11,12 +11,13 @@ namespace juggler::launch {
 //! SO_REUSEADDR fails while any LCM process listens on it).
 bool udp_port_free(int port);
 
-//! `udpm://239.255.76.67:PORT?ttl=0` with PORT and PORT + 1 (the lab bus) free, PORT in [20000, 32000), chosen
-//! from `salt` (the pid, say) and checked with udp_port_free(). Throws std::runtime_error when none of the range is free.
+//! `udpm://239.255.76.67:PORT?ttl=0` with PORT and PORT + 1 (the lab bus) free, PORT in [20000, 32000),
+//! chosen from `salt` (the pid, say) and checked with udp_port_free(). Throws std::runtime_error when none of
+//! the range is free.
 std::string private_lcm_url(unsigned salt);
 
-//! The URL a run or launch uses: `explicit_url` when given, else $LCM_DEFAULT_URL when set, else a private one.
-//! Sets $LCM_DEFAULT_URL to it, so that everything the run starts inherits it.
+//! The URL a run or launch uses: `explicit_url` when given, else $LCM_DEFAULT_URL when set, else a private
+//! one. Sets $LCM_DEFAULT_URL to it, so that everything the run starts inherits it.
 std::string choose_lcm_url(const std::string& explicit_url);
 
 //! The environment variable that hands the lab bus's URL down, as $LCM_DEFAULT_URL hands the robot bus's.
@@ -29,9 +30,9 @@ std::string choose_lab_url(const std::string& explicit_url, const std::string& r
 //! $JUGGLER_LAB_LCM_URL when set, else the port beside `robot_url`.
 std::string lab_url_from_environment(const std::string& robot_url);
 
-//! The channels that exist only because the world is simulated (SIM_STATUS, SIM_EVENT, SIM_CONTROL, BALL_TRUTH,
-//! IIWA_FRI_STATE, LOCKSTEP_ACK): they ride on the lab bus, never the robot bus. The lab's knowledge, kept on the
-//! lab's side: no robot-side process names them.
+//! The channels that exist only because the world is simulated (SIM_STATUS, SIM_EVENT, SIM_CONTROL,
+//! BALL_TRUTH, IIWA_FRI_STATE, LOCKSTEP_ACK): they ride on the lab bus, never the robot bus. The lab's
+//! knowledge, kept on the lab's side: no robot-side process names them.
 bool is_lab_channel(const std::string& channel);
 
 //! Messages per channel heard on `url` within `listen_s` seconds (empty: a quiet bus).

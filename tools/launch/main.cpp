@@ -1,18 +1,19 @@
 // juggler-launch SCENARIO: start and supervise the processes of a scenario.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
-#include <unistd.h>
 
 #include "tools/launch/bus_guard.hpp"
 #include "tools/launch/scenario.hpp"
 #include "tools/launch/sim_clock.hpp"
 #include "tools/launch/supervisor.hpp"
 
-
 int main(int argc, char** argv) {
-  CLI::App app{"Start the simulator, controller, planner and perception of a scenario as supervised processes.\n"
-               "Output lines are prefixed with the process name; Ctrl-C stops them all."};
+  CLI::App app{
+      "Start the simulator, controller, planner and perception of a scenario as supervised processes.\n"
+      "Output lines are prefixed with the process name; Ctrl-C stops them all."};
   std::string scenario, lcm_url, lab_url;
   double max_wall_s = 0;
   bool dry_run = false;
@@ -47,7 +48,8 @@ int main(int argc, char** argv) {
     const auto out = sup.run(max_wall_s);
     for (const auto& f : out.faults) std::printf("launch: fault: %s\n", f.text.c_str());
     if (out.exit_code == 1)
-      std::fprintf(stderr, "launch: process '%s' failed: %s\n", out.failed_process.c_str(), out.reason.c_str());
+      std::fprintf(stderr, "launch: process '%s' failed: %s\n", out.failed_process.c_str(),
+                   out.reason.c_str());
     return out.exit_code;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "launch: %s\n", e.what());

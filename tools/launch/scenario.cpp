@@ -1,14 +1,14 @@
 #include "tools/launch/scenario.hpp"
 
-#include "tools/launch/supervisor.hpp"  // self_dir
-#include "tools/launch/bus_guard.hpp"
-#include "daemon/common/lcm_url.hpp"
-
 #include <signal.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
+
+#include "daemon/common/lcm_url.hpp"
+#include "tools/launch/bus_guard.hpp"
+#include "tools/launch/supervisor.hpp"  // self_dir
 
 namespace juggler::launch {
 namespace {
@@ -79,23 +79,30 @@ FaultSpec parse_fault(const ConfigNode& n, Scenario& s) {
     }
   }
   auto when = [&] {
-    if (n.has("at_s") == n.has("at_sim_s")) n.fail("expected one of at_s (wall time) or at_sim_s (simulated time)");
-    if (n.has("at_s")) f.at_s = n["at_s"].as_double();
-    else f.at_sim_s = n["at_sim_s"].as_double();
+    if (n.has("at_s") == n.has("at_sim_s"))
+      n.fail("expected one of at_s (wall time) or at_sim_s (simulated time)");
+    if (n.has("at_s"))
+      f.at_s = n["at_s"].as_double();
+    else
+      f.at_sim_s = n["at_sim_s"].as_double();
     if (f.at_s < 0 || (n.has("at_sim_s") && f.at_sim_s < 0)) n.fail("a fault time must be >= 0");
   };
   if (legacy || f.kind == "kill" || f.kind == "restart") {
     const bool restart_kind = f.kind == "restart";
-    if (legacy) n.check_keys({"kill", "at_s", "at_sim_s", "signal", "restart"});
-    else if (restart_kind) n.check_keys({"kind", "process", "at_s", "at_sim_s", "signal"});
-    else n.check_keys({"kind", "process", "at_s", "at_sim_s", "signal", "restart"});
+    if (legacy)
+      n.check_keys({"kill", "at_s", "at_sim_s", "signal", "restart"});
+    else if (restart_kind)
+      n.check_keys({"kind", "process", "at_s", "at_sim_s", "signal"});
+    else
+      n.check_keys({"kind", "process", "at_s", "at_sim_s", "signal", "restart"});
     f.action = FaultSpec::Action::kSignal;
     f.process = (legacy ? n["kill"] : n["process"]).as_string();
     f.signal = n.has("signal") ? signal_number(n["signal"]) : restart_kind ? SIGTERM : SIGKILL;
     f.restart = restart_kind || n.get("restart", true);
     when();
   } else if (f.kind == "pause") {
-    // a stalled process (swapped out, a debugger, a starved core): SIGSTOP, then SIGCONT `seconds` of wall time later
+    // a stalled process (swapped out, a debugger, a starved core): SIGSTOP, then SIGCONT `seconds` of wall
+    // time later
     n.check_keys({"kind", "process", "at_s", "at_sim_s", "seconds"});
     f.action = FaultSpec::Action::kPause;
     f.process = n["process"].as_string();
@@ -105,15 +112,25 @@ FaultSpec parse_fault(const ConfigNode& n, Scenario& s) {
   } else if (f.kind == "malformed") {
     n.check_keys({"kind", "at_s", "at_sim_s", "seconds", "rate", "seed", "channels"});
     f.action = FaultSpec::Action::kStart;
-    f.process = s.processes.empty() ? "inject" : "inject" + std::to_string(s.processes.size() + 1);  // inject2, ...
+    f.process =
+        s.processes.empty() ? "inject" : "inject" + std::to_string(s.processes.size() + 1);  // inject2, ...
     when();
     ProcessSpec p;
     p.name = f.process;
     p.deferred = true;
     const double seconds = n.get("seconds", 5.0), rate = n.get("rate", 2000.0);
     if (seconds <= 0 || rate <= 0) n.fail("seconds and rate must be > 0");
-    p.argv = {"juggler-inject", "--seconds", fmt(seconds), "--rate", fmt(rate), "--seed",
-              std::to_string(n.get("seed", 1)), "--lcm-url", s.lcm_url, "--lab-lcm-url", s.lab_url};
+    p.argv = {"juggler-inject",
+              "--seconds",
+              fmt(seconds),
+              "--rate",
+              fmt(rate),
+              "--seed",
+              std::to_string(n.get("seed", 1)),
+              "--lcm-url",
+              s.lcm_url,
+              "--lab-lcm-url",
+              s.lab_url};
     if (n.has("channels")) {
       p.argv.push_back("--channels");
       p.argv.push_back(n["channels"].as_string());
@@ -124,7 +141,8 @@ FaultSpec parse_fault(const ConfigNode& n, Scenario& s) {
     f.process = "sim";
     if (f.kind == "ball_noise") {
       n.check_keys({"kind", "scale"});
-      // juggler-sim has no ground-truth noise: ball-state noise is the cameras' depth noise, through perception.
+      // juggler-sim has no ground-truth noise: ball-state noise is the cameras' depth noise, through
+      // perception.
       if (s.ball_source != "perception")
         n.fail("ball_noise needs ball_source: perception (the simulator's ground truth has no noise option)");
       s.noise = n["scale"].as_double();
@@ -150,14 +168,19 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
   s.lcm_url = default_lcm_url();
   s.lab_url = lab_url_from_environment(s.lcm_url);
   ConfigNode root(load_with_includes(s.file, 0), s.file, "");
-  root.check_keys({"name", "description", "robot", "profile", "mode", "ball_source", "balls", "height_m",
-                   "duration_s", "seed", "noise", "processes", "faults", "targets", "planner", "sim", "perception",
-                   "memory", "max_drops", "cell", "wsg_loop_ms"});
-  // The name names the run's folder (runs/NAME-TIME): a plain word, never a path or something a shell would read.
+  root.check_keys({"name",      "description", "robot",      "profile", "mode",       "ball_source",
+                   "balls",     "height_m",    "duration_s", "seed",    "noise",      "processes",
+                   "faults",    "targets",     "planner",    "sim",     "perception", "memory",
+                   "max_drops", "cell",        "wsg_loop_ms"});
+  // The name names the run's folder (runs/NAME-TIME): a plain word, never a path or something a shell would
+  // read.
   s.name = root.get("name", std::filesystem::path(s.file).stem().string());
-  if (s.name.empty() || s.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") !=
-                            std::string::npos || s.name[0] == '.')
-    root["name"].fail("'" + s.name + "' may hold only letters, digits, '_', '-' and '.' (and not start with '.')");
+  if (s.name.empty() ||
+      s.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") !=
+          std::string::npos ||
+      s.name[0] == '.')
+    root["name"].fail("'" + s.name +
+                      "' may hold only letters, digits, '_', '-' and '.' (and not start with '.')");
   s.robot = root.get("robot", s.robot);
   s.profile = root.get("profile", s.profile);
   s.mode = root.get("mode", s.mode);
@@ -176,7 +199,8 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
     root["cell"].fail("expected sim, torque_only or torque, found '" + s.cell + "'");
   // The driver cells run drake-schunk-driver (emulated) with this loop period; the sim cell the ideal WSG.
   const double wsg_loop_ms = root.get("wsg_loop_ms", 50.0);
-  if (s.cell == "sim" && root.has("wsg_loop_ms")) root["wsg_loop_ms"].fail("the sim cell has the ideal WSG, no driver loop");
+  if (s.cell == "sim" && root.has("wsg_loop_ms"))
+    root["wsg_loop_ms"].fail("the sim cell has the ideal WSG, no driver loop");
   if (!(wsg_loop_ms >= 1 && wsg_loop_ms <= 1000)) root["wsg_loop_ms"].fail("expected 1..1000 ms");
   if (root.has("memory")) {
     const auto m = root["memory"];
@@ -199,16 +223,27 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
 
   auto subst = [&](std::string a) {
     const std::pair<const char*, std::string> vars[] = {
-        {"${robot}", s.robot},           {"${profile}", s.profile},         {"${mode}", s.mode},
-        {"${balls}", std::to_string(s.balls)}, {"${height_m}", fmt(s.height_m)}, {"${duration_s}", fmt(s.duration_s)},
-        {"${seed}", std::to_string(s.seed)},   {"${ball_source}", s.ball_source}, {"${noise}", fmt(s.noise)},
-        {"${out}", out_dir.empty() ? std::string(".") : out_dir}, {"${config_dir}", config_dir()},
-        {"${lcm_url}", s.lcm_url},       {"${lab_url}", s.lab_url},         {"${bin_dir}", self_dir()},
+        {"${robot}", s.robot},
+        {"${profile}", s.profile},
+        {"${mode}", s.mode},
+        {"${balls}", std::to_string(s.balls)},
+        {"${height_m}", fmt(s.height_m)},
+        {"${duration_s}", fmt(s.duration_s)},
+        {"${seed}", std::to_string(s.seed)},
+        {"${ball_source}", s.ball_source},
+        {"${noise}", fmt(s.noise)},
+        {"${out}", out_dir.empty() ? std::string(".") : out_dir},
+        {"${config_dir}", config_dir()},
+        {"${lcm_url}", s.lcm_url},
+        {"${lab_url}", s.lab_url},
+        {"${bin_dir}", self_dir()},
         {"${driver}", s.cell == "sim" ? "ideal" : "drake_iiwa_driver"},
         {"${app}", s.cell == "sim" ? "torque_only" : s.cell},
-        {"${wsg_driver}", s.cell == "sim" ? "ideal" : "drake_schunk_driver"}, {"${wsg_loop_ms}", fmt(wsg_loop_ms)},
+        {"${wsg_driver}", s.cell == "sim" ? "ideal" : "drake_schunk_driver"},
+        {"${wsg_loop_ms}", fmt(wsg_loop_ms)},
         {"${gripper_loop_ms}", s.cell == "sim" ? "0" : fmt(wsg_loop_ms)},
-        {"${controller_config}", s.cell == "sim" ? config_dir() + "/controller.yaml" : config_dir() + "/cells/" + s.cell + ".yaml"}};
+        {"${controller_config}",
+         s.cell == "sim" ? config_dir() + "/controller.yaml" : config_dir() + "/cells/" + s.cell + ".yaml"}};
     for (const auto& [k, v] : vars)
       for (std::size_t p; (p = a.find(k)) != std::string::npos;) a.replace(p, std::string(k).size(), v);
     return a;
@@ -224,9 +259,12 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
       const auto when = p["when"];
       for (const auto& kv : when.yaml()) {
         const auto k = kv.first.as<std::string>(), v = kv.second.as<std::string>();
-        if (k == "ball_source") ok = ok && s.ball_source == v;
-        else if (k == "mode") ok = ok && s.mode == v;
-        else when.fail("unknown condition '" + k + "' (ball_source, mode)");
+        if (k == "ball_source")
+          ok = ok && s.ball_source == v;
+        else if (k == "mode")
+          ok = ok && s.mode == v;
+        else
+          when.fail("unknown condition '" + k + "' (ball_source, mode)");
       }
       if (!ok) continue;
     }

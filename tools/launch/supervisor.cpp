@@ -33,8 +33,9 @@ int64_t epoch_us() {
 
 std::string describe_status(int status) {
   if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" +
-                                  strsignal(WTERMSIG(status)) + ")";
+  if (WIFSIGNALED(status))
+    return std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" +
+           strsignal(WTERMSIG(status)) + ")";
   return "stopped";
 }
 
@@ -72,7 +73,8 @@ void Supervisor::start(Child& c) {
   if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
   std::vector<std::string> args = c.spec.argv;
   if (args.empty()) throw std::invalid_argument("process '" + c.spec.name + "' has an empty command");
-  if (args[0].find('/') == std::string::npos && !bin_dir_.empty() && access((bin_dir_ + "/" + args[0]).c_str(), X_OK) == 0)
+  if (args[0].find('/') == std::string::npos && !bin_dir_.empty() &&
+      access((bin_dir_ + "/" + args[0]).c_str(), X_OK) == 0)
     args[0] = bin_dir_ + "/" + args[0];
   const pid_t parent = getpid();
   const pid_t pid = fork();
@@ -226,7 +228,8 @@ Outcome Supervisor::run(double max_wall_s, double memory_period_s) {
   };
   for (auto& c : children_) {
     if (c.spec.deferred) continue;
-    if (c.spec.start_delay_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(c.spec.start_delay_s));
+    if (c.spec.start_delay_s > 0)
+      std::this_thread::sleep_for(std::chrono::duration<double>(c.spec.start_delay_s));
     start(c);
   }
   double next_sample = memory_period_s;  // the first sample after start-up
@@ -250,7 +253,8 @@ Outcome Supervisor::run(double max_wall_s, double memory_period_s) {
           char buf[96];
           std::snprintf(buf, sizeof buf, ", continued (SIGCONT) at t=%.2f s wall", t);
           out_.faults[i].text += buf;
-          std::fprintf(stdout, "[launch] fault %s: %s continued\n", faults_[i].kind.c_str(), c.spec.name.c_str());
+          std::fprintf(stdout, "[launch] fault %s: %s continued\n", faults_[i].kind.c_str(),
+                       c.spec.name.c_str());
         }
     }
     for (std::size_t i = 0; i < faults_.size(); ++i) {
@@ -321,7 +325,8 @@ Outcome Supervisor::run(double max_wall_s, double memory_period_s) {
         stop_all();
         return finish();
       }
-      const bool again = c.spec.restart == Restart::kAlways || (c.spec.restart == Restart::kOnFailure && !clean);
+      const bool again =
+          c.spec.restart == Restart::kAlways || (c.spec.restart == Restart::kOnFailure && !clean);
       if (again && c.restarts < c.spec.max_restarts) {
         ++c.restarts;
         out_.exits.back().restarted = true;

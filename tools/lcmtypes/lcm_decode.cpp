@@ -20,7 +20,9 @@ class Reader {
 
   std::string str(const std::string& path) {
     const auto len = static_cast<int32_t>(be(4, path));
-    if (len <= 0) throw DecodeError(path + ": string length " + std::to_string(len) + " at byte " + std::to_string(pos_ - 4));
+    if (len <= 0)
+      throw DecodeError(path + ": string length " + std::to_string(len) + " at byte " +
+                        std::to_string(pos_ - 4));
     need(static_cast<size_t>(len), path);
     std::string s(reinterpret_cast<const char*>(d_ + pos_), static_cast<size_t>(len) - 1);
     pos_ += static_cast<size_t>(len);
@@ -32,8 +34,8 @@ class Reader {
  private:
   void need(size_t bytes, const std::string& path) const {
     if (pos_ + bytes > n_)
-      throw DecodeError(path + ": needs " + std::to_string(bytes) + " bytes at offset " + std::to_string(pos_) +
-                        " but the message has " + std::to_string(n_));
+      throw DecodeError(path + ": needs " + std::to_string(bytes) + " bytes at offset " +
+                        std::to_string(pos_) + " but the message has " + std::to_string(n_));
   }
   const uint8_t* d_;
   size_t n_;
@@ -42,12 +44,18 @@ class Reader {
 
 Json read_primitive(Reader& r, Primitive p, const std::string& path) {
   switch (p) {
-    case Primitive::kInt8: return static_cast<int8_t>(r.be(1, path));
-    case Primitive::kByte: return static_cast<uint8_t>(r.be(1, path));
-    case Primitive::kBoolean: return r.be(1, path) != 0;
-    case Primitive::kInt16: return static_cast<int16_t>(r.be(2, path));
-    case Primitive::kInt32: return static_cast<int32_t>(r.be(4, path));
-    case Primitive::kInt64: return static_cast<int64_t>(r.be(8, path));
+    case Primitive::kInt8:
+      return static_cast<int8_t>(r.be(1, path));
+    case Primitive::kByte:
+      return static_cast<uint8_t>(r.be(1, path));
+    case Primitive::kBoolean:
+      return r.be(1, path) != 0;
+    case Primitive::kInt16:
+      return static_cast<int16_t>(r.be(2, path));
+    case Primitive::kInt32:
+      return static_cast<int32_t>(r.be(4, path));
+    case Primitive::kInt64:
+      return static_cast<int64_t>(r.be(8, path));
     case Primitive::kFloat: {
       const auto bits = static_cast<uint32_t>(r.be(4, path));
       float f;
@@ -60,8 +68,10 @@ Json read_primitive(Reader& r, Primitive p, const std::string& path) {
       std::memcpy(&d, &bits, 8);
       return d;
     }
-    case Primitive::kString: return r.str(path);
-    case Primitive::kStruct: break;
+    case Primitive::kString:
+      return r.str(path);
+    case Primitive::kStruct:
+      break;
   }
   throw DecodeError(path + ": not a primitive");
 }
@@ -133,14 +143,17 @@ int64_t read_fingerprint(const void* data, size_t size) {
   return static_cast<int64_t>(r.be(8, "fingerprint"));
 }
 
-DecodedMessage decode_message(const TypeRegistry& reg, const void* data, size_t size, const DecodeOptions& opt) {
+DecodedMessage decode_message(const TypeRegistry& reg, const void* data, size_t size,
+                              const DecodeOptions& opt) {
   DecodedMessage msg;
   msg.fingerprint = read_fingerprint(data, size);
   msg.type = reg.by_fingerprint(msg.fingerprint);
   if (!msg.type) return msg;
-  const size_t used = decode_struct(reg, *msg.type, static_cast<const uint8_t*>(data) + 8, size - 8, msg.value, opt);
+  const size_t used =
+      decode_struct(reg, *msg.type, static_cast<const uint8_t*>(data) + 8, size - 8, msg.value, opt);
   if (used != size - 8)
-    throw DecodeError(msg.type->full_name() + ": " + std::to_string(size - 8 - used) + " bytes left over after decoding");
+    throw DecodeError(msg.type->full_name() + ": " + std::to_string(size - 8 - used) +
+                      " bytes left over after decoding");
   return msg;
 }
 

@@ -1,11 +1,10 @@
 // Generic decoding of LCM-encoded bytes to JSON, driven by a TypeRegistry (no generated code needed).
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -31,7 +30,7 @@ struct DecodeOptions {
 struct DecodedMessage {
   const StructDef* type = nullptr;  //!< nullptr when the fingerprint is unknown
   int64_t fingerprint = 0;
-  Json value;             //!< the fields (null when the type is unknown)
+  Json value;  //!< the fields (null when the type is unknown)
 };
 
 //! Decodes a message body without its 8-byte fingerprint; returns bytes consumed. Throws DecodeError.
@@ -40,7 +39,8 @@ size_t decode_struct(const TypeRegistry& reg, const StructDef& def, const uint8_
 
 //! Decodes a full message: looks up the fingerprint, decodes, and requires every byte to be consumed.
 //! Unknown fingerprint gives type == nullptr; truncated or malformed bytes throw DecodeError.
-DecodedMessage decode_message(const TypeRegistry& reg, const void* data, size_t size, const DecodeOptions& opt = {});
+DecodedMessage decode_message(const TypeRegistry& reg, const void* data, size_t size,
+                              const DecodeOptions& opt = {});
 
 //! Reads the big-endian fingerprint at the start of a message; throws DecodeError when shorter than 8 bytes.
 int64_t read_fingerprint(const void* data, size_t size);

@@ -2,11 +2,11 @@
 // corrupt length (0x7fffffff, say) is damage to skip, not a huge allocation or a read past the end.
 #include "tools/lcmtypes/log_reader.hpp"
 
-#include "msgs/wire.hpp"
-
 #include <sys/stat.h>
 
 #include <cstring>
+
+#include "msgs/wire.hpp"
 
 namespace juggler::lcmtypes {
 
@@ -95,17 +95,18 @@ const lcm::LogEvent* LogFileReader::next() {
     good_end_ = sync;
   }
   if (events_ == 0)
-    throw LogUnreadable("damaged log " + path_ + ": it holds no readable LCM event (" + std::to_string(file_size_) +
-                   " bytes; not an lcm-logger file?)");
+    throw LogUnreadable("damaged log " + path_ + ": it holds no readable LCM event (" +
+                        std::to_string(file_size_) + " bytes; not an lcm-logger file?)");
   return nullptr;
 }
 
 std::string LogFileReader::damage_description() const {
   std::string out;
   if (truncated()) {
-    out = "log " + path_ + " breaks at byte " + std::to_string(good_end_) + " of " + std::to_string(file_size_) +
-          " (" + std::to_string(file_size_ - good_end_) + " unreadable bytes at the end) after " +
-          std::to_string(events_) + " complete events, last at timestamp " + std::to_string(last_utime_) + " us";
+    out = "log " + path_ + " breaks at byte " + std::to_string(good_end_) + " of " +
+          std::to_string(file_size_) + " (" + std::to_string(file_size_ - good_end_) +
+          " unreadable bytes at the end) after " + std::to_string(events_) +
+          " complete events, last at timestamp " + std::to_string(last_utime_) + " us";
   }
   for (const auto& g : gaps_) {
     if (!out.empty()) out += "; ";
@@ -125,7 +126,8 @@ LogReader::LogReader(const std::string& path) {
   files_.emplace_back(path);
   struct stat st {};
   const std::string lab = lab_log_path(path);
-  if (stat(lab.c_str(), &st) == 0 && st.st_size > 0) files_.emplace_back(lab);  // a quiet lab bus logs nothing
+  if (stat(lab.c_str(), &st) == 0 && st.st_size > 0)
+    files_.emplace_back(lab);  // a quiet lab bus logs nothing
 }
 
 void LogReader::rewind() {

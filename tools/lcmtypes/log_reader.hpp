@@ -2,10 +2,9 @@
 // keeps track of where a damaged log breaks. liblcm's own reader trusts the length fields; this one does not.
 #pragma once
 
-#include <lcm/lcm-cpp.hpp>
-
 #include <cstdint>
 #include <cstdio>
+#include <lcm/lcm-cpp.hpp>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -43,9 +42,9 @@ class LogFileReader {
   void rewind();
 
   const std::string& path() const { return path_; }
-  int64_t file_size() const { return file_size_; }    //!< [bytes]
-  int64_t events_read() const { return events_; }     //!< complete events returned so far
-  int64_t good_end() const { return good_end_; }      //!< [bytes] offset just after the last complete event
+  int64_t file_size() const { return file_size_; }  //!< [bytes]
+  int64_t events_read() const { return events_; }   //!< complete events returned so far
+  int64_t good_end() const { return good_end_; }    //!< [bytes] offset just after the last complete event
   const std::vector<LogGap>& gaps() const { return gaps_; }
   //! True once the end was reached with bytes after the last complete event (a truncated or damaged tail).
   bool truncated() const { return at_end_ && good_end_ < file_size_; }
@@ -88,7 +87,8 @@ class LogReader {
   //! Opens the log (and its lab log if present); throws LogError as LogFileReader does.
   explicit LogReader(const std::string& path);
 
-  //! Next event of either log, the earlier timestamp first; nullptr at the end of both. Valid until the next call.
+  //! Next event of either log, the earlier timestamp first; nullptr at the end of both. Valid until the next
+  //! call.
   const lcm::LogEvent* next();
   //! The bus of the event next() returned last.
   Bus bus() const { return last_ == 1 ? Bus::kLab : Bus::kRobot; }
@@ -98,9 +98,9 @@ class LogReader {
   bool has_lab_log() const { return files_.size() > 1; }
 
   const std::string& path() const { return files_.front().path(); }
-  int64_t file_size() const;     //!< [bytes] both logs
-  int64_t events_read() const;   //!< complete events returned so far
-  int64_t good_end() const;      //!< [bytes] read up to the last complete event, both logs
+  int64_t file_size() const;    //!< [bytes] both logs
+  int64_t events_read() const;  //!< complete events returned so far
+  int64_t good_end() const;     //!< [bytes] read up to the last complete event, both logs
   bool truncated() const;
   bool at_end() const;
   bool damaged() const;
@@ -109,7 +109,7 @@ class LogReader {
  private:
   std::vector<LogFileReader> files_;
   std::vector<const lcm::LogEvent*> heads_;  //!< each log's next event, nullptr at its end
-  int last_ = -1;                            //!< the log whose head was returned last (advanced on the next call)
+  int last_ = -1;  //!< the log whose head was returned last (advanced on the next call)
   bool started_ = false;
 };
 

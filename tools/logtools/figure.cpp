@@ -1,13 +1,12 @@
 // Figure / Axes drawing with OpenCV primitives (antialiased lines, Hershey text).
 #include "tools/logtools/figure.hpp"
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 namespace juggler::plot {
@@ -92,7 +91,9 @@ void Axes::draw(cv::Mat& img, const cv::Rect& area) const {
                       std::max(10, area.height - top - bottom));
   cv::Vec2d xr, yr;
   data_range(xr, yr);
-  auto px = [&](double x) { return plot.x + static_cast<int>(std::lround((x - xr[0]) / (xr[1] - xr[0]) * plot.width)); };
+  auto px = [&](double x) {
+    return plot.x + static_cast<int>(std::lround((x - xr[0]) / (xr[1] - xr[0]) * plot.width));
+  };
   auto py = [&](double y) {
     return plot.y + plot.height - static_cast<int>(std::lround((y - yr[0]) / (yr[1] - yr[0]) * plot.height));
   };
@@ -105,7 +106,8 @@ void Axes::draw(cv::Mat& img, const cv::Rect& area) const {
     const std::string l = tick_label(t, xstep);
     int base = 0;
     const auto sz = cv::getTextSize(l, kFont, 0.38, 1, &base);
-    cv::putText(img, l, {px(t) - sz.width / 2, plot.y + plot.height + 14}, kFont, 0.38, color::kBlack, 1, cv::LINE_AA);
+    cv::putText(img, l, {px(t) - sz.width / 2, plot.y + plot.height + 14}, kFont, 0.38, color::kBlack, 1,
+                cv::LINE_AA);
   }
   for (double t : yt) {
     cv::line(img, {plot.x, py(t)}, {plot.x + plot.width, py(t)}, cv::Scalar(225, 225, 225), 1);
@@ -122,14 +124,15 @@ void Axes::draw(cv::Mat& img, const cv::Rect& area) const {
       if (b.counts[i] <= 0) continue;
       const double w = b.edges[i + 1] - b.edges[i];
       const int x0 = px(b.edges[i] + b.gap * w), x1 = px(b.edges[i + 1] - b.gap * w);
-      cv::rectangle(canvas, cv::Point(x0, py(b.counts[i])) - off, cv::Point(std::max(x0 + 1, x1 - 1), py(0)) - off,
-                    b.color, cv::FILLED);
+      cv::rectangle(canvas, cv::Point(x0, py(b.counts[i])) - off,
+                    cv::Point(std::max(x0 + 1, x1 - 1), py(0)) - off, b.color, cv::FILLED);
     }
   for (const auto& s : series_) {
     const size_t n = std::min(s.x.size(), s.y.size());
     if (s.dots) {
       for (size_t i = 0; i < n; ++i)
-        if (std::isfinite(s.y[i])) cv::circle(canvas, cv::Point(px(s.x[i]), py(s.y[i])) - off, 3, s.color, cv::FILLED, cv::LINE_AA);
+        if (std::isfinite(s.y[i]))
+          cv::circle(canvas, cv::Point(px(s.x[i]), py(s.y[i])) - off, 3, s.color, cv::FILLED, cv::LINE_AA);
       continue;
     }
     // Min/max decimation per pixel column keeps long series readable and fast.
@@ -160,18 +163,23 @@ void Axes::draw(cv::Mat& img, const cv::Rect& area) const {
   }
   for (const auto& h : hlines_) {
     if (h.dashed)
-      dashed_line(canvas, cv::Point(0, py(h.value) - off.y), cv::Point(plot.width, py(h.value) - off.y), h.color);
+      dashed_line(canvas, cv::Point(0, py(h.value) - off.y), cv::Point(plot.width, py(h.value) - off.y),
+                  h.color);
     else
-      cv::line(canvas, cv::Point(0, py(h.value) - off.y), cv::Point(plot.width, py(h.value) - off.y), h.color, 1);
+      cv::line(canvas, cv::Point(0, py(h.value) - off.y), cv::Point(plot.width, py(h.value) - off.y), h.color,
+               1);
   }
   for (const auto& v : vlines_) {
     if (v.dashed)
-      dashed_line(canvas, cv::Point(px(v.value) - off.x, 0), cv::Point(px(v.value) - off.x, plot.height), v.color);
+      dashed_line(canvas, cv::Point(px(v.value) - off.x, 0), cv::Point(px(v.value) - off.x, plot.height),
+                  v.color);
     else
-      cv::line(canvas, cv::Point(px(v.value) - off.x, 0), cv::Point(px(v.value) - off.x, plot.height), v.color, 1);
+      cv::line(canvas, cv::Point(px(v.value) - off.x, 0), cv::Point(px(v.value) - off.x, plot.height),
+               v.color, 1);
   }
   cv::rectangle(img, plot, color::kBlack, 1);
-  if (!title.empty()) cv::putText(img, title, {plot.x, area.y + 16}, kFont, 0.45, color::kBlack, 1, cv::LINE_AA);
+  if (!title.empty())
+    cv::putText(img, title, {plot.x, area.y + 16}, kFont, 0.45, color::kBlack, 1, cv::LINE_AA);
   if (!xlabel.empty()) {
     int base = 0;
     const auto sz = cv::getTextSize(xlabel, kFont, 0.4, 1, &base);
@@ -198,7 +206,8 @@ void Axes::draw(cv::Mat& img, const cv::Rect& area) const {
   for (const auto& h : hlines_)
     if (!h.label.empty()) entries.emplace_back(h.label, h.color);
   for (const auto& v : vlines_)
-    if (!v.label.empty() && std::none_of(entries.begin(), entries.end(), [&](const auto& e) { return e.first == v.label; }))
+    if (!v.label.empty() &&
+        std::none_of(entries.begin(), entries.end(), [&](const auto& e) { return e.first == v.label; }))
       entries.emplace_back(v.label, v.color);
   int w = 0;
   for (const auto& e : entries) {
@@ -208,7 +217,8 @@ void Axes::draw(cv::Mat& img, const cv::Rect& area) const {
   int y = plot.y + 6;
   const int x = plot.x + plot.width - w - 30;
   if (!entries.empty())
-    cv::rectangle(img, {x - 4, y - 2}, {plot.x + plot.width - 3, y + 14 * static_cast<int>(entries.size()) + 2},
+    cv::rectangle(img, {x - 4, y - 2},
+                  {plot.x + plot.width - 3, y + 14 * static_cast<int>(entries.size()) + 2},
                   cv::Scalar(255, 255, 255), cv::FILLED);
   for (const auto& e : entries) {
     cv::line(img, {x, y + 6}, {x + 18, y + 6}, e.second, 2, cv::LINE_AA);
@@ -218,7 +228,11 @@ void Axes::draw(cv::Mat& img, const cv::Rect& area) const {
 }
 
 Figure::Figure(int rows, int cols, int width_px, int height_px, std::string title)
-    : rows_(rows), cols_(cols), width_(width_px), height_(height_px), title_(std::move(title)),
+    : rows_(rows),
+      cols_(cols),
+      width_(width_px),
+      height_(height_px),
+      title_(std::move(title)),
       axes_(static_cast<size_t>(rows * cols)) {
   if (rows < 1 || cols < 1 || width_px < 100 || height_px < 100)
     throw std::invalid_argument("figure needs at least 1x1 panels and 100x100 pixels");
@@ -230,7 +244,8 @@ cv::Mat Figure::render() const {
   if (!title_.empty()) cv::putText(img, title_, {10, 21}, kFont, 0.6, color::kBlack, 1, cv::LINE_AA);
   const int cw = width_ / cols_, ch = (height_ - top) / rows_;
   for (int r = 0; r < rows_; ++r)
-    for (int c = 0; c < cols_; ++c) axes_[static_cast<size_t>(r * cols_ + c)].draw(img, cv::Rect(c * cw, top + r * ch, cw, ch));
+    for (int c = 0; c < cols_; ++c)
+      axes_[static_cast<size_t>(r * cols_ + c)].draw(img, cv::Rect(c * cw, top + r * ch, cw, ch));
   return img;
 }
 

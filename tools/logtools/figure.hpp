@@ -3,7 +3,6 @@
 #pragma once
 
 #include <opencv2/core.hpp>
-
 #include <string>
 #include <vector>
 
@@ -49,9 +48,15 @@ class Axes {
   void hline(RefLine l) { hlines_.push_back(std::move(l)); }
   void bars(Bars b) { bars_.push_back(std::move(b)); }
   //! Fixes the x range instead of fitting the data.
-  void set_xlim(double lo, double hi) { xlim_ = {lo, hi}; fixed_x_ = true; }
+  void set_xlim(double lo, double hi) {
+    xlim_ = {lo, hi};
+    fixed_x_ = true;
+  }
   //! Fixes the y range instead of fitting the data.
-  void set_ylim(double lo, double hi) { ylim_ = {lo, hi}; fixed_y_ = true; }
+  void set_ylim(double lo, double hi) {
+    ylim_ = {lo, hi};
+    fixed_y_ = true;
+  }
   //! True when nothing was added.
   bool empty() const { return series_.empty() && bars_.empty(); }
   //! Draws into `area` of `img`.

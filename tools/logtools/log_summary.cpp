@@ -6,10 +6,10 @@
 #include <cstdio>
 #include <sstream>
 
+#include "daemon/common/stats.hpp"
 #include "tools/lcmtypes/lcm_decode.hpp"
 #include "tools/lcmtypes/log_reader.hpp"
 #include "tools/logtools/metadata.hpp"
-#include "daemon/common/stats.hpp"
 
 namespace juggler::tools {
 namespace {
@@ -28,7 +28,9 @@ std::string hex(int64_t v) {
   return buf;
 }
 
-double num(const Json& j, const char* key) { return j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0; }
+double num(const Json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0;
+}
 int64_t inum(const Json& j, const char* key) {
   return j.contains(key) && j[key].is_number() ? j[key].get<int64_t>() : 0;
 }
@@ -51,7 +53,9 @@ struct StatusTracker {
 }  // namespace
 
 double ChannelSummary::rate_hz() const {
-  return count < 2 || last_us <= first_us ? 0.0 : 1e6 * static_cast<double>(count - 1) / static_cast<double>(last_us - first_us);
+  return count < 2 || last_us <= first_us
+             ? 0.0
+             : 1e6 * static_cast<double>(count - 1) / static_cast<double>(last_us - first_us);
 }
 
 IntervalStats interval_stats(std::vector<double> v) {
@@ -70,8 +74,8 @@ IntervalStats interval_stats(std::vector<double> v) {
   return s;
 }
 
-std::string constant_name(const lcmtypes::TypeRegistry& reg, const std::string& type, const std::string& prefix,
-                          int64_t value) {
+std::string constant_name(const lcmtypes::TypeRegistry& reg, const std::string& type,
+                          const std::string& prefix, int64_t value) {
   if (const auto* def = reg.find(type)) {
     for (const auto& c : def->constants) {
       if (c.name.rfind(prefix, 0) != 0) continue;
@@ -117,9 +121,12 @@ LogSummary summarize_log(const std::string& path, const lcmtypes::TypeRegistry& 
     const std::string& type = ch.type;
     // The status channels are read where the README's channel table puts them (type and channel).
     static const std::map<std::string, std::string> kStatusChannels = {
-        {"IIWA_STATUS", "juggler.iiwa_status_t"},        {"SIM_EVENT", "juggler.sim_event_t"},
-        {"CONTROLLER_STATUS", "juggler.controller_status_t"}, {"SIM_STATUS", "juggler.sim_status_t"},
-        {"IIWA_FRI_STATE", "juggler.fri_state_t"},        {"PLANNER_STATUS", "juggler.planner_status_t"},
+        {"IIWA_STATUS", "juggler.iiwa_status_t"},
+        {"SIM_EVENT", "juggler.sim_event_t"},
+        {"CONTROLLER_STATUS", "juggler.controller_status_t"},
+        {"SIM_STATUS", "juggler.sim_status_t"},
+        {"IIWA_FRI_STATE", "juggler.fri_state_t"},
+        {"PLANNER_STATUS", "juggler.planner_status_t"},
         {"PERCEPTION_STATUS", "juggler.perception_status_t"}};
     const auto known = kStatusChannels.find(ev->channel);
     const bool wanted = known != kStatusChannels.end() && known->second == type;
@@ -130,7 +137,8 @@ LogSummary summarize_log(const std::string& path, const lcmtypes::TypeRegistry& 
     try {
       m = lcmtypes::decode_message(reg, data, static_cast<size_t>(ev->datalen), small).value;
     } catch (const lcmtypes::DecodeError& e) {
-      if (ch.decode_errors++ == 0) s.errors.push_back("channel " + ev->channel + ": cannot decode as " + type + ": " + e.what());
+      if (ch.decode_errors++ == 0)
+        s.errors.push_back("channel " + ev->channel + ": cannot decode as " + type + ": " + e.what());
       continue;
     }
     if (is_status) {
@@ -147,7 +155,8 @@ LogSummary summarize_log(const std::string& path, const lcmtypes::TypeRegistry& 
       const int64_t u = inum(m, "utime");
       if (event_utime0 < 0) event_utime0 = u;
       if (s.event_list.size() < 200)
-        s.event_list.push_back({{"utime", u}, {"type", name}, {"ball_id", inum(m, "ball_id")}, {"detail", str(m, "detail")}});
+        s.event_list.push_back(
+            {{"utime", u}, {"type", name}, {"ball_id", inum(m, "ball_id")}, {"detail", str(m, "detail")}});
       if (name == "FAULT" || name == "ARM_COLLISION")
         s.errors.push_back("sim event " + name + " at utime " + std::to_string(u) + ": " + str(m, "detail"));
     } else if (type == "juggler.controller_status_t") {
@@ -181,33 +190,37 @@ LogSummary summarize_log(const std::string& path, const lcmtypes::TypeRegistry& 
   s.damage = reader.damage_description();
 
   for (const auto& [name, ch] : s.channels)
-    if (ch.type == "?" && name != "LCM_SELF_TEST") s.errors.push_back("channel " + name + ": " + std::to_string(ch.count) + " messages of unknown type " + hex(ch.fingerprint) +
-                         " (not in the type definitions; changed since recording?)");
+    if (ch.type == "?" && name != "LCM_SELF_TEST")
+      s.errors.push_back("channel " + name + ": " + std::to_string(ch.count) + " messages of unknown type " +
+                         hex(ch.fingerprint) + " (not in the type definitions; changed since recording?)");
   if (st.controller_msgs > 0) {
     auto median = [](std::vector<double> v) {
       std::sort(v.begin(), v.end());
       return v.empty() ? 0.0 : v[v.size() / 2];
     };
     const Json& c = st.last_controller;
-    s.controller = {{"reports", st.controller_msgs},
-                    {"period_us_p50", median(st.period_p50)},
-                    {"period_us_p99", st.period_p99},
-                    {"period_us_max", st.period_max},
-                    {"compute_us_p50", median(st.compute_p50)},
-                    {"compute_us_p99", st.compute_p99},
-                    {"compute_us_max", st.compute_max},
-                    {"cycles", inum(c, "cycles")},
-                    {"missed_cycles", inum(c, "missed_cycles")},
-                    {"plans_accepted", inum(c, "plans_accepted")},
-                    {"plans_rejected", inum(c, "plans_rejected")},
-                    {"messages_rejected", inum(c, "messages_rejected")},
-                    {"faults", inum(c, "faults")},
-                    {"lifecycle", constant_name(reg, "juggler.controller_status_t", "LIFECYCLE_", inum(c, "lifecycle"))}};
-    if (inum(c, "faults") > 0) s.errors.push_back("controller: " + std::to_string(inum(c, "faults")) + " faults; last: " + str(c, "last_fault"));
+    s.controller = {
+        {"reports", st.controller_msgs},
+        {"period_us_p50", median(st.period_p50)},
+        {"period_us_p99", st.period_p99},
+        {"period_us_max", st.period_max},
+        {"compute_us_p50", median(st.compute_p50)},
+        {"compute_us_p99", st.compute_p99},
+        {"compute_us_max", st.compute_max},
+        {"cycles", inum(c, "cycles")},
+        {"missed_cycles", inum(c, "missed_cycles")},
+        {"plans_accepted", inum(c, "plans_accepted")},
+        {"plans_rejected", inum(c, "plans_rejected")},
+        {"messages_rejected", inum(c, "messages_rejected")},
+        {"faults", inum(c, "faults")},
+        {"lifecycle", constant_name(reg, "juggler.controller_status_t", "LIFECYCLE_", inum(c, "lifecycle"))}};
+    if (inum(c, "faults") > 0)
+      s.errors.push_back("controller: " + std::to_string(inum(c, "faults")) +
+                         " faults; last: " + str(c, "last_fault"));
     if (inum(c, "plans_rejected") > 0 || inum(c, "messages_rejected") > 0)
       s.errors.push_back("controller: rejected " + std::to_string(inum(c, "plans_rejected")) + " plans and " +
-                         std::to_string(inum(c, "messages_rejected")) + " messages; last plan: " + str(c, "last_rejection") +
-                         "; last message: " + str(c, "last_message_rejection"));
+                         std::to_string(inum(c, "messages_rejected")) + " messages; last plan: " +
+                         str(c, "last_rejection") + "; last message: " + str(c, "last_message_rejection"));
   }
   if (!st.last_sim_status.is_null()) {
     const Json& ss = st.last_sim_status;
@@ -218,15 +231,22 @@ LogSummary summarize_log(const std::string& path, const lcmtypes::TypeRegistry& 
         if (!ss["rejected_count"][i].is_number()) continue;
         const int64_t n = ss["rejected_count"][i].get<int64_t>();
         total += n;
-        if (n > 0) per += (per.empty() ? "" : ", ") + ss["rejected_channel"][i].get<std::string>() + " " + std::to_string(n);
+        if (n > 0)
+          per += (per.empty() ? "" : ", ") + ss["rejected_channel"][i].get<std::string>() + " " +
+                 std::to_string(n);
       }
-    if (total > 0) s.errors.push_back("sim rejected " + std::to_string(total) + " messages (" + per + "); last: " + str(ss, "last_rejection"));
-    if (inum(ss, "overruns") > 0) s.errors.push_back("sim: " + std::to_string(inum(ss, "overruns")) + " real-time overruns");
+    if (total > 0)
+      s.errors.push_back("sim rejected " + std::to_string(total) + " messages (" + per +
+                         "); last: " + str(ss, "last_rejection"));
+    if (inum(ss, "overruns") > 0)
+      s.errors.push_back("sim: " + std::to_string(inum(ss, "overruns")) + " real-time overruns");
   }
   if (!st.last_planner.is_null() && inum(st.last_planner, "failures") > 0)
-    s.errors.push_back("planner: " + std::to_string(inum(st.last_planner, "failures")) + " failed solves; last: " + str(st.last_planner, "last_message"));
+    s.errors.push_back("planner: " + std::to_string(inum(st.last_planner, "failures")) +
+                       " failed solves; last: " + str(st.last_planner, "last_message"));
   if (!st.last_perception.is_null() && inum(st.last_perception, "frames_rejected") > 0)
-    s.errors.push_back("perception: " + std::to_string(inum(st.last_perception, "frames_rejected")) + " frames rejected; last: " + str(st.last_perception, "last_message"));
+    s.errors.push_back("perception: " + std::to_string(inum(st.last_perception, "frames_rejected")) +
+                       " frames rejected; last: " + str(st.last_perception, "last_message"));
   if (s.damaged) s.errors.push_back(s.damage);
   return s;
 }
@@ -234,11 +254,12 @@ LogSummary summarize_log(const std::string& path, const lcmtypes::TypeRegistry& 
 nlohmann::json to_json(const LogSummary& s) {
   nlohmann::json chans = nlohmann::json::object();
   for (const auto& [name, c] : s.channels)
-    chans[name] = {{"type", c.type}, {"fingerprint", hex(c.fingerprint)}, {"count", c.count}, {"bytes", c.bytes},
+    chans[name] = {{"type", c.type},         {"fingerprint", hex(c.fingerprint)},
+                   {"count", c.count},       {"bytes", c.bytes},
                    {"rate_hz", c.rate_hz()}, {"decode_errors", c.decode_errors}};
   auto iv = [](const IntervalStats& i) {
-    return nlohmann::json{{"n", i.n}, {"mean_ms", i.mean_ms}, {"p50_ms", i.p50_ms}, {"p99_ms", i.p99_ms},
-                          {"max_ms", i.max_ms}, {"late", i.late}};
+    return nlohmann::json{{"n", i.n},           {"mean_ms", i.mean_ms}, {"p50_ms", i.p50_ms},
+                          {"p99_ms", i.p99_ms}, {"max_ms", i.max_ms},   {"late", i.late}};
   };
   auto count = [&](const char* k) { return s.sim_events.count(k) ? s.sim_events.at(k) : 0; };
   return {{"log", s.path},
@@ -257,13 +278,14 @@ nlohmann::json to_json(const LogSummary& s) {
           {"iiwa_status_period_utime", iv(s.status_utime)},
           {"iiwa_status_period_wall", iv(s.status_wall)},
           {"errors", s.errors},
-          {"metadata", s.metadata.is_null() ? nlohmann::json()
-                                            : nlohmann::json{{"start_time_utc", s.metadata.value("start_time_utc", "")},
-                                                             {"git", s.metadata.value("git", nlohmann::json())},
-                                                             {"scenario", s.metadata.contains("scenario") &&
-                                                                                  s.metadata["scenario"].is_object()
-                                                                              ? s.metadata["scenario"].value("path", "")
-                                                                              : ""}}}};
+          {"metadata", s.metadata.is_null()
+                           ? nlohmann::json()
+                           : nlohmann::json{{"start_time_utc", s.metadata.value("start_time_utc", "")},
+                                            {"git", s.metadata.value("git", nlohmann::json())},
+                                            {"scenario", s.metadata.contains("scenario") &&
+                                                                 s.metadata["scenario"].is_object()
+                                                             ? s.metadata["scenario"].value("path", "")
+                                                             : ""}}}};
 }
 
 std::string to_text(const LogSummary& s) {
@@ -288,15 +310,16 @@ std::string to_text(const LogSummary& s) {
     o << buf;
   }
   auto count = [&](const char* k) { return s.sim_events.count(k) ? s.sim_events.at(k) : 0; };
-  o << "\nsimulator events: " << count("CATCH") << " catches, " << count("RELEASE") << " releases, " << count("DROP")
-    << " drops";
+  o << "\nsimulator events: " << count("CATCH") << " catches, " << count("RELEASE") << " releases, "
+    << count("DROP") << " drops";
   for (const auto& [k, n] : s.sim_events)
     if (k != "CATCH" && k != "RELEASE" && k != "DROP") o << ", " << n << " " << k;
   o << "\n";
   auto iv = [&](const char* what, const IntervalStats& i) {
     if (i.n == 0) return;
-    std::snprintf(buf, sizeof buf, "  %-22s n %lld  mean %.3f  p50 %.3f  p99 %.3f  max %.3f ms  late %lld\n", what,
-                  static_cast<long long>(i.n), i.mean_ms, i.p50_ms, i.p99_ms, i.max_ms, static_cast<long long>(i.late));
+    std::snprintf(buf, sizeof buf, "  %-22s n %lld  mean %.3f  p50 %.3f  p99 %.3f  max %.3f ms  late %lld\n",
+                  what, static_cast<long long>(i.n), i.mean_ms, i.p50_ms, i.p99_ms, i.max_ms,
+                  static_cast<long long>(i.late));
     o << buf;
   };
   if (s.status_utime.n > 0) {
@@ -309,10 +332,12 @@ std::string to_text(const LogSummary& s) {
     std::snprintf(buf, sizeof buf,
                   "\ncontroller (%lld reports, %s)\n  period  p50 %.1f  p99 %.1f  max %.1f us\n"
                   "  compute p50 %.1f  p99 %.1f  max %.1f us\n  cycles %lld  missed %lld  faults %lld\n",
-                  static_cast<long long>(c["reports"].get<int64_t>()), c["lifecycle"].get<std::string>().c_str(),
-                  c["period_us_p50"].get<double>(), c["period_us_p99"].get<double>(), c["period_us_max"].get<double>(),
-                  c["compute_us_p50"].get<double>(), c["compute_us_p99"].get<double>(), c["compute_us_max"].get<double>(),
-                  static_cast<long long>(c["cycles"].get<int64_t>()), static_cast<long long>(c["missed_cycles"].get<int64_t>()),
+                  static_cast<long long>(c["reports"].get<int64_t>()),
+                  c["lifecycle"].get<std::string>().c_str(), c["period_us_p50"].get<double>(),
+                  c["period_us_p99"].get<double>(), c["period_us_max"].get<double>(),
+                  c["compute_us_p50"].get<double>(), c["compute_us_p99"].get<double>(),
+                  c["compute_us_max"].get<double>(), static_cast<long long>(c["cycles"].get<int64_t>()),
+                  static_cast<long long>(c["missed_cycles"].get<int64_t>()),
                   static_cast<long long>(c["faults"].get<int64_t>()));
     o << buf;
   }

@@ -1,7 +1,6 @@
-// Metadata of a recording: git revision (the git command, started from an argv), time, host, scenario and config texts.
+// Metadata of a recording: git revision (the git command, started from an argv), time, host, scenario and
+// config texts.
 #include "tools/logtools/metadata.hpp"
-
-#include "msgs/embedded_msgs.hpp"
 
 #include <unistd.h>
 
@@ -15,6 +14,7 @@
 #include <vector>
 
 #include "daemon/common/subprocess.hpp"
+#include "msgs/embedded_msgs.hpp"
 
 namespace juggler::tools {
 namespace {
@@ -37,10 +37,12 @@ nlohmann::json git_revision(const std::string& source_dir) {
   const std::string rev = run({"git", "-C", source_dir, "rev-parse", "HEAD"}, ok);
   if (!ok || rev.empty()) return {{"revision", "unknown"}};
   bool ok2 = false;
-  const std::string status = run({"git", "-C", source_dir, "status", "--porcelain", "--untracked-files=no"}, ok2);
+  const std::string status =
+      run({"git", "-C", source_dir, "status", "--porcelain", "--untracked-files=no"}, ok2);
   bool ok3 = false;
   const std::string describe = run({"git", "-C", source_dir, "describe", "--always", "--dirty"}, ok3);
-  return {{"revision", rev}, {"dirty", ok2 && !status.empty()}, {"describe", ok3 ? describe : rev.substr(0, 7)}};
+  return {
+      {"revision", rev}, {"dirty", ok2 && !status.empty()}, {"describe", ok3 ? describe : rev.substr(0, 7)}};
 }
 
 std::string utc_now_iso() {
@@ -65,8 +67,8 @@ nlohmann::json file_entry(const std::string& path) {
   return {{"path", std::filesystem::absolute(path).string()}, {"text", ss.str()}};
 }
 
-nlohmann::json start_metadata(const std::string& log_path, const std::string& lcm_url, const std::string& scenario,
-                              const std::vector<std::string>& configs) {
+nlohmann::json start_metadata(const std::string& log_path, const std::string& lcm_url,
+                              const std::string& scenario, const std::vector<std::string>& configs) {
   char host[256] = {0};
   gethostname(host, sizeof host - 1);
   nlohmann::json cfg = nlohmann::json::array();
@@ -77,8 +79,9 @@ nlohmann::json start_metadata(const std::string& log_path, const std::string& lc
           {"host", host},
           {"source_dir", JUGGLER_SOURCE_DIR},
           {"git", git_revision(JUGGLER_SOURCE_DIR)},
-          {"lcm_url", lcm_url.empty() ? (std::getenv("LCM_DEFAULT_URL") ? std::getenv("LCM_DEFAULT_URL") : "default")
-                                      : lcm_url},
+          {"lcm_url", lcm_url.empty()
+                          ? (std::getenv("LCM_DEFAULT_URL") ? std::getenv("LCM_DEFAULT_URL") : "default")
+                          : lcm_url},
           {"scenario", scenario.empty() ? nlohmann::json() : file_entry(scenario)},
           {"configs", cfg},
           {"msgs", msgs_texts("")}};
@@ -104,21 +107,27 @@ nlohmann::json msgs_texts(const std::string& msgs_dir) {
   const std::string dir = msgs_dir;
   if (!fs::is_directory(dir)) return out;
   for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".lcm") out[e.path().filename().string()] = file_entry(e.path().string())["text"];
+    if (e.path().extension() == ".lcm")
+      out[e.path().filename().string()] = file_entry(e.path().string())["text"];
   return out;
 }
 
-lcmtypes::TypeRegistry registry_for_log(const std::string& log_path, const std::string& msgs_dir, std::string* source) {
+lcmtypes::TypeRegistry registry_for_log(const std::string& log_path, const std::string& msgs_dir,
+                                        std::string* source) {
   const nlohmann::json meta = read_metadata(log_path);
-  if (msgs_dir.empty() && meta.is_object() && meta.contains("msgs") && meta["msgs"].is_object() && !meta["msgs"].empty()) {
+  if (msgs_dir.empty() && meta.is_object() && meta.contains("msgs") && meta["msgs"].is_object() &&
+      !meta["msgs"].empty()) {
     lcmtypes::TypeRegistry reg;
     for (const auto& [file, text] : meta["msgs"].items())
-      for (const auto& def : lcmtypes::parse_lcm(text.get<std::string>(), metadata_path(log_path) + ":" + file)) reg.add(def);
+      for (const auto& def :
+           lcmtypes::parse_lcm(text.get<std::string>(), metadata_path(log_path) + ":" + file))
+        reg.add(def);
     reg.validate();
     if (source) *source = metadata_path(log_path);
     return reg;
   }
-  if (source) *source = msgs_dir.empty() ? std::string("the message types built into this program") : msgs_dir;
+  if (source)
+    *source = msgs_dir.empty() ? std::string("the message types built into this program") : msgs_dir;
   return lcmtypes::load_project_types(msgs_dir);
 }
 

@@ -2,7 +2,6 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
-
 #include <string>
 #include <vector>
 
@@ -23,8 +22,8 @@ std::string utc_now_iso();
 nlohmann::json file_entry(const std::string& path);
 
 //! Metadata at the start of a recording: log, start time, host, git revision, lcm URL, scenario, configs.
-nlohmann::json start_metadata(const std::string& log_path, const std::string& lcm_url, const std::string& scenario,
-                              const std::vector<std::string>& configs);
+nlohmann::json start_metadata(const std::string& log_path, const std::string& lcm_url,
+                              const std::string& scenario, const std::vector<std::string>& configs);
 
 //! Reads LOG.json if present; null json when absent or unreadable.
 nlohmann::json read_metadata(const std::string& log_path);
@@ -35,6 +34,7 @@ nlohmann::json msgs_texts(const std::string& msgs_dir);
 
 //! Types for reading a log: the definitions recorded in LOG.json when present, else `msgs_dir` (default:
 //! the source tree's msgs/). `source` tells which was used.
-lcmtypes::TypeRegistry registry_for_log(const std::string& log_path, const std::string& msgs_dir, std::string* source = nullptr);
+lcmtypes::TypeRegistry registry_for_log(const std::string& log_path, const std::string& msgs_dir,
+                                        std::string* source = nullptr);
 
 }  // namespace juggler::tools

@@ -2,16 +2,15 @@
 // differences (like the seed's figure 7), torques against the profile's limits, ball heights with catches,
 // releases and drops marked, and the IIWA_STATUS loop period histograms.
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 
-#include "tools/logtools/figure.hpp"
-#include "tools/lcmtypes/log_reader.hpp"
-#include "tools/logtools/metadata.hpp"
 #include "daemon/common/robot_description.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
+#include "tools/logtools/figure.hpp"
+#include "tools/logtools/metadata.hpp"
 #include "tools/logtools/run_data.hpp"
 
 namespace fs = std::filesystem;
@@ -34,7 +33,8 @@ std::vector<double> diff(const std::vector<double>& a, const std::vector<double>
   return d;
 }
 
-Bars histogram(const std::vector<double>& v, double lo, double hi, int bins, cv::Scalar c, std::string label) {
+Bars histogram(const std::vector<double>& v, double lo, double hi, int bins, cv::Scalar c,
+               std::string label) {
   Bars b;
   b.color = c;
   b.label = std::move(label);
@@ -57,8 +57,10 @@ std::vector<double> deltas_ms(const std::vector<double>& t_s) {
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "juggler-plot: PNG figures of a logged run into DIR: joints.png (desired vs actual position and velocity,\n"
-      "and differences, per joint), torques.png (against the profile's limits), balls.png (heights with catch,\n"
+      "juggler-plot: PNG figures of a logged run into DIR: joints.png (desired vs actual position and "
+      "velocity,\n"
+      "and differences, per joint), torques.png (against the profile's limits), balls.png (heights with "
+      "catch,\n"
       "release, drop), loop_period.png (IIWA_STATUS period histograms)."};
   std::string log_path, out_dir = ".", robot = "iiwa7", profile = "manufacturer", msgs_dir;
   app.add_option("LOG", log_path, "lcm-logger file")->required();
@@ -83,7 +85,8 @@ int main(int argc, char** argv) {
     std::vector<std::string> written;
 
     if (!run.t_s.empty()) {
-      Figure joints(7, 4, 1800, 2000, "Desired vs actual per joint (IIWA_STATUS): " + fs::path(log_path).filename().string());
+      Figure joints(7, 4, 1800, 2000,
+                    "Desired vs actual per joint (IIWA_STATUS): " + fs::path(log_path).filename().string());
       for (int j = 0; j < 7; ++j) {
         const std::string jn = "joint " + std::to_string(j + 1);
         const auto qd_des = juggler::tools::derivative(run.t_s, run.q_cmd[j]);
@@ -111,12 +114,14 @@ int main(int argc, char** argv) {
       joints.save((fs::path(out_dir) / "joints.png").string());
       written.push_back("joints.png");
 
-      Figure torques(4, 2, 1600, 1400, "Joint torques against the " + description.profile.name + " limits (" +
-                                           description.model + ")");
+      Figure torques(
+          4, 2, 1600, 1400,
+          "Joint torques against the " + description.profile.name + " limits (" + description.model + ")");
       for (int j = 0; j < 7; ++j) {
         Axes& a = torques.at(j / 2, j % 2);
         const double lim = description.profile.torque_nm[j];
-        a.title = "joint " + std::to_string(j + 1) + " torque (limit " + std::to_string(static_cast<int>(lim)) + " Nm)";
+        a.title = "joint " + std::to_string(j + 1) + " torque (limit " +
+                  std::to_string(static_cast<int>(lim)) + " Nm)";
         a.ylabel = "Nm";
         a.xlabel = j >= 5 ? "robot time [s]" : "";
         a.add({run.t_s, run.tau_cmd[j], color::kOrange, "commanded", 1, false});
@@ -149,16 +154,21 @@ int main(int argc, char** argv) {
       auto hi_of = [](std::vector<double> v) {
         if (v.empty()) return 2.0;
         std::sort(v.begin(), v.end());
-        return std::max(1e-3, 1.2 * v[std::min(v.size() - 1, static_cast<size_t>(0.999 * static_cast<double>(v.size())))]);
+        return std::max(
+            1e-3,
+            1.2 * v[std::min(v.size() - 1, static_cast<size_t>(0.999 * static_cast<double>(v.size())))]);
       };
-      auto max_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); };
+      auto max_of = [](const std::vector<double>& v) {
+        return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+      };
       Axes& h1 = period.at(0, 0);
       h1.title = "robot clock: utime deltas (max " + std::to_string(max_of(du)).substr(0, 6) + " ms)";
       h1.xlabel = "period [ms]";
       h1.ylabel = "count";
       h1.bars(histogram(du, 0, hi_of(du), 59, color::kBlue, "utime"));
       Axes& h2 = period.at(0, 1);
-      h2.title = "wall clock: arrival deltas at the logger (max " + std::to_string(max_of(dw)).substr(0, 6) + " ms)";
+      h2.title =
+          "wall clock: arrival deltas at the logger (max " + std::to_string(max_of(dw)).substr(0, 6) + " ms)";
       h2.xlabel = "period [ms] (99.9th percentile x 1.2 shown; longer ones in the last bin)";
       h2.ylabel = "count";
       h2.bars(histogram(dw, 0, hi_of(dw), 59, color::kOrange, "arrival"));
@@ -169,14 +179,17 @@ int main(int argc, char** argv) {
     if (!run.balls.empty()) {
       int catches = 0, drops = 0;
       for (const auto& e : run.events) catches += e.type == "CATCH", drops += e.type == "DROP";
-      Figure balls(1, 1, 1600, 600, "Ball heights (BALL_TRUTH): " + std::to_string(catches) + " catches, " +
-                                        std::to_string(drops) + " drops");
+      Figure balls(1, 1, 1600, 600,
+                   "Ball heights (BALL_TRUTH): " + std::to_string(catches) + " catches, " +
+                       std::to_string(drops) + " drops");
       Axes& a = balls.at(0, 0);
       a.xlabel = "robot time [s]";
       a.ylabel = "height of the ball centre [m]";
-      const cv::Scalar palette[] = {color::kBlue, color::kOrange, color::kBlack, color::kGray, cv::Scalar(0, 160, 160)};
+      const cv::Scalar palette[] = {color::kBlue, color::kOrange, color::kBlack, color::kGray,
+                                    cv::Scalar(0, 160, 160)};
       int k = 0;
-      for (const auto& [id, s] : run.balls) a.add({s.t_s, s.z_m, palette[k++ % 5], "ball " + std::to_string(id), 2, false});
+      for (const auto& [id, s] : run.balls)
+        a.add({s.t_s, s.z_m, palette[k++ % 5], "ball " + std::to_string(id), 2, false});
       mark_events(a, run);
       balls.save((fs::path(out_dir) / "balls.png").string());
       written.push_back("balls.png");

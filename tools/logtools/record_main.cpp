@@ -1,10 +1,10 @@
 // juggler-record: records the bus with Debian's lcm-logger and writes LOG.json beside the log (scenario,
-// configs, git revision, start/end time, what was recorded). The log stays a plain lcm-logger file; a lab bus, when
-// given, goes into a second one beside it (LOG.lab.lcmlog), which every log tool reads with it.
-#include <CLI/CLI.hpp>
+// configs, git revision, start/end time, what was recorded). The log stays a plain lcm-logger file; a lab
+// bus, when given, goes into a second one beside it (LOG.lab.lcmlog), which every log tool reads with it.
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <csignal>
@@ -61,7 +61,8 @@ int main(int argc, char** argv) {
   double seconds = 0;
   bool quiet = false;
   app.add_option("--out,-o", out, "log file to write (default: juggler-<UTC time>.lcmlog)");
-  app.add_option("--seconds", seconds, "stop after this long [s] (default: until Ctrl-C)")->check(CLI::NonNegativeNumber);
+  app.add_option("--seconds", seconds, "stop after this long [s] (default: until Ctrl-C)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--scenario", scenario, "scenario file to store in the metadata")->check(CLI::ExistingFile);
   app.add_option("--config", configs, "config files to store (default: every configs/**/*.yaml)")
       ->check(CLI::ExistingFile);
@@ -154,7 +155,8 @@ int main(int argc, char** argv) {
       kill(pid, SIGINT);
       waitpid(pid, nullptr, 0);
     }
-    std::cerr << "\njuggler-record: lcm-logger exited early (status " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1)
+    std::cerr << "\njuggler-record: lcm-logger exited early (status "
+              << (WIFEXITED(status) ? WEXITSTATUS(status) : -1)
               << "); no LCM (multicast route?) or bad arguments\n";
     return 1;
   }

@@ -1,32 +1,32 @@
-// juggler-replay-check LOG: feeds the logged IIWA_STATUS, PLAN and SCHUNK_WSG_STATUS, in log order, to a fresh
-// in-process controller core (same config) and compares the commands it computes with the logged
+// juggler-replay-check LOG: feeds the logged IIWA_STATUS, PLAN and SCHUNK_WSG_STATUS, in log order, to a
+// fresh in-process controller core (same config) and compares the commands it computes with the logged
 // IIWA_COMMAND of the same utime. The controller is deterministic: they must be identical.
 // Exit 0 when every compared command agrees within --tolerance (1e-9), 1 when not, 2 on a bad log or config.
 #include <CLI/CLI.hpp>
-#include <lcm/lcm-cpp.hpp>
-
 #include <cmath>
 #include <cstdio>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <memory>
 #include <set>
 #include <vector>
 
 #include "daemon/controller/controller.hpp"
-#include "tools/lcmtypes/log_reader.hpp"  // lengths checked against the file
 #include "daemon/controller/translate.hpp"
+#include "tools/lcmtypes/log_reader.hpp"  // lengths checked against the file
 
 namespace {
 
-using juggler::kNumJoints;
 using juggler::iiwa_command_t;
 using juggler::iiwa_status_t;
+using juggler::kNumJoints;
 using juggler::plan_t;
 using juggler::schunk_wsg_status_t;
 
 struct Result {
   long statuses = 0, statuses_rejected = 0, plans = 0, plans_accepted = 0, wsg_statuses = 0;
-  long logged_commands = 0, compared = 0, over_tolerance = 0, no_replay = 0, before_start = 0, status_not_logged = 0;
+  long logged_commands = 0, compared = 0, over_tolerance = 0, no_replay = 0, before_start = 0,
+       status_not_logged = 0;
   double max_dq = 0, max_dtau = 0;
   std::int64_t first_bad_utime = -1;
 };
@@ -64,13 +64,15 @@ std::int64_t first_command_utime(const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"juggler-replay-check: replays a log's robot status and plans through a fresh controller core and "
-               "compares its commands with the logged ones"};
+  CLI::App app{
+      "juggler-replay-check: replays a log's robot status and plans through a fresh controller core and "
+      "compares its commands with the logged ones"};
   std::string log_path, config_path, robot, profile;
   double tolerance = 1e-9;
   bool verbose = false;
   app.add_option("LOG", log_path, "lcm-logger log file")->required();
-  app.add_option("--config", config_path, "controller config of the recorded run (default configs/controller.yaml)");
+  app.add_option("--config", config_path,
+                 "controller config of the recorded run (default configs/controller.yaml)");
   app.add_option("--robot", robot, "robot (overrides the config)");
   app.add_option("--profile", profile, "limit profile (overrides the config)");
   app.add_option("--tolerance", tolerance, "largest accepted difference in positions [rad] and torques [Nm]");
@@ -108,9 +110,10 @@ int main(int argc, char** argv) {
   Result r;
   bool started = false;
   std::int64_t last_status_ts = 0;
-  std::vector<juggler::controller::PreparedPlan*> pending;  // read, spliced after the next answered status (as the node does)
+  std::vector<juggler::controller::PreparedPlan*>
+      pending;  // read, spliced after the next answered status (as the node does)
   std::map<std::int64_t, juggler::controller::Command> replayed;  // utime -> the replay's command
-  std::set<std::int64_t> fed;                         // utimes of the statuses fed (the logger may miss some)
+  std::set<std::int64_t> fed;  // utimes of the statuses fed (the logger may miss some)
   iiwa_status_t status_msg;
   iiwa_command_t command_msg;
   schunk_wsg_status_t wsg_msg;
@@ -125,7 +128,8 @@ int main(int argc, char** argv) {
       ++r.statuses;
       juggler::controller::RobotState s;
       if (!juggler::controller::check_status_bytes(e->data, e->datalen, why, sizeof why) ||
-          status_msg.decode(e->data, 0, e->datalen) < 0 || !juggler::controller::from_lcm(status_msg, s, why, sizeof why)) {
+          status_msg.decode(e->data, 0, e->datalen) < 0 ||
+          !juggler::controller::from_lcm(status_msg, s, why, sizeof why)) {
         ++r.statuses_rejected;
         continue;
       }
@@ -141,8 +145,10 @@ int main(int argc, char** argv) {
       replayed[c.utime] = c;
       if (replayed.size() > 20000) replayed.erase(replayed.begin());
       for (auto* p : pending) {
-        if (ctl->submit(p)) ++r.plans_accepted;
-        else delete p;
+        if (ctl->submit(p))
+          ++r.plans_accepted;
+        else
+          delete p;
       }
       pending.clear();
       retire();
@@ -158,9 +164,12 @@ int main(int argc, char** argv) {
         } catch (const std::exception&) {
         }
         juggler::controller::PlanInput in;
-        if (n < 0) prepared->rejection = "PLAN: cannot decode";
-        else if (auto w = juggler::controller::from_lcm(msg, in); !w.empty()) prepared->rejection = w;
-        else prepared = juggler::controller::prepare_plan(in, config, description);
+        if (n < 0)
+          prepared->rejection = "PLAN: cannot decode";
+        else if (auto w = juggler::controller::from_lcm(msg, in); !w.empty())
+          prepared->rejection = w;
+        else
+          prepared = juggler::controller::prepare_plan(in, config, description);
       }
       if (started) pending.push_back(prepared.release());
     } else if (e->channel == "SCHUNK_WSG_STATUS") {
@@ -210,18 +219,22 @@ int main(int argc, char** argv) {
 
   const bool ok = r.compared > 0 && r.over_tolerance == 0 && r.no_replay == 0;
   std::printf("juggler-replay-check: %s\n", log_path.c_str());
-  std::printf("  fed: %ld IIWA_STATUS (%ld rejected), %ld PLAN (%ld accepted), %ld SCHUNK_WSG_STATUS\n", r.statuses,
-              r.statuses_rejected, r.plans, r.plans_accepted, r.wsg_statuses);
-  std::printf("  compared %ld of %ld logged IIWA_COMMAND (%ld before the first status, %ld whose status is not in the "
-              "log, %ld with no replayed command)\n",
-              r.compared, r.logged_commands, r.before_start, r.status_not_logged, r.no_replay);
-  std::printf("  max difference: position %.3g rad, torque %.3g Nm (tolerance %.3g)\n", r.max_dq, r.max_dtau, tolerance);
-  if (log.damaged()) std::printf("  the log is damaged (compared up to the damage): %s\n", log.damage_description().c_str());
+  std::printf("  fed: %ld IIWA_STATUS (%ld rejected), %ld PLAN (%ld accepted), %ld SCHUNK_WSG_STATUS\n",
+              r.statuses, r.statuses_rejected, r.plans, r.plans_accepted, r.wsg_statuses);
+  std::printf(
+      "  compared %ld of %ld logged IIWA_COMMAND (%ld before the first status, %ld whose status is not in "
+      "the "
+      "log, %ld with no replayed command)\n",
+      r.compared, r.logged_commands, r.before_start, r.status_not_logged, r.no_replay);
+  std::printf("  max difference: position %.3g rad, torque %.3g Nm (tolerance %.3g)\n", r.max_dq, r.max_dtau,
+              tolerance);
+  if (log.damaged())
+    std::printf("  the log is damaged (compared up to the damage): %s\n", log.damage_description().c_str());
   if (ok) {
     std::printf("  identical: OK\n");
   } else {
-    std::printf("  DIFFERENT: %ld commands over the tolerance, %ld unmatched; first at utime %lld\n", r.over_tolerance,
-                r.no_replay, static_cast<long long>(r.first_bad_utime));
+    std::printf("  DIFFERENT: %ld commands over the tolerance, %ld unmatched; first at utime %lld\n",
+                r.over_tolerance, r.no_replay, static_cast<long long>(r.first_bad_utime));
   }
   return ok ? 0 : 1;
 }

@@ -1,13 +1,13 @@
-// juggler-replay: republishes an LCM log (read with LogReader, with its lab log if there is one: its events go
-// to --lab-lcm-url) at a speed factor, with a channel filter
-// and looping. A damaged log is replayed up to where it breaks, and the break is reported.
-#include <CLI/CLI.hpp>
-#include <lcm/lcm-cpp.hpp>
+// juggler-replay: republishes an LCM log (read with LogReader, with its lab log if there is one: its events
+// go to --lab-lcm-url) at a speed factor, with a channel filter and looping. A damaged log is replayed up to
+// where it breaks, and the break is reported.
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <csignal>
 #include <iostream>
+#include <lcm/lcm-cpp.hpp>
 #include <regex>
 #include <thread>
 
@@ -76,14 +76,16 @@ int main(int argc, char** argv) {
         const auto now = std::chrono::steady_clock::now();
         if (!quiet && isatty(STDERR_FILENO) && now - last_progress > std::chrono::milliseconds(500)) {
           last_progress = now;
-          std::fprintf(stderr, "\rreplay %s: %5.1f%%  t = %.1f s  %lld messages   ", log_path.c_str(),
-                       100.0 * static_cast<double>(reader.good_end()) / static_cast<double>(reader.file_size()),
-                       1e-6 * static_cast<double>(ev->timestamp - first_ts), static_cast<long long>(published));
+          std::fprintf(
+              stderr, "\rreplay %s: %5.1f%%  t = %.1f s  %lld messages   ", log_path.c_str(),
+              100.0 * static_cast<double>(reader.good_end()) / static_cast<double>(reader.file_size()),
+              1e-6 * static_cast<double>(ev->timestamp - first_ts), static_cast<long long>(published));
         }
       }
       if (!quiet && isatty(STDERR_FILENO)) std::cerr << "\n";
     } while (loop && !g_stop);
-    if (!quiet) std::cerr << "juggler-replay: published " << published << " messages from " << log_path << "\n";
+    if (!quiet)
+      std::cerr << "juggler-replay: published " << published << " messages from " << log_path << "\n";
     if (reader.damaged()) {
       std::cerr << "juggler-replay: WARNING: damaged log: " << reader.damage_description() << "\n";
       return 3;

@@ -1,7 +1,6 @@
 // juggler-report: text (or --json) summary of an LCM log: channels, catches/releases/drops, controller
 // timing, status period, errors, and where a damaged log breaks.
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 
 #include "tools/lcmtypes/log_reader.hpp"
@@ -16,7 +15,9 @@ int main(int argc, char** argv) {
   bool json = false;
   app.add_option("LOG", log_path, "lcm-logger file")->required();
   app.add_flag("--json", json, "print one JSON object");
-  app.add_option("--msgs-dir", msgs_dir, "directory of .lcm type definitions (default: the log's recorded ones, else those built in)");
+  app.add_option(
+      "--msgs-dir", msgs_dir,
+      "directory of .lcm type definitions (default: the log's recorded ones, else those built in)");
   CLI11_PARSE(app, argc, argv);
   try {
     const auto reg = juggler::tools::registry_for_log(log_path, msgs_dir);

@@ -6,8 +6,8 @@
 #include <juggler/sim_event_t.hpp>
 
 #include "msgs/lcm_check.hpp"
-#include "tools/lcmtypes/log_reader.hpp"
 #include "tools/lcmtypes/lcm_decode.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
 #include "tools/logtools/log_summary.hpp"
 
 namespace juggler::tools {
@@ -36,7 +36,8 @@ RunData load_run(const std::string& log_path, const lcmtypes::TypeRegistry& reg)
     int64_t utime;
     RunEvent ev;
   };
-  std::vector<std::pair<int64_t, std::pair<int, double>>> ball_samples;  // (utime, (id, z)) before t0 is known
+  std::vector<std::pair<int64_t, std::pair<int, double>>>
+      ball_samples;  // (utime, (id, z)) before t0 is known
   std::vector<Pending> pending;
   while (const lcm::LogEvent* ev = reader.next()) {
     ++run.messages;
@@ -66,12 +67,15 @@ RunData load_run(const std::string& log_path, const lcmtypes::TypeRegistry& reg)
     } else if (fp == sim_event_t::getHash() && ev->channel == "SIM_EVENT") {
       sim_event_t e;
       if (!decode_whole(ev, e)) continue;
-      pending.push_back({e.utime, {0.0, constant_name(reg, "juggler.sim_event_t", "TYPE_", e.type), e.ball_id}});
+      pending.push_back(
+          {e.utime, {0.0, constant_name(reg, "juggler.sim_event_t", "TYPE_", e.type), e.ball_id}});
     }
   }
   if (!have_t0) {
-    if (!ball_samples.empty()) run.t0_utime = ball_samples.front().first;
-    else if (!pending.empty()) run.t0_utime = pending.front().utime;
+    if (!ball_samples.empty())
+      run.t0_utime = ball_samples.front().first;
+    else if (!pending.empty())
+      run.t0_utime = pending.front().utime;
   }
   for (const auto& [u, s] : ball_samples) {
     BallSeries& b = run.balls[s.first];

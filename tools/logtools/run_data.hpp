@@ -13,8 +13,8 @@ namespace juggler::tools {
 
 //! One simulator event on the run's time axis.
 struct RunEvent {
-  double t_s = 0;        //!< [s] robot clock since the run's start
-  std::string type;      //!< CATCH, RELEASE, DROP, ...
+  double t_s = 0;    //!< [s] robot clock since the run's start
+  std::string type;  //!< CATCH, RELEASE, DROP, ...
   int ball_id = -1;
 };
 
@@ -25,14 +25,14 @@ struct BallSeries {
 
 //! What juggler-plot draws. Robot-clock times are relative to the first IIWA_STATUS (t0_utime).
 struct RunData {
-  int64_t t0_utime = 0;                            //!< [us] origin of the time axis
-  std::vector<double> t_s;                         //!< [s] IIWA_STATUS utime - t0
-  std::vector<double> arrival_s;                   //!< [s] IIWA_STATUS log timestamps - first
-  std::array<std::vector<double>, 7> q, q_cmd, qd;         //!< [rad], [rad], [rad/s]
-  std::array<std::vector<double>, 7> tau_meas, tau_cmd;    //!< [Nm] multibody sign (Drake's negation undone)
-  std::map<int, BallSeries> balls;                 //!< by ball id (BALL_TRUTH)
-  std::vector<RunEvent> events;                    //!< SIM_EVENT
-  std::string damage;                              //!< where the log breaks ("" when intact)
+  int64_t t0_utime = 0;                                  //!< [us] origin of the time axis
+  std::vector<double> t_s;                               //!< [s] IIWA_STATUS utime - t0
+  std::vector<double> arrival_s;                         //!< [s] IIWA_STATUS log timestamps - first
+  std::array<std::vector<double>, 7> q, q_cmd, qd;       //!< [rad], [rad], [rad/s]
+  std::array<std::vector<double>, 7> tau_meas, tau_cmd;  //!< [Nm] multibody sign (Drake's negation undone)
+  std::map<int, BallSeries> balls;                       //!< by ball id (BALL_TRUTH)
+  std::vector<RunEvent> events;                          //!< SIM_EVENT
+  std::string damage;                                    //!< where the log breaks ("" when intact)
   int64_t messages = 0;
 };
 

@@ -4,7 +4,6 @@
 #include <GL/osmesa.h>
 
 #include <opencv2/imgproc.hpp>
-
 #include <stdexcept>
 #include <string>
 
@@ -23,7 +22,8 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int width, int height)
     : impl_(std::make_unique<Impl>()), width_(width), height_(height) {
   if (width > m->vis.global.offwidth || height > m->vis.global.offheight)
     throw std::runtime_error("render size " + std::to_string(width) + "x" + std::to_string(height) +
-                             " exceeds the model's offscreen buffer " + std::to_string(m->vis.global.offwidth) + "x" +
+                             " exceeds the model's offscreen buffer " +
+                             std::to_string(m->vis.global.offwidth) + "x" +
                              std::to_string(m->vis.global.offheight));
   impl_->gl = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
   if (!impl_->gl) throw std::runtime_error("OSMesa: cannot create a GL context");

@@ -3,9 +3,8 @@
 
 #include <mujoco/mujoco.h>
 
-#include <opencv2/core.hpp>
-
 #include <memory>
+#include <opencv2/core.hpp>
 #include <vector>
 
 namespace juggler::render {

@@ -1,28 +1,28 @@
 // juggler-render: renders a logged run through MuJoCo offscreen (OSMesa) to an MP4 and a contact-sheet PNG,
 // with time and catch count drawn on every frame. The arm follows IIWA_STATUS (measured), the fingers
 // SCHUNK_WSG_STATUS, the balls BALL_TRUTH; the model is the simulator's MJCF (sim/model).
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
 #include <juggler/ball_truth_t.hpp>
 #include <juggler/iiwa_status_t.hpp>
 #include <juggler/schunk_wsg_status_t.hpp>
 #include <juggler/sim_event_t.hpp>
-#include <unistd.h>
-
-#include <algorithm>
-#include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "tools/lcmtypes/lcm_decode.hpp"
 #include "daemon/common/gripper_driver.hpp"
+#include "sim/model/sim_model.hpp"
+#include "tools/lcmtypes/lcm_decode.hpp"
 #include "tools/lcmtypes/log_reader.hpp"
 #include "tools/render/offscreen.hpp"
-#include "sim/model/sim_model.hpp"
 
 namespace fs = std::filesystem;
 
@@ -96,7 +96,8 @@ std::string controller_config_of_run(const fs::path& dir) {
     for (std::size_t i = 0; i + 1 < argv.size(); ++i)
       if (argv[i] == "--config") return argv[i + 1];
   } catch (const std::exception& e) {
-    std::cerr << "juggler-render: " << (dir / "commands.json").string() << " unreadable (" << e.what() << ")\n";
+    std::cerr << "juggler-render: " << (dir / "commands.json").string() << " unreadable (" << e.what()
+              << ")\n";
   }
   return "";
 }
@@ -116,7 +117,8 @@ void overlay(cv::Mat& img, const std::string& text) {
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "juggler-render: render a logged run through MuJoCo offscreen (OSMesa) to an MP4 and a contact-sheet PNG\n"
+      "juggler-render: render a logged run through MuJoCo offscreen (OSMesa) to an MP4 and a contact-sheet "
+      "PNG\n"
       "(FILE.mp4 and FILE.png), with time and catch count on every frame."};
   std::string log_path, out = "run.mp4", robot = "iiwa7";
   double fps = 30, speed = 1.0;
@@ -129,17 +131,20 @@ int main(int argc, char** argv) {
   app.add_option("--width", width, "frame width [px] (<= 640)")->check(CLI::Range(64, 640));
   app.add_option("--height", height, "frame height [px] (<= 480)")->check(CLI::Range(48, 480));
   std::string cell_config;
-  app.add_option("--cell-config", cell_config,
-                 "the cell file whose gripper section says how SCHUNK_WSG_STATUS reports the opening (default: the "
-                 "controller's --config in commands.json beside the log, else finger gap)");
+  app.add_option(
+      "--cell-config", cell_config,
+      "the cell file whose gripper section says how SCHUNK_WSG_STATUS reports the opening (default: the "
+      "controller's --config in commands.json beside the log, else finger gap)");
   CLI11_PARSE(app, argc, argv);
   try {
     if (cell_config.empty()) cell_config = controller_config_of_run(fs::path(log_path).parent_path());
     juggler::GripperDriverConfig wsg;  // finger gap unless the cell's driver reports base separation
-    if (!cell_config.empty()) wsg = juggler::load_gripper_driver_config(juggler::ConfigNode::load_file(cell_config)["gripper"]);
+    if (!cell_config.empty())
+      wsg = juggler::load_gripper_driver_config(juggler::ConfigNode::load_file(cell_config)["gripper"]);
     Run run = read_run(log_path);
     for (double& mm : run.opening_mm.value) mm = wsg.to_gap_mm(mm);
-    if (!run.damage.empty()) std::cerr << "juggler-render: WARNING: " << run.damage << "; rendering the readable part\n";
+    if (!run.damage.empty())
+      std::cerr << "juggler-render: WARNING: " << run.damage << "; rendering the readable part\n";
     if (run.q.utime.empty()) throw std::runtime_error("log " + log_path + " has no IIWA_STATUS to render");
     const auto description = juggler::load_robot(robot, "manufacturer");
     juggler::sim::ModelOptions options;
@@ -160,7 +165,8 @@ int main(int argc, char** argv) {
     const int frames = std::max(1, static_cast<int>(1e-6 * static_cast<double>(t1 - t0) / speed * fps) + 1);
     if (fs::path(out).has_parent_path()) fs::create_directories(fs::path(out).parent_path());
     cv::VideoWriter video(out, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, cv::Size(width, height));
-    if (!video.isOpened()) throw std::runtime_error("cannot open video " + out + " for writing (FFmpeg mp4v)");
+    if (!video.isOpened())
+      throw std::runtime_error("cannot open video " + out + " for writing (FFmpeg mp4v)");
     std::vector<cv::Mat> sheet;
     const int sheet_n = 12;
     for (int f = 0; f < frames; ++f) {
@@ -180,7 +186,8 @@ int main(int argc, char** argv) {
       mj_forward(model.get(), data.get());
       cv::Mat img = renderer.render(model.get(), data.get(), cam);
       char text[160];
-      std::snprintf(text, sizeof text, "t = %6.2f s   catches %d   drops %d", 1e-6 * static_cast<double>(u - t0),
+      std::snprintf(text, sizeof text, "t = %6.2f s   catches %d   drops %d",
+                    1e-6 * static_cast<double>(u - t0),
                     count_events(run, juggler::sim_event_t::TYPE_CATCH, u),
                     count_events(run, juggler::sim_event_t::TYPE_DROP, u));
       overlay(img, text);
@@ -202,7 +209,8 @@ int main(int argc, char** argv) {
     const std::string png = fs::path(out).replace_extension(".png").string();
     if (!cv::imwrite(png, contact)) throw std::runtime_error("cannot write " + png);
     std::cout << out << "\n" << png << "\n";
-    std::cerr << "juggler-render: " << frames << " frames at " << fps << " fps, " << width << "x" << height << "\n";
+    std::cerr << "juggler-render: " << frames << " frames at " << fps << " fps, " << width << "x" << height
+              << "\n";
     if (!run.damage.empty()) return 3;
   } catch (const std::exception& e) {
     std::cerr << "juggler-render: " << e.what() << "\n";

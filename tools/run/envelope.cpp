@@ -7,7 +7,8 @@
 
 namespace juggler::run {
 
-nlohmann::json envelope_json(const std::string& robot, int balls, double height_m, const std::string& profile) {
+nlohmann::json envelope_json(const std::string& robot, int balls, double height_m,
+                             const std::string& profile) {
   using namespace juggler::planner;
   nlohmann::json out{{"balls", balls}, {"height_m", height_m}, {"runs_under", profile}};
   for (const std::string p : {"manufacturer", "seed"}) {
@@ -26,7 +27,8 @@ nlohmann::json envelope_json(const std::string& robot, int balls, double height_
       std::string why;
       const bool here = feasible_apex(planner, balls, height_m, EnvelopeOptions{}, &dwell_s, &why);
       out["height_feasible"] = here;
-      out["why"] = here ? "inside the envelope (dwell " + std::to_string(dwell_s).substr(0, 5) + " s feasible)" : why;
+      out["why"] =
+          here ? "inside the envelope (dwell " + std::to_string(dwell_s).substr(0, 5) + " s feasible)" : why;
     }
   }
   return out;
@@ -48,9 +50,11 @@ std::string envelope_line(const nlohmann::json& env) {
                 env.at("balls").get<int>() > 1 ? "s" : "", env.at("contact").get<std::string>().c_str());
   const bool here = env.at("height_feasible").get<bool>();
   char tail[96];
-  std::snprintf(tail, sizeof tail, "; this run: %s profile, %.2f m %s", env.at("runs_under").get<std::string>().c_str(),
-                env.at("height_m").get<double>(), here ? "inside" : "OUTSIDE: ");
-  return head + profile("manufacturer") + "; " + profile("seed") + tail + (here ? "" : env.at("why").get<std::string>());
+  std::snprintf(tail, sizeof tail, "; this run: %s profile, %.2f m %s",
+                env.at("runs_under").get<std::string>().c_str(), env.at("height_m").get<double>(),
+                here ? "inside" : "OUTSIDE: ");
+  return head + profile("manufacturer") + "; " + profile("seed") + tail +
+         (here ? "" : env.at("why").get<std::string>());
 }
 
 }  // namespace juggler::run

@@ -47,9 +47,11 @@ struct Verdict {
 
 }  // namespace
 
-std::vector<int64_t> fault_marks(const launch::Outcome& outcome, const std::vector<launch::FaultSpec>& faults) {
+std::vector<int64_t> fault_marks(const launch::Outcome& outcome,
+                                 const std::vector<launch::FaultSpec>& faults) {
   std::vector<int64_t> m;
-  for (const auto& f : outcome.faults) m.push_back(f.fired ? f.epoch_us : std::numeric_limits<int64_t>::max());
+  for (const auto& f : outcome.faults)
+    m.push_back(f.fired ? f.epoch_us : std::numeric_limits<int64_t>::max());
   for (std::size_t i = 0; i < outcome.faults.size(); ++i) {
     const auto& r = outcome.faults[i];
     int64_t end = r.fired ? r.epoch_us : std::numeric_limits<int64_t>::max();
@@ -103,7 +105,8 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
     for (const auto& e : out.exits) {
       if (e.process != f.process || e.t_wall_s + 1e-3 < r.t_wall_s) continue;
       own.push_back(exit_json(e));
-      if (!victim && !e.at_stop) victim = &e;  // (the end of the run stops every process: not the fault's doing)
+      if (!victim && !e.at_stop)
+        victim = &e;  // (the end of the run stops every process: not the fault's doing)
     }
     item["observed"] = {{"exits", own},
                         {"alive_at_end", out.alive_at_end},
@@ -161,8 +164,8 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
                      sum.still_drift_max_rad <= kBrakedDriftRad,
                  "the arm stood still from 1 s after the kill (max |qd| " + num(sum.still_speed_max_rad_s) +
                      " rad/s, drift " + num(sum.still_drift_max_rad) + " rad)",
-                 "the arm moved after the kill (max |qd| " + num(sum.still_speed_max_rad_s) + " rad/s, drift " +
-                     num(sum.still_drift_max_rad) + " rad)");
+                 "the arm moved after the kill (max |qd| " + num(sum.still_speed_max_rad_s) +
+                     " rad/s, drift " + num(sum.still_drift_max_rad) + " rad)");
         } else if (f.process == "controller") {
           v.need(a.brakes_engaged && sum.brakes_utime >= b.utime,
                  "the brakes engaged at " + num(sum.brakes_utime * 1e-6) + " s (" + a.fri_fault_detail + ")",
@@ -184,34 +187,39 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
     } else if (f.kind == "pause") {
       v.need(!victim, f.process + " kept running (stopped, then continued)",
              f.process + " exited after the pause: " + (victim ? victim->status : std::string()));
-      v.need(alive_at_end(out, f.process), f.process + " alive at the end", f.process + " not alive at the end");
+      v.need(alive_at_end(out, f.process), f.process + " alive at the end",
+             f.process + " not alive at the end");
       if (f.process == "controller") {
         // the robot went on without commands: the brakes (the ideal client's command timeout) or, under
         // drake-iiwa-driver, no brakes (the TorqueOnly hold PD, the Torque app's last command and impedance);
-        // then the controller back on the measured pose (no pull toward the plan that ran on: no robot fault),
-        // the planner starting over
+        // then the controller back on the measured pose (no pull toward the plan that ran on: no robot
+        // fault), the planner starting over
         if (scen.cell == "sim")
           v.need(a.brakes_events > b.brakes_events, "the brakes engaged while it stood still",
                  "the brakes never engaged during the pause");
         else
-          v.need(a.brakes_events == b.brakes_events, "no brakes: the driver held the arm (cell " + scen.cell + ")",
+          v.need(a.brakes_events == b.brakes_events,
+                 "no brakes: the driver held the arm (cell " + scen.cell + ")",
                  "the brakes engaged (cell " + scen.cell + ")");
         // back, the statuses that queued up meanwhile are history: the controller skips them (their age on
-        // arrival), and the ideal client ignores any late answer that gets through; the real driver would apply it
-        const long skipped = a.backlog_statuses - b.backlog_statuses, late = a.commands_late - b.commands_late;
-        v.need(skipped > 0 || (scen.cell == "sim" && late > 0),
-               "the controller skipped " + std::to_string(skipped) + " queued-up statuses" +
-                   (late > 0 ? ", the robot ignored " + std::to_string(late) + " late commands" : std::string()),
-               "the controller skipped no queued-up status (" + std::to_string(late) +
-                   " late commands): it answered its backlog");
+        // arrival), and the ideal client ignores any late answer that gets through; the real driver would
+        // apply it
+        const long skipped = a.backlog_statuses - b.backlog_statuses,
+                   late = a.commands_late - b.commands_late;
+        v.need(
+            skipped > 0 || (scen.cell == "sim" && late > 0),
+            "the controller skipped " + std::to_string(skipped) + " queued-up statuses" +
+                (late > 0 ? ", the robot ignored " + std::to_string(late) + " late commands" : std::string()),
+            "the controller skipped no queued-up status (" + std::to_string(late) +
+                " late commands): it answered its backlog");
         v.need(a.fri_fault == 0 && !a.brakes_engaged && a.session_state == 4,
                "the robot commands again at the end (brakes released, no fault)",
-               "the robot is not commanding at the end (session " + std::to_string(a.session_state) + ", brakes " +
-                   (a.brakes_engaged ? "engaged" : "released") + ", fault '" + a.fri_fault_detail + "')");
+               "the robot is not commanding at the end (session " + std::to_string(a.session_state) +
+                   ", brakes " + (a.brakes_engaged ? "engaged" : "released") + ", fault '" +
+                   a.fri_fault_detail + "')");
         v.need(a.activations > b.activations,
-               "the controller latched the " + std::string(scen.cell == "sim" ? "braked" : "measured") + " pose (" +
-                   std::to_string(a.activations - b.activations) +
-                   " activations)",
+               "the controller latched the " + std::string(scen.cell == "sim" ? "braked" : "measured") +
+                   " pose (" + std::to_string(a.activations - b.activations) + " activations)",
                "the controller never latched the measured pose again");
       }
     } else if (f.kind == "malformed") {
@@ -250,7 +258,8 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
     // resumes, within a stated time of the fault's end (a pause's SIGCONT, the end of a flood).
     if (!((f.kind == "kill" || f.kind == "restart") && !f.restart)) {
       const std::size_t n_faults = scen.faults.size();
-      const int64_t end = n_faults + i < sum.at_marks.size() ? std::max(b.utime, sum.at_marks[n_faults + i].utime) : b.utime;
+      const int64_t end =
+          n_faults + i < sum.at_marks.size() ? std::max(b.utime, sum.at_marks[n_faults + i].utime) : b.utime;
       int64_t t_k = -1;
       int n = 0;
       for (const int64_t u : sum.catch_utimes)
@@ -259,14 +268,16 @@ json faults_json(const launch::Scenario& scen, const launch::Outcome& out, const
           break;
         }
       const std::string within = num(kResumeWithinUs * 1e-6) + " s";
-      const std::string ended = end > b.utime ? " (it ended " + num((end - b.utime) * 1e-6) + " s after it began)" : "";
+      const std::string ended =
+          end > b.utime ? " (it ended " + num((end - b.utime) * 1e-6) + " s after it began)" : "";
       v.need(t_k >= 0 && t_k - end <= kResumeWithinUs,
-             "juggling went on: " + std::to_string(kResumedCatches) + " catches within " + within + " of the fault's end" +
-                 ended + ", the last " + num((t_k - end) * 1e-6) + " s after it; " +
+             "juggling went on: " + std::to_string(kResumedCatches) + " catches within " + within +
+                 " of the fault's end" + ended + ", the last " + num((t_k - end) * 1e-6) + " s after it; " +
                  std::to_string(a.catches - b.catches) + " catches after the fault in all",
-             "juggling did not resume within " + within + " of the fault's end" + ended + ": " + std::to_string(n) +
-                 " catches after it" +
-                 (t_k >= 0 ? ", the " + std::to_string(kResumedCatches) + "rd " + num((t_k - end) * 1e-6) + " s after it"
+             "juggling did not resume within " + within + " of the fault's end" + ended + ": " +
+                 std::to_string(n) + " catches after it" +
+                 (t_k >= 0 ? ", the " + std::to_string(kResumedCatches) + "rd " + num((t_k - end) * 1e-6) +
+                                 " s after it"
                            : std::string()));
       item["observed"]["ended_at_sim_s"] = end * 1e-6;
       item["observed"]["resumed_within_s"] = t_k >= 0 ? json((t_k - end) * 1e-6) : json(nullptr);

@@ -7,15 +7,16 @@
 #include <vector>
 
 #include "tools/launch/scenario.hpp"
-#include "tools/run/summary.hpp"
 #include "tools/launch/supervisor.hpp"
+#include "tools/run/summary.hpp"
 
 namespace juggler::run {
 
 //! The instants summarize_log must take counters at: for each fault when it fired (the end of the log when it
-//! never did), then for each fault when it ended (a pause: its SIGCONT; a started process such as the malformed
-//! flood: its exit; any other: when it fired).
-std::vector<int64_t> fault_marks(const launch::Outcome& outcome, const std::vector<launch::FaultSpec>& faults);
+//! never did), then for each fault when it ended (a pause: its SIGCONT; a started process such as the
+//! malformed flood: its exit; any other: when it fired).
+std::vector<int64_t> fault_marks(const launch::Outcome& outcome,
+                                 const std::vector<launch::FaultSpec>& faults);
 
 //! "faults": {"list": [one object per fault], "survived", "restarts", "exits", "process_failure", ...}.
 //! `summary.at_marks` must come from fault_marks(outcome). `*all_survived` is false when any fault was

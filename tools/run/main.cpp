@@ -1,27 +1,27 @@
 // juggler-run SCENARIO: launch the process graph of a scenario, record the bus, summarise the run.
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <system_error>
 
-#include "tools/launch/bus_guard.hpp"
 #include "daemon/common/cli_checks.hpp"
-#include "tools/run/envelope.hpp"
-#include "tools/lcmtypes/log_reader.hpp"
-#include "tools/run/faults.hpp"
+#include "daemon/common/subprocess.hpp"
+#include "tools/launch/bus_guard.hpp"
 #include "tools/launch/scenario.hpp"
 #include "tools/launch/sim_clock.hpp"
-#include "daemon/common/subprocess.hpp"
-#include "tools/run/summary.hpp"
 #include "tools/launch/supervisor.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
+#include "tools/run/envelope.hpp"
+#include "tools/run/faults.hpp"
+#include "tools/run/summary.hpp"
 
 namespace {
 
@@ -41,8 +41,8 @@ std::string fixed(double x, int decimals) {
   return buf;
 }
 
-//! Writes `text` to `path` through a temporary file and a rename, so that a reader never sees half a file; throws
-//! naming the path when the disk refuses (full, read-only).
+//! Writes `text` to `path` through a temporary file and a rename, so that a reader never sees half a file;
+//! throws naming the path when the disk refuses (full, read-only).
 void write_atomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
@@ -69,7 +69,8 @@ int score_recorded_run(const std::string& dir) {
     const auto was = nlohmann::json::parse(in);
     for (const char* k : {"robot", "profile"})
       if (!was.contains(k) || !was[k].is_string()) throw std::runtime_error(dir + "/summary.json: no " + k);
-    const auto robot = juggler::load_robot(was["robot"].get<std::string>(), was["profile"].get<std::string>());
+    const auto robot =
+        juggler::load_robot(was["robot"].get<std::string>(), was["profile"].get<std::string>());
     const auto sum = juggler::run::summarize_log(dir + "/run.lcmlog", robot);
     auto j = juggler::run::to_json(sum);
     for (const char* k : {"scenario", "robot", "profile", "balls", "mode", "ball_source", "seed"})
@@ -91,24 +92,30 @@ int main(int argc, char** argv) {
   double seconds = 0, max_wall_s = 0;
   int min_catches = -1;
   std::string score_dir;
-  auto* scenario_opt = app.add_option("scenario", scenario_name, "scenario name (configs/scenarios/NAME.yaml) or path");
-  app.add_option("--score", score_dir,
-                 "run nothing: score the recorded run in this folder again (its logs and summary.json's robot and "
-                 "profile) and print the summary as JSON")
+  auto* scenario_opt =
+      app.add_option("scenario", scenario_name, "scenario name (configs/scenarios/NAME.yaml) or path");
+  app.add_option(
+         "--score", score_dir,
+         "run nothing: score the recorded run in this folder again (its logs and summary.json's robot and "
+         "profile) and print the summary as JSON")
       ->excludes(scenario_opt);
   app.add_flag("--lockstep", lockstep, "advance simulated time only as the processes answer (reproducible)");
   app.add_flag("--realtime", realtime, "pace the simulator to the wall clock");
-  app.add_option("--seconds", seconds, "simulated duration [s] (default: the scenario's)")->check(juggler::cli::non_negative_finite());
-  app.add_option("--out", out_dir, "output folder (default runs/<scenario>-<time>)");
-  app.add_option("--max-wall-s", max_wall_s, "fail when the run takes longer than this (0: 10x duration + 60 s)")
+  app.add_option("--seconds", seconds, "simulated duration [s] (default: the scenario's)")
       ->check(juggler::cli::non_negative_finite());
-  app.add_option("--min-catches", min_catches, "ok needs at least this many consecutive catches (default: scenario target)");
+  app.add_option("--out", out_dir, "output folder (default runs/<scenario>-<time>)");
+  app.add_option("--max-wall-s", max_wall_s,
+                 "fail when the run takes longer than this (0: 10x duration + 60 s)")
+      ->check(juggler::cli::non_negative_finite());
+  app.add_option("--min-catches", min_catches,
+                 "ok needs at least this many consecutive catches (default: scenario target)");
   app.add_flag("!--no-plot", plot, "do not make the PNG figures");
   app.add_option("--lcm-url", lcm_url,
                  "LCM URL of the robot bus (default: $LCM_DEFAULT_URL, else a private port of its own)");
-  app.add_option("--lab-lcm-url", lab_url,
-                 "LCM URL of the lab bus, the simulation's own channels (default: $JUGGLER_LAB_LCM_URL, else the "
-                 "robot bus's port + 1)");
+  app.add_option(
+      "--lab-lcm-url", lab_url,
+      "LCM URL of the lab bus, the simulation's own channels (default: $JUGGLER_LAB_LCM_URL, else the "
+      "robot bus's port + 1)");
   CLI11_PARSE(app, argc, argv);
   if (!score_dir.empty()) return score_recorded_run(score_dir);
   if (scenario_name.empty()) {
@@ -128,10 +135,12 @@ int main(int argc, char** argv) {
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
     if (ec || !std::filesystem::is_directory(out_dir))
-      throw std::runtime_error("cannot create the output folder " + out_dir + (ec ? ": " + ec.message() : ""));
+      throw std::runtime_error("cannot create the output folder " + out_dir +
+                               (ec ? ": " + ec.message() : ""));
     juggler::launch::require_quiet_bus(lcm_url);
     if (lab_url != lcm_url) juggler::launch::require_quiet_bus(lab_url);
-    write_atomically(out_dir + "/lcm_url", lcm_url + "\n");  // what spy, lcm-spy and record read from the folder
+    write_atomically(out_dir + "/lcm_url",
+                     lcm_url + "\n");  // what spy, lcm-spy and record read from the folder
     write_atomically(out_dir + "/lab_lcm_url", lab_url + "\n");
     auto scen = juggler::launch::load_scenario(scenario_name, out_dir);
     // Overrides: rebuild the scenario's variables through a small override file.
@@ -143,7 +152,9 @@ int main(int argc, char** argv) {
         base = std::string(getcwd(cwd, sizeof cwd)) + "/" + base;
       }
       std::ofstream(over) << "include: " << base << "\n"
-                          << (lockstep ? "mode: lockstep\n" : realtime ? "mode: realtime\n" : "")
+                          << (lockstep   ? "mode: lockstep\n"
+                              : realtime ? "mode: realtime\n"
+                                         : "")
                           << (seconds > 0 ? "duration_s: " + std::to_string(seconds) + "\n" : "");
       scen = juggler::launch::load_scenario(over, out_dir);
     }
@@ -156,18 +167,20 @@ int main(int argc, char** argv) {
     procs.insert(procs.begin(), rec);
     if (scen.lab_url != scen.lcm_url) {  // the lab bus in a log of its own beside it; the log tools read both
       rec.name = "record-lab";
-      rec.argv = {"lcm-logger", "-q", "-f", "--lcm-url=" + scen.lab_url, juggler::lcmtypes::lab_log_path(log)};
+      rec.argv = {"lcm-logger", "-q", "-f", "--lcm-url=" + scen.lab_url,
+                  juggler::lcmtypes::lab_log_path(log)};
       procs.insert(procs.begin() + 1, rec);
     }
-    {  // each process's command line as run: what a replay of one process reads (juggler-replay-planner --run)
+    {  // each process's command line as run: what a replay of one process reads (juggler-replay-planner
+       // --run)
       nlohmann::json cmds = nlohmann::json::object();
       for (const auto& p : procs) cmds[p.name] = p.argv;
       write_atomically(out_dir + "/commands.json", cmds.dump(1) + "\n");
     }
     if (max_wall_s <= 0) max_wall_s = 10 * scen.duration_s + 60;
     std::printf("run: %s (%s, %s profile, %d ball%s, %s, %.1f s simulated) -> %s\n", scen.name.c_str(),
-                scen.robot.c_str(), scen.profile.c_str(), scen.balls, scen.balls > 1 ? "s" : "", scen.mode.c_str(),
-                scen.duration_s, out_dir.c_str());
+                scen.robot.c_str(), scen.profile.c_str(), scen.balls, scen.balls > 1 ? "s" : "",
+                scen.mode.c_str(), scen.duration_s, out_dir.c_str());
     std::printf("run: LCM robot bus %s, lab bus %s\n", scen.lcm_url.c_str(), scen.lab_url.c_str());
     const auto t0 = std::chrono::steady_clock::now();
     juggler::launch::Outcome outcome;
@@ -218,15 +231,18 @@ int main(int argc, char** argv) {
     std::printf("\n== %s: %s\n", scen.name.c_str(), ok ? "OK" : "NOT OK");
     std::printf("simulated %.1f s in %.1f s wall; catches %d (max %d in a row), drops %d, releases %d\n",
                 sum.duration_s, wall_s, sum.catches, sum.max_consecutive_catches, sum.drops, sum.releases);
-    std::printf("catch position error rms %s (%ld catch points); release velocity error rms %s (%ld throws)\n",
-                sum.catches_scored ? (fixed(sum.catch_position_error_rms_mm, 1) + " mm").c_str() : "n/a", sum.catches_scored,
-                sum.releases_scored ? (fixed(sum.release_velocity_error_rms_pct, 2) + " %").c_str() : "n/a",
-                sum.releases_scored);
+    std::printf(
+        "catch position error rms %s (%ld catch points); release velocity error rms %s (%ld throws)\n",
+        sum.catches_scored ? (fixed(sum.catch_position_error_rms_mm, 1) + " mm").c_str() : "n/a",
+        sum.catches_scored,
+        sum.releases_scored ? (fixed(sum.release_velocity_error_rms_pct, 2) + " %").c_str() : "n/a",
+        sum.releases_scored);
     std::printf("%s\n", j["envelope"].contains("error")
-                             ? ("envelope: " + j["envelope"]["error"].get<std::string>()).c_str()
-                             : juggler::run::envelope_line(j["envelope"]).c_str());
-    std::printf("limit violations: velocity %ld, torque %ld, position %ld\n", sum.limit_violations.at("velocity"),
-                sum.limit_violations.at("torque"), sum.limit_violations.at("position"));
+                            ? ("envelope: " + j["envelope"]["error"].get<std::string>()).c_str()
+                            : juggler::run::envelope_line(j["envelope"]).c_str());
+    std::printf("limit violations: velocity %ld, torque %ld, position %ld\n",
+                sum.limit_violations.at("velocity"), sum.limit_violations.at("torque"),
+                sum.limit_violations.at("position"));
     {
       const auto& r = j["external_torque"]["max_over_driver_limit"];
       std::printf("external torque max / drake-iiwa-driver's exit limit per joint:");
@@ -234,23 +250,26 @@ int main(int argc, char** argv) {
       std::printf("\n");
     }
     // in lockstep the wall time between statuses is the simulation's pace, not the controller's timing
-    std::printf("controller period p50/p99/max %.0f/%.0f/%.0f us%s, missed %ld; planner solve p50/p99 %.2f/%.2f ms, "
-                "failures %ld\n",
-                sum.period_us_p50, sum.period_us_p99, sum.period_us_max,
-                scen.mode == "lockstep" ? " (lockstep: the simulation's pace)" : "", sum.missed_cycles, sum.solve_ms_p50,
-                sum.solve_ms_p99, sum.planner_failures);
+    std::printf(
+        "controller period p50/p99/max %.0f/%.0f/%.0f us%s, missed %ld; planner solve p50/p99 %.2f/%.2f ms, "
+        "failures %ld\n",
+        sum.period_us_p50, sum.period_us_p99, sum.period_us_max,
+        scen.mode == "lockstep" ? " (lockstep: the simulation's pace)" : "", sum.missed_cycles,
+        sum.solve_ms_p50, sum.solve_ms_p99, sum.planner_failures);
     if (sum.perception_samples)
       std::printf("perception position error rms %.2f mm over %ld samples\n", sum.perception_position_rms_mm,
                   sum.perception_samples);
     for (const auto& f : j["faults"]["list"])
       std::printf("fault %s: %s: %s\n", f["kind"].get<std::string>().c_str(),
-                  f["survived"].get<bool>() ? "survived" : "NOT survived", f["reason"].get<std::string>().c_str());
+                  f["survived"].get<bool>() ? "survived" : "NOT survived",
+                  f["reason"].get<std::string>().c_str());
     for (const auto& [name, m] : j["memory"]["processes"].items())
-      std::printf("memory %-12s start %7.1f  max %7.1f  end %7.1f MB; growth %+.2f MB, after warm-up %+.2f MB "
-                  "(%+.1f MB/h)\n",
-                  name.c_str(), m["start_mb"].get<double>(), m["max_mb"].get<double>(), m["end_mb"].get<double>(),
-                  m["growth_mb"].get<double>(), m["growth_after_warmup_mb"].get<double>(),
-                  m["trend_mb_per_h"].get<double>());
+      std::printf(
+          "memory %-12s start %7.1f  max %7.1f  end %7.1f MB; growth %+.2f MB, after warm-up %+.2f MB "
+          "(%+.1f MB/h)\n",
+          name.c_str(), m["start_mb"].get<double>(), m["max_mb"].get<double>(), m["end_mb"].get<double>(),
+          m["growth_mb"].get<double>(), m["growth_after_warmup_mb"].get<double>(),
+          m["trend_mb_per_h"].get<double>());
     if (!drops_ok) std::printf("drops: %d, the scenario allows %d\n", sum.drops, scen.max_drops);
     if (!memory_ok)
       std::printf("memory: a process grew more than %.1f MB after the warm-up\n", scen.memory_max_growth_mb);

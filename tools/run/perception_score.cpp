@@ -9,7 +9,9 @@ namespace juggler::run {
 namespace {
 
 template <class T>
-Eigen::Vector3d row(const T& v, int i) { return {v[i][0], v[i][1], v[i][2]}; }
+Eigen::Vector3d row(const T& v, int i) {
+  return {v[i][0], v[i][1], v[i][2]};
+}
 
 double rms_mm(double sq, long n) { return n ? 1e3 * std::sqrt(sq / n) : -1; }
 
@@ -24,7 +26,8 @@ double StateScore::flight_vel_rms_mps() const {
 }
 double StateScore::held_rms_mm() const { return rms_mm(held_pos_sq, held_matched); }
 
-StateScorer::StateScorer(std::vector<perception::CameraModel> cameras, double match_m, double spurious_m, double spurious_range_m)
+StateScorer::StateScorer(std::vector<perception::CameraModel> cameras, double match_m, double spurious_m,
+                         double spurious_range_m)
     : cams_(std::move(cameras)), match_m_(match_m), spurious_m_(spurious_m), range_m_(spurious_range_m) {}
 
 void StateScorer::add_truth(const juggler::ball_truth_t& t) {
@@ -40,8 +43,10 @@ void StateScorer::add_truth(const juggler::ball_truth_t& t) {
 void StateScorer::add_state(const juggler::ball_state_t& s, std::int64_t recv_us) {
   if (s.source != "perception") return;
   if (recv_us > 0) state_recv_us_[s.utime] = recv_us;
-  if (!truth_.empty() && truth_.back().utime >= s.utime) evaluate(s);
-  else pending_.push_back(s);
+  if (!truth_.empty() && truth_.back().utime >= s.utime)
+    evaluate(s);
+  else
+    pending_.push_back(s);
 }
 
 void StateScorer::add_frame(std::int64_t utime, std::int64_t recv_us) {
@@ -66,8 +71,9 @@ void StateScorer::evaluate(const juggler::ball_state_t& s) {
   ++r.states;
   if (r.first_utime < 0) r.first_utime = s.utime;
   r.last_utime = std::max(r.last_utime, s.utime);
-  const auto at = std::lower_bound(truth_.begin(), truth_.end(), s.utime,
-                                   [](const juggler::ball_truth_t& t, std::int64_t u) { return t.utime < u; });
+  const auto at =
+      std::lower_bound(truth_.begin(), truth_.end(), s.utime,
+                       [](const juggler::ball_truth_t& t, std::int64_t u) { return t.utime < u; });
   if (at == truth_.end() || at->utime != s.utime) {
     ++r.states_without_truth;
     return;
@@ -110,7 +116,8 @@ void StateScorer::evaluate(const juggler::ball_state_t& s) {
       if (seen_from > range_m_) continue;
     }
     double best = 1e9;
-    for (auto it = std::make_reverse_iterator(at + 1); it != truth_.rend() && it->utime >= s.utime - 120000; ++it)
+    for (auto it = std::make_reverse_iterator(at + 1); it != truth_.rend() && it->utime >= s.utime - 120000;
+         ++it)
       for (int b = 0; b < it->num_balls; ++b) best = std::min(best, (e - row(it->position, b)).norm());
     if (best > spurious_m_) ++r.spurious;
   }
@@ -119,18 +126,25 @@ void StateScorer::evaluate(const juggler::ball_state_t& s) {
 nlohmann::json to_json(const StateScore& s) {
   auto opt = [](double v) { return v < 0 ? nlohmann::json(nullptr) : nlohmann::json(v); };
   auto pct = [&](double q) {
-    return s.latency_ms.empty() ? nlohmann::json(nullptr)
-                                : nlohmann::json(s.latency_ms[static_cast<std::size_t>(q * (s.latency_ms.size() - 1))]);
+    return s.latency_ms.empty()
+               ? nlohmann::json(nullptr)
+               : nlohmann::json(s.latency_ms[static_cast<std::size_t>(q * (s.latency_ms.size() - 1))]);
   };
   return {{"ball_states", s.states},
           {"ball_states_per_s", s.rate_hz()},
           {"states_without_truth", s.states_without_truth},
-          {"flight", {{"ball_frames", s.flight_frames}, {"matched", s.flight_matched},
-                      {"position_rms_mm", opt(s.flight_rms_mm())},
-                      {"position_max_mm", s.flight_matched ? nlohmann::json(1e3 * s.flight_pos_max) : nlohmann::json(nullptr)},
-                      {"velocity_rms_mps", opt(s.flight_vel_rms_mps())}}},
-          {"held", {{"ball_frames", s.held_frames}, {"matched", s.held_matched}, {"flagged_held", s.held_flagged},
-                    {"position_rms_mm", opt(s.held_rms_mm())}}},
+          {"flight",
+           {{"ball_frames", s.flight_frames},
+            {"matched", s.flight_matched},
+            {"position_rms_mm", opt(s.flight_rms_mm())},
+            {"position_max_mm",
+             s.flight_matched ? nlohmann::json(1e3 * s.flight_pos_max) : nlohmann::json(nullptr)},
+            {"velocity_rms_mps", opt(s.flight_vel_rms_mps())}}},
+          {"held",
+           {{"ball_frames", s.held_frames},
+            {"matched", s.held_matched},
+            {"flagged_held", s.held_flagged},
+            {"position_rms_mm", opt(s.held_rms_mm())}}},
           {"id_changes", s.id_changes},
           {"spurious", s.spurious},
           {"latency_ms", {{"p50", pct(0.5)}, {"p99", pct(0.99)}, {"sets", s.latency_ms.size()}}}};
@@ -138,7 +152,8 @@ nlohmann::json to_json(const StateScore& s) {
 
 std::vector<perception::CameraModel> configured_cameras() {
   try {
-    return perception::load_camera_models(ConfigNode::load_file(config_dir() + "/perception.yaml")["cameras"]);
+    return perception::load_camera_models(
+        ConfigNode::load_file(config_dir() + "/perception.yaml")["cameras"]);
   } catch (const std::exception&) {
     return {};
   }

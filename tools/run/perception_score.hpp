@@ -1,16 +1,15 @@
 // BALL_STATE scored against BALL_TRUTH at the same utime, message by message as a log or a bus delivers
-// them: the closed loop's figures (run summaries, tests). Truth comes every simulator period, a ball state per
-// camera frame set; either may arrive first.
+// them: the closed loop's figures (run summaries, tests). Truth comes every simulator period, a ball state
+// per camera frame set; either may arrive first.
 #pragma once
-
-#include <juggler/ball_state_t.hpp>
-#include <juggler/ball_truth_t.hpp>
-#include <juggler/image_array_t.hpp>
-#include <nlohmann/json.hpp>
 
 #include <cstdint>
 #include <deque>
+#include <juggler/ball_state_t.hpp>
+#include <juggler/ball_truth_t.hpp>
+#include <juggler/image_array_t.hpp>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "daemon/perception/camera_model.hpp"
@@ -19,22 +18,22 @@ namespace juggler::run {
 
 //! What the scorer found.
 struct StateScore {
-  long states = 0;              //!< BALL_STATE messages (source perception)
-  long states_without_truth = 0;//!< no BALL_TRUTH of the same utime (lost, or the log started/ended)
+  long states = 0;                //!< BALL_STATE messages (source perception)
+  long states_without_truth = 0;  //!< no BALL_TRUTH of the same utime (lost, or the log started/ended)
   std::int64_t first_utime = -1, last_utime = -1;  //!< [us] of the states scored
   // A ball in flight (or held) at a state's utime is matched to the nearest estimate within match_m.
   long flight_frames = 0, flight_matched = 0;
   double flight_pos_sq = 0, flight_vel_sq = 0, flight_pos_max = 0;  //!< [m^2], [m^2/s^2], [m] of the matched
   long held_frames = 0, held_matched = 0, held_flagged = 0;         //!< flagged: the estimate says held
   double held_pos_sq = 0, held_pos_max = 0;
-  long id_changes = 0;          //!< a ball's matched estimate changed its track id (a restart or a swap)
+  long id_changes = 0;  //!< a ball's matched estimate changed its track id (a restart or a swap)
   //! Estimates farther than spurious_m from every ball (and from where any ball was within the last 0.12 s:
   //! a ball the simulator moves leaves a coasting track behind), if seen from within spurious_range_m.
   long spurious = 0;
   std::vector<double> latency_ms;  //!< newest camera frame of a set logged -> its BALL_STATE logged (wall)
 
-  double rate_hz() const;          //!< states per simulated second
-  double flight_rms_mm() const;    //!< -1 when nothing matched
+  double rate_hz() const;        //!< states per simulated second
+  double flight_rms_mm() const;  //!< -1 when nothing matched
   double flight_vel_rms_mps() const;
   double held_rms_mm() const;
 };
@@ -44,8 +43,8 @@ class StateScorer {
  public:
   //! `cameras` (may be empty: every estimate is checked for being spurious) decide which estimates are
   //! seen from within `spurious_range_m`.
-  explicit StateScorer(std::vector<perception::CameraModel> cameras = {}, double match_m = 0.05, double spurious_m = 0.05,
-                       double spurious_range_m = 2.5);
+  explicit StateScorer(std::vector<perception::CameraModel> cameras = {}, double match_m = 0.05,
+                       double spurious_m = 0.05, double spurious_range_m = 2.5);
 
   void add_truth(const juggler::ball_truth_t& t);
   //! `recv_us`: when it was received or logged (wall clock, for the latency), 0 if unknown.

@@ -8,8 +8,9 @@
 
 namespace juggler::run {
 namespace {
-constexpr double kCatchSampleS = 0.002;  //!< [s] a ground-truth sample this soon after a catch instant scores it
-constexpr double kReleaseMatchS = 0.1;   //!< [s] a RELEASE this near the planned throw instant is that throw
+constexpr double kCatchSampleS =
+    0.002;  //!< [s] a ground-truth sample this soon after a catch instant scores it
+constexpr double kReleaseMatchS = 0.1;  //!< [s] a RELEASE this near the planned throw instant is that throw
 
 double rms(double sum_sq, long n) { return n ? std::sqrt(sum_sq / static_cast<double>(n)) : 0.0; }
 }  // namespace
@@ -36,7 +37,8 @@ void StillnessWindow::add(const juggler::iiwa_status_t& m, double* speed_max, do
     started_ = true;
     *speed_max = *drift_max = 0;
   }
-  for (int j = 0; j < kNumJoints; ++j) *speed_max = std::max(*speed_max, std::abs(m.joint_velocity_estimated[j]));
+  for (int j = 0; j < kNumJoints; ++j)
+    *speed_max = std::max(*speed_max, std::abs(m.joint_velocity_estimated[j]));
   *drift_max = std::max(*drift_max, (q - q0_).cwiseAbs().maxCoeff());
 }
 
@@ -47,10 +49,12 @@ void ArmScorer::add(const juggler::iiwa_status_t& m, int64_t still_from, Summary
   for (int j = 0; j < kNumJoints; ++j) {
     if (std::abs(m.joint_velocity_estimated[j]) > vel(j)) ++s.limit_violations["velocity"];
     if (std::abs(m.joint_torque_commanded[j]) > tau(j) * (1 + 1e-9)) ++s.limit_violations["torque"];
-    if (m.joint_position_measured[j] < lo(j) || m.joint_position_measured[j] > hi(j)) ++s.limit_violations["position"];
+    if (m.joint_position_measured[j] < lo(j) || m.joint_position_measured[j] > hi(j))
+      ++s.limit_violations["position"];
     s.ext_torque_max_nm(j) = std::max(s.ext_torque_max_nm(j), std::abs(m.joint_torque_external[j]));
   }
-  if (still_from >= 0 && m.utime >= still_from) still_.add(m, &s.still_speed_max_rad_s, &s.still_drift_max_rad);
+  if (still_from >= 0 && m.utime >= still_from)
+    still_.add(m, &s.still_speed_max_rad_s, &s.still_drift_max_rad);
   if (s.brakes_utime >= 0 && m.utime >= s.brakes_utime + 200'000)
     braked_.add(m, &s.braked_speed_max_rad_s, &s.braked_drift_max_rad);
 }
@@ -58,8 +62,8 @@ void ArmScorer::add(const juggler::iiwa_status_t& m, int64_t still_from, Summary
 void CatchScorer::add_planner(const juggler::planner_status_t& m, long drops_seen, Summary& s) {
   planner_ = m;
   have_planner_ = true;
-  // a ball the planner saw fall past the hand breaks the run of catches, also when the simulator then counts a
-  // catch of it (it fell onto the palm and was thrown from there: not the catch that was planned)
+  // a ball the planner saw fall past the hand breaks the run of catches, also when the simulator then counts
+  // a catch of it (it fell onto the palm and was thrown from there: not the catch that was planned)
   if (drops_seen > s.planner_drops) consecutive_ = 0;
   s.planner_drops = drops_seen;
 }
@@ -70,8 +74,8 @@ void CatchScorer::add_truth(const juggler::ball_truth_t& m) {
       m.utime < planner_.next_catch_utime)
     return;
   scored_catch_utime_ = planner_.next_catch_utime;
-  // the first ground-truth sample at or after the catch instant, taken back to it along the ball's velocity; a
-  // catch point the planner announced only after its instant (a late re-plan) is not scored
+  // the first ground-truth sample at or after the catch instant, taken back to it along the ball's velocity;
+  // a catch point the planner announced only after its instant (a late re-plan) is not scored
   const double dt_s = 1e-6 * static_cast<double>(m.utime - planner_.next_catch_utime);
   // The ball scored is the one nearest the point: the planner names balls by the ids of its source, and
   // perception's track ids are not the simulator's (matched by id, a perception run would score nothing).
@@ -92,8 +96,8 @@ void CatchScorer::score_release(const juggler::sim_event_t& m) {
   const double dt_s = 1e-6 * static_cast<double>(m.utime - planner_.next_release_utime);
   // Matched to the planned throw by its time alone (one hand lets go of one ball at a time; the ball ids of
   // perception are not the simulator's), and only within kReleaseMatchS of it: without that bound a
-  // PLANNER_STATUS that still names the throw before (one beat earlier) makes a 1.7 m/s ball a 400 % error and
-  // inflates the run's RMS (bench juggling, one_ball_max).
+  // PLANNER_STATUS that still names the throw before (one beat earlier) makes a 1.7 m/s ball a 400 % error
+  // and inflates the run's RMS (bench juggling, one_ball_max).
   if (!have_planner_ || planner_.next_release_ball < 0 || planner_.next_release_utime <= 0 ||
       std::abs(dt_s) >= kReleaseMatchS)
     return;
@@ -127,11 +131,20 @@ void CatchScorer::add_event(const juggler::sim_event_t& m, Summary& s, Counters&
       ++s.drops;
       consecutive_ = 0;
       break;
-    case juggler::sim_event_t::TYPE_BALL_CONTACT: ++s.ball_contacts; break;
-    case juggler::sim_event_t::TYPE_ARM_COLLISION: ++s.arm_collisions; break;
-    case juggler::sim_event_t::TYPE_LAUNCH: ++s.launches; break;
-    case juggler::sim_event_t::TYPE_BRAKES: ++s.brakes_events; break;
-    default: break;
+    case juggler::sim_event_t::TYPE_BALL_CONTACT:
+      ++s.ball_contacts;
+      break;
+    case juggler::sim_event_t::TYPE_ARM_COLLISION:
+      ++s.arm_collisions;
+      break;
+    case juggler::sim_event_t::TYPE_LAUNCH:
+      ++s.launches;
+      break;
+    case juggler::sim_event_t::TYPE_BRAKES:
+      ++s.brakes_events;
+      break;
+    default:
+      break;
   }
   c.catches = s.catches;
   c.drops = s.drops;
@@ -149,8 +162,8 @@ void CatchScorer::finish(Summary& s) const {
 }
 
 void ControllerScorer::add(const juggler::controller_status_t& m, Summary& s, Counters& c) {
-  const auto t = totals_.add({m.missed_cycles, m.faults, m.plans_rejected, m.messages_rejected, m.plans_accepted,
-                              m.activations, m.backlog_statuses});
+  const auto t = totals_.add({m.missed_cycles, m.faults, m.plans_rejected, m.messages_rejected,
+                              m.plans_accepted, m.activations, m.backlog_statuses});
   s.period_us_p50 = m.period_us_p50;
   s.period_us_p99 = std::max(s.period_us_p99, m.period_us_p99);
   s.period_us_max = std::max(s.period_us_max, m.period_us_max);

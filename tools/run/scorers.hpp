@@ -1,7 +1,9 @@
-// The run summary's scorers, one per concern. Each takes the decoded messages of its channels in log order and
-// writes its part of the Summary and of the bus's Counters; summarize_log (summary.cpp) decodes and hands out.
+// The run summary's scorers, one per concern. Each takes the decoded messages of its channels in log order
+// and writes its part of the Summary and of the bus's Counters; summarize_log (summary.cpp) decodes and hands
+// out.
 #pragma once
 
+#include <cstdint>
 #include <juggler/ball_state_t.hpp>
 #include <juggler/ball_truth_t.hpp>
 #include <juggler/controller_status_t.hpp>
@@ -11,18 +13,16 @@
 #include <juggler/planner_status_t.hpp>
 #include <juggler/sim_event_t.hpp>
 #include <juggler/sim_status_t.hpp>
-
-#include <cstdint>
 #include <vector>
 
-#include "tools/run/perception_score.hpp"
 #include "daemon/common/robot_description.hpp"
+#include "tools/run/perception_score.hpp"
 #include "tools/run/summary.hpp"
 
 namespace juggler::run {
 
-//! The counters of one status channel over the whole run. A restarted process counts from 0 again: when any of
-//! its counters goes down, what the process before it had counted is kept and the new counts add to it.
+//! The counters of one status channel over the whole run. A restarted process counts from 0 again: when any
+//! of its counters goes down, what the process before it had counted is kept and the new counts add to it.
 class RunTotals {
  public:
   std::vector<long> add(const std::vector<long>& now);
@@ -33,8 +33,8 @@ class RunTotals {
   int restarts_ = 0;
 };
 
-//! How still the arm stays over a window of statuses: the largest |velocity estimate| and the largest distance
-//! from the window's first pose (both -1 until the window's first status).
+//! How still the arm stays over a window of statuses: the largest |velocity estimate| and the largest
+//! distance from the window's first pose (both -1 until the window's first status).
 class StillnessWindow {
  public:
   void add(const juggler::iiwa_status_t& m, double* speed_max, double* drift_max);
@@ -57,9 +57,9 @@ class ArmScorer {
   StillnessWindow braked_, still_;
 };
 
-//! SIM_EVENT against PLANNER_STATUS and BALL_TRUTH: catches (in a row), releases, drops; the planner's predicted
-//! catch points against the true ball at their instants; each release's velocity and time against the throw
-//! planned for it.
+//! SIM_EVENT against PLANNER_STATUS and BALL_TRUTH: catches (in a row), releases, drops; the planner's
+//! predicted catch points against the true ball at their instants; each release's velocity and time against
+//! the throw planned for it.
 class CatchScorer {
  public:
   //! `drops_seen`: the planner's run total of balls it saw fall past the hand (a new one breaks the run).
@@ -112,7 +112,8 @@ class PerceptionScorer {
   StateScorer states_;
 };
 
-//! SIM_STATUS and IIWA_FRI_STATE: what the simulated robot rejected, dropped and ignored; its session and brakes.
+//! SIM_STATUS and IIWA_FRI_STATE: what the simulated robot rejected, dropped and ignored; its session and
+//! brakes.
 class SimScorer {
  public:
   void add_status(const juggler::sim_status_t& m, Summary& s, Counters& c);

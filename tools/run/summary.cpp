@@ -1,12 +1,8 @@
 #include "tools/run/summary.hpp"
 
-#include <lcm/lcm-cpp.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <map>
-#include <memory>
 #include <juggler/ball_state_t.hpp>
 #include <juggler/ball_truth_t.hpp>
 #include <juggler/controller_status_t.hpp>
@@ -17,13 +13,16 @@
 #include <juggler/planner_status_t.hpp>
 #include <juggler/sim_event_t.hpp>
 #include <juggler/sim_status_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+#include <map>
+#include <memory>
 
 #include "daemon/bus/checked_subscriptions.hpp"  // decode_checked
-#include "msgs/lcm_check.hpp"              // counts and string lengths against the schema
-#include "tools/lcmtypes/log_reader.hpp"             // lengths checked against the file
-#include "daemon/common/iiwa_driver_limits.hpp"     // the driver's external-torque limits
+#include "daemon/common/iiwa_driver_limits.hpp"  // the driver's external-torque limits
+#include "msgs/lcm_check.hpp"                    // counts and string lengths against the schema
+#include "tools/launch/sim_clock.hpp"            // decode_status_checked, StatusClock
+#include "tools/lcmtypes/log_reader.hpp"         // lengths checked against the file
 #include "tools/run/scorers.hpp"
-#include "tools/launch/sim_clock.hpp"              // decode_status_checked, StatusClock
 
 namespace juggler::run {
 namespace {
@@ -71,7 +70,8 @@ class Clock {
 
 }  // namespace
 
-Summary summarize_log(const std::string& path, const RobotDescription& robot, const std::vector<int64_t>& marks) {
+Summary summarize_log(const std::string& path, const RobotDescription& robot,
+                      const std::vector<int64_t>& marks) {
   Summary s;
   // what every reader of a summary looks up, also when the log cannot be read at all
   for (const char* k : {"velocity", "torque", "position"}) s.limit_violations.emplace(k, 0);
@@ -122,23 +122,27 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
     };
   };
   const std::map<std::string, std::function<void()>> handlers = {
-      {"BALL_TRUTH", on(juggler::ball_truth_t{}, [&](const juggler::ball_truth_t& m) {
-         perception.add_truth(m);
-         catches.add_truth(m);
-       })},
-      {"SIM_EVENT", on(juggler::sim_event_t{}, [&](const juggler::sim_event_t& m) { catches.add_event(m, s, c); })},
-      {"CONTROLLER_STATUS",
-       on(juggler::controller_status_t{}, [&](const juggler::controller_status_t& m) { controller.add(m, s, c); })},
-      {"PLANNER_STATUS", on(juggler::planner_status_t{}, [&](const juggler::planner_status_t& m) {
-         catches.add_planner(m, planner.add(m, s, c), s);
-       })},
+      {"BALL_TRUTH", on(juggler::ball_truth_t{},
+                        [&](const juggler::ball_truth_t& m) {
+                          perception.add_truth(m);
+                          catches.add_truth(m);
+                        })},
+      {"SIM_EVENT",
+       on(juggler::sim_event_t{}, [&](const juggler::sim_event_t& m) { catches.add_event(m, s, c); })},
+      {"CONTROLLER_STATUS", on(juggler::controller_status_t{},
+                               [&](const juggler::controller_status_t& m) { controller.add(m, s, c); })},
+      {"PLANNER_STATUS",
+       on(juggler::planner_status_t{},
+          [&](const juggler::planner_status_t& m) { catches.add_planner(m, planner.add(m, s, c), s); })},
       {"PLAN", on(juggler::plan_t{}, [&](const juggler::plan_t&) { ++c.plan_messages; })},
-      {"PERCEPTION_STATUS",
-       on(juggler::perception_status_t{}, [&](const juggler::perception_status_t& m) { perception.add_status(m, c); })},
+      {"PERCEPTION_STATUS", on(juggler::perception_status_t{},
+                               [&](const juggler::perception_status_t& m) { perception.add_status(m, c); })},
       {"BALL_STATE", on(juggler::ball_state_t{},
                         [&](const juggler::ball_state_t& m) { perception.add_state(m, e->timestamp, c); })},
-      {"IIWA_FRI_STATE", on(juggler::fri_state_t{}, [&](const juggler::fri_state_t& m) { sim.add_fri(m, s, c); })},
-      {"SIM_STATUS", on(juggler::sim_status_t{}, [&](const juggler::sim_status_t& m) { sim.add_status(m, s, c); })},
+      {"IIWA_FRI_STATE",
+       on(juggler::fri_state_t{}, [&](const juggler::fri_state_t& m) { sim.add_fri(m, s, c); })},
+      {"SIM_STATUS",
+       on(juggler::sim_status_t{}, [&](const juggler::sim_status_t& m) { sim.add_status(m, s, c); })},
   };
   const auto next_event = [&log, &s]() -> const lcm::LogEvent* {
     try {
@@ -177,7 +181,8 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot, co
       h->second();
     }
   }
-  for (; next_mark < order.size(); ++next_mark) s.at_marks[order[next_mark]] = c;  // marks after the last event
+  for (; next_mark < order.size(); ++next_mark)
+    s.at_marks[order[next_mark]] = c;  // marks after the last event
   // A truncated log ends before the file does.
   if (log->damaged()) s.log_error = log->damage_description();
   if (first_utime >= 0) s.duration_s = static_cast<double>(clock.now - first_utime) * 1e-6;
@@ -192,42 +197,47 @@ nlohmann::json to_json(const Counters& c) {
           {"drops", c.drops},
           {"releases", c.releases},
           {"launches", c.launches},
-          {"sim", {{"rejected_messages", c.sim_rejected},
-                   {"rejected_by_channel", c.sim_rejected_by_channel},
-                   {"statuses_dropped", c.statuses_dropped},
-                   {"commands_dropped", c.commands_dropped},
-                   {"commands_late", c.commands_late},
-                   {"releases_perturbed", c.releases_perturbed},
-                   {"lockstep_timeouts", c.lockstep_timeouts},
-                   {"status_time_s", c.sim_status_utime * 1e-6}}},
-          {"controller", {{"statuses", c.controller_statuses},
-                          {"lifecycle", c.lifecycle},
-                          {"messages_rejected", c.messages_rejected},
-                          {"plans_rejected", c.plans_rejected},
-                          {"plans_accepted", c.plans_accepted},
-                          {"faults", c.controller_faults},
-                          {"missed_cycles", c.missed_cycles},
-                          {"activations", c.activations},
-                          {"backlog_statuses", c.backlog_statuses},
-                          {"restarts", c.controller_restarts},
-                          {"status_time_s", c.controller_utime * 1e-6}}},
-          {"planner", {{"statuses", c.planner_statuses},
-                       {"plan_messages", c.plan_messages},
-                       {"ball_states_rejected", c.ball_states_rejected},
-                       {"plans", c.planner_plans},
-                       {"failures", c.planner_failures},
-                       {"restarts", c.planner_restarts},
-                       {"status_time_s", c.planner_utime * 1e-6}}},
-          {"perception", {{"statuses", c.perception_statuses},
-                          {"ball_states", c.ball_states},
-                          {"frames_rejected", c.frames_rejected},
-                          {"restarts", c.perception_restarts},
-                          {"status_time_s", c.perception_utime * 1e-6}}},
-          {"fri", {{"brakes_engaged", c.brakes_engaged},
-                   {"session_state", c.session_state},
-                   {"fault", c.fri_fault},
-                   {"fault_detail", c.fri_fault_detail},
-                   {"state_time_s", c.fri_utime * 1e-6}}}};
+          {"sim",
+           {{"rejected_messages", c.sim_rejected},
+            {"rejected_by_channel", c.sim_rejected_by_channel},
+            {"statuses_dropped", c.statuses_dropped},
+            {"commands_dropped", c.commands_dropped},
+            {"commands_late", c.commands_late},
+            {"releases_perturbed", c.releases_perturbed},
+            {"lockstep_timeouts", c.lockstep_timeouts},
+            {"status_time_s", c.sim_status_utime * 1e-6}}},
+          {"controller",
+           {{"statuses", c.controller_statuses},
+            {"lifecycle", c.lifecycle},
+            {"messages_rejected", c.messages_rejected},
+            {"plans_rejected", c.plans_rejected},
+            {"plans_accepted", c.plans_accepted},
+            {"faults", c.controller_faults},
+            {"missed_cycles", c.missed_cycles},
+            {"activations", c.activations},
+            {"backlog_statuses", c.backlog_statuses},
+            {"restarts", c.controller_restarts},
+            {"status_time_s", c.controller_utime * 1e-6}}},
+          {"planner",
+           {{"statuses", c.planner_statuses},
+            {"plan_messages", c.plan_messages},
+            {"ball_states_rejected", c.ball_states_rejected},
+            {"plans", c.planner_plans},
+            {"failures", c.planner_failures},
+            {"restarts", c.planner_restarts},
+            {"status_time_s", c.planner_utime * 1e-6}}},
+          {"perception",
+           {{"statuses", c.perception_statuses},
+            {"ball_states", c.ball_states},
+            {"frames_rejected", c.frames_rejected},
+            {"restarts", c.perception_restarts},
+            {"status_time_s", c.perception_utime * 1e-6}}},
+          {"fri",
+           {{"brakes_engaged", c.brakes_engaged},
+            {"session_state", c.session_state},
+            {"fault", c.fri_fault},
+            {"fault_detail", c.fri_fault_detail},
+            {"state_time_s", c.fri_utime * 1e-6}}}};
 }
 
 nlohmann::json to_json(const Summary& s) {
@@ -241,7 +251,8 @@ nlohmann::json to_json(const Summary& s) {
   j["arm_collisions"] = s.arm_collisions;
   j["max_consecutive_catches"] = s.max_consecutive_catches;
   // null when nothing was scored (no planned catch or throw to compare with), not a perfect 0
-  j["catch_position_error_rms_mm"] = s.catches_scored ? nlohmann::json(s.catch_position_error_rms_mm) : nlohmann::json(nullptr);
+  j["catch_position_error_rms_mm"] =
+      s.catches_scored ? nlohmann::json(s.catch_position_error_rms_mm) : nlohmann::json(nullptr);
   j["release_velocity_error_rms_pct"] =
       s.releases_scored ? nlohmann::json(s.release_velocity_error_rms_pct) : nlohmann::json(nullptr);
   j["catches_scored"] = s.catches_scored;
@@ -267,17 +278,24 @@ nlohmann::json to_json(const Summary& s) {
                             {"max_over_driver_limit", ratio},
                             {"worst_over_driver_limit", *std::max_element(ratio.begin(), ratio.end())}};
   }
-  j["controller"] = {{"period_us_p50", s.period_us_p50}, {"period_us_p99", s.period_us_p99},
-                     {"period_us_max", s.period_us_max}, {"missed_cycles", s.missed_cycles},
-                     {"faults", s.controller_faults},    {"plans_rejected", s.plans_rejected},
+  j["controller"] = {{"period_us_p50", s.period_us_p50},
+                     {"period_us_p99", s.period_us_p99},
+                     {"period_us_max", s.period_us_max},
+                     {"missed_cycles", s.missed_cycles},
+                     {"faults", s.controller_faults},
+                     {"plans_rejected", s.plans_rejected},
                      {"messages_rejected", s.controller_messages_rejected}};
-  j["planner"] = {{"solve_ms_p50", s.solve_ms_p50}, {"solve_ms_p99", s.solve_ms_p99},
-                  {"failures", s.planner_failures}, {"plans", s.plans}};
+  j["planner"] = {{"solve_ms_p50", s.solve_ms_p50},
+                  {"solve_ms_p99", s.solve_ms_p99},
+                  {"failures", s.planner_failures},
+                  {"plans", s.plans}};
   j["perception"] = to_json(s.perception);
-  j["perception"]["position_rms_mm"] = s.perception_samples ? nlohmann::json(s.perception_position_rms_mm)
-                                                            : nlohmann::json(nullptr);  // of the balls in flight
+  j["perception"]["position_rms_mm"] = s.perception_samples
+                                           ? nlohmann::json(s.perception_position_rms_mm)
+                                           : nlohmann::json(nullptr);  // of the balls in flight
   j["perception"]["samples"] = s.perception_samples;
-  j["sim"] = {{"rejected_messages", s.sim_rejected}, {"commands_late", s.commands_late},
+  j["sim"] = {{"rejected_messages", s.sim_rejected},
+              {"commands_late", s.commands_late},
               {"brakes_events", s.brakes_events}};
   j["log"] = {{"events", s.events_read}, {"malformed", s.malformed}, {"implausible", s.implausible}};
   if (!s.log_error.empty()) j["log_error"] = s.log_error;

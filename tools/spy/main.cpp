@@ -1,11 +1,11 @@
 // juggler-spy: an lcm-spy for the terminal. Every channel with its type (by fingerprint), count, rate,
 // bandwidth and arrival jitter, refreshed in place; pick a channel (keys, or --channel) for its fields live.
-#include <CLI/CLI.hpp>
 #include <poll.h>
 #include <sys/ioctl.h>
 #include <termios.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <csignal>
 #include <iostream>
 #include <sstream>
@@ -48,8 +48,8 @@ void terminal_size(int& rows, int& cols) {
   }
 }
 
-void draw(const juggler::tools::Spy& spy, const std::string& selected, bool show_fields, double now, double elapsed,
-          const std::string& url) {
+void draw(const juggler::tools::Spy& spy, const std::string& selected, bool show_fields, double now,
+          double elapsed, const std::string& url) {
   int rows, cols;
   terminal_size(rows, cols);
   std::ostringstream out;
@@ -100,18 +100,21 @@ std::string move_selection(const juggler::tools::Spy& spy, const std::string& se
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "juggler-spy: every LCM channel with its type (by fingerprint), count, rate, bandwidth and arrival jitter,\n"
+      "juggler-spy: every LCM channel with its type (by fingerprint), count, rate, bandwidth and arrival "
+      "jitter,\n"
       "refreshed in place (ANSI; works over SSH). Select a channel to see its decoded fields live."};
   std::string channel, url, msgs_dir;
   bool once = false, json = false;
   double seconds = 2.0, refresh_s = 0.5;
-  app.add_option("--channel", channel, "show this channel's decoded fields live (or its last message with --once)");
+  app.add_option("--channel", channel,
+                 "show this channel's decoded fields live (or its last message with --once)");
   app.add_flag("--once", once, "listen for --seconds, print one snapshot and exit");
   app.add_option("--seconds", seconds, "listening time for --once [s]")->check(CLI::PositiveNumber);
   app.add_flag("--json", json, "with --once: print the snapshot as one JSON object");
   app.add_option("--refresh", refresh_s, "screen refresh period [s]")->check(CLI::PositiveNumber);
   app.add_option("--lcm-url", url, "LCM URL (default: $LCM_DEFAULT_URL or LCM's default)");
-  app.add_option("--msgs-dir", msgs_dir, "directory of .lcm type definitions (default: the types built into this program)");
+  app.add_option("--msgs-dir", msgs_dir,
+                 "directory of .lcm type definitions (default: the types built into this program)");
   CLI11_PARSE(app, argc, argv);
   if (json && !once) {
     std::cerr << "juggler-spy: --json needs --once\n";
@@ -147,7 +150,8 @@ int main(int argc, char** argv) {
       for (const auto& l : spy.table(now, 0)) std::cout << l << "\n";
       if (!channel.empty()) {
         std::cout << "\n" << channel << "\n";
-        for (const auto& l : juggler::tools::field_lines(spy.decode_last(channel, 16))) std::cout << l << "\n";
+        for (const auto& l : juggler::tools::field_lines(spy.decode_last(channel, 16)))
+          std::cout << l << "\n";
       }
     }
     return 0;
@@ -169,8 +173,10 @@ int main(int argc, char** argv) {
         for (ssize_t i = 0; i < n; ++i) {
           const char k = keys[i];
           if (k == 'q') g_stop = 1;
-          if (k == 'j' || (k == 'B' && i >= 2 && keys[i - 1] == '[')) selected = move_selection(spy, selected, 1);
-          if (k == 'k' || (k == 'A' && i >= 2 && keys[i - 1] == '[')) selected = move_selection(spy, selected, -1);
+          if (k == 'j' || (k == 'B' && i >= 2 && keys[i - 1] == '['))
+            selected = move_selection(spy, selected, 1);
+          if (k == 'k' || (k == 'A' && i >= 2 && keys[i - 1] == '['))
+            selected = move_selection(spy, selected, -1);
           if (k == '\n' || k == '\r') show_fields = !show_fields;
         }
         next_draw = 0;

@@ -55,7 +55,8 @@ lcmtypes::Json Spy::decode_last(const std::string& channel, size_t max_array) co
   lcmtypes::DecodeOptions opt;
   opt.max_array = max_array;
   try {
-    const auto d = lcmtypes::decode_message(reg_, it->second.last_bytes.data(), it->second.last_bytes.size(), opt);
+    const auto d =
+        lcmtypes::decode_message(reg_, it->second.last_bytes.data(), it->second.last_bytes.size(), opt);
     return d.type ? d.value : lcmtypes::Json();
   } catch (const lcmtypes::DecodeError& e) {
     return {{"decode_error", e.what()}};
@@ -101,14 +102,14 @@ std::string human_rate(double bps) {
 std::vector<std::string> Spy::table(double now_s, int width) const {
   std::vector<std::string> lines;
   char buf[512];
-  std::snprintf(buf, sizeof buf, "%-22s %-30s %10s %9s %11s %9s %9s %6s", "CHANNEL", "TYPE", "COUNT", "RATE Hz",
-                "BANDWIDTH", "JITTER ms", "MAX ms", "ERRORS");
+  std::snprintf(buf, sizeof buf, "%-22s %-30s %10s %9s %11s %9s %9s %6s", "CHANNEL", "TYPE", "COUNT",
+                "RATE Hz", "BANDWIDTH", "JITTER ms", "MAX ms", "ERRORS");
   lines.emplace_back(buf);
   for (const auto& [name, v] : channels_) {
     std::snprintf(buf, sizeof buf, "%-22.22s %-30.30s %10lld %9.1f %11s %9.3f %9.2f %6lld", name.c_str(),
                   v.type.c_str(), static_cast<long long>(v.stats.count()), v.stats.rate_hz(now_s),
-                  human_rate(v.stats.bandwidth_bps(now_s)).c_str(), v.stats.jitter_ms(), v.stats.max_interval_ms(),
-                  static_cast<long long>(v.decode_errors));
+                  human_rate(v.stats.bandwidth_bps(now_s)).c_str(), v.stats.jitter_ms(),
+                  v.stats.max_interval_ms(), static_cast<long long>(v.decode_errors));
     lines.emplace_back(buf);
   }
   for (auto& l : lines)

@@ -2,15 +2,14 @@
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
-#include <nlohmann/json.hpp>
-
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "msgs/lcm_schema.hpp"
 #include "tools/lcmtypes/channel_stats.hpp"
 #include "tools/lcmtypes/lcm_decode.hpp"
-#include "msgs/lcm_schema.hpp"
 
 namespace juggler::tools {
 
@@ -18,9 +17,9 @@ namespace juggler::tools {
 struct ChannelView {
   lcmtypes::ChannelStats stats;
   int64_t fingerprint = 0;
-  std::string type;             //!< full type name, "?" when the fingerprint is unknown
-  int64_t decoded = 0;          //!< messages decoded without error
-  int64_t decode_errors = 0;    //!< messages of a known type that failed to decode
+  std::string type;           //!< full type name, "?" when the fingerprint is unknown
+  int64_t decoded = 0;        //!< messages decoded without error
+  int64_t decode_errors = 0;  //!< messages of a known type that failed to decode
   std::string last_error;
   std::vector<uint8_t> last_bytes;  //!< newest message, raw
 };
