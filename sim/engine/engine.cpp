@@ -184,14 +184,14 @@ std::string Engine::submit_arm_command(const ArmCommand& cmd) {
   if (cmd.utime == last_answered_utime_ && !session_.latched()) {
     // One client answers each status once: a second answer is a second commander (a forged or stray client).
     // Obeying either would let the stranger drive the arm; the robot brakes and stays braked until a reset.
-    const std::string detail =
+    std::string detail =
         "second commander: two IIWA_COMMANDs answered the status of t = " + fmt(cmd.utime * 1e-6, 3) +
         " s (another process is commanding the arm)";
     latch_fault(Fault::kSecondCommander, detail);
     std::fprintf(stderr, "juggler-sim: FAULT %s\n", detail.c_str());
     return detail;
   }
-  const std::string why =
+  std::string why =
       session_.on_command(utime_, cmd.has_torques ? CommandMode::kTorque : CommandMode::kPosition);
   if (!why.empty()) {
     if (why.rfind("start guard", 0) == 0) last_ignored_ = Ignored::kStartGuard;

@@ -140,7 +140,7 @@ void Runner::on_feed_request(const lcm::ReceiveBuffer* rbuf, const std::string& 
   take_control(channel, req);
 }
 
-void Runner::take_control(const std::string& channel, ControlRequest req) {
+void Runner::take_control(const std::string& channel, const ControlRequest& req) {
   std::string why =
       engine_.check_control(req);  // refuse bad requests now, not when (if ever) their time comes
   if (!why.empty()) return reject(channel, why);

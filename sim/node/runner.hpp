@@ -81,7 +81,7 @@ class Runner {
   void on_wsg_command(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_control(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_feed_request(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
-  void take_control(const std::string& channel, ControlRequest req);
+  void take_control(const std::string& channel, const ControlRequest& req);
   void on_ack(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void reject(const std::string& channel, const std::string& reason);
   //! Counts the outcome of one submit_arm_command: accepted, ignored (start guard, late) or rejected.

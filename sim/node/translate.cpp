@@ -109,7 +109,7 @@ std::string decode_with_string(const void* data, int size, int at, const char* f
 std::string decode_feed_request(const void* data, int size, ControlRequest& out) {
   ball_feed_request_t msg{};
   // fingerprint, utime, request_id, position[3], velocity[3], then `what`
-  const std::string why = decode_with_string(data, size, 72, "what", msg);
+  std::string why = decode_with_string(data, size, 72, "what", msg);
   if (!why.empty()) return why;
   out.utime = msg.utime;
   out.type = ControlType::kLaunch;
@@ -122,8 +122,7 @@ std::string decode_feed_request(const void* data, int size, ControlRequest& out)
 
 std::string decode_ack(const void* data, int size, int64_t& utime, std::string& participant) {
   lockstep_ack_t msg{};
-  const std::string why =
-      decode_with_string(data, size, 16, "participant", msg);  // fingerprint, utime, then it
+  std::string why = decode_with_string(data, size, 16, "participant", msg);  // fingerprint, utime, then it
   if (!why.empty()) return why;
   utime = msg.utime;
   participant = msg.participant;
