@@ -4,3 +4,6 @@ add_library(juggler_common STATIC bspline.cpp config.cpp lcm_url.cpp robot_descr
 target_link_libraries(juggler_common PUBLIC Eigen3::Eigen yaml-cpp kdl)
 # Child processes from an argv (no shell), for the tools and tests that start programs.
 add_library(juggler_subprocess STATIC subprocess.cpp)
+# Real-time set-up of a thread (SCHED_FIFO, mlockall, affinity): the controller's loop, the simulator's clock.
+add_library(juggler_realtime STATIC realtime.cpp)
+target_link_libraries(juggler_realtime PUBLIC Threads::Threads)

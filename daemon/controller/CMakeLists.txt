@@ -6,8 +6,8 @@ add_library(juggler_controller_core STATIC
 target_link_libraries(juggler_controller_core PUBLIC juggler_common)
 
 # The process: LCM edges (translate.*), the loop (controller_node.*), real-time set-up.
-add_library(juggler_controller_node STATIC translate.cpp controller_node.cpp realtime.cpp)
-target_link_libraries(juggler_controller_node PUBLIC juggler_controller_core juggler_msgs spdlog::spdlog Threads::Threads)
+add_library(juggler_controller_node STATIC translate.cpp controller_node.cpp)
+target_link_libraries(juggler_controller_node PUBLIC juggler_controller_core juggler_msgs juggler_realtime spdlog::spdlog Threads::Threads)
 
 add_executable(juggler-controller main.cpp)
 target_link_libraries(juggler-controller PRIVATE juggler_controller_node)
@@ -15,6 +15,4 @@ target_link_libraries(juggler-controller PRIVATE juggler_controller_node)
 add_executable(juggler-bench-controller bench_controller.cpp)
 target_link_libraries(juggler-bench-controller PRIVATE juggler_controller_node benchmark::benchmark nlohmann_json::nlohmann_json)
 
-add_executable(juggler-latency latency.cpp)
-target_link_libraries(juggler-latency PRIVATE juggler_controller_node juggler_subprocess nlohmann_json::nlohmann_json)
 

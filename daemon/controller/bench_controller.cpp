@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "daemon/common/realtime.hpp"
 #include "daemon/controller/controller.hpp"
-#include "daemon/controller/realtime.hpp"
 #include "daemon/controller/translate.hpp"
 
 namespace {

@@ -6,8 +6,8 @@
 #include <csignal>
 #include <iostream>
 
+#include "daemon/common/realtime.hpp"
 #include "daemon/controller/controller_node.hpp"
-#include "daemon/controller/realtime.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -48,12 +48,12 @@ int main(int argc, char** argv) {
     juggler::controller::ControllerNode node(config, description);
     node.start_intake();  // before the loop thread's set-up: the intake runs SCHED_FIFO priority - 20 if
                           // permitted
-    juggler::controller::RealtimeRequest req;
+    juggler::RealtimeRequest req;
     req.priority = config.rt_priority;
     req.cpu = config.rt_cpu;
     req.lock_memory = config.rt_lock_memory;
     req.enforce = rt == "enforce";
-    const auto got = juggler::controller::apply_realtime(req);
+    const auto got = juggler::apply_realtime(req);
     std::cout << "juggler-controller: " << got.line << std::endl;
     std::cout << "juggler-controller: " << description.model << ", profile " << description.profile.name
               << ", gravity "

@@ -121,7 +121,7 @@ void load_wsg_driver(const ConfigNode& n, WsgDriverConfig& c) {
 
 void load_clock(const ConfigNode& n, ClockConfig& c) {
   n.check_keys({"mode", "period_us", "wsg_status_period_us", "lockstep_timeout_s", "lockstep_drop_after",
-                "participants", "duration_s"});
+                "participants", "duration_s", "realtime_priority", "realtime_step_margin_us"});
   const std::string mode = n["mode"].as_string();
   if (mode != "lockstep" && mode != "realtime")
     n["mode"].fail("expected 'lockstep' or 'realtime', found '" + mode + "'");
@@ -138,6 +138,11 @@ void load_clock(const ConfigNode& n, ClockConfig& c) {
   for (std::size_t i = 0; i < p.size(); ++i) c.participants.push_back(p.at(i).as_string());
   c.duration_s = n["duration_s"].as_double();
   if (c.duration_s < 0) n["duration_s"].fail("must be >= 0");
+  c.realtime_priority = n.get("realtime_priority", c.realtime_priority);
+  if (c.realtime_priority < 1 || c.realtime_priority > 99) n["realtime_priority"].fail("expected 1..99");
+  c.realtime_step_margin_us = n.get("realtime_step_margin_us", static_cast<int>(c.realtime_step_margin_us));
+  if (c.realtime_step_margin_us < 0 || c.realtime_step_margin_us >= c.period_us)
+    n["realtime_step_margin_us"].fail("must be in [0, period_us)");
 }
 
 CameraSpec load_camera(const ConfigNode& n) {
@@ -236,6 +241,10 @@ void finish_sim_config(SimConfig& c) {
   if (c.clock.period_us != 1000 && c.clock.period_us != 2000 && c.clock.period_us != 5000)
     throw ConfigError(where + "clock.period_us: expected 1000, 2000 or 5000, found " +
                       std::to_string(c.clock.period_us));
+  if (c.clock.realtime_step_margin_us >= c.clock.period_us)
+    throw ConfigError(where + "clock.realtime_step_margin_us: must be below the period (" +
+                      std::to_string(c.clock.period_us) + " us), found " +
+                      std::to_string(c.clock.realtime_step_margin_us));
   if (c.driver.model == DriverModel::kDrake && c.clock.period_us != app_period_us(c.driver.app))
     throw ConfigError(where + "clock.period_us: the " + app_name(c.driver.app) + " app runs FRI at " +
                       std::to_string(app_period_us(c.driver.app)) + " us, found " +

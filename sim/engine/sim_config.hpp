@@ -45,6 +45,14 @@ struct ClockConfig {
   int lockstep_drop_after = 3;          //!< consecutive timeouts after which a participant is not waited for
   std::vector<std::string> participants{"controller"};  //!< "controller" answers with IIWA_COMMAND
   double duration_s = 0;                                //!< [s] sim time to run; 0 = forever
+  //! Real time: SCHED_FIFO priority of the status clock's thread (above the controller's 80: the robot's
+  //! clock is the reference the cell keeps to).
+  int realtime_priority = 90;
+  //! Real time: the physics of a period starts at the latest this long before the next status is due, with
+  //! or without the controller's answer (a command later than that applies one period on).
+  int64_t realtime_step_margin_us = 250;
+  bool realtime_enforce =
+      false;  //!< real time: fail at start if the status clock's settings are not obtained
 };
 
 //! Launcher of balls.

@@ -38,6 +38,11 @@ int main(int argc, char** argv) {
   app.add_option("--profile", profile, "limit profile: manufacturer | seed");
   auto* ls = app.add_flag("--lockstep", lockstep, "advance sim time only as the participants answer");
   app.add_flag("--realtime", realtime, "pace to the wall clock")->excludes(ls);
+  std::string rt = "ignore";
+  app.add_option(
+         "--rt", rt,
+         "real time: the status clock's SCHED_FIFO / mlockall: enforce (fail if not obtained) | ignore")
+      ->check(CLI::IsMember({"enforce", "ignore"}));
   app.add_option("--seed", seed, "random seed (launcher noise)");
   app.add_option("--period-us", period_us, "FRI period: 1000, 2000 or 5000");
   app.add_option("--balls", balls, "number of balls")->check(CLI::Range(0, 16));
@@ -89,6 +94,7 @@ int main(int argc, char** argv) {
     if (!profile.empty()) cfg.profile = profile;
     if (lockstep) cfg.clock.lockstep = true;
     if (realtime) cfg.clock.lockstep = false;
+    cfg.clock.realtime_enforce = rt == "enforce";
     if (seed >= 0) cfg.seed = static_cast<uint64_t>(seed);
     if (!driver.empty() && !juggler::sim::parse_driver_model(driver, cfg.driver.model))
       throw juggler::ConfigError("--driver: expected ideal or drake_iiwa_driver, found '" + driver + "'");

@@ -23,6 +23,7 @@ double seconds(std::chrono::steady_clock::duration d) { return std::chrono::dura
 Runner::Runner(Engine& engine, const std::string& lcm_url, const std::string& lab_url,
                const ClockConfig& clock)
     : engine_(engine),
+      lcm_url_(lcm_url),
       lcm_(lcm_url),
       out_(lcm_url),
       lab_in_(&lcm_),
@@ -99,15 +100,19 @@ void Runner::on_arm_command(const lcm::ReceiveBuffer* rbuf, const std::string& c
   if (drop_packet(engine_.config().seed, DropStream::kCommand, cmd.utime, faults.drop_command_fraction)) {
     // Fault knob: lost on the way in. The controller did answer, so lockstep does not wait for it.
     ++stats_.commands_dropped;
-    if (answers_now)
+    if (answers_now) {
+      answered_now_ = true;
       for (auto& p : participants_)
         if (p.name == "controller") answered(p, engine_.utime());
+    }
     return;
   }
   count_arm_command(engine_.submit_arm_command(cmd));
   if (answers_now) {
+    answered_now_ = true;
+    const Clock::time_point sent_at = pacer_ ? pacer_->last_sent_at() : published_at_;
     if (stats_.answer_us.size() < answer_us_capacity_)
-      stats_.answer_us.push_back(static_cast<float>(1e6 * seconds(Clock::now() - published_at_)));
+      stats_.answer_us.push_back(static_cast<float>(1e6 * seconds(Clock::now() - sent_at)));
     for (auto& p : participants_)
       if (p.name == "controller") answered(p, engine_.utime());
   }
@@ -186,10 +191,36 @@ void Runner::on_ack(const lcm::ReceiveBuffer* rbuf, const std::string& channel) 
   if (clock_.lockstep) reject(channel, "unknown participant '" + name + "'");
 }
 
+template <class Msg>
+void Runner::send_robot(const char* channel, const Msg& msg) {
+  if (!pacer_) {
+    out_.publish(channel, &msg);
+    return;
+  }
+  StatusPacer::Message m{channel, std::vector<uint8_t>(static_cast<std::size_t>(msg.getEncodedSize()))};
+  msg.encode(m.bytes.data(), 0, static_cast<int>(m.bytes.size()));
+  frame_.push_back(std::move(m));
+}
+
+void Runner::start_status_clock(Clock::time_point first) {
+  status_lcm_ = std::make_unique<lcm::LCM>(lcm_url_);
+  if (!status_lcm_->good()) throw std::runtime_error("LCM is not available at '" + lcm_url_ + "'");
+  RealtimeRequest rt;
+  rt.priority = clock_.realtime_priority;
+  rt.enforce = clock_.realtime_enforce;
+  pacer_ = std::make_unique<StatusPacer>(
+      [this](const StatusPacer::Message& m) {
+        status_lcm_->publish(m.channel, m.bytes.data(), static_cast<unsigned int>(m.bytes.size()));
+      },
+      std::chrono::microseconds(engine_.period_us()), rt);
+  std::fprintf(stderr, "juggler-sim: status clock %s\n", pacer_->start(first).c_str());
+}
+
 void Runner::publish_outputs() {
   to_lcm(engine_.arm_status(), iiwa_msg_);
   to_lcm(engine_.wsg_status(), wsg_msg_);
   published_at_ = Clock::now();
+  answered_now_ = false;
   if (drop_decided_utime_ != engine_.utime()) {  // one decision per status time (re-publishing keeps it)
     drop_decided_utime_ = engine_.utime();
     if (drop_packet(engine_.config().seed, DropStream::kStatus, engine_.utime(),
@@ -200,15 +231,20 @@ void Runner::publish_outputs() {
   }
   status_out_ = !status_dropped_now() && engine_.publishes_status();
   if (status_out_) {
-    out_.publish("IIWA_STATUS", &iiwa_msg_);
+    send_robot("IIWA_STATUS", iiwa_msg_);
     if (engine_.emulates_driver()) {  // drake-iiwa-driver publishes its clock telemetry after every status
       telemetry_msg_.host_utime = engine_.driver().host_utime();
       telemetry_msg_.iiwa_utime = engine_.driver().robot_utime();
       telemetry_msg_.estimated_dt_host_minus_iiwa = engine_.driver().estimated_offset_us();
-      out_.publish("IIWA_STATUS_TELEMETRY", &telemetry_msg_);
+      send_robot("IIWA_STATUS_TELEMETRY", telemetry_msg_);
     }
   }
-  if (engine_.wsg_status_due()) out_.publish("SCHUNK_WSG_STATUS", &wsg_msg_);
+  if (engine_.wsg_status_due()) send_robot("SCHUNK_WSG_STATUS", wsg_msg_);
+  if (pacer_) {  // the statuses leave at this period's deadline, on the status clock's thread
+    pacer_->submit(std::move(frame_));
+    frame_.clear();
+    stats_.overruns = pacer_->late();
+  }
   if (publish_truth_) {
     to_lcm(engine_.utime(), engine_.balls(), truth_msg_);
     lab_out_->publish("BALL_TRUTH", &truth_msg_);
@@ -221,6 +257,7 @@ void Runner::publish_outputs() {
   publish_events();
   if (responder_) {
     count_arm_command(engine_.submit_arm_command(responder_(engine_.arm_status())));
+    answered_now_ = true;
   }
 }
 
@@ -282,9 +319,10 @@ int Runner::handle_ready(const timespec* timeout) {
   return handled;
 }
 
-bool Runner::serve_until(Clock::time_point deadline) {
+bool Runner::serve_until(Clock::time_point deadline, const bool* done) {
   for (;;) {
     if (stop_) return false;
+    if (done && *done) return true;
     const auto now = Clock::now();
     if (now >= deadline) return true;
     const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now).count();
@@ -343,17 +381,18 @@ void Runner::wait_for_answers() {
 int Runner::run() {
   const auto start = Clock::now();
   const int64_t start_utime = engine_.utime();
-  const auto period = std::chrono::microseconds(engine_.period_us());
   last_sim_status_wall_ = start;
   last_sim_status_utime_ = start_utime;
   const int64_t end_utime =
       clock_.duration_s > 0 ? start_utime + static_cast<int64_t>(clock_.duration_s * 1e6) : -1;
-  auto deadline = start;
+  const auto margin = std::chrono::microseconds(clock_.realtime_step_margin_us);
+  const auto period = std::chrono::microseconds(engine_.period_us());
+  if (!clock_.lockstep) start_status_clock(start + period);
   while (!stop_) {
     if (paused_) {
       publish_sim_status(false);
       if (!serve_until(Clock::now() + std::chrono::milliseconds(5))) break;
-      deadline = Clock::now();
+      if (pacer_) pacer_->rebase(Clock::now() + period);
       continue;
     }
     publish_outputs();
@@ -363,9 +402,8 @@ int Runner::run() {
       const auto w0 = Clock::now();
       wait_for_answers();
       stats_.wait_s += seconds(Clock::now() - w0);
-    } else {
-      deadline += period;
-      if (!serve_until(deadline)) break;
+    } else if (!serve_until(pacer_->deadline_ahead(0) - margin, &answered_now_)) {
+      break;  // real time: the period's physics starts once the controller has answered, or at the margin
     }
     apply_due_controls();
     if (paused_) continue;
@@ -375,11 +413,10 @@ int Runner::run() {
     // (sim time, each camera's rate_hz) and publish CAMERA_<name>; sim/cameras/ wires itself in here.
     if (camera_hook_) camera_hook_(engine_.utime());
     publish_events();
-    if (!clock_.lockstep) {
-      const auto late = Clock::now() - deadline;
-      if (late > period / 2) ++stats_.overruns;
-      if (late > std::chrono::milliseconds(100)) deadline = Clock::now();  // far behind: resynchronise
-    }
+  }
+  if (pacer_) {
+    pacer_->stop(!stop_);  // at the end of the run's duration the last statuses still leave
+    stats_.overruns = pacer_->late();
   }
   publish_fri_state(true);
   publish_sim_status(true);

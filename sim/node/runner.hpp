@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "sim/engine/engine.hpp"
+#include "sim/node/status_pacer.hpp"
 #include "sim/node/translate.hpp"
 
 namespace juggler::sim {
@@ -21,7 +22,7 @@ struct RunStats {
   int64_t periods = 0;            //!< FRI periods stepped
   double wall_s = 0;              //!< [s] wall time of run()
   double sim_s = 0;               //!< [s] sim time advanced
-  int64_t overruns = 0;           //!< real time: periods published late
+  int64_t overruns = 0;           //!< real time: statuses ready only after their deadline (sent late)
   int64_t lockstep_timeouts = 0;  //!< lockstep: answers that did not come within the wait timeout
   int64_t commands_accepted = 0;
   int64_t commands_guarded = 0;  //!< ignored by the start command guard
@@ -90,10 +91,16 @@ class Runner {
   void apply_control(const ControlRequest& req);
   void apply_due_controls();
   void publish_outputs();
+  //! A robot-bus output of this period: into the status clock's frame in real time, published now in
+  //! lockstep.
+  template <class Msg>
+  void send_robot(const char* channel, const Msg& msg);
+  void start_status_clock(Clock::time_point first);
   void publish_events();
   void publish_fri_state(bool force);
   void publish_sim_status(bool force);
-  bool serve_until(Clock::time_point deadline);  // handles LCM until then; false if stop requested
+  //! Handles LCM until `deadline` or, if `done` is given, until *done turns true; false if stop requested.
+  bool serve_until(Clock::time_point deadline, const bool* done = nullptr);
   //! Waits up to `timeout` (nullptr: none) for a message on either bus and handles what is ready, one message
   //! per bus; returns how many it handled.
   int handle_ready(const timespec* timeout);
@@ -103,6 +110,7 @@ class Runner {
   void wait_for_answers();
 
   Engine& engine_;
+  std::string lcm_url_;
   lcm::LCM lcm_;                                        // robot bus: subscriptions
   lcm::LCM out_;                                        // robot bus: publishing only
   std::unique_ptr<lcm::LCM> lab_own_in_, lab_own_out_;  // the lab bus when it has a URL of its own
@@ -117,7 +125,11 @@ class Runner {
   bool paused_ = false;
   bool publish_truth_ = true, publish_truth_states_ = false;
   std::size_t answer_us_capacity_ = 0;
-  Clock::time_point published_at_;
+  Clock::time_point published_at_;        // lockstep: when this period's status was published
+  std::unique_ptr<lcm::LCM> status_lcm_;  // real time: the status clock's own publish-only instance
+  std::unique_ptr<StatusPacer> pacer_;    // real time: sends the statuses at their deadlines
+  StatusPacer::Frame frame_;              // real time: this period's robot-bus statuses, being built
+  bool answered_now_ = false;             // the controller has answered the status now out
   Clock::time_point last_sim_status_;
   int64_t last_sim_status_utime_ = 0;
   Clock::time_point last_sim_status_wall_;

@@ -1,6 +1,6 @@
 # Simulator tests: engine in-process (unit) and juggler-sim as a real process over udpm LCM (integration).
 add_executable(test_sim_engine test_engine.cpp test_balls.cpp test_translate.cpp test_faults.cpp test_wsg_driver.cpp test_iiwa_driver.cpp
-               test_wsg_driver_engine.cpp)
+               test_wsg_driver_engine.cpp test_status_pacer.cpp)
 target_link_libraries(test_sim_engine PRIVATE juggler_sim_node GTest::gtest_main)
 add_test(NAME sim_engine COMMAND test_sim_engine)
 set_tests_properties(sim_engine PROPERTIES TIMEOUT 120)

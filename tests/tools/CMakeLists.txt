@@ -25,6 +25,10 @@ target_compile_options(test_lcmtypes PRIVATE -Wno-maybe-uninitialized)  # lcm-ge
 target_link_libraries(test_lcmtypes PRIVATE juggler_lcmtypes juggler_msgs GTest::gtest_main)
 add_test(NAME tools.lcmtypes COMMAND test_lcmtypes)
 
+add_executable(test_latency_figure test_latency_figure.cpp)
+target_link_libraries(test_latency_figure PRIVATE juggler_latency_figure GTest::gtest_main)
+add_test(NAME tools.latency_figure COMMAND test_latency_figure)
+
 add_executable(test_logtools test_logtools.cpp)
 target_link_libraries(test_logtools PRIVATE juggler_logtools juggler_plot GTest::gtest_main)
 add_test(NAME tools.logtools COMMAND test_logtools)

@@ -1,4 +1,4 @@
-#include "daemon/controller/realtime.hpp"
+#include "daemon/common/realtime.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -8,7 +8,7 @@
 #include <cstring>
 #include <stdexcept>
 
-namespace juggler::controller {
+namespace juggler {
 
 RealtimeResult apply_realtime(const RealtimeRequest& r) {
   RealtimeResult out;
@@ -44,4 +44,4 @@ RealtimeResult apply_realtime(const RealtimeRequest& r) {
   return out;
 }
 
-}  // namespace juggler::controller
+}  // namespace juggler

@@ -3,7 +3,7 @@
 
 #include <string>
 
-namespace juggler::controller {
+namespace juggler {
 
 //! What to ask for.
 struct RealtimeRequest {
@@ -22,4 +22,4 @@ struct RealtimeResult {
 //! Applies the request to the calling thread (and mlockall to the process); never silent about failures.
 RealtimeResult apply_realtime(const RealtimeRequest& r);
 
-}  // namespace juggler::controller
+}  // namespace juggler

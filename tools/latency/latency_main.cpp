@@ -22,10 +22,11 @@
 #include <vector>
 
 #include "daemon/common/lcm_url.hpp"
+#include "daemon/common/realtime.hpp"
 #include "daemon/common/stats.hpp"
 #include "daemon/common/subprocess.hpp"
 #include "daemon/controller/controller_node.hpp"
-#include "daemon/controller/realtime.hpp"
+#include "tools/latency/latency_figure.hpp"
 
 namespace {
 
@@ -51,12 +52,14 @@ int spawn(const std::vector<std::string>& args, const std::string& log, int prio
 struct Pct {
   double p50 = 0, p99 = 0, p999 = 0, max = 0;
   long n = 0;
+  std::vector<double> sorted;  // the samples, for the figure
 };
 Pct percentiles(std::vector<double> v) {
   Pct p;
   p.n = static_cast<long>(v.size());
   if (v.empty()) return p;
   std::sort(v.begin(), v.end());
+  p.sorted = v;
   auto at = [&](double q) { return v[juggler::stats::percentile_rank(v.size(), q)]; };
   p.p50 = at(0.5);
   p.p99 = at(0.99);
@@ -102,10 +105,10 @@ void pump(lcm::LCM& lcm, double seconds) {
 
 // --- part 2: the bus's own ping-pong -------------------------------------------------------------------
 int echo_main(const std::string& url, int priority) {
-  juggler::controller::RealtimeRequest r;
+  juggler::RealtimeRequest r;
   r.priority = priority;
   r.cpu = -1;
-  juggler::controller::apply_realtime(r);
+  juggler::apply_realtime(r);
   lcm::LCM lcm(url);
   struct E {
     lcm::LCM* l;
@@ -203,6 +206,8 @@ Pct cyclictest(double seconds, int period_us, int priority, std::string* note) {
     return static_cast<double>(maxlat);
   };
   p.n = total;
+  for (const auto& h : hist) p.sorted.insert(p.sorted.end(), static_cast<std::size_t>(h.second), h.first);
+  p.sorted.insert(p.sorted.end(), static_cast<std::size_t>(overflows), static_cast<double>(maxlat));
   p.p50 = at(0.5);
   p.p99 = at(0.99);
   p.p999 = at(0.999);
@@ -225,6 +230,8 @@ int main(int argc, char** argv) {
                  "SCHED_FIFO priority of the controller, the ping-pong and cyclictest");
   app.add_option("--lcm-url", url, "LCM URL (default: a private udpm port)");
   app.add_flag("--json", json, "one JSON object on stdout");
+  std::string png = "juggler-latency.png";
+  app.add_option("--png", png, "the figure of the run's distributions ('' for none)");
   app.add_flag("--echo", echo, "(internal) the ping-pong echo process");
   app.add_flag("--bus-only", bus_only, "only the bus's ping-pong round trip");
   app.add_option(
@@ -252,10 +259,10 @@ int main(int argc, char** argv) {
     return 0;
   }
 
-  juggler::controller::RealtimeRequest rq;
+  juggler::RealtimeRequest rq;
   rq.priority = std::max(1, priority - 10);  // the observer below the controller
   rq.cpu = -1;
-  const auto rt = juggler::controller::apply_realtime(rq);
+  const auto rt = juggler::apply_realtime(rq);
   const std::string bin = self_dir();
   const std::string logdir = "/tmp";
   const pid_t sim =
@@ -342,6 +349,29 @@ int main(int argc, char** argv) {
   const double latency_ratio = pp.p99 > 0 ? lat.p99 / pp.p99 : 0;
   const long statuses = static_cast<long>(obs.status_at.size());
   const long missed = static_cast<long>(ctrl_status.missed_cycles - missed0);
+  if (!png.empty()) {
+    namespace jl = juggler::latency;
+    namespace color = juggler::plot::color;
+    jl::LatencyFigure f;
+    char title[160];
+    std::snprintf(title, sizeof title, "juggler-latency: %.0f s at %d us, priority %d", seconds, period_us,
+                  priority);
+    f.title = title;
+    f.clock = {{"simulator's status period jitter", sjit.sorted, color::kOrange},
+               {"jitter the controller adds", ajit.sorted, color::kBlue},
+               {"cyclictest latency", ct.sorted, color::kBlack}};
+    f.turnaround = {{"status-to-command", lat.sorted, color::kBlue},
+                    {"bus ping-pong round trip", pp.sorted, color::kBlack}};
+    f.period_us = per.sorted;
+    f.nominal_period_us = period_us;
+    try {
+      jl::save_latency_figure(png, f);
+      std::fprintf(stderr, "juggler-latency: figure %s\n", png.c_str());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "juggler-latency: %s\n", e.what());
+      return 1;
+    }
+  }
   if (json) {
     nlohmann::json h = nlohmann::json::object();
     for (const auto& [bin_us, n] : hist) h[std::to_string(bin_us)] = n;
