@@ -73,9 +73,9 @@ class StatusPacer {
   mutable std::mutex mu_;
   std::condition_variable cv_;
   std::deque<Pending> queue_;
-  Clock::time_point base_;     // the deadline of frame base_index_
+  Clock::time_point base_;  // the deadline of frame base_index_
   int64_t base_index_ = 0;
-  int64_t submitted_ = 0;      // frames handed over
+  int64_t submitted_ = 0;  // frames handed over
   bool stopping_ = false, send_pending_ = false;
   std::thread thread_;
   std::atomic<int64_t> sent_{0}, late_{0};

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <juggler/ball_truth_t.hpp>
+#include <juggler/iiwa_command_t.hpp>
 #include <juggler/planner_status_t.hpp>
 #include <juggler/sim_event_t.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -20,13 +21,14 @@ namespace {
 class Log {
  public:
   explicit Log(const std::string& path) : file_(path, "w") {}
+  //! Logged at wall time `utime` after the log's epoch (received as it was sent), unless `logged_us` says.
   template <class M>
-  void put(const std::string& channel, int64_t utime, const M& m) {
+  void put(const std::string& channel, int64_t utime, const M& m, int64_t logged_us = -1) {
     std::string buf(m.getEncodedSize(), '\0');
     m.encode(buf.data(), 0, static_cast<int>(buf.size()));
     lcm::LogEvent e;
     e.eventnum = n_++;
-    e.timestamp = 1'700'000'000'000'000 + utime;
+    e.timestamp = 1'700'000'000'000'000 + (logged_us >= 0 ? logged_us : utime);
     e.channel = channel;
     e.datalen = static_cast<int32_t>(buf.size());
     e.data = buf.data();
@@ -106,6 +108,30 @@ TEST(RunSummary, CatchPointAtItsInstantAndReleaseAtTheEvent) {
   EXPECT_NEAR(s.release_timing.mean_ms, 2.0, 1e-9);  // the event 2 ms after the planned throw
   EXPECT_NEAR(s.release_timing.max_ms, 2.0, 1e-9);
   EXPECT_NEAR(s.release_timing.sd_ms, 0.0, 1e-9);
+}
+
+TEST(RunSummary, TheControllerPeriodIsTheLoggedIntervalBetweenCommandsAnsweringConsecutiveStatuses) {
+  const std::string path = "/tmp/juggler_test_run_summary_period_" + std::to_string(getpid()) + ".lcmlog";
+  {
+    Log log(path);
+    juggler::iiwa_command_t cmd{};
+    cmd.num_joints = 7;
+    cmd.joint_position.assign(7, 0.0);
+    int64_t logged = 0;
+    for (int k = 0; k < 200; ++k) {
+      if (k == 150) continue;  // a status left unanswered: the interval over it is not one
+      logged += k == 100 ? 5000 : k == 150 + 1 ? 2000 : 1000;  // one 5 ms stall
+      cmd.utime = 1'000'000 + k * 1000;  // the driver's clock: not the log's, only its order counts
+      log.put("IIWA_COMMAND", 0, cmd, logged);
+    }
+  }
+  const auto robot = juggler::load_robot("iiwa7", "manufacturer");
+  const auto s = juggler::run::summarize_log(path, robot);
+  unlink(path.c_str());
+  EXPECT_EQ(s.period_us_samples, 197);  // 198 intervals between 199 commands, less the one over k = 150
+  EXPECT_EQ(s.period_us_p50, 1000);
+  EXPECT_EQ(s.period_us_max, 5000);
+  EXPECT_EQ(s.malformed, 0);
 }
 
 TEST(RunSummary, ABallThePlannerSawFallPastTheHandBreaksTheRunOfCatches) {

@@ -39,7 +39,8 @@ plot::Series tail_series(const Distribution& d) {
   const auto& v = d.sorted_us;
   const double n = static_cast<double>(v.size());
   for (std::size_t i = 0; i < v.size(); ++i) {
-    if (i + 1 < v.size() && v[i + 1] == v[i]) continue;  // the last of equal values: all of them are at or below
+    if (i + 1 < v.size() && v[i + 1] == v[i])
+      continue;  // the last of equal values: all of them are at or below
     const double above = n - static_cast<double>(i + 1);
     s.x.push_back(v[i]);
     s.y.push_back(std::log10(std::max(above, 1.0) / n));
@@ -61,13 +62,15 @@ void save_latency_figure(const std::string& path, const LatencyFigure& f) {
   hist.ylabel = "log10 count";
   if (!f.period_us.empty()) {
     constexpr double kBin = 25;
-    const double hi = std::max(2.0 * f.nominal_period_us, *std::max_element(f.period_us.begin(), f.period_us.end()));
+    const double hi =
+        std::max(2.0 * f.nominal_period_us, *std::max_element(f.period_us.begin(), f.period_us.end()));
     const auto bins = static_cast<std::size_t>(std::ceil(hi / kBin)) + 1;
     plot::Bars b;
     b.label = "periods (25 us bins)";
     b.counts.assign(bins, 0);
     for (std::size_t i = 0; i <= bins; ++i) b.edges.push_back(kBin * static_cast<double>(i));
-    for (double p : f.period_us) b.counts[std::min(bins - 1, static_cast<std::size_t>(std::max(p, 0.0) / kBin))] += 1;
+    for (double p : f.period_us)
+      b.counts[std::min(bins - 1, static_cast<std::size_t>(std::max(p, 0.0) / kBin))] += 1;
     for (double& c : b.counts) c = c > 0 ? std::log10(c) + 0.05 : 0;  // one sample shows as a sliver
     hist.bars(std::move(b));
     hist.vline({static_cast<double>(f.nominal_period_us), plot::color::kGreen, "period", true});

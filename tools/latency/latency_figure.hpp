@@ -24,7 +24,7 @@ plot::Series tail_series(const Distribution& d);
 
 struct LatencyFigure {
   std::string title;
-  std::vector<Distribution> clock;       //!< period jitter: the simulator's, the controller's added, cyclictest
+  std::vector<Distribution> clock;  //!< period jitter: the simulator's, the controller's added, cyclictest
   std::vector<Distribution> turnaround;  //!< status-to-command against the bus's round trip
   std::vector<double> period_us;         //!< the controller's command-to-command intervals
   int nominal_period_us = 1000;

@@ -161,12 +161,32 @@ void CatchScorer::finish(Summary& s) const {
   s.release_timing = release_timing(release_late_ms_);
 }
 
+void CommandPeriodScorer::add(int64_t utime, int64_t logged_us) {
+  if (last_utime_ >= 0 && utime > last_utime_) {
+    const int64_t step = utime - last_utime_;
+    if (period_us_ == 0 || step < period_us_) period_us_ = step;  // the status period: the smallest step seen
+    if (step == period_us_) intervals_us_.push_back(static_cast<double>(logged_us - last_logged_us_));
+  }
+  if (utime > last_utime_) {
+    last_utime_ = utime;
+    last_logged_us_ = logged_us;
+  }
+}
+
+void CommandPeriodScorer::finish(Summary& s) const {
+  std::vector<double> v = intervals_us_;
+  std::sort(v.begin(), v.end());
+  s.period_us_samples = static_cast<long>(v.size());
+  if (v.empty()) return;
+  const auto at = [&v](double q) { return v[stats::percentile_rank(v.size(), q)]; };
+  s.period_us_p50 = at(0.5);
+  s.period_us_p99 = at(0.99);
+  s.period_us_max = v.back();
+}
+
 void ControllerScorer::add(const juggler::controller_status_t& m, Summary& s, Counters& c) {
   const auto t = totals_.add({m.missed_cycles, m.faults, m.plans_rejected, m.messages_rejected,
                               m.plans_accepted, m.activations, m.backlog_statuses});
-  s.period_us_p50 = m.period_us_p50;
-  s.period_us_p99 = std::max(s.period_us_p99, m.period_us_p99);
-  s.period_us_max = std::max(s.period_us_max, m.period_us_max);
   s.missed_cycles = c.missed_cycles = t[0];
   s.controller_faults = c.controller_faults = t[1];
   s.plans_rejected = c.plans_rejected = t[2];

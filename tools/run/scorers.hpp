@@ -79,13 +79,27 @@ class CatchScorer {
   int64_t scored_catch_utime_ = -1;
 };
 
-//! CONTROLLER_STATUS: period figures and the controller's run totals.
+//! CONTROLLER_STATUS: the controller's run totals.
 class ControllerScorer {
  public:
   void add(const juggler::controller_status_t& m, Summary& s, Counters& c);
 
  private:
   RunTotals totals_;
+};
+
+//! IIWA_COMMAND as the logger received it: the controller's period on the bus, the wall-clock interval
+//! between the commands that answer consecutive statuses (the utime one status period on). Intervals that
+//! span a status without its command (missed, or the arm not commanded) are left out; so is the stop at the
+//! end of a run. In lockstep the intervals are the simulation's pace.
+class CommandPeriodScorer {
+ public:
+  void add(int64_t utime, int64_t logged_us);
+  void finish(Summary& s) const;
+
+ private:
+  int64_t last_utime_ = -1, last_logged_us_ = 0, period_us_ = 0;
+  std::vector<double> intervals_us_;
 };
 
 //! PLANNER_STATUS: solve times and the planner's run totals; returns the run total of drops it saw.

@@ -7,6 +7,7 @@
 #include <juggler/ball_truth_t.hpp>
 #include <juggler/controller_status_t.hpp>
 #include <juggler/fri_state_t.hpp>
+#include <juggler/iiwa_command_t.hpp>
 #include <juggler/iiwa_status_t.hpp>
 #include <juggler/perception_status_t.hpp>
 #include <juggler/plan_t.hpp>
@@ -98,6 +99,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot,
   ArmScorer arm(robot);
   CatchScorer catches;
   ControllerScorer controller;
+  CommandPeriodScorer command_period;
   PlannerScorer planner;
   PerceptionScorer perception(configured_cameras());
   SimScorer sim;
@@ -135,6 +137,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot,
        on(juggler::planner_status_t{},
           [&](const juggler::planner_status_t& m) { catches.add_planner(m, planner.add(m, s, c), s); })},
       {"PLAN", on(juggler::plan_t{}, [&](const juggler::plan_t&) { ++c.plan_messages; })},
+
       {"PERCEPTION_STATUS", on(juggler::perception_status_t{},
                                [&](const juggler::perception_status_t& m) { perception.add_status(m, c); })},
       {"BALL_STATE", on(juggler::ball_state_t{},
@@ -170,6 +173,12 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot,
         c.utime = m.utime;
         arm.add(m, still_from, s);
       }
+    } else if (ch == "IIWA_COMMAND") {  // its utime is the driver's clock (host time): only its order matters
+      juggler::iiwa_command_t m;
+      if (decode(e, m))
+        command_period.add(m.utime, e->timestamp);
+      else
+        ++s.malformed;
     } else if (ch.rfind("CAMERA_", 0) == 0) {  // only the capture time (for the perception latency)
       int64_t utime = 0;
       if (!lengths_fit(e)) {  // the header's frame name may claim INT_MIN bytes
@@ -188,6 +197,7 @@ Summary summarize_log(const std::string& path, const RobotDescription& robot,
   if (first_utime >= 0) s.duration_s = static_cast<double>(clock.now - first_utime) * 1e-6;
   catches.finish(s);
   perception.finish(s);
+  command_period.finish(s);
   return s;
 }
 
@@ -278,13 +288,11 @@ nlohmann::json to_json(const Summary& s) {
                             {"max_over_driver_limit", ratio},
                             {"worst_over_driver_limit", *std::max_element(ratio.begin(), ratio.end())}};
   }
-  j["controller"] = {{"period_us_p50", s.period_us_p50},
-                     {"period_us_p99", s.period_us_p99},
-                     {"period_us_max", s.period_us_max},
-                     {"missed_cycles", s.missed_cycles},
-                     {"faults", s.controller_faults},
-                     {"plans_rejected", s.plans_rejected},
-                     {"messages_rejected", s.controller_messages_rejected}};
+  j["controller"] = {
+      {"period_us_p50", s.period_us_p50},   {"period_us_p99", s.period_us_p99},
+      {"period_us_max", s.period_us_max},   {"period_samples", s.period_us_samples},
+      {"missed_cycles", s.missed_cycles},   {"faults", s.controller_faults},
+      {"plans_rejected", s.plans_rejected}, {"messages_rejected", s.controller_messages_rejected}};
   j["planner"] = {{"solve_ms_p50", s.solve_ms_p50},
                   {"solve_ms_p99", s.solve_ms_p99},
                   {"failures", s.planner_failures},

@@ -76,7 +76,9 @@ struct Summary {
   std::map<std::string, long> limit_violations;  //!< by kind: velocity, torque, position
   double duration_s = 0;                         //!< [s] simulated time covered by the log
   // controller
+  //! [us] the controller's command-to-command period as logged (CommandPeriodScorer)
   double period_us_p50 = 0, period_us_p99 = 0, period_us_max = 0;
+  long period_us_samples = 0;
   long missed_cycles = 0, controller_faults = 0, plans_rejected = 0, controller_messages_rejected = 0;
   // planner
   double solve_ms_p50 = 0, solve_ms_p99 = 0;
