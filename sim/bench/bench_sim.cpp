@@ -24,7 +24,8 @@ namespace {
 struct Result {
   double sim_s = 0, wall_s = 0, rtf = 0, us_per_period = 0;
   int64_t timeouts = 0;
-  double wait_s = 0;
+  double wait_s = 0, physics_s = 0, publish_s = 0;
+  int64_t periods = 0;
   double rtt_median_us = 0, rtt_p99_us = 0, rtt_max_us = 0, rtt_mean_us = 0;
 };
 
@@ -62,6 +63,9 @@ Result finish(const js::Runner& r) {
   out.us_per_period = s.periods > 0 ? 1e6 * s.wall_s / s.periods : 0;
   out.timeouts = s.lockstep_timeouts;
   out.wait_s = s.wait_s;
+  out.physics_s = s.physics_s;
+  out.publish_s = s.publish_s;
+  out.periods = s.periods;
   out.rtt_median_us = percentile(s.answer_us, 0.5);
   out.rtt_p99_us = percentile(s.answer_us, 0.99);
   out.rtt_max_us = percentile(s.answer_us, 1.0);
@@ -191,6 +195,15 @@ int main(int argc, char** argv) {
           {"realtime_factor", a.rtf}, {"us_per_period", a.us_per_period}, {"target_realtime_factor", 20}};
       j["two_process"] = {
           {"realtime_factor", b.rtf}, {"us_per_period", b.us_per_period}, {"lockstep_timeouts", b.timeouts}};
+      const auto per = [](const Result& r, double x) { return r.periods > 0 ? 1e6 * x / r.periods : 0.0; };
+      const auto breakdown = [&per](const Result& r) {
+        return nlohmann::json{{"physics", per(r, r.physics_s)},
+                              {"publish", per(r, r.publish_s)},
+                              {"wait_for_answers", per(r, r.wait_s)},
+                              {"other", per(r, r.wall_s - r.physics_s - r.publish_s - r.wait_s)}};
+      };
+      j["inprocess"]["us_per_period_breakdown"] = breakdown(a);
+      j["two_process"]["us_per_period_breakdown"] = breakdown(b);
       j["round_trip_us"] = {
           {"median", b.rtt_median_us}, {"mean", b.rtt_mean_us}, {"p99", b.rtt_p99_us}, {"max", b.rtt_max_us}};
       std::printf("%s\n", j.dump().c_str());
@@ -203,8 +216,14 @@ int main(int argc, char** argv) {
                   a.us_per_period);
       std::printf("%-44s %11.1fx %14.1f   (%lld timeouts)\n", "(b) second process answering over LCM", b.rtf,
                   b.us_per_period, static_cast<long long>(b.timeouts));
-      std::printf("%-44s %.1f us / period\n", "lockstep wait for the answer (b)",
-                  1e6 * b.wait_s / (b.sim_s * 1000));
+      const auto row = [](const char* name, const Result& r) {
+        const double n = r.periods > 0 ? static_cast<double>(r.periods) : 1.0;
+        std::printf("%-44s physics %.1f, publish %.1f, wait for answers %.1f, other %.1f us / period\n", name,
+                    1e6 * r.physics_s / n, 1e6 * r.publish_s / n, 1e6 * r.wait_s / n,
+                    1e6 * (r.wall_s - r.physics_s - r.publish_s - r.wait_s) / n);
+      };
+      row("where a period's wall time goes (a)", a);
+      row("where a period's wall time goes (b)", b);
       std::printf("%-44s median %.0f us, mean %.0f us, p99 %.0f us, max %.0f us\n",
                   "status -> command round trip (b)", b.rtt_median_us, b.rtt_mean_us, b.rtt_p99_us,
                   b.rtt_max_us);

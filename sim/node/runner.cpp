@@ -395,8 +395,10 @@ int Runner::run() {
       if (pacer_) pacer_->rebase(Clock::now() + period);
       continue;
     }
+    const auto p0 = Clock::now();
     publish_outputs();
     publish_sim_status(false);
+    stats_.publish_s += seconds(Clock::now() - p0);
     if (end_utime >= 0 && engine_.utime() >= end_utime) break;
     if (clock_.lockstep) {
       const auto w0 = Clock::now();
@@ -407,11 +409,17 @@ int Runner::run() {
     }
     apply_due_controls();
     if (paused_) continue;
+    const auto s0 = Clock::now();
     engine_.step_period();
     ++stats_.periods;
+    const auto s1 = Clock::now();
+    stats_.physics_s += seconds(s1 - s0);
     // CAMERA HOOK: after a physics period, render every camera whose frame is due at engine_.utime()
     // (sim time, each camera's rate_hz) and publish CAMERA_<name>; sim/cameras/ wires itself in here.
-    if (camera_hook_) camera_hook_(engine_.utime());
+    if (camera_hook_) {
+      camera_hook_(engine_.utime());
+      stats_.cameras_s += seconds(Clock::now() - s1);
+    }
     publish_events();
   }
   if (pacer_) {

@@ -33,6 +33,9 @@ struct RunStats {
   std::string last_rejection;
   std::vector<float> answer_us;  //!< lockstep: wall time from status publish to the controller's answer
   double wait_s = 0;             //!< [s] wall time spent waiting for lockstep answers
+  double physics_s = 0;          //!< [s] wall time in the engine's periods (physics and the emulated drivers)
+  double publish_s = 0;  //!< [s] wall time encoding and publishing (or handing over) each period's outputs
+  double cameras_s = 0;  //!< [s] wall time in the camera hook (rendering, in lockstep)
 };
 
 //! Runs an Engine on an LCM bus.
