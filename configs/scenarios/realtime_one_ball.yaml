@@ -1,6 +1,5 @@
 # One ball at 0.15 m (the manufacturer envelope), real time at 1 kHz (the simulator paced to the wall clock), iiwa 7, manufacturer
 # profile, ground truth.
-# Measured (13:4x, build-juggling, `juggler-run realtime_one_ball --seconds N`): 10 s: 4 in a row, 0 violations.
 include: base.yaml
 name: realtime_one_ball
 robot: iiwa7
