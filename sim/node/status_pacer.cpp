@@ -94,17 +94,22 @@ void StatusPacer::stop(bool send_pending) {
 void StatusPacer::loop() {
   std::unique_lock<std::mutex> lk(mu_);
   for (;;) {
-    cv_.wait(lk, [this] { return stopping_ || !queue_.empty(); });
     if (stopping_ && (!send_pending_ || queue_.empty())) return;
-    const Clock::time_point due = queue_.front().due;
+    // Sleep to the next deadline first: the frame is normally handed over before it, so the physics thread's
+    // hand-over wakes nobody; only a frame not there at its deadline is waited for.
+    const Clock::time_point due = queue_.empty() ? due_of(sent_index_) : queue_.front().due;
     if (Clock::now() < due) {
       lk.unlock();
-      sleep_until(due);  // a frame behind it or a stop waits until then: one deadline at a time
+      sleep_until(due);
       lk.lock();
-      if (stopping_ && !send_pending_) return;
     }
+    cv_.wait(lk, [this] { return stopping_ || !queue_.empty(); });
+    if (queue_.empty()) continue;  // stopping
+    if (stopping_ && !send_pending_) return;
+    if (Clock::now() < queue_.front().due) continue;  // handed over for later (after a rebase)
     Pending p = std::move(queue_.front());
     queue_.pop_front();
+    ++sent_index_;
     lk.unlock();
     last_sent_ns_.store(Clock::now().time_since_epoch().count());
     for (const auto& m : p.frame) sink_(m);

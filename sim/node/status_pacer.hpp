@@ -48,7 +48,8 @@ class StatusPacer {
   void submit(Frame frame);
   //! The next frame handed over is due at `t` (after a pause), the later ones a period apart.
   void rebase(Clock::time_point t);
-  //! The deadline of the frame `ahead` frames after the last one handed over (0: the next to hand over).
+  //! The deadline of the frame `ahead` frames after the last one handed over (0: the next to hand over, -1:
+  //! the last handed over).
   Clock::time_point deadline_ahead(int64_t ahead) const;
   //! Stops and joins the thread. Frames not yet sent are sent at their deadlines first if `send_pending`,
   //! else dropped. Idempotent.
@@ -75,7 +76,8 @@ class StatusPacer {
   std::deque<Pending> queue_;
   Clock::time_point base_;  // the deadline of frame base_index_
   int64_t base_index_ = 0;
-  int64_t submitted_ = 0;  // frames handed over
+  int64_t submitted_ = 0;   // frames handed over
+  int64_t sent_index_ = 0;  // frames taken off the queue by the pacer's thread
   bool stopping_ = false, send_pending_ = false;
   std::thread thread_;
   std::atomic<int64_t> sent_{0}, late_{0};

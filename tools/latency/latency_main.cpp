@@ -260,7 +260,9 @@ int main(int argc, char** argv) {
   }
 
   juggler::RealtimeRequest rq;
-  rq.priority = std::max(1, priority - 10);  // the observer below the controller
+  // The observer is the instrument: above the controller and the simulator's physics, below the robot clock
+  // (90), so that its receipt times are not queued behind what it measures.
+  rq.priority = std::min(89, priority + 5);
   rq.cpu = -1;
   const auto rt = juggler::apply_realtime(rq);
   const std::string bin = self_dir();
