@@ -28,6 +28,7 @@ find_program(LCM_GEN lcm-gen REQUIRED)
 pkg_get_variable(LCM_JAR lcm-java classpath)
 find_package(mujoco 2.2 REQUIRED CONFIG)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)  # juggler-view's window
 find_package(orocos_kdl REQUIRED)
 find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/x86_64-linux-gnu/cmake/nlopt_cxx NO_DEFAULT_PATH)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio plot)
@@ -65,7 +66,7 @@ add_subdirectory(tests)
 # where an installed binary looks for them (daemon/common/config.cpp); the message schema is built into each binary.
 foreach(exe juggler-sim juggler-controller juggler-planner juggler-perception juggler-run juggler-launch
             juggler-spy juggler-record juggler-replay juggler-replay-check juggler-replay-planner juggler-report
-            juggler-plot juggler-render juggler-inject juggler-latency juggler-feasibility juggler-demo
+            juggler-plot juggler-render juggler-view juggler-inject juggler-latency juggler-feasibility juggler-demo
             juggler-bench-controller juggler-bench-juggling juggler-bench-perception juggler-bench-planner
             juggler-bench-sim)
   if(TARGET ${exe})

@@ -1,0 +1,9 @@
+# The viewer (tools/view): its pure parts and its MuJoCo scene (no GL needed), then juggler-view itself under
+# Xvfb, its screenshots checked pixel by pixel against where the log puts the arm and a ball.
+if(TARGET juggler_view)
+  add_executable(test_view test_view_state.cpp test_scene.cpp test_camera_panel.cpp)
+  target_compile_options(test_view PRIVATE -Wno-maybe-uninitialized)  # lcm-gen decode() inlined
+  target_link_libraries(test_view PRIVATE juggler_view GTest::gtest_main)
+  add_test(NAME view COMMAND test_view)
+  set_tests_properties(view PROPERTIES TIMEOUT 120)
+endif()
