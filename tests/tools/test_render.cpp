@@ -51,3 +51,29 @@ TEST_F(ToolsTest, RenderFailsClearlyOnMissingOrEmptyLogs) {
   EXPECT_EQ(testproc::run({bin("juggler-render"), "--help"}, 10, path("h.out")), 0);
   EXPECT_NE(testproc::read_file(path("h.out")).find("--fps"), std::string::npos);
 }
+
+TEST_F(ToolsTest, RenderForPeopleHasALightSkyAndTheCamerasBeside) {
+  const std::string log = record_fake_run("run.lcmlog", 1.0);
+  const std::string mp4 = path("people.mp4");
+  ASSERT_EQ(testproc::run({bin("juggler-render"), log, "--out", mp4, "--width", "320", "--height", "240",
+                           "--fps", "5", "--look", "people", "--frame", "fit", "--cameras"},
+                          120, path("people.out"), path("people.err")),
+            0)
+      << testproc::read_file(path("people.err"));
+  cv::VideoCapture cap(mp4);
+  ASSERT_TRUE(cap.isOpened()) << mp4;
+  cv::Mat frame;
+  ASSERT_TRUE(cap.read(frame));
+  // the world (320 x 240) and, right of it, the three cameras' rows of three tiles (4:3, as high as the
+  // world)
+  EXPECT_EQ(frame.cols, 320 + 320);
+  EXPECT_EQ(frame.rows, 240);
+  // a light sky above the arm, below the text band
+  const cv::Vec3b sky = frame.at<cv::Vec3b>(36, 8);
+  EXPECT_GT(sky[0], 170);
+  EXPECT_GT(sky[1], 170);
+  EXPECT_GT(sky[2], 170);
+  // the fake run sends no camera frames: the panel says so on dark tiles
+  cv::Scalar mean = cv::mean(frame(cv::Rect(320, 0, 320, 240)));
+  EXPECT_LT(mean[0] + mean[1] + mean[2], 3 * 80.0);
+}
