@@ -178,6 +178,11 @@ TEST(Overlays, AFlightEndsAtThePlannedCatchHeightOrTheFloor) {
   ps.next_catch_position[0] = 0.5, ps.next_catch_position[2] = 0.7;
   feed(f, "PLANNER_STATUS", ps);
   EXPECT_NEAR(lowest_flight_point(), 0.7, 1e-9);
+  // a ball at the hand (being caught or thrown) gets no predicted flight
+  RobotKinematics kin(robot());
+  const Eigen::Vector3d hand = kin.grasp_pose(JointVector::Zero()).translation();
+  feed(f, "BALL_TRUTH", truth(1'000'000, {{0, {hand.x(), hand.y(), hand.z() - 0.01}, {0, 0, -0.5}}}));
+  EXPECT_EQ(lowest_flight_point(), 1e9);
   int catch_points = 0;
   for (const auto& p : builder.build(f.state(), OverlayToggles{}))
     catch_points += p.rgba == colors::kCatchPoint;

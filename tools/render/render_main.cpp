@@ -101,11 +101,12 @@ int main(int argc, char** argv) {
     if (cameras)
       panel.emplace(view::CameraPanel::from_file(perception_config.empty() ? config_dir() + "/perception.yaml"
                                                                            : perception_config));
+    const auto description = load_robot(robot, "manufacturer");
+    if (panel) panel->set_robot(description);
     view::StateFeed feed(wsg, panel ? panel->cameras() : std::vector<perception::CameraModel>{});
     view::LogPlayer player(log_path, feed);
     if (player.first_utime() < 0)
       throw std::runtime_error("log " + log_path + " has no IIWA_STATUS to render");
-    const auto description = load_robot(robot, "manufacturer");
     view::SceneModel scene(description, 20, look == "people" ? view::Look::kPeople : view::Look::kPlain);
     scene.model()->vis.global.offwidth = std::max(scene.model()->vis.global.offwidth, width);
     scene.model()->vis.global.offheight = std::max(scene.model()->vis.global.offheight, height);

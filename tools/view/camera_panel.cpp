@@ -3,12 +3,19 @@
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 
+#include "daemon/perception/gripper.hpp"
+
 namespace juggler::view {
 
 CameraPanel::CameraPanel(perception::PerceptionConfig config) : pipe_(std::move(config)) {}
 
 CameraPanel CameraPanel::from_file(const std::string& config_path) {
   return CameraPanel(perception::load_perception_config(ConfigNode::load_file(config_path)));
+}
+
+void CameraPanel::set_robot(const RobotDescription& robot) {
+  robot_ = std::make_unique<RobotDescription>(robot);
+  kin_ = std::make_unique<RobotKinematics>(robot);
 }
 
 int nearest_track(const BallSet& estimates, const Eigen::Vector3d& p, double max_m) {
@@ -31,7 +38,10 @@ void CameraPanel::fit(const ViewState& s) {
   }
   if (set.frames.empty() || set.utime == fitted_utime_) return;
   fitted_utime_ = set.utime;
-  detections_ = pipe_.process(set).detections;
+  std::vector<perception::ExclusionBox> boxes;
+  if (kin_ && s.has_arm && s.has_gripper && pipe_.config().remove_gripper_points)
+    boxes = perception::gripper_boxes(robot_->gripper, kin_->grasp_pose(s.q), s.gap_mm);
+  detections_ = pipe_.process(set, boxes).detections;
 }
 
 namespace {

@@ -5,10 +5,12 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
+#include "daemon/common/robot_kdl.hpp"
 #include "daemon/perception/perception.hpp"
 #include "tools/view/view_state.hpp"
 
@@ -22,6 +24,9 @@ class CameraPanel {
   static CameraPanel from_file(const std::string& config_path);
 
   const std::vector<perception::CameraModel>& cameras() const { return pipe_.config().cameras; }
+  //! The gripper whose points are left out of the fits while the arm and finger gap are known, as
+  //! juggler-perception leaves them out (none: every ball pixel is fitted).
+  void set_robot(const RobotDescription& robot);
 
   //! One row per camera (colour, depth, label; each tile_w x tile_h), from the newest frames of `s`. The
   //! spheres are fitted again when the frames are newer than the last fit.
@@ -33,6 +38,8 @@ class CameraPanel {
  private:
   void fit(const ViewState& s);
   perception::Pipeline pipe_;
+  std::unique_ptr<RobotDescription> robot_;
+  std::unique_ptr<RobotKinematics> kin_;
   std::int64_t fitted_utime_ = -1;
   std::vector<perception::BallDetection> detections_;
 };

@@ -90,6 +90,8 @@ std::vector<std::pair<std::int64_t, Eigen::Vector3d>> OverlayBuilder::hand_path(
 
 namespace {
 
+constexpr double kAtHand_m = 0.05;  // [m] a ball this near the grasp point is in the hand's care
+
 void add_polyline(std::vector<Primitive>& out, const std::vector<Eigen::Vector3d>& pts, double radius,
                   const std::array<float, 4>& rgba) {
   for (size_t i = 1; i < pts.size(); ++i) {
@@ -120,8 +122,10 @@ std::vector<Primitive> OverlayBuilder::build(const ViewState& s, const OverlayTo
   const BallSet& drawn = s.drawn_balls();
   if (on.flights) {
     const bool catch_ahead = s.has_catch && s.next_catch.utime >= now;
+    // a ball at the hand is being caught or thrown: its free flight would end at the floor, not where it goes
+    const Eigen::Vector3d hand = kin_.grasp_pose(s.q).translation();
     for (const auto& b : drawn.balls) {
-      if (!b.in_flight) continue;
+      if (!b.in_flight || (s.has_arm && (b.p - hand).norm() < kAtHand_m)) continue;
       double stop_z = params_.floor_z + b.radius_m;
       if (catch_ahead && b.v.z() < 0 && b.p.z() > s.next_catch.p.z()) stop_z = s.next_catch.p.z();
       add_polyline(out, predicted_flight(b, stop_z, params_.flight_horizon_s, params_.flight_dt_s), 0.002,

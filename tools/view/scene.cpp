@@ -35,9 +35,14 @@ SceneModel::SceneModel(const RobotDescription& robot, int max_balls, Look look)
   // a brighter headlight than MuJoCo's default: the arm's far side stays readable
   auto& head = model_->vis.headlight;
   for (int i = 0; i < 3; ++i) head.ambient[i] = 0.3f, head.diffuse[i] = 0.6f;
-  if (look == Look::kPeople && index_.floor_geom >= 0) {
-    float* rgba = model_->geom_rgba + 4 * index_.floor_geom;
-    rgba[0] = 0.86f, rgba[1] = 0.87f, rgba[2] = 0.85f;
+  if (look == Look::kPeople) {  // a light floor under a brighter light
+    if (index_.floor_geom >= 0) {
+      float* rgba = model_->geom_rgba + 4 * index_.floor_geom;
+      rgba[0] = 0.95f, rgba[1] = 0.95f, rgba[2] = 0.93f;
+    }
+    for (int i = 0; i < model_->nlight; ++i)
+      for (int k = 0; k < 3; ++k)
+        model_->light_diffuse[3 * i + k] = 0.9f, model_->light_ambient[3 * i + k] = 0.25f;
   }
 }
 

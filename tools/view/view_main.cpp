@@ -225,7 +225,10 @@ int main(int argc, char** argv) {
     if (cameras)
       panel.emplace(CameraPanel::from_file(perception_config.empty() ? config_dir() + "/perception.yaml"
                                                                      : perception_config));
-    if (panel) cams = panel->cameras();
+    if (panel) {
+      panel->set_robot(desc);
+      cams = panel->cameras();
+    }
     StateFeed feed(wsg, cams);
 
     std::unique_ptr<LogPlayer> player;
