@@ -1,7 +1,7 @@
 // The viewer's pure parts: messages to the shown state (decoded through the processes' translators, garbage
 // counted and dropped), the plan spliced as the controller splices it, the overlays' geometry (the hand path
 // is the grasp point along the plan, flights end at the catch height, margins), and log playback on the robot
-// clock.
+// clock, and the keys and drags of the window.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -13,9 +13,11 @@
 #include <juggler/schunk_wsg_status_t.hpp>
 #include <juggler/sim_event_t.hpp>
 #include <lcm/lcm-cpp.hpp>
+#include <set>
 
 #include "daemon/controller/translate.hpp"
 #include "tests/view/view_messages.hpp"
+#include "tools/view/controls.hpp"
 #include "tools/view/log_player.hpp"
 #include "tools/view/overlays.hpp"
 
@@ -283,4 +285,49 @@ TEST(LogPlayer, PlaysOnTheRobotClockAndStartsOverWhenSentBack) {
   EXPECT_DOUBLE_EQ(clock.t_s, 1.52);
   for (int i = 0; i < 20; ++i) clock.slower();
   EXPECT_DOUBLE_EQ(clock.speed, PlaybackClock::kMinSpeed);
+}
+
+TEST(Controls, KeysToggleOverlaysAndDriveThePlayback) {
+  Controls c;
+  EXPECT_TRUE(press_key(c, 'P', false));
+  EXPECT_FALSE(c.on.hand_path);
+  EXPECT_TRUE(press_key(c, 'P', true)) << "a held key";
+  EXPECT_FALSE(c.on.hand_path) << "does not toggle again";
+  press_key(c, 'L', false);
+  EXPECT_FALSE(c.on.margins);
+  press_key(c, keys::kSpace, false);
+  EXPECT_TRUE(c.clock.paused);
+  press_key(c, keys::kRight, false);
+  press_key(c, keys::kRight, true);  // held: steps on
+  EXPECT_DOUBLE_EQ(c.clock.t_s, 2 * c.step_s);
+  press_key(c, keys::kUp, false);
+  EXPECT_DOUBLE_EQ(c.clock.speed, 2);
+  press_key(c, keys::kMinus, false);
+  press_key(c, keys::kKpSubtract, false);
+  EXPECT_DOUBLE_EQ(c.clock.speed, 0.5);
+  press_key(c, keys::kBackspace, false);
+  EXPECT_TRUE(c.restart);
+  press_key(c, 'C', false);
+  EXPECT_TRUE(c.cameras);
+  EXPECT_FALSE(press_key(c, 'Z', false));
+  EXPECT_FALSE(c.quit);
+  press_key(c, keys::kEscape, false);
+  EXPECT_TRUE(c.quit);
+  // every toggle key is a letter the window can send, and no two share one
+  std::set<char> seen;
+  for (const auto& k : toggle_keys()) {
+    EXPECT_TRUE(k.key >= 'A' && k.key <= 'Z');
+    EXPECT_TRUE(seen.insert(k.key).second) << k.key;
+    EXPECT_NE(k.key, 'Q');
+    EXPECT_NE(k.key, 'C');
+  }
+}
+
+TEST(Controls, DragsMoveTheCameraAsMujocosViewerDoes) {
+  EXPECT_EQ(drag_action(true, false, false, false), mjMOUSE_ROTATE_V);
+  EXPECT_EQ(drag_action(true, false, false, true), mjMOUSE_ROTATE_H);
+  EXPECT_EQ(drag_action(false, true, false, false), mjMOUSE_MOVE_V);
+  EXPECT_EQ(drag_action(false, true, false, true), mjMOUSE_MOVE_H);
+  EXPECT_EQ(drag_action(false, false, true, false), mjMOUSE_ZOOM);
+  EXPECT_EQ(drag_action(false, false, false, false), mjMOUSE_NONE);
 }

@@ -1,7 +1,7 @@
 # juggler-view: the live MuJoCo window (GLFW). Its pure parts (messages to the shown state, overlay geometry,
 # log playback) and the MuJoCo scene are a library that juggler-render shares.
 if(TARGET juggler_sim_model)
-  add_library(juggler_view STATIC view_state.cpp overlays.cpp log_player.cpp scene.cpp camera_panel.cpp)
+  add_library(juggler_view STATIC view_state.cpp overlays.cpp log_player.cpp scene.cpp camera_panel.cpp controls.cpp)
   target_link_libraries(juggler_view PUBLIC juggler_sim_model juggler_controller_node juggler_planner_node
                                             juggler_perception_translate juggler_lcmtypes juggler_bus
                                             mujoco::mujoco nlohmann_json::nlohmann_json ${OpenCV_LIBS})

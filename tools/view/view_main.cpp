@@ -17,6 +17,7 @@
 #include "daemon/common/config.hpp"
 #include "daemon/common/lcm_url.hpp"
 #include "tools/view/camera_panel.hpp"
+#include "tools/view/controls.hpp"
 #include "tools/view/log_player.hpp"
 #include "tools/view/scene.hpp"
 
@@ -34,59 +35,31 @@ struct BusListener {
   }
 };
 
-// Mouse and keys of the window.
+// The window's camera, mouse and keys.
 struct Ui {
   const mjModel* model = nullptr;
   const mjvScene* scn = nullptr;
   mjvCamera cam{};
-  OverlayToggles on;
-  PlaybackClock clock;
-  bool playing_log = false;
-  bool cameras = false;
-  bool restart = false;
-  double step_s = 0.02;
+  Controls c;
   bool left = false, right = false, middle = false;
   double last_x = 0, last_y = 0;
 };
+
+static_assert(GLFW_KEY_SPACE == keys::kSpace && GLFW_KEY_MINUS == keys::kMinus &&
+                  GLFW_KEY_EQUAL == keys::kEqual && GLFW_KEY_ESCAPE == keys::kEscape &&
+                  GLFW_KEY_BACKSPACE == keys::kBackspace && GLFW_KEY_RIGHT == keys::kRight &&
+                  GLFW_KEY_DOWN == keys::kDown && GLFW_KEY_UP == keys::kUp && GLFW_KEY_HOME == keys::kHome &&
+                  GLFW_KEY_KP_SUBTRACT == keys::kKpSubtract && GLFW_KEY_KP_ADD == keys::kKpAdd &&
+                  GLFW_KEY_A == 'A' && GLFW_KEY_Z == 'Z',
+              "view::keys are GLFW's key codes");
 
 Ui* ui_of(GLFWwindow* w) { return static_cast<Ui*>(glfwGetWindowUserPointer(w)); }
 
 void on_key(GLFWwindow* w, int key, int, int action, int) {
   if (action == GLFW_RELEASE) return;
   Ui& ui = *ui_of(w);
-  for (const auto& k : toggle_keys())
-    if (key == k.key && action == GLFW_PRESS) ui.on.*(k.enabled) = !(ui.on.*(k.enabled));
-  switch (key) {
-    case GLFW_KEY_ESCAPE:
-    case GLFW_KEY_Q:
-      glfwSetWindowShouldClose(w, GLFW_TRUE);
-      break;
-    case GLFW_KEY_SPACE:
-      if (action == GLFW_PRESS) ui.clock.paused = !ui.clock.paused;
-      break;
-    case GLFW_KEY_RIGHT:
-      ui.clock.step(ui.step_s);
-      break;
-    case GLFW_KEY_UP:
-    case GLFW_KEY_EQUAL:
-    case GLFW_KEY_KP_ADD:
-      if (action == GLFW_PRESS) ui.clock.faster();
-      break;
-    case GLFW_KEY_DOWN:
-    case GLFW_KEY_MINUS:
-    case GLFW_KEY_KP_SUBTRACT:
-      if (action == GLFW_PRESS) ui.clock.slower();
-      break;
-    case GLFW_KEY_BACKSPACE:
-    case GLFW_KEY_HOME:
-      ui.restart = true;
-      break;
-    case GLFW_KEY_C:
-      if (action == GLFW_PRESS) ui.cameras = !ui.cameras;
-      break;
-    default:
-      break;
-  }
+  press_key(ui.c, key, action == GLFW_REPEAT);
+  if (ui.c.quit) glfwSetWindowShouldClose(w, GLFW_TRUE);
 }
 
 void on_button(GLFWwindow* w, int, int, int) {
@@ -102,15 +75,12 @@ void on_cursor(GLFWwindow* w, double x, double y) {
   Ui& ui = *ui_of(w);
   const double dx = x - ui.last_x, dy = y - ui.last_y;
   ui.last_x = x, ui.last_y = y;
-  if (!ui.left && !ui.right && !ui.middle) return;
   int width = 0, height = 0;
   glfwGetWindowSize(w, &width, &height);
-  if (height <= 0) return;
   const bool shift =
       glfwGetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
-  const int action = ui.right  ? (shift ? mjMOUSE_MOVE_H : mjMOUSE_MOVE_V)
-                     : ui.left ? (shift ? mjMOUSE_ROTATE_H : mjMOUSE_ROTATE_V)
-                               : mjMOUSE_ZOOM;
+  const int action = drag_action(ui.left, ui.right, ui.middle, shift);
+  if (action == mjMOUSE_NONE || height <= 0) return;
   mjv_moveCamera(ui.model, action, dx / height, dy / height, ui.scn, &ui.cam);
 }
 
@@ -273,9 +243,8 @@ int main(int argc, char** argv) {
     ui.model = scene.model();
     ui.scn = &renderer.scene();
     default_camera(&ui.cam);
-    ui.clock.speed = speed;
-    ui.playing_log = static_cast<bool>(player);
-    ui.cameras = cameras;
+    ui.c.clock.speed = speed;
+    ui.c.cameras = cameras;
     glfwSetWindowUserPointer(window, &ui);
     glfwSetKeyCallback(window, on_key);
     glfwSetMouseButtonCallback(window, on_button);
@@ -285,19 +254,19 @@ int main(int argc, char** argv) {
     const auto start = std::chrono::steady_clock::now();
     auto last = start;
     const bool shot = !screenshot.empty();
-    if (shot && player) ui.clock.paused = true, ui.clock.t_s = at_s;  // straight to the instant
+    if (shot && player) ui.c.clock.paused = true, ui.c.clock.t_s = at_s;  // straight to the instant
     int frames_at_instant = 0;
     while (!glfwWindowShouldClose(window)) {
       const auto now = std::chrono::steady_clock::now();
       const double wall_dt = std::chrono::duration<double>(now - last).count();
       last = now;
       if (player) {
-        if (ui.restart) ui.clock.t_s = 0, ui.restart = false;
-        ui.clock.tick(wall_dt);
+        if (ui.c.restart) ui.c.clock.t_s = 0, ui.c.restart = false;
+        ui.c.clock.tick(wall_dt);
         const double end_s = 1e-6 * static_cast<double>(player->last_utime() - player->first_utime());
-        ui.clock.t_s = std::clamp(ui.clock.t_s, 0.0, end_s);
+        ui.c.clock.t_s = std::clamp(ui.c.clock.t_s, 0.0, end_s);
         player->advance_to(player->first_utime() +
-                           static_cast<std::int64_t>(std::llround(ui.clock.t_s * 1e6)));
+                           static_cast<std::int64_t>(std::llround(ui.c.clock.t_s * 1e6)));
       } else {
         while (bus->handleTimeout(0) > 0) {
         }
@@ -311,27 +280,27 @@ int main(int argc, char** argv) {
       int fw = 0, fh = 0;
       glfwGetFramebufferSize(window, &fw, &fh);
       mjrRect world{0, 0, fw, fh};
-      const bool show_cameras = ui.cameras && panel;
+      const bool show_cameras = ui.c.cameras && panel;
       if (show_cameras) world.width = fw / 2;  // the cameras take the right half
       Hud hud;
       std::vector<std::pair<std::string, std::string>> extra;
-      if (panel) extra.emplace_back("C", std::string("cameras") + (ui.cameras ? "  [on]" : "  [off]"));
+      if (panel) extra.emplace_back("C", std::string("cameras") + (ui.c.cameras ? "  [on]" : "  [off]"));
       if (player)
         extra.insert(extra.begin(),
                      {{"Space", "pause"}, {"Right", "step"}, {"Up/Down", "speed"}, {"Bksp", "start over"}});
-      if (ui.on.help) key_help(ui.on, extra, &hud.help_keys, &hud.help_what);
+      if (ui.c.on.help) key_help(ui.c.on, extra, &hud.help_keys, &hud.help_what);
       hud.status_keys = "time\nspeed\nballs\ncatches / drops\nplan";
       const double t_rel =
-          player ? ui.clock.t_s : 1e-6 * static_cast<double>(std::max<std::int64_t>(0, s.utime));
-      hud.status_values = fmt("%.3f s", t_rel) + (player && ui.clock.paused ? "  (paused)" : "") + "\n" +
-                          (player ? fmt("%gx", ui.clock.speed) : std::string("live")) + "\n" +
+          player ? ui.c.clock.t_s : 1e-6 * static_cast<double>(std::max<std::int64_t>(0, s.utime));
+      hud.status_values = fmt("%.3f s", t_rel) + (player && ui.c.clock.paused ? "  (paused)" : "") + "\n" +
+                          (player ? fmt("%gx", ui.c.clock.speed) : std::string("live")) + "\n" +
                           std::to_string(s.drawn_balls().balls.size()) + " (" +
                           (s.drawn_balls().source.empty() ? "none" : s.drawn_balls().source) + ")\n" +
                           std::to_string(s.catches) + " / " + std::to_string(s.drops) + "\n" +
                           (s.plan_id >= 0 ? std::to_string(s.plan_id) : std::string("none"));
-      hud.show_margins = ui.on.margins && s.has_arm;
+      hud.show_margins = ui.c.on.margins && s.has_arm;
       hud.margins = joint_margins(s, desc);
-      renderer.draw(world, scene, ui.cam, overlays.build(s, ui.on), hud);
+      renderer.draw(world, scene, ui.cam, overlays.build(s, ui.c.on), hud);
       if (show_cameras) {
         mjr_rectangle({fw / 2, 0, fw - fw / 2, fh}, 0.08f, 0.08f, 0.08f, 1);
         renderer.draw_image(panel->compose(s), {fw / 2, 0, fw - fw / 2, fh});
