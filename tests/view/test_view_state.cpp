@@ -331,3 +331,26 @@ TEST(Controls, DragsMoveTheCameraAsMujocosViewerDoes) {
   EXPECT_EQ(drag_action(false, false, true, false), mjMOUSE_ZOOM);
   EXPECT_EQ(drag_action(false, false, false, false), mjMOUSE_NONE);
 }
+
+TEST(Controls, TheStatusSaysWhatIsShownAndWhatWasRejected) {
+  StateFeed f;
+  std::string keys, values;
+  status_text(f.state(), 0, nullptr, &keys, &values);
+  EXPECT_NE(values.find("no IIWA_STATUS yet"), std::string::npos) << values;
+  EXPECT_NE(values.find("live"), std::string::npos);
+  feed(f, "IIWA_STATUS", status(2'000'000, JointVector::Zero()));
+  feed(f, "BALL_TRUTH", truth(2'000'000, {{0, {0, 0, 1}, {0, 0, 0}}}));
+  auto bad = status(2'000'000, JointVector::Zero());
+  bad.joint_velocity_estimated[0] = INFINITY;
+  feed(f, "IIWA_STATUS", bad);
+  PlaybackClock clock;
+  clock.paused = true;
+  clock.speed = 0.5;
+  status_text(f.state(), 1.25, &clock, &keys, &values);
+  EXPECT_NE(values.find("1.250 s  (paused)"), std::string::npos) << values;
+  EXPECT_NE(values.find("0.5x"), std::string::npos) << values;
+  EXPECT_NE(values.find("1 (truth)"), std::string::npos) << values;
+  EXPECT_NE(keys.find("rejected"), std::string::npos);
+  EXPECT_NE(values.find("1 (IIWA_STATUS"), std::string::npos) << values;
+  EXPECT_EQ(std::count(keys.begin(), keys.end(), '\n'), std::count(values.begin(), values.end(), '\n'));
+}

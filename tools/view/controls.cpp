@@ -1,5 +1,7 @@
 #include "tools/view/controls.hpp"
 
+#include <cstdio>
+
 namespace juggler::view {
 
 bool press_key(Controls& c, int key, bool repeat) {
@@ -46,6 +48,24 @@ int drag_action(bool left, bool right, bool middle, bool shift) {
   if (left) return shift ? mjMOUSE_ROTATE_H : mjMOUSE_ROTATE_V;
   if (middle) return mjMOUSE_ZOOM;
   return mjMOUSE_NONE;
+}
+
+void status_text(const ViewState& s, double t_s, const PlaybackClock* clock, std::string* keys,
+                 std::string* values) {
+  char t[64];
+  std::snprintf(t, sizeof t, "%.3f s%s", t_s, clock && clock->paused ? "  (paused)" : "");
+  char speed[32] = "live";
+  if (clock) std::snprintf(speed, sizeof speed, "%gx", clock->speed);
+  const BallSet& balls = s.drawn_balls();
+  *keys = "time\nspeed\nballs\ncatches / drops\nplan";
+  *values = (s.utime < 0 ? std::string("no IIWA_STATUS yet") : std::string(t)) + "\n" + speed + "\n" +
+            std::to_string(balls.balls.size()) + " (" + (balls.source.empty() ? "none" : balls.source) +
+            ")\n" + std::to_string(s.catches) + " / " + std::to_string(s.drops) + "\n" +
+            (s.plan_id >= 0 ? std::to_string(s.plan_id) : std::string("none"));
+  if (s.rejected > 0) {
+    *keys += "\nrejected";
+    *values += "\n" + std::to_string(s.rejected) + " (" + s.last_rejection.substr(0, 60) + ")";
+  }
 }
 
 }  // namespace juggler::view

@@ -33,4 +33,10 @@ bool press_key(Controls& c, int key, bool repeat);
 //! horizontal variants. mjMOUSE_NONE without a button.
 int drag_action(bool left, bool right, bool middle, bool shift);
 
+//! The status panel as two columns: time (and paused), speed (`clock`; none: live), the balls drawn and
+//! their source, catches / drops, the plan in force, and the messages rejected when there are any. Before
+//! the first IIWA_STATUS the time says so.
+void status_text(const ViewState& s, double t_s, const PlaybackClock* clock, std::string* keys,
+                 std::string* values);
+
 }  // namespace juggler::view

@@ -97,12 +97,6 @@ std::string url_in(const fs::path& dir, const char* file) {
   return url;
 }
 
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
-
 // The GL camera of the shot beside it (PATH.json), so that a test can project world points into it.
 void write_camera_json(const std::string& png, const mjvGLCamera& c, int width, int height,
                        const ViewState& s) {
@@ -289,15 +283,8 @@ int main(int argc, char** argv) {
         extra.insert(extra.begin(),
                      {{"Space", "pause"}, {"Right", "step"}, {"Up/Down", "speed"}, {"Bksp", "start over"}});
       if (ui.c.on.help) key_help(ui.c.on, extra, &hud.help_keys, &hud.help_what);
-      hud.status_keys = "time\nspeed\nballs\ncatches / drops\nplan";
-      const double t_rel =
-          player ? ui.c.clock.t_s : 1e-6 * static_cast<double>(std::max<std::int64_t>(0, s.utime));
-      hud.status_values = fmt("%.3f s", t_rel) + (player && ui.c.clock.paused ? "  (paused)" : "") + "\n" +
-                          (player ? fmt("%gx", ui.c.clock.speed) : std::string("live")) + "\n" +
-                          std::to_string(s.drawn_balls().balls.size()) + " (" +
-                          (s.drawn_balls().source.empty() ? "none" : s.drawn_balls().source) + ")\n" +
-                          std::to_string(s.catches) + " / " + std::to_string(s.drops) + "\n" +
-                          (s.plan_id >= 0 ? std::to_string(s.plan_id) : std::string("none"));
+      status_text(s, player ? ui.c.clock.t_s : 1e-6 * static_cast<double>(std::max<std::int64_t>(0, s.utime)),
+                  player ? &ui.c.clock : nullptr, &hud.status_keys, &hud.status_values);
       hud.show_margins = ui.c.on.margins && s.has_arm;
       hud.margins = joint_margins(s, desc);
       renderer.draw(world, scene, ui.cam, overlays.build(s, ui.c.on), hud);
