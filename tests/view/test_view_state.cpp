@@ -47,6 +47,9 @@ TEST(ViewState, ArmGripperAndBallsFromTheirChannels) {
   EXPECT_FALSE(feed(f, "IIWA_STATUS_OTHER", status(2'000'000, q)));
   EXPECT_FALSE(feed(f, "IIWA_STATUS", wsg(2'000'000, 10)));
   EXPECT_EQ(f.state().utime, 1'000'000);
+  EXPECT_EQ(f.state().rejected, 1) << "a known channel of another type is said";
+  EXPECT_NE(f.state().last_rejection.find("not a iiwa_status_t"), std::string::npos)
+      << f.state().last_rejection;
 }
 
 TEST(ViewState, EstimatesAreDrawnWhenTheTruthIsStaleOrAbsent) {
@@ -180,6 +183,11 @@ TEST(Overlays, AFlightEndsAtThePlannedCatchHeightOrTheFloor) {
   ps.next_catch_position[0] = 0.5, ps.next_catch_position[2] = 0.7;
   feed(f, "PLANNER_STATUS", ps);
   EXPECT_NEAR(lowest_flight_point(), 0.7, 1e-9);
+  // also from the apex; a ball whose flight passes far from the catch point goes on to the floor
+  feed(f, "BALL_TRUTH", truth(1'000'000, {{0, {0.5, 0, 1.0}, {0, 0, 0.01}}}));
+  EXPECT_NEAR(lowest_flight_point(), 0.7, 1e-9);
+  feed(f, "BALL_TRUTH", truth(1'000'000, {{0, {0.9, 0, 1.0}, {0.0, 0, -0.5}}}));
+  EXPECT_NEAR(lowest_flight_point(), -0.5 + 0.02, 1e-9);
   // a ball at the hand (being caught or thrown) gets no predicted flight
   RobotKinematics kin(robot());
   const Eigen::Vector3d hand = kin.grasp_pose(JointVector::Zero()).translation();

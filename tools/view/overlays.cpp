@@ -90,7 +90,8 @@ std::vector<std::pair<std::int64_t, Eigen::Vector3d>> OverlayBuilder::hand_path(
 
 namespace {
 
-constexpr double kAtHand_m = 0.05;  // [m] a ball this near the grasp point is in the hand's care
+constexpr double kAtHand_m = 0.05;        // [m] a ball this near the grasp point is in the hand's care
+constexpr double kThroughCatch_m = 0.15;  // [m] a flight passing this near the planned catch point is caught
 
 void add_polyline(std::vector<Primitive>& out, const std::vector<Eigen::Vector3d>& pts, double radius,
                   const std::array<float, 4>& rgba) {
@@ -126,10 +127,15 @@ std::vector<Primitive> OverlayBuilder::build(const ViewState& s, const OverlayTo
     const Eigen::Vector3d hand = kin_.grasp_pose(s.q).translation();
     for (const auto& b : drawn.balls) {
       if (!b.in_flight || (s.has_arm && (b.p - hand).norm() < kAtHand_m)) continue;
-      double stop_z = params_.floor_z + b.radius_m;
-      if (catch_ahead && b.v.z() < 0 && b.p.z() > s.next_catch.p.z()) stop_z = s.next_catch.p.z();
-      add_polyline(out, predicted_flight(b, stop_z, params_.flight_horizon_s, params_.flight_dt_s), 0.002,
-                   colors::kFlight);
+      auto flight =
+          predicted_flight(b, params_.floor_z + b.radius_m, params_.flight_horizon_s, params_.flight_dt_s);
+      if (catch_ahead) {  // the ball coming down through the planned catch point ends there
+        auto to_catch =
+            predicted_flight(b, s.next_catch.p.z(), params_.flight_horizon_s, params_.flight_dt_s);
+        if (to_catch.size() > 1 && (to_catch.back() - s.next_catch.p).norm() < kThroughCatch_m)
+          flight = std::move(to_catch);
+      }
+      add_polyline(out, flight, 0.002, colors::kFlight);
     }
     if (catch_ahead)
       out.push_back({Primitive::Shape::kSphere, s.next_catch.p, s.next_catch.p, 0.03, colors::kCatchPoint});

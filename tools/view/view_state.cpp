@@ -97,6 +97,20 @@ bool StateFeed::take(const std::string& channel, const void* data, std::size_t s
   };
   if (size < 8) return false;
   const int64_t fp = lcmtypes::read_fingerprint(data, size);
+  // a channel the viewer knows carrying another type: most often a log recorded with other message
+  // definitions (tools/juggler report names the type); counted, so that the panel says why nothing shows
+  static const std::map<std::string, std::pair<int64_t, const char*>> kTypes = {
+      {"IIWA_STATUS", {iiwa_status_t::getHash(), iiwa_status_t::getTypeName()}},
+      {"SCHUNK_WSG_STATUS", {schunk_wsg_status_t::getHash(), schunk_wsg_status_t::getTypeName()}},
+      {"BALL_TRUTH", {ball_truth_t::getHash(), ball_truth_t::getTypeName()}},
+      {"BALL_STATE", {ball_state_t::getHash(), ball_state_t::getTypeName()}},
+      {"PLAN", {plan_t::getHash(), plan_t::getTypeName()}},
+      {"PLANNER_STATUS", {planner_status_t::getHash(), planner_status_t::getTypeName()}},
+      {"SIM_EVENT", {sim_event_t::getHash(), sim_event_t::getTypeName()}}};
+  if (const auto it = kTypes.find(channel); it != kTypes.end() && it->second.first != fp) {
+    why = std::string("not a ") + it->second.second + " (other message definitions?)";
+    return rejected();
+  }
 
   if (channel == "IIWA_STATUS" && fp == iiwa_status_t::getHash()) {
     iiwa_status_t m;
