@@ -15,7 +15,6 @@
 extern char** environ;
 
 namespace juggler::proc {
-namespace {
 
 std::vector<char*> c_argv(const std::vector<std::string>& argv) {
   std::vector<char*> a;
@@ -24,6 +23,8 @@ std::vector<char*> c_argv(const std::vector<std::string>& argv) {
   a.push_back(nullptr);
   return a;
 }
+
+namespace {
 
 int decode_status(int st) {
   if (WIFEXITED(st)) return WEXITSTATUS(st);

@@ -33,7 +33,7 @@ Engine::Engine(const SimConfig& cfg)
       m_(build_model(cfg.robot, cfg.model)),
       d_(mj_makeData(m_.get())),
       ix_(index_model(m_.get(), cfg.model.balls.count, cfg.model.cameras)),
-      session_(session_config(cfg), cfg.clock.period_us),
+      session_(session_config(cfg)),
       driver_(cfg.driver, cfg.robot.lower(), cfg.robot.upper()),
       wsg_driver_(cfg.wsg_driver) {
   substeps_ = static_cast<int>(std::lround(cfg_.clock.period_us * 1e-6 / m_->opt.timestep));

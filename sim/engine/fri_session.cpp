@@ -2,9 +2,7 @@
 
 namespace juggler::sim {
 
-FriSession::FriSession(const FriConfig& cfg, int64_t period_us) : cfg_(cfg), period_us_(period_us) {
-  reset(0);
-}
+FriSession::FriSession(const FriConfig& cfg) : cfg_(cfg) { reset(0); }
 
 void FriSession::reset(int64_t now_us) {
   state_ = FriState();

@@ -15,7 +15,7 @@ namespace juggler::sim {
 //! Session state machine and connection quality.
 class FriSession {
  public:
-  FriSession(const FriConfig& cfg, int64_t period_us);
+  explicit FriSession(const FriConfig& cfg);
 
   //! Back to MONITORING_READY with the brakes on; the start guard runs again from now; clears faults.
   void reset(int64_t now_us);
@@ -44,7 +44,6 @@ class FriSession {
 
  private:
   FriConfig cfg_;
-  int64_t period_us_;
   FriState state_;
   int64_t guard_until_us_ = 0;
   int64_t last_command_us_ = -1;

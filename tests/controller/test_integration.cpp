@@ -153,7 +153,7 @@ std::string config_with(const std::map<std::string, std::string>& repl) {
     const auto pos = text.find(from);
     if (pos != std::string::npos) text.replace(pos, from.size(), to);
   }
-  const std::string path = ::testing::TempDir() + "/controller_" + std::to_string(getpid()) + ".yaml";
+  std::string path = ::testing::TempDir() + "/controller_" + std::to_string(getpid()) + ".yaml";
   std::ofstream(path) << text;
   return path;
 }

@@ -169,7 +169,7 @@ struct Rig {
       for (int j = 0; j < kNumJoints; ++j) q0(j) = bus->ctrl.desired_position_rad[j];
       now = bus->utime;
     }
-    const JointVector q1 = q0.array() + delta_rad;
+    JointVector q1 = q0.array() + delta_rad;
     const int64_t start = now + 300'000;
     const plan_t m = to_lcm(one_segment_plan(1, rest_to_rest(1, start, q0, q1, duration_s)));
     bus->lcm.publish("PLAN", &m);

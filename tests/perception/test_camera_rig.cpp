@@ -12,7 +12,7 @@ using namespace juggler::sim;
 namespace {
 
 struct Scene {
-  explicit Scene(CameraRigConfig cfg, TestSceneOptions opt = {}) {
+  explicit Scene(CameraRigConfig cfg, const TestSceneOptions& opt = {}) {
     if (cfg.cameras.empty()) cfg.cameras = default_cameras();
     m = load_model_from_string(test_scene_xml(cfg.cameras, opt));
     d = mj_makeData(m);

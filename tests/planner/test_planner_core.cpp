@@ -302,7 +302,7 @@ std::string edited_planner_config(const std::string& name, const std::string& fr
   const auto at = text.find(from);
   EXPECT_NE(at, std::string::npos) << from;
   if (at != std::string::npos) text.replace(at, from.size(), to);
-  const std::string path = ::testing::TempDir() + "/" + name;
+  std::string path = ::testing::TempDir() + "/" + name;
   std::ofstream(path) << text;
   return path;
 }
@@ -434,6 +434,7 @@ ReplanRequest two_ball_replan(const Nominal& n, const Eigen::Vector2d& offset) {
 
 std::vector<Eigen::Vector2d> ring(double r) {
   std::vector<Eigen::Vector2d> v;
+  v.reserve(8);
   for (int k = 0; k < 8; ++k) v.emplace_back(r * std::cos(k * M_PI / 4), r * std::sin(k * M_PI / 4));
   return v;
 }

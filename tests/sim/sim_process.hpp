@@ -100,7 +100,7 @@ class SimProcess {
 inline std::string temp_config(const std::function<void(YAML::Node&)>& edit, const std::string& tag) {
   YAML::Node n = YAML::LoadFile(std::string(JUGGLER_SOURCE_DIR) + "/configs/sim.yaml");
   edit(n);
-  const std::string path = "/tmp/juggler_sim_test_" + std::to_string(getpid()) + "_" + tag + ".yaml";
+  std::string path = "/tmp/juggler_sim_test_" + std::to_string(getpid()) + "_" + tag + ".yaml";
   YAML::Emitter out;
   out << n;
   std::ofstream(path) << out.c_str();

@@ -351,7 +351,7 @@ TEST(BadInput, BadConfigNamesTheKey) {
     return std::string(out.c_str());
   };
   EXPECT_NO_THROW(load(text_of(base)));
-  auto expect_error = [&](YAML::Node n, const std::string& key) {
+  auto expect_error = [&](const YAML::Node& n, const std::string& key) {
     try {
       load(text_of(n));
       ADD_FAILURE() << "no error for " << key;

@@ -28,10 +28,10 @@ TEST(SimProcess, StatusEveryPeriod) {
     for (std::size_t i = 1; i < bus.statuses.size(); ++i)
       gaps += bus.statuses[i].utime - bus.statuses[i - 1].utime != period;
     EXPECT_LE(gaps, 2) << "utime steps other than the period";  // allow a lost datagram or two
-    const std::size_t n = bus.statuses.size();
+    const std::size_t n = bus.statuses.size(), first = n / 4;   // the mean over the last three quarters
     const double wall =
-        std::chrono::duration<double>(bus.status_wall.back() - bus.status_wall[n / 4]).count();
-    const double mean_period_us = 1e6 * wall / static_cast<double>(n - 1 - n / 4);
+        std::chrono::duration<double>(bus.status_wall.back() - bus.status_wall[first]).count();
+    const double mean_period_us = 1e6 * wall / static_cast<double>(n - 1 - first);
     EXPECT_NEAR(mean_period_us, period, 0.1 * period);
     EXPECT_EQ(bus.statuses.back().num_joints, 7);
     EXPECT_GE(bus.sim_status.size(), 8u);  // 10 Hz

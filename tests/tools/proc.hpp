@@ -13,6 +13,8 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/common/subprocess.hpp"
+
 namespace testproc {
 
 //! A started child process.
@@ -37,9 +39,7 @@ inline Proc spawn(const std::vector<std::string>& args, const std::string& out =
       const int fd = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       dup2(fd, 2);
     }
-    std::vector<char*> a;
-    for (const auto& s : args) a.push_back(const_cast<char*>(s.c_str()));
-    a.push_back(nullptr);
+    std::vector<char*> a = juggler::proc::c_argv(args);
     execvp(a[0], a.data());
     _exit(127);
   }

@@ -12,7 +12,7 @@ namespace {
 //! Records the bus with the real lcm-logger while `play` runs; returns the new log's path.
 std::string log_while(ToolsTest* t, const std::string& name, const std::vector<std::string>& play,
                       double extra_s, const std::string& dir) {
-  const std::string log = dir + "/" + name;
+  std::string log = dir + "/" + name;
   auto logger = testproc::spawn({"lcm-logger", "-f", "-q", log}, dir + "/" + name + ".logger.out");
   ToolsTest::wait_until_logging(log);
   auto player = testproc::spawn(play, dir + "/" + name + ".play.out", dir + "/" + name + ".play.err");

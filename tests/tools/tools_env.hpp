@@ -39,7 +39,7 @@ class ToolsTest : public ::testing::Test {
 
   //! Records `seconds` of the fake run with juggler-record; returns the log path.
   std::string record_fake_run(const std::string& name, double seconds) {
-    const std::string log = path(name);
+    std::string log = path(name);
     auto rec = testproc::spawn(
         {bin("juggler-record"), "--out", log, "--seconds", std::to_string(seconds + 1.6), "-q"},
         path(name + ".record.out"), path(name + ".record.err"));

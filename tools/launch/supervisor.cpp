@@ -15,6 +15,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "daemon/common/subprocess.hpp"
+
 namespace juggler::launch {
 namespace {
 
@@ -88,9 +90,7 @@ void Supervisor::start(Child& c) {
     dup2(fds[1], STDERR_FILENO);
     close(fds[0]);
     close(fds[1]);
-    std::vector<char*> cargs;
-    for (auto& a : args) cargs.push_back(a.data());
-    cargs.push_back(nullptr);
+    std::vector<char*> cargs = proc::c_argv(args);
     execvp(cargs[0], cargs.data());
     std::fprintf(stderr, "cannot start %s: %s\n", cargs[0], std::strerror(errno));
     _exit(127);

@@ -244,8 +244,7 @@ cv::Mat Figure::render() const {
   if (!title_.empty()) cv::putText(img, title_, {10, 21}, kFont, 0.6, color::kBlack, 1, cv::LINE_AA);
   const int cw = width_ / cols_, ch = (height_ - top) / rows_;
   for (int r = 0; r < rows_; ++r)
-    for (int c = 0; c < cols_; ++c)
-      axes_[static_cast<size_t>(r * cols_ + c)].draw(img, cv::Rect(c * cw, top + r * ch, cw, ch));
+    for (int c = 0; c < cols_; ++c) axes_[panel(r, c)].draw(img, cv::Rect(c * cw, top + r * ch, cw, ch));
   return img;
 }
 

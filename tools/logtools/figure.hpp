@@ -76,13 +76,18 @@ class Figure {
  public:
   Figure(int rows, int cols, int width_px, int height_px, std::string title);
   //! Panel at (row, col).
-  Axes& at(int row, int col) { return axes_.at(static_cast<size_t>(row * cols_ + col)); }
+  Axes& at(int row, int col) { return axes_.at(panel(row, col)); }
   //! The figure as a BGR image of width x height.
   cv::Mat render() const;
   //! Renders and writes a PNG; throws std::runtime_error naming the path on failure.
   void save(const std::string& path) const;
 
  private:
+  //! Index of panel (row, col) in axes_ (row-major).
+  size_t panel(int row, int col) const {
+    const int i = row * cols_ + col;
+    return static_cast<size_t>(i);
+  }
   int rows_, cols_, width_, height_;
   std::string title_;
   std::vector<Axes> axes_;

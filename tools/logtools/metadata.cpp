@@ -104,9 +104,8 @@ nlohmann::json msgs_texts(const std::string& msgs_dir) {
     for (const auto& [name, text] : msgs::embedded_lcm_files()) out[name] = text;
     return out;
   }
-  const std::string dir = msgs_dir;
-  if (!fs::is_directory(dir)) return out;
-  for (const auto& e : fs::directory_iterator(dir))
+  if (!fs::is_directory(msgs_dir)) return out;
+  for (const auto& e : fs::directory_iterator(msgs_dir))
     if (e.path().extension() == ".lcm")
       out[e.path().filename().string()] = file_entry(e.path().string())["text"];
   return out;

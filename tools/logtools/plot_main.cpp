@@ -33,7 +33,7 @@ std::vector<double> diff(const std::vector<double>& a, const std::vector<double>
   return d;
 }
 
-Bars histogram(const std::vector<double>& v, double lo, double hi, int bins, cv::Scalar c,
+Bars histogram(const std::vector<double>& v, double lo, double hi, int bins, const cv::Scalar& c,
                std::string label) {
   Bars b;
   b.color = c;

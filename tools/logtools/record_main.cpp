@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "daemon/common/config.hpp"
+#include "daemon/common/subprocess.hpp"
 #include "tools/lcmtypes/log_reader.hpp"
 #include "tools/logtools/metadata.hpp"
 
@@ -123,9 +124,7 @@ int main(int argc, char** argv) {
     if (pid == 0) {
       std::signal(SIGINT, SIG_DFL);
       std::signal(SIGTERM, SIG_DFL);
-      std::vector<char*> cargs;
-      for (auto& a : args) cargs.push_back(a.data());
-      cargs.push_back(nullptr);
+      std::vector<char*> cargs = juggler::proc::c_argv(args);
       execvp("lcm-logger", cargs.data());
       std::perror("juggler-record: cannot run lcm-logger (is liblcm-bin installed?)");
       _exit(127);

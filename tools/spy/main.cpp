@@ -87,6 +87,7 @@ std::string move_selection(const juggler::tools::Spy& spy, const std::string& se
   const auto& ch = spy.channels();
   if (ch.empty()) return selected;
   std::vector<std::string> names;
+  names.reserve(ch.size());
   for (const auto& kv : ch) names.push_back(kv.first);
   int i = 0;
   for (size_t k = 0; k < names.size(); ++k)
