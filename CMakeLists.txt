@@ -14,11 +14,17 @@ endif()
 # compile_commands.json in the build tree: what clang-tidy (tools/juggler lint) reads the flags from.
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Sanitizers, e.g. -DJUGGLER_SANITIZE=address,undefined (tools/juggler sanitize builds so into build-asan/).
-# Frame pointers for readable reports; UBSan findings abort instead of printing and going on.
+# Frame pointers for readable reports; UBSan findings abort instead of printing and going on. Two exceptions:
+# - no vptr check: GCC 12 miscompiles a call through a pointer to member function under -fsanitize=vptr (a
+#   segfault, or a false "member access within misaligned address 0x1", in a 15-line program), and LCM's
+#   lcm::LCM::subscribe calls every member-function handler that way;
+# - no -Wmaybe-uninitialized: GCC's manual warns that the sanitizers raise false positives of it (here in
+#   libstdc++'s <regex>); the build without sanitizers keeps the warning.
 set(JUGGLER_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (empty: none)")
 if(JUGGLER_SANITIZE)
-  add_compile_options(-fsanitize=${JUGGLER_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=${JUGGLER_SANITIZE})
+  add_compile_options(-fsanitize=${JUGGLER_SANITIZE} -fno-sanitize=vptr -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -Wno-maybe-uninitialized)
+  add_link_options(-fsanitize=${JUGGLER_SANITIZE} -fno-sanitize=vptr)
 endif()
 
 # --- dependencies: Debian 12 packages only (see README) ---------------------------------------------

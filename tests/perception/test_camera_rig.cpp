@@ -120,7 +120,8 @@ TEST(CameraRig, Uint16DepthAndImageArrayPacking) {
     if (imgs[0].label[k] == kLabelBall && imgs[0].rgb[3 * k] > 150 && imgs[0].rgb[3 * k + 2] < 80) ++orange;
   EXPECT_GT(orange, 5);
   // Depth at the image centre (the ball at the look-at point) is about the camera distance minus the radius.
-  const auto& c = default_cameras()[0];
+  const std::vector<CameraConfig> cameras = default_cameras();
+  const CameraConfig& c = cameras[0];
   const double expect_mm = ((c.lookat - c.pos).norm() - 0.02) * 1000;
   const std::uint16_t centre = imgs[0].depth_mm[120 * 320 + 160];
   EXPECT_NEAR(centre, expect_mm, 3.0);
