@@ -12,14 +12,5 @@ target_sources(juggler_perception_core PRIVATE gripper.cpp)
 add_library(juggler_perception_translate STATIC translate.cpp)
 target_link_libraries(juggler_perception_translate PUBLIC juggler_perception_core juggler_msgs)
 
-# BALL_STATE scored against BALL_TRUTH (run summaries and tests): messages and Eigen only, no OpenCV.
-
-# The in-process rendered run (benchmark and tests); uses the simulator's camera rig (sim/cameras).
-add_library(juggler_perception_run STATIC ballistic_run.cpp)
-target_link_libraries(juggler_perception_run PUBLIC juggler_perception_translate juggler_sim_cameras)
-
-add_executable(juggler-bench-perception bench_perception.cpp)
-target_link_libraries(juggler-bench-perception PRIVATE juggler_perception_run nlohmann_json::nlohmann_json)
-
 add_executable(juggler-perception main.cpp)
 target_link_libraries(juggler-perception PRIVATE juggler_perception_translate juggler_bus spdlog::spdlog)

@@ -28,12 +28,12 @@
 
 #include "daemon/common/robot_kdl.hpp"
 #include "daemon/common/subprocess.hpp"
-#include "daemon/perception/ballistic_run.hpp"
 #include "daemon/perception/translate.hpp"
 #include "sim/cameras/camera_rig.hpp"
 #include "sim/cameras/image_translate.hpp"
 #include "sim/cameras/test_scene.hpp"
 #include "tests/sim/sim_process.hpp"
+#include "tools/perception_bench/ballistic_run.hpp"
 #include "tools/run/perception_score.hpp"
 
 using namespace juggler;

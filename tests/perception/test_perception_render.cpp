@@ -4,11 +4,11 @@
 
 #include <cmath>
 
-#include "daemon/perception/ballistic_run.hpp"
 #include "daemon/perception/translate.hpp"
 #include "sim/cameras/camera_rig.hpp"
 #include "sim/cameras/image_translate.hpp"
 #include "sim/cameras/test_scene.hpp"
+#include "tools/perception_bench/ballistic_run.hpp"
 
 using namespace juggler;
 using namespace juggler::perception;

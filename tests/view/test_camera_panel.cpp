@@ -59,7 +59,7 @@ TEST(CameraPanel, FitsTheBallWithPerceptionsPipelineAndDrawsItWithItsTrack) {
     const Eigen::Vector3d uvz = panel.cameras()[i].project(ball);
     const int row = static_cast<int>(i) * 240 + static_cast<int>(uvz.y()), col = static_cast<int>(uvz.x());
     // the colour tile (no colour image here): the ball's pixels tinted magenta
-    const cv::Vec3b centre = img.at<cv::Vec3b>(row, col);
+    const cv::Vec3b& centre = img.at<cv::Vec3b>(row, col);
     EXPECT_GT(centre[0], 120) << "camera " << i;
     EXPECT_GT(centre[2], 120) << "camera " << i;
     EXPECT_LT(centre[1], 60) << "camera " << i;
@@ -69,7 +69,7 @@ TEST(CameraPanel, FitsTheBallWithPerceptionsPipelineAndDrawsItWithItsTrack) {
       int green = 0;
       for (int dr = -radius - 4; dr <= radius + 4; ++dr)
         for (int dc = -radius - 4; dc <= radius + 4; ++dc) {
-          const cv::Vec3b p = img.at<cv::Vec3b>(row + dr, k * 320 + col + dc);
+          const cv::Vec3b& p = img.at<cv::Vec3b>(row + dr, k * 320 + col + dc);
           green += p[1] > 200 && p[0] < 80 && p[2] < 80;
         }
       EXPECT_GT(green, 2 * radius) << "camera " << i << " tile " << k;

@@ -93,9 +93,7 @@ std::vector<Eigen::Vector3d> link_midpoints(const JointVector& q) {
   std::vector<Eigen::Isometry3d> f(kNumJoints + 1);
   kin.link_poses(q, f);
   std::vector<Eigen::Vector3d> out;
-  for (int j = 2; j < 6; ++j)
-    out.push_back(0.5 *
-                  (f[static_cast<size_t>(j)].translation() + f[static_cast<size_t>(j + 1)].translation()));
+  for (size_t j = 2; j < 6; ++j) out.push_back(0.5 * (f[j].translation() + f[j + 1].translation()));
   return out;
 }
 

@@ -1,4 +1,4 @@
-#include "daemon/perception/ballistic_run.hpp"
+#include "tools/perception_bench/ballistic_run.hpp"
 
 #include <time.h>
 

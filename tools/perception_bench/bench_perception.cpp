@@ -6,7 +6,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "daemon/perception/ballistic_run.hpp"
+#include "tools/perception_bench/ballistic_run.hpp"
 
 using namespace juggler;
 
