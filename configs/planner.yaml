@@ -74,9 +74,8 @@ gripper:
   release_gap_mm: 6            # the released ball is free once the fingers have opened this much
   force_n: 10                  # [N] a light grip: squeezed at 40 N the ball kicked sideways when let go (landing sd
                                # 5.5 -> 4.1 mm); the dwell's sideways load is ~0.3 N (docs/planner.md "Two balls")
-  speed_mm_s: 420              # WSG 50 finger speed limit
-  accel_mm_s2: 5000
-  latency_s: 0.002
+  latency_s: 0.002             # from the command to finger motion; how the fingers then move is the gripper
+                               # profile's (configs/robots/wsg50.yaml, --gripper)
 
 optimiser:
   degree: 5

@@ -47,9 +47,7 @@ driver:                       # optional: the FRI client the robot talks to (doc
   hold_kp_nm_rad: [1000, 1000, 1000, 500, 500, 500, 200]
   hold_kd_nms_rad: [50, 50, 50, 50, 10, 20, 1.5]
 
-wsg:
-  kp_n_m: 5000                # finger position servo (force-limited by the command)
-  kd_ns_m: 30
+wsg:                          # the finger servo is the gripper profile's (configs/robots/wsg50.yaml, --gripper)
   initial_opening_mm: 110
   initial_force_n: 40
 

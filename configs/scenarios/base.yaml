@@ -1,5 +1,5 @@
 # The process graph every scenario runs (included by the scenario files; their keys win).
-# Arguments may use ${robot} ${profile} ${mode} ${balls} ${height_m} ${duration_s} ${seed} ${ball_source}
+# Arguments may use ${robot} ${profile} ${gripper} ${ball_radius_m} ${contact} ${mode} ${balls} ${height_m} ${duration_s} ${seed} ${ball_source}
 # ${noise} ${out} ${driver} ${app} ${controller_config} ${wsg_driver} (from `cell`) ${wsg_loop_ms}
 # ${gripper_loop_ms} (the WSG driver loop as the controller is told it: ${wsg_loop_ms} in the driver cells, 0 in
 # the sim cell) ${config_dir} (the configs/ folder) ${bin_dir} (the folder of the juggler binaries) ${lcm_url}
@@ -17,6 +17,9 @@
 # (controller, planner, perception) is a registered participant (docs/sim.md).
 robot: iiwa7
 profile: manufacturer
+gripper: wsg50                # gripper profile: wsg50 (data sheet) | seed (Drake's WSG model) | ideal (closes in <= 5 ms)
+ball_radius_m: 0.02           # squash balls
+contact: windows              # the planner's contact model: windows (finite finger speed) | instant (the seed's)
 mode: lockstep
 ball_source: truth
 balls: 1
@@ -29,14 +32,16 @@ cell: sim                     # sim (ideal FRI client) | torque_only | torque (d
 processes:
   - name: sim
     when: {ball_source: truth}
-    cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
+    cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", --gripper, "${gripper}",
+          --ball-radius, "${ball_radius_m}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner",
           --truth-ball-states, --feeder, --driver, "${driver}", --app, "${app}", --wsg-driver, "${wsg_driver}",
           --wsg-loop-ms, "${wsg_loop_ms}", --lcm-url, "${lcm_url}", --lab-lcm-url, "${lab_url}"]
     ends_run: true
   - name: sim
     when: {ball_source: perception}
-    cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", "--${mode}", --seed, "${seed}",
+    cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", --gripper, "${gripper}",
+          --ball-radius, "${ball_radius_m}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner,perception",
           --cameras, --camera-noise, "${noise}", --feeder, --driver, "${driver}", --app, "${app}",
           --wsg-driver, "${wsg_driver}", --wsg-loop-ms, "${wsg_loop_ms}", --lcm-url, "${lcm_url}",
@@ -48,12 +53,13 @@ processes:
           --lockstep-lcm-url, "${lab_url}"]
     restart: on-failure
   - name: planner              # height_m is the apex above the throw point; --launch asks for the balls
-    cmd: [juggler-planner, --robot, "${robot}", --profile, "${profile}", --balls, "${balls}",
+    cmd: [juggler-planner, --robot, "${robot}", --profile, "${profile}", --gripper, "${gripper}",
+          --ball-radius, "${ball_radius_m}", --contact, "${contact}", --balls, "${balls}",
           --apex, "${height_m}", --ball-source, "${ball_source}", --lockstep-ack, --launch,
           --lcm-url, "${lcm_url}", --lockstep-lcm-url, "${lab_url}"]
     restart: on-failure
   - name: perception
     when: {ball_source: perception}
-    cmd: [juggler-perception, --noise, "${noise}", --lockstep-participant, perception,
+    cmd: [juggler-perception, --noise, "${noise}", --ball-radius, "${ball_radius_m}", --lockstep-participant, perception,
           --cell-config, "${controller_config}", --lcm-url, "${lcm_url}", --lockstep-lcm-url, "${lab_url}"]
     restart: on-failure

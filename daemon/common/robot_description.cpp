@@ -38,7 +38,48 @@ JointVector joint_vector(const ConfigNode& n, double scale, double most) {
   return out;
 }
 
-GripperDescription load_gripper(const ConfigNode& g) {
+// Names the keys of a profiles map, for an error that lists them.
+std::string known_keys(const ConfigNode& map) {
+  std::string known;
+  for (const auto& kv : map.yaml()) known += (known.empty() ? "" : ", ") + kv.first.as<std::string>();
+  return known;
+}
+
+FingerMotion load_finger_motion(const ConfigNode& p, const std::string& name, const GripperDescription& d) {
+  p.check_keys({"reference", "speed_mm_s", "acceleration_mm_s2", "servo_kp_n_m", "servo_kd_ns_m",
+                "drive_force_n", "force_max_n"});
+  FingerMotion m;
+  m.name = name;
+  const std::string ref = p["reference"].as_string();
+  if (ref == "trapezoid") {
+    m.reference = FingerReference::kTrapezoid;
+    m.speed_mm_s = p["speed_mm_s"].as_double();
+    m.accel_mm_s2 = p["acceleration_mm_s2"].as_double();
+    if (!(m.speed_mm_s >= d.speed_min_mm_s))
+      p["speed_mm_s"].fail("must be at least the gripper's least speed");
+    if (!(m.accel_mm_s2 > 0)) p["acceleration_mm_s2"].fail("must be positive");
+  } else if (ref == "step") {
+    m.reference = FingerReference::kStep;
+    if (p.has("speed_mm_s") || p.has("acceleration_mm_s2"))
+      p.fail("a step reference has no speed or acceleration limit");
+  } else {
+    p["reference"].fail("expected trapezoid or step, got '" + ref + "'");
+  }
+  m.kp_n_m = p["servo_kp_n_m"].as_double();
+  m.kd_ns_m = p["servo_kd_ns_m"].as_double();
+  if (!(m.kp_n_m > 0)) p["servo_kp_n_m"].fail("must be positive");
+  if (!(m.kd_ns_m >= 0)) p["servo_kd_ns_m"].fail("must be >= 0");
+  m.drive_force_n = p.get("drive_force_n", 0.0);
+  if (!(m.drive_force_n >= 0 && m.drive_force_n <= 1000)) p["drive_force_n"].fail("must be in [0, 1000] N");
+  m.force_max_n = p.get("force_max_n", d.force_max_n);
+  if (!(m.force_max_n >= d.force_min_n && m.force_max_n <= d.force_max_n))
+    p["force_max_n"].fail("must lie in the gripper's force range");
+  return m;
+}
+
+GripperDescription load_gripper(const ConfigNode& g, const std::string& profile) {
+  g.check_keys({"name", "body", "finger", "grasp_point", "stroke_mm", "speed_mm_s", "force_n",
+                "acceleration_mm_s2", "nominal_opening_mm", "profiles"});
   GripperDescription d;
   auto body = g["body"];
   d.body_mass_kg = body["mass"].as_double();
@@ -61,6 +102,10 @@ GripperDescription load_gripper(const ConfigNode& g) {
   pair(g["force_n"], d.force_min_n, d.force_max_n);
   pair(g["acceleration_mm_s2"], d.accel_min_mm_s2, d.accel_max_mm_s2);
   d.nominal_opening_mm = g["nominal_opening_mm"].as_double();
+  auto profiles = g["profiles"];
+  if (!profiles.has(profile))
+    profiles.fail("unknown gripper profile '" + profile + "' (known: " + known_keys(profiles) + ")");
+  d.motion = load_finger_motion(profiles[profile], profile, d);
   return d;
 }
 
@@ -83,7 +128,8 @@ std::string robot_file(const std::string& name_or_path) {
   return config_dir() + "/robots/" + name_or_path + ".yaml";
 }
 
-RobotDescription load_robot(const std::string& name_or_path, const std::string& profile) {
+RobotDescription load_robot(const std::string& name_or_path, const std::string& profile,
+                            const std::string& gripper_profile) {
   const std::string file = robot_file(name_or_path);
   auto root = ConfigNode::load_file(file);
   root.check_keys(
@@ -127,11 +173,8 @@ RobotDescription load_robot(const std::string& name_or_path, const std::string& 
   }
 
   auto profiles = root["profiles"];
-  if (!profiles.has(profile)) {
-    std::string known;
-    for (const auto& kv : profiles.yaml()) known += (known.empty() ? "" : ", ") + kv.first.as<std::string>();
-    profiles.fail("unknown profile '" + profile + "' (known: " + known + ")");
-  }
+  if (!profiles.has(profile))
+    profiles.fail("unknown profile '" + profile + "' (known: " + known_keys(profiles) + ")");
   auto p = profiles[profile];
   p.check_keys({"velocity_deg_s", "velocity_rad_s", "torque_nm", "acceleration_rad_s2"});
   r.profile.name = profile;
@@ -145,9 +188,9 @@ RobotDescription load_robot(const std::string& name_or_path, const std::string& 
   auto g = root["gripper"];
   if (g.has("include")) {
     const std::string dir = file.substr(0, file.find_last_of('/') + 1);
-    r.gripper = load_gripper(ConfigNode::load_file(dir + g["include"].as_string()));
+    r.gripper = load_gripper(ConfigNode::load_file(dir + g["include"].as_string()), gripper_profile);
   } else {
-    r.gripper = load_gripper(g);
+    r.gripper = load_gripper(g, gripper_profile);
   }
   return r;
 }

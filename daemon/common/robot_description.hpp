@@ -6,6 +6,8 @@
 #include <array>
 #include <string>
 
+#include "daemon/common/finger_motion.hpp"
+
 namespace juggler {
 
 constexpr int kNumJoints = 7;  //!< iiwa joints
@@ -47,6 +49,7 @@ struct GripperDescription {
   double force_min_n = 5, force_max_n = 80;
   double accel_min_mm_s2 = 100, accel_max_mm_s2 = 5000;
   double nominal_opening_mm = 110;  //!< [mm] opening at which fingers are lumped into link 7 for KDL
+  FingerMotion motion;              //!< the selected gripper profile: how the fingers move
 };
 
 //! The whole arm + gripper, with the selected limit profile.
@@ -71,7 +74,9 @@ struct RobotDescription {
 //! Path of configs/robots/<name>.yaml for a robot name ("iiwa7", "iiwa14") or a path ending in .yaml.
 std::string robot_file(const std::string& name_or_path);
 
-//! Loads a robot description and selects a limit profile; throws ConfigError naming the key and reason.
-RobotDescription load_robot(const std::string& name_or_path, const std::string& profile = "manufacturer");
+//! Loads a robot description and selects a limit profile and a gripper profile; throws ConfigError naming
+//! the key and reason.
+RobotDescription load_robot(const std::string& name_or_path, const std::string& profile = "manufacturer",
+                            const std::string& gripper_profile = "wsg50");
 
 }  // namespace juggler

@@ -211,6 +211,10 @@ int main(int argc, char** argv) {
          "depth noise scale the cameras carry (0: noiseless; 1: the default model); scales the sphere "
          "fit's inlier threshold (not below 3 mm) and the depth noise assumed in the detections' covariance")
       ->check(CLI::Range(0.0, 10.0));
+  double ball_radius = 0;
+  app.add_option("--ball-radius", ball_radius,
+                 "[m] the balls' known radius (overrides perception.ball_radius_m)")
+      ->check(CLI::Range(0.005, 0.05));
   CLI11_PARSE(app, argc, argv);
 
   PerceptionConfig cfg;
@@ -219,6 +223,8 @@ int main(int argc, char** argv) {
   try {
     if (!cell_config.empty()) wsg = load_gripper_driver_config(ConfigNode::load_file(cell_config)["gripper"]);
     cfg = load_perception_config(ConfigNode::load_file(config));
+    if (ball_radius > 0)
+      cfg.ball_radius_m = cfg.detector.fit.radius_m = cfg.tracker.ball_radius_m = ball_radius;
     if (segmentation == "label") cfg.segmentation = Segmentation::kLabel;
     if (segmentation == "color") cfg.segmentation = Segmentation::kColor;
     if (robot != "none") desc = load_robot(robot);

@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   bool json = false;
   app.add_option("--robot", robot, "iiwa7 | iiwa14");
   app.add_option("--profile", profile, "manufacturer | seed");
+  std::string gripper = "wsg50";
+  app.add_option("--gripper", gripper, "gripper profile: wsg50 | seed | ideal");
   app.add_option("--config", config, "planner configuration");
   app.add_option("--contact", contact, "windows | instant (default: the configuration's)");
   app.add_option("--trials", trials, "perturbed releases");
@@ -45,7 +47,7 @@ int main(int argc, char** argv) {
     PlannerConfig cfg;
     load_planner_config(config, &cfg, nullptr, profile);
     apply_contact_flag(&cfg, contact);
-    const auto desc = load_robot(robot, profile);
+    const auto desc = load_robot(robot, profile, gripper);
     Planner pl(desc, cfg);
     PatternSpec spec = cfg.pattern;
     if (balls > 0) spec.balls = balls;

@@ -14,13 +14,16 @@ using namespace juggler::planner;
 
 int main(int argc, char** argv) {
   CLI::App app{"juggler-feasibility: the juggling envelope (highest one-ball throw, 2-4 ball patterns)"};
-  std::string robot = "iiwa7", profile = "manufacturer", config = default_planner_config();
+  std::string robot = "iiwa7", profile = "manufacturer", gripper = "wsg50", config = default_planner_config();
+  double ball_radius = 0;
   bool json = false, search = false;
   std::string contact;
   int max_balls = 4;
   EnvelopeOptions eo;
   app.add_option("--robot", robot, "iiwa7 | iiwa14 (or a robot .yaml)");
   app.add_option("--profile", profile, "manufacturer | seed");
+  app.add_option("--gripper", gripper, "gripper profile: wsg50 | seed | ideal");
+  app.add_option("--ball-radius", ball_radius, "[m] ball radius (default: the configuration's)");
   app.add_option("--config", config, "planner configuration");
   app.add_option("--max-balls", max_balls, "1..4");
   app.add_option("--apex-step", eo.apex_step_m, "[m] apex grid step");
@@ -44,8 +47,9 @@ int main(int argc, char** argv) {
     load_planner_config(config, &cfg, nullptr, profile);
     apply_contact_flag(&cfg, contact);
     if (std::isfinite(floor_m)) cfg.floor_clearance_m = floor_m;
+    if (ball_radius > 0) set_ball_radius(&cfg, ball_radius);
     cfg.traj.nlopt_max_time_s = 0.5;  // offline: limited by evaluations, not by the real-time budget
-    const auto desc = load_robot(robot, profile);
+    const auto desc = load_robot(robot, profile, gripper);
     if (search) {
       Arm arm(desc, cfg.ik);
       const Eigen::Vector3d up(0, 0, 1);
@@ -78,6 +82,9 @@ int main(int argc, char** argv) {
     out["robot"] = desc.name;
     out["model"] = desc.model;
     out["profile"] = profile;
+    out["gripper"] = gripper;
+    out["ball_radius_m"] = cfg.ball_radius_m;
+    out["catch_window_s"] = pl.config().gripper.close_window_s();
     out["contact"] = cfg.contact == ContactModel::Instant ? "instant" : "windows";
     int bj = -1;
     const double vmax = pl.arm().max_speed_along(cfg.q_throw, Eigen::Vector3d::UnitZ(), &bj);
@@ -119,7 +126,9 @@ int main(int argc, char** argv) {
       std::cout << out.dump() << std::endl;
       return 0;
     }
-    std::printf("contact model: %s\n", out["contact"].get<std::string>().c_str());
+    std::printf("contact model: %s; gripper %s (catch window %.1f ms); balls of %.0f mm\n",
+                out["contact"].get<std::string>().c_str(), gripper.c_str(),
+                1e3 * pl.config().gripper.close_window_s(), 2e3 * cfg.ball_radius_m);
     std::printf("%s (%s), profile %s; throw pose: up to %.2f m/s upward hand speed (%s)\n",
                 desc.model.c_str(), desc.name.c_str(), profile.c_str(), vmax,
                 out["throw_pose_speed_binding"].get<std::string>().c_str());

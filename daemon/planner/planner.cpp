@@ -7,13 +7,6 @@
 namespace juggler::planner {
 
 namespace {
-// Time [s] for fingers starting at rest to travel `mm` with speed and acceleration limits.
-double finger_time(double mm, double v, double a) {
-  if (mm <= 0) return 0;
-  const double s_acc = v * v / (2 * a);
-  return mm <= s_acc ? std::sqrt(2 * mm / a) : v / a + (mm - s_acc) / v;
-}
-
 // Plan times land on whole microseconds of the robot clock (PLAN carries integer utimes).
 double round_us(double t_s) { return std::round(t_s * 1e6) * 1e-6; }
 
@@ -30,15 +23,25 @@ Boundary rest_at(const JointVector& q) {
 }  // namespace
 
 double GripperTiming::close_window_s() const {
-  return latency_s + finger_time(open_width_mm - ball_diameter_mm, speed_mm_s, accel_mm_s2);
+  return latency_s +
+         motion.travel_time_s(open_width_mm, ball_diameter_mm, grip_width_mm, force_n, finger_mass_kg);
 }
 
 double GripperTiming::preshape_s(double from_width_mm) const {
-  return latency_s + finger_time(from_width_mm - open_width_mm, speed_mm_s, accel_mm_s2);
+  if (from_width_mm <= open_width_mm) return latency_s;
+  return latency_s +
+         motion.travel_time_s(from_width_mm, open_width_mm, open_width_mm, force_n, finger_mass_kg);
 }
 
+// The fingers squeeze the ball (blocked at its diameter) and open toward the release width.
 double GripperTiming::release_window_s() const {
-  return latency_s + finger_time(release_gap_mm, speed_mm_s, accel_mm_s2);
+  return latency_s + motion.travel_time_s(ball_diameter_mm, ball_diameter_mm + release_gap_mm,
+                                          release_width_mm, force_n, finger_mass_kg);
+}
+
+double GripperTiming::release_rate_mm_s() const {
+  return motion.speed_at_mm_s(grip_width_mm, ball_diameter_mm + release_gap_mm, release_width_mm, force_n,
+                              finger_mass_kg);
 }
 
 Boundary boundary_at(const BSpline& s, double t) {
@@ -52,6 +55,8 @@ Boundary boundary_at(const BSpline& s, double t) {
 
 Planner::Planner(const RobotDescription& robot, const PlannerConfig& cfg)
     : robot_(robot), cfg_(cfg), arm_(robot, cfg.ik), checker_(robot, cfg.ball_mass_kg, cfg.ball_radius_m) {
+  cfg_.gripper.motion = robot.gripper.motion;  // the gripper profile is the robot description's
+  cfg_.gripper.finger_mass_kg = robot.gripper.finger_mass_kg;
   q_single_[0] = cfg.q_throw;
   q_single_[1] = cfg.q_catch;
   limits_.q_lower = robot.lower().array() + cfg.range_margin_rad;
@@ -137,9 +142,7 @@ TrackWindow Planner::window(double t, const BallFlight& ball, int ball_id, bool 
     // the pads let go at the release gap and the fingers go on opening at the speed they have reached there
     tw.opening_max_m = tw.opening_m;
     tw.opening_m = 1e-3 * (g.ball_diameter_mm + g.release_gap_mm);
-    const double travel_mm = g.ball_diameter_mm + g.release_gap_mm - g.grip_width_mm;
-    tw.opening_rate_mps =
-        1e-3 * std::min(g.speed_mm_s, std::sqrt(2 * g.accel_mm_s2 * std::max(0.0, travel_mm)));
+    tw.opening_rate_mps = 1e-3 * g.release_rate_mm_s();
   }
   return tw;
 }
@@ -175,10 +178,10 @@ std::string Planner::set_pattern(const PatternSpec& spec) {
   n.w_release_s = instant ? 0.0 : round_us(cfg_.release_free_s);
   // Windows: the catch instant is the middle of the closing window. Both: the fingers open one release window
   // before the pads let go of the ball: at the throw instant, or (release_free_s) at the end of the window
-  // centred on it, over which the hand has moved with the ball.
+  // centred on it, over which the hand has moved with the ball. Fingers faster than half that window are
+  // commanded after the throw instant (a negative lead).
   n.lead_catch_s = 0.5 * n.w_catch_s;
   n.lead_release_s = round_us(cfg_.gripper.release_window_s() - 0.5 * n.w_release_s);
-  if (n.lead_release_s < 0) return fail("release_free_s longer than twice the fingers' release window");
   n.spec.dwell_s = round_us(spec.dwell_s);
   const double D = n.spec.dwell_s, E = n.empty_s, wc = n.w_catch_s, wr = n.w_release_s;
   const auto& g = cfg_.gripper;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/common/finger_motion.hpp"
 #include "daemon/planner/arm.hpp"
 #include "daemon/planner/ballistics.hpp"
 #include "daemon/planner/plan.hpp"
@@ -14,7 +15,7 @@
 
 namespace juggler::planner {
 
-//! Finger timing of the WSG 50 (trapezoidal finger motion from rest).
+//! Finger timing of the WSG 50 under its gripper profile (from rest).
 struct GripperTiming {
   double ball_diameter_mm = 40;
   double open_width_mm = 50;      //!< [mm] opening while waiting for a ball
@@ -22,13 +23,15 @@ struct GripperTiming {
   double grip_width_mm = 34;      //!< [mm] closing target (squeezes the ball)
   double release_gap_mm = 6;      //!< [mm] total finger gap at which a released ball is free
   double force_n = 40;            //!< [N]
-  double speed_mm_s = 420;        //!< [mm/s] finger speed limit
-  double accel_mm_s2 = 5000;      //!< [mm/s^2] finger acceleration limit
+  FingerMotion motion;            //!< the gripper profile (the robot description's)
+  double finger_mass_kg = 0.05;   //!< [kg] each finger (the robot description's)
   double latency_s = 0.002;       //!< [s] from the command to finger motion
   double close_window_s() const;  //!< [s] command to contact (open -> ball diameter)
   double preshape_s() const { return preshape_s(release_width_mm); }  //!< [s] release width -> open width
   double preshape_s(double from_width_mm) const;                      //!< [s] from_width_mm -> open width
   double release_window_s() const;  //!< [s] command to ball free (gap reached)
+  //! [mm/s] opening rate of the fingers when a released ball is free (the release gap reached)
+  double release_rate_mm_s() const;
 };
 
 //! A one-hand pattern: every beat the hand catches one ball and throws one.

@@ -1,5 +1,6 @@
 #include "daemon/planner/planner_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -38,6 +39,20 @@ void set_contact_model(PlannerConfig* c, ContactModel m) {
   c->q_throw_several = c->several_postures[k][0];
   c->q_catch_several = c->several_postures[k][1];
   if (m == ContactModel::Instant) c->ik.tilt_weight = 0;  // the seed's method: translational Jacobian only
+}
+
+void set_ball_radius(PlannerConfig* c, double radius_m) {
+  if (!(radius_m >= 0.005 && radius_m <= 0.05))
+    throw std::invalid_argument("ball radius must be 5..50 mm, got " + std::to_string(radius_m) + " m");
+  auto& g = c->gripper;
+  const double shift_mm = 2000 * radius_m - g.ball_diameter_mm;
+  c->ball_radius_m = radius_m;
+  g.ball_diameter_mm = 2000 * radius_m;
+  g.open_width_mm += shift_mm;
+  g.grip_width_mm = std::max(0.0, g.grip_width_mm + shift_mm);
+  if (g.open_width_mm > 110 || g.ball_diameter_mm + g.release_gap_mm > g.release_width_mm)
+    throw std::invalid_argument("a ball of radius " + std::to_string(radius_m) +
+                                " m leaves the fingers no room within the 110 mm stroke");
 }
 
 std::string default_planner_config() { return config_dir() + "/planner.yaml"; }
@@ -167,8 +182,8 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
   }
   if (root.has("gripper")) {
     auto n = root["gripper"];
-    n.check_keys({"open_width_mm", "release_width_mm", "grip_width_mm", "release_gap_mm", "force_n",
-                  "speed_mm_s", "accel_mm_s2", "latency_s"});
+    n.check_keys(
+        {"open_width_mm", "release_width_mm", "grip_width_mm", "release_gap_mm", "force_n", "latency_s"});
     auto& g = c->gripper;
     g.open_width_mm = positive(n, "open_width_mm", g.open_width_mm);
     g.grip_width_mm = positive(n, "grip_width_mm", g.grip_width_mm);
@@ -177,12 +192,9 @@ void load_planner_config(const std::string& path, PlannerConfig* c, ProcessConfi
       n["release_width_mm"].fail("must be between open_width_mm and the 110 mm stroke");
     g.release_gap_mm = positive(n, "release_gap_mm", g.release_gap_mm);
     g.force_n = positive(n, "force_n", g.force_n);
-    g.speed_mm_s = positive(n, "speed_mm_s", g.speed_mm_s);
-    g.accel_mm_s2 = positive(n, "accel_mm_s2", g.accel_mm_s2);
     g.latency_s = n.get("latency_s", g.latency_s);
     if (g.open_width_mm <= g.ball_diameter_mm) n["open_width_mm"].fail("must exceed the ball diameter");
     if (g.open_width_mm > 110) n["open_width_mm"].fail("WSG 50 stroke is 0-110 mm");
-    if (g.speed_mm_s > 420) n["speed_mm_s"].fail("WSG 50 fingers move at most 420 mm/s");
   }
   if (root.has("optimiser")) {
     auto n = root["optimiser"];

@@ -57,6 +57,11 @@ void set_contact_model(PlannerConfig* config, ContactModel model);
 //! otherwise.
 void apply_contact_flag(PlannerConfig* config, const std::string& contact);
 
+//! Sets the ball radius [m] (a scenario's ball size) and moves the catch opening and the grip target with the
+//! ball so that the fingers keep the configured clearance and squeeze; throws std::invalid_argument if the
+//! openings no longer fit the 110 mm stroke.
+void set_ball_radius(PlannerConfig* config, double radius_m);
+
 //! Path of configs/planner.yaml.
 std::string default_planner_config();
 

@@ -10,6 +10,10 @@ void add_planner_options(CLI::App& app, PlannerFlags* f) {
   app.add_option("--config", f->config, "planner configuration (configs/planner.yaml)");
   app.add_option("--robot", f->robot, "iiwa7 | iiwa14 (overrides the configuration)");
   app.add_option("--profile", f->profile, "manufacturer | seed");
+  app.add_option("--gripper", f->gripper,
+                 "gripper profile: wsg50 | seed | ideal (configs/robots/wsg50.yaml)");
+  app.add_option("--ball-radius", f->ball_radius, "[m] ball radius (0: the configuration's)")
+      ->check(juggler::cli::non_negative_finite());
   app.add_option("--ball-source", f->source, "truth | perception");
   app.add_option("--lcm-url", f->url, "LCM URL (default: LCM's)");
   app.add_option("--contact", f->contact,
@@ -42,8 +46,9 @@ PlannerSetup resolve_planner_setup(const PlannerFlags& f) {
   if (f.balls > 0) s.cfg.pattern.balls = f.balls;
   if (f.apex > 0) s.cfg.pattern.apex_m = f.apex;
   if (f.dwell > 0) s.cfg.pattern.dwell_s = f.dwell;
+  if (f.ball_radius > 0) set_ball_radius(&s.cfg, f.ball_radius);
   s.pc.launch_first_ball = s.pc.launch_first_ball || f.launch;
-  s.robot = load_robot(s.pc.robot, s.pc.profile);
+  s.robot = load_robot(s.pc.robot, s.pc.profile, f.gripper.empty() ? "wsg50" : f.gripper);
   s.opt = {f.ack, f.duration, f.lockstep_url};
   return s;
 }

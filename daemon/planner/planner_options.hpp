@@ -14,8 +14,8 @@ namespace juggler::planner {
 
 //! The options as given (empty / 0: the configuration's).
 struct PlannerFlags {
-  std::string config = default_planner_config(), robot, profile, source, url, contact, lockstep_url;
-  double apex = 0, dwell = 0, duration = 0;
+  std::string config = default_planner_config(), robot, profile, gripper, source, url, contact, lockstep_url;
+  double apex = 0, dwell = 0, duration = 0, ball_radius = 0;
   int balls = 0;
   bool launch = false, ack = false;
 };

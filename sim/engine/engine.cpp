@@ -82,10 +82,9 @@ void Engine::reset_state() {
   for (int i = 0; i < kNumJoints; ++i) d_->qpos[ix_.arm_qpos[i]] = cfg_.initial_q_rad(i);
   const double half = 0.5e-3 * cfg_.wsg.initial_opening_mm;
   for (int k = 0; k < 2; ++k) d_->qpos[ix_.finger_qpos[k]] = half;
-  wsg_ref_half_m_ = half;
-  wsg_ref_vel_ = 0;
+  wsg_path_ = FingerPath{half, 0, false};
   wsg_move_ =
-      WsgMove{cfg_.wsg.initial_opening_mm, cfg_.wsg.initial_force_n, cfg_.robot.gripper.speed_max_mm_s};
+      WsgMove{cfg_.wsg.initial_opening_mm, cfg_.wsg.initial_force_n, cfg_.robot.gripper.motion.speed_mm_s};
   wsg_driver_.restart();  // the gripper's driver process starts with the cell (it homes first)
   finger_force_ = {0, 0};
   mj_forward(m_.get(), d_.get());
@@ -219,7 +218,7 @@ std::string Engine::submit_wsg_command(const WsgCommand& cmd) {
            fmt(g.stroke_max_mm, 0) + "]";
   if (cmd.force_n < 0 || cmd.force_n > g.force_max_n)
     return "force " + fmt(cmd.force_n, 1) + " N outside [0, " + fmt(g.force_max_n, 0) + "]";
-  wsg_move_ = WsgMove{cmd.target_mm, cmd.force_n, g.speed_max_mm_s};
+  wsg_move_ = WsgMove{cmd.target_mm, cmd.force_n, g.motion.speed_mm_s};  // the profile's full speed
   return "";
 }
 
@@ -286,25 +285,14 @@ void Engine::apply_wsg_control(const std::array<double, 2>& finger_gravity) {
   const double dt = m_->opt.timestep;
   const double target =
       std::clamp(0.5e-3 * wsg_move_.target_gap_mm, 0.5e-3 * g.stroke_min_mm, 0.5e-3 * g.stroke_max_mm);
-  const double force = std::clamp(wsg_move_.force_n, g.force_min_n, g.force_max_n);
-  // Reference: trapezoidal profile, speed <= the move's (at most speed_max), acceleration <= accel_max (per
-  // finger half).
-  const double vmax = 0.5e-3 * std::clamp(wsg_move_.speed_mm_s, g.speed_min_mm_s, g.speed_max_mm_s);
-  const double amax = 0.5e-3 * g.accel_max_mm_s2;
-  const double err = target - wsg_ref_half_m_;
-  const double v_des = std::copysign(std::min(vmax, std::sqrt(2 * amax * std::abs(err))), err);
-  wsg_ref_vel_ += std::clamp(v_des - wsg_ref_vel_, -amax * dt, amax * dt);
-  wsg_ref_half_m_ += wsg_ref_vel_ * dt;
-  if ((target - wsg_ref_half_m_) * err <= 0) {  // reached (or passed) the target
-    wsg_ref_half_m_ = target;
-    wsg_ref_vel_ = 0;
-  }
-  const double vref = wsg_ref_vel_;
-  // One motor: the servo acts on the mean half opening; the coupling (an equality) keeps them symmetric.
+  const double force = std::clamp(wsg_move_.force_n, g.force_min_n, g.motion.force_max_n);
+  // The gripper profile's reference (a trapezoidal path at the move's speed, or the target itself), tracked
+  // by its servo; one motor: the servo acts on the mean half opening, the coupling (an equality) keeps them
+  // symmetric.
+  wsg_path_.step(g.motion, target, std::max(wsg_move_.speed_mm_s, g.speed_min_mm_s), dt);
   const double h = 0.5 * (d_->qpos[ix_.finger_qpos[0]] + d_->qpos[ix_.finger_qpos[1]]);
   const double v = 0.5 * (d_->qvel[ix_.finger_dof[0]] + d_->qvel[ix_.finger_dof[1]]);
-  const double f =
-      std::clamp(cfg_.wsg.kp_n_m * (wsg_ref_half_m_ - h) + cfg_.wsg.kd_ns_m * (vref - v), -force, force);
+  const double f = wsg_path_.force(g.motion, h, v, force);
   for (int k = 0; k < 2; ++k) {
     finger_force_[k] = f;
     d_->qfrc_applied[ix_.finger_dof[k]] = f + finger_gravity[k];

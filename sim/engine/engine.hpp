@@ -140,8 +140,7 @@ class Engine {
   WsgMove wsg_move_;  // what the gripper servos to: the command (ideal) or the driver's last move
   bool wsg_status_due_ = false;
   int64_t wsg_commands_lost_ = 0;
-  double wsg_ref_half_m_ = 0.055;         // servo reference per finger [m] (speed and acceleration limited)
-  double wsg_ref_vel_ = 0;                // [m/s]
+  FingerPath wsg_path_{0.055, 0, false};  // the finger servo's reference (the gripper profile's)
   std::array<double, 2> finger_force_{};  // [N] servo force per finger (without gravity compensation)
 
   std::vector<BallState> balls_;

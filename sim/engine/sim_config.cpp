@@ -181,9 +181,7 @@ SimConfig load_sim_config(const ConfigNode& root) {
   if (root.has("wsg_driver")) load_wsg_driver(root["wsg_driver"], c.wsg_driver);
 
   auto w = root["wsg"];
-  w.check_keys({"kp_n_m", "kd_ns_m", "initial_opening_mm", "initial_force_n"});
-  c.wsg.kp_n_m = positive(w["kp_n_m"]);
-  c.wsg.kd_ns_m = positive(w["kd_ns_m"]);
+  w.check_keys({"initial_opening_mm", "initial_force_n"});
   c.wsg.initial_opening_mm = w["initial_opening_mm"].as_double();
   c.wsg.initial_force_n = positive(w["initial_force_n"]);
 
@@ -236,7 +234,8 @@ SimConfig load_sim_config(const ConfigNode& root) {
 }
 
 void finish_sim_config(SimConfig& c) {
-  c.robot = load_robot(c.robot_name, c.profile);  // throws ConfigError naming the robot / profile
+  c.robot = load_robot(c.robot_name, c.profile,
+                       c.gripper_profile);  // throws ConfigError naming the robot / profile
   const std::string where = "sim config: ";
   if (c.clock.period_us != 1000 && c.clock.period_us != 2000 && c.clock.period_us != 5000)
     throw ConfigError(where + "clock.period_us: expected 1000, 2000 or 5000, found " +

@@ -30,8 +30,6 @@ struct FriConfig {
 
 //! WSG 50 servo.
 struct WsgConfig {
-  double kp_n_m = 5000;  //!< [N/m] finger position gain
-  double kd_ns_m = 30;   //!< [N s/m]
   double initial_opening_mm = 110;
   double initial_force_n = 40;
 };
@@ -74,7 +72,8 @@ struct EventConfig {
 struct SimConfig {
   std::string robot_name = "iiwa7";
   std::string profile = "manufacturer";
-  RobotDescription robot;  //!< loaded from robot_name / profile
+  std::string gripper_profile = "wsg50";  //!< gripper profile (configs/robots/wsg50.yaml `profiles`)
+  RobotDescription robot;                 //!< loaded from robot_name / profile / gripper_profile
   JointVector initial_q_rad;
   uint64_t seed = 1;
   std::string lcm_url;  //!< empty: LCM's default (udpm)

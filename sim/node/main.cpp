@@ -28,7 +28,7 @@ std::vector<std::string> split(const std::string& s) {
 
 int main(int argc, char** argv) {
   CLI::App app{"juggler-sim: MuJoCo iiwa + WSG 50 + balls behind an FRI-like LCM interface (docs/sim.md)"};
-  std::string config, robot, profile, lcm_url, lab_url, participants;
+  std::string config, robot, profile, gripper, lcm_url, lab_url, participants;
   bool lockstep = false, realtime = false;
   int64_t seed = -1, period_us = 0;
   int balls = -1;
@@ -36,6 +36,10 @@ int main(int argc, char** argv) {
   app.add_option("--config", config, "sim config (default configs/sim.yaml)");
   app.add_option("--robot", robot, "iiwa7 | iiwa14");
   app.add_option("--profile", profile, "limit profile: manufacturer | seed");
+  app.add_option("--gripper", gripper, "gripper profile: wsg50 | seed | ideal (configs/robots/wsg50.yaml)");
+  double ball_radius = -1;
+  app.add_option("--ball-radius", ball_radius, "[m] radius of every ball (overrides balls.radius_m)")
+      ->check(CLI::Range(0.005, 0.05));
   auto* ls = app.add_flag("--lockstep", lockstep, "advance sim time only as the participants answer");
   app.add_flag("--realtime", realtime, "pace to the wall clock")->excludes(ls);
   std::string rt = "ignore";
@@ -92,6 +96,8 @@ int main(int argc, char** argv) {
     cfg = juggler::sim::load_sim_config_file(config);
     if (!robot.empty()) cfg.robot_name = robot;
     if (!profile.empty()) cfg.profile = profile;
+    if (!gripper.empty()) cfg.gripper_profile = gripper;
+    if (ball_radius > 0) cfg.model.balls.radius_m = ball_radius;
     if (lockstep) cfg.clock.lockstep = true;
     if (realtime) cfg.clock.lockstep = false;
     cfg.clock.realtime_enforce = rt == "enforce";
@@ -147,10 +153,11 @@ int main(int argc, char** argv) {
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    std::fprintf(stderr, "juggler-sim: %s (%s), %s, period %lld us, %d balls, seed %llu\n",
-                 cfg.robot.model.c_str(), cfg.profile.c_str(), cfg.clock.lockstep ? "lockstep" : "realtime",
-                 static_cast<long long>(cfg.clock.period_us), cfg.model.balls.count,
-                 static_cast<unsigned long long>(cfg.seed));
+    std::fprintf(
+        stderr, "juggler-sim: %s (%s), gripper %s, %s, period %lld us, %d balls of %.0f mm, seed %llu\n",
+        cfg.robot.model.c_str(), cfg.profile.c_str(), cfg.robot.gripper.motion.name.c_str(),
+        cfg.clock.lockstep ? "lockstep" : "realtime", static_cast<long long>(cfg.clock.period_us),
+        cfg.model.balls.count, 2e3 * cfg.model.balls.radius_m, static_cast<unsigned long long>(cfg.seed));
     if (cfg.faults.drop_status_fraction > 0 || cfg.faults.drop_command_fraction > 0 ||
         cfg.faults.release_velocity_sigma > 0)
       std::fprintf(

@@ -1,4 +1,4 @@
-add_executable(test_common test_bspline.cpp test_robot_description.cpp test_stats.cpp test_lcm_url.cpp)
+add_executable(test_common test_bspline.cpp test_finger_motion.cpp test_robot_description.cpp test_stats.cpp test_lcm_url.cpp)
 target_link_libraries(test_common PRIVATE juggler_common GTest::gtest_main)
 add_test(NAME common COMMAND test_common)
 

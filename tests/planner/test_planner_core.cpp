@@ -322,9 +322,9 @@ std::string load_error(const std::string& path) {
 
 TEST(PlannerConfigFile, BadValuesNameTheKey) {
   const std::string err =
-      load_error(edited_planner_config("bad_planner.yaml", "speed_mm_s: 420", "speed_mm_s: 900"));
-  EXPECT_NE(err.find("gripper.speed_mm_s"), std::string::npos) << err;
-  EXPECT_NE(err.find("420 mm/s"), std::string::npos) << err;
+      load_error(edited_planner_config("bad_planner.yaml", "open_width_mm: 50", "open_width_mm: 35"));
+  EXPECT_NE(err.find("gripper.open_width_mm"), std::string::npos) << err;
+  EXPECT_NE(err.find("ball diameter"), std::string::npos) << err;
 }
 
 TEST(PlannerConfigFile, EmptyOrTruncatedFilesFailNamingTheMissingKey) {
@@ -332,17 +332,17 @@ TEST(PlannerConfigFile, EmptyOrTruncatedFilesFailNamingTheMissingKey) {
   const std::string empty = ::testing::TempDir() + "/empty_planner.yaml";
   std::ofstream(empty) << "# nothing\n";
   EXPECT_NE(load_error(empty).find("the file is empty"), std::string::npos) << load_error(empty);
-  // a file cut after the gripper's speed: every key below it would otherwise take a built-in default
-  const std::string cut = edited_planner_config("cut_planner.yaml", "speed_mm_s: 420", "speed_mm_s: 420\n#");
+  // a file cut after the gripper's force: every key below it would otherwise take a built-in default
+  const std::string cut = edited_planner_config("cut_planner.yaml", "force_n: 10", "force_n: 10\n#");
   std::ifstream in(cut);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::ofstream(cut) << text.substr(0, text.find("speed_mm_s: 420") + 16);
+  std::ofstream(cut) << text.substr(0, text.find("force_n: 10") + 12);
   const std::string err = load_error(cut);
   EXPECT_NE(err.find("missing required key"), std::string::npos) << err;
   EXPECT_NE(err.find("optimiser"), std::string::npos) << err;  // the first section the cut lost
   // a key missing within a section fails too
-  const std::string no_key = edited_planner_config("no_key_planner.yaml", "  accel_mm_s2: 5000\n", "");
-  EXPECT_NE(load_error(no_key).find("gripper.accel_mm_s2: missing required key"), std::string::npos)
+  const std::string no_key = edited_planner_config("no_key_planner.yaml", "  grip_width_mm: 34", "  #");
+  EXPECT_NE(load_error(no_key).find("gripper.grip_width_mm: missing required key"), std::string::npos)
       << load_error(no_key);
 }
 

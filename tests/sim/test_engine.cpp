@@ -2,6 +2,7 @@
 #include <cmath>
 #include <random>
 
+#include "daemon/common/physics.hpp"
 #include "daemon/common/robot_kdl.hpp"
 #include "tests/sim/sim_test_util.hpp"
 
@@ -219,6 +220,55 @@ TEST(Wsg, SpeedAndForceLimits) {
   ASSERT_EQ(e.submit_wsg_command({0, 80.0, 20.0}), "");
   for (int k = 0; k < 400; ++k) e.step_period();
   EXPECT_NEAR(e.wsg_status().position_mm, 80.0, 0.5);
+}
+
+// The gripper profiles in MuJoCo: the fingers open at the catch opening (50 mm) and commanded to the grip
+// target (34 mm, 10 N), as the planner's catch does, on a ball tossed so that it is back at the grasp point
+// when the planner's finger model says they touch it. The time to contact (the gap at the ball's 40 mm)
+// against that model, and the ball held afterwards.
+TEST(Wsg, EachGripperProfileClosesOnABallAsThePlannerAssumes) {
+  struct Case {
+    const char* profile;
+    double min_s, max_s;  // the closing time measured here must lie in this range
+  };
+  for (const Case& c :
+       {Case{"wsg50", 0.055, 0.07}, Case{"seed", 0.012, 0.035}, Case{"ideal", 0.001, 0.005}}) {
+    SCOPED_TRACE(c.profile);
+    SimConfig cfg = default_config();
+    cfg.gripper_profile = c.profile;
+    finish_sim_config(cfg);
+    Engine e(cfg);
+    ASSERT_EQ(e.submit_wsg_command({0, 50.0, 10.0}), "");
+    for (int k = 0; k < 500; ++k) e.step_period();
+    ASSERT_NEAR(e.wsg_status().position_mm, 50.0, 0.5);
+    const auto& g = cfg.robot.gripper;
+    const double planned = g.motion.travel_time_s(50, 40, 34, 10, g.finger_mass_kg);
+    ControlRequest l;
+    l.type = ControlType::kLaunch;
+    l.ball_id = 0;
+    l.pos = e.grasp_point();
+    l.vel = {0, 0, 0.5 * kGravity * planned};
+    ASSERT_EQ(e.control(l), "");
+    ASSERT_EQ(e.submit_wsg_command({e.utime(), 34.0, 10.0}), "");
+    const int64_t t0 = e.utime();
+    double t_contact = -1;
+    for (int k = 0; k < 300 && t_contact < 0; ++k) {
+      e.step_period();
+      if (e.wsg_status().position_mm <= 40.5) t_contact = 1e-6 * static_cast<double>(e.utime() - t0);
+    }
+    std::printf("[ gripper  ] %-6s closes 50 -> 40 mm on a ball in %5.1f ms (its planner model: %5.1f ms)\n",
+                c.profile, 1e3 * t_contact, 1e3 * planned);
+    EXPECT_GE(t_contact, c.min_s);
+    EXPECT_LE(t_contact, c.max_s);
+    EXPECT_NEAR(planned, t_contact, 0.003);         // the gap is sampled once per 1 ms period
+    for (int k = 0; k < 100; ++k) e.step_period();  // held
+    EXPECT_LT((e.balls()[0].pos - e.grasp_point()).norm(), 0.01);
+    // squeezed at the commanded force, or (the seed's PD, whose force is its gain times the distance to the
+    // target) below it
+    if (g.motion.reference == FingerReference::kTrapezoid) EXPECT_NEAR(e.wsg_status().force_n, 10.0, 1.0);
+    EXPECT_GT(e.wsg_status().force_n, 0.5);
+    EXPECT_LE(e.wsg_status().force_n, 10.0 + 1e-9);
+  }
 }
 
 TEST(Balls, PerturbChangesTheVelocity) {

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "daemon/common/lcm_url.hpp"
+#include "daemon/common/robot_description.hpp"
 #include "tools/launch/bus_guard.hpp"
 #include "tools/launch/supervisor.hpp"  // self_dir
 
@@ -168,10 +169,10 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
   s.lcm_url = default_lcm_url();
   s.lab_url = lab_url_from_environment(s.lcm_url);
   ConfigNode root(load_with_includes(s.file, 0), s.file, "");
-  root.check_keys({"name",      "description", "robot",      "profile", "mode",       "ball_source",
-                   "balls",     "height_m",    "duration_s", "seed",    "noise",      "processes",
-                   "faults",    "targets",     "planner",    "sim",     "perception", "memory",
-                   "max_drops", "cell",        "wsg_loop_ms"});
+  root.check_keys({"name",      "description", "robot",       "profile", "mode",          "ball_source",
+                   "balls",     "height_m",    "duration_s",  "seed",    "noise",         "processes",
+                   "faults",    "targets",     "planner",     "sim",     "perception",    "memory",
+                   "max_drops", "cell",        "wsg_loop_ms", "gripper", "ball_radius_m", "contact"});
   // The name names the run's folder (runs/NAME-TIME): a plain word, never a path or something a shell would
   // read.
   s.name = root.get("name", std::filesystem::path(s.file).stem().string());
@@ -202,6 +203,22 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
   if (s.cell == "sim" && root.has("wsg_loop_ms"))
     root["wsg_loop_ms"].fail("the sim cell has the ideal WSG, no driver loop");
   if (!(wsg_loop_ms >= 1 && wsg_loop_ms <= 1000)) root["wsg_loop_ms"].fail("expected 1..1000 ms");
+  // The gripper profile (configs/robots/wsg50.yaml `profiles`) and the balls' size: the simulator's fingers
+  // and balls, and what the planner plans with.
+  s.gripper = root.get("gripper", s.gripper);
+  try {
+    (void)load_robot(s.robot, s.profile, s.gripper);
+  } catch (const ConfigError& e) {
+    root[root.has("gripper") ? "gripper" : "robot"].fail(e.what());
+  }
+  if (s.cell != "sim" && s.gripper != "wsg50")
+    root["gripper"].fail("the driver cells drive a WSG 50 through its driver: only the wsg50 profile");
+  s.contact = root.get("contact", s.contact);
+  if (s.contact != "windows" && s.contact != "instant")
+    root["contact"].fail("expected windows or instant, found '" + s.contact + "'");
+  s.ball_radius_m = root.get("ball_radius_m", s.ball_radius_m);
+  if (!(s.ball_radius_m >= 0.005 && s.ball_radius_m <= 0.05))
+    root["ball_radius_m"].fail("expected 0.005..0.05 m");
   if (root.has("memory")) {
     const auto m = root["memory"];
     m.check_keys({"max_growth_mb", "warmup_s"});
@@ -225,6 +242,9 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
     const std::pair<const char*, std::string> vars[] = {
         {"${robot}", s.robot},
         {"${profile}", s.profile},
+        {"${gripper}", s.gripper},
+        {"${contact}", s.contact},
+        {"${ball_radius_m}", fmt(s.ball_radius_m)},
         {"${mode}", s.mode},
         {"${balls}", std::to_string(s.balls)},
         {"${height_m}", fmt(s.height_m)},

@@ -15,6 +15,10 @@ struct Scenario {
   std::string file;
   std::string robot = "iiwa7";
   std::string profile = "manufacturer";
+  std::string gripper = "wsg50";  //!< gripper profile (configs/robots/wsg50.yaml `profiles`): ${gripper}
+  double ball_radius_m = 0.02;    //!< [m] every ball's radius: ${ball_radius_m}
+  //! the planner's contact model: "windows" (finite finger speed) | "instant" (the seed's): ${contact}
+  std::string contact = "windows";
   std::string mode = "lockstep";      //!< "lockstep" | "realtime"
   std::string ball_source = "truth";  //!< "truth" | "perception"
   int balls = 1;
@@ -37,7 +41,8 @@ struct Scenario {
 };
 
 //! Loads a scenario; `include: other.yaml` merges a base file (the scenario's keys win).
-//! Process arguments may use ${robot} ${profile} ${mode} ${balls} ${height_m} ${duration_s} ${seed}
+//! Process arguments may use ${robot} ${profile} ${gripper} ${ball_radius_m} ${contact} ${mode} ${balls}
+//! ${height_m} ${duration_s} ${seed}
 //! ${ball_source} ${noise} ${out} ${config_dir} ${lcm_url} ${lab_url} ${driver} ${app} ${controller_config}.
 //! Faults (docs/tools.md "Faults"): kill, restart (signals on a wall or simulated-time schedule), malformed
 //! (a deferred juggler-inject process), release_perturbed / packet_drops (juggler-sim arguments), ball_noise

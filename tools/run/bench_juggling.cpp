@@ -105,9 +105,9 @@ int main(int argc, char** argv) {
   // ctl_p99: the controller's period p99 [us] in real time; in lockstep the period is the simulation's pace,
   // not the controller's timing, and is left out. rel_pct: release velocity error RMS [%]. envelope: why the
   // run's pattern is outside the feasibility envelope (summary.json "envelope"), when it is.
-  std::printf("%-24s %-6s %-13s %5s %7s %6s %8s %9s %8s %9s %7s %8s %-3s %s\n", "scenario", "balls",
-              "profile", "sim_s", "catches", "drops", "max_row", "catch_mm", "rel_pct", "viol", "ctl_p99",
-              "solve99", "ok", "envelope");
+  std::printf("%-24s %-6s %-20s %5s %7s %6s %8s %9s %8s %9s %7s %8s %-3s %s\n", "scenario", "balls",
+              "profile/gripper", "sim_s", "catches", "drops", "max_row", "catch_mm", "rel_pct", "viol",
+              "ctl_p99", "solve99", "ok", "envelope");
   // a number right-aligned in `width` columns, or "-" when there is none (nothing scored, or lockstep)
   auto cell = [](const nlohmann::json& v, int width, int decimals) {
     char buf[32];
@@ -132,11 +132,12 @@ int main(int argc, char** argv) {
         env.is_object() && env.contains("height_feasible") && !env["height_feasible"].get<bool>()
             ? "outside: " + env["why"].get<std::string>()
             : "";
-    std::printf("%-24s %-6d %-13s %5.0f %7d %6d %8d %s %s %9ld %s %8.2f %-3s %s\n",
-                j["scenario"].get<std::string>().c_str(), j["balls"].get<int>(),
-                j["profile"].get<std::string>().c_str(), j["duration_s"].get<double>(),
-                j["catches"].get<int>(), j["drops"].get<int>(), j["max_consecutive_catches"].get<int>(),
-                cell(j["catch_position_error_rms_mm"], 9, 1).c_str(),
+    const std::string limits =
+        j["profile"].get<std::string>() + "/" + j.value("gripper", std::string("wsg50"));
+    std::printf("%-24s %-6d %-20s %5.0f %7d %6d %8d %s %s %9ld %s %8.2f %-3s %s\n",
+                j["scenario"].get<std::string>().c_str(), j["balls"].get<int>(), limits.c_str(),
+                j["duration_s"].get<double>(), j["catches"].get<int>(), j["drops"].get<int>(),
+                j["max_consecutive_catches"].get<int>(), cell(j["catch_position_error_rms_mm"], 9, 1).c_str(),
                 cell(j["release_velocity_error_rms_pct"], 8, 2).c_str(), viol,
                 cell(realtime ? j["controller"]["period_us_p99"] : nlohmann::json(), 7, 0).c_str(),
                 j["planner"]["solve_ms_p99"].get<double>(), j["ok"].get<bool>() ? "yes" : "no",

@@ -7,15 +7,20 @@
 
 namespace juggler::run {
 
-nlohmann::json envelope_json(const std::string& robot, int balls, double height_m,
-                             const std::string& profile) {
+nlohmann::json envelope_json(const std::string& robot, int balls, double height_m, const std::string& profile,
+                             const std::string& gripper, double ball_radius_m) {
   using namespace juggler::planner;
-  nlohmann::json out{{"balls", balls}, {"height_m", height_m}, {"runs_under", profile}};
+  nlohmann::json out{{"balls", balls},
+                     {"height_m", height_m},
+                     {"runs_under", profile},
+                     {"gripper", gripper},
+                     {"ball_radius_m", ball_radius_m}};
   for (const std::string p : {"manufacturer", "seed"}) {
     PlannerConfig cfg;
     load_planner_config(default_planner_config(), &cfg, nullptr, p);
     cfg.traj.nlopt_max_time_s = 0.5;  // offline, as juggler-feasibility
-    Planner planner(load_robot(robot, p), cfg);
+    set_ball_radius(&cfg, ball_radius_m);
+    Planner planner(load_robot(robot, p, gripper), cfg);
     const EnvelopeEntry e = search_pattern(planner, balls);
     nlohmann::json j{{"exists", e.exists}, {"binding", e.binding}, {"blocked_by", e.blocked_by}};
     if (e.exists) j.update({{"apex_max_m", e.apex_m}, {"beat_s", e.beat_s}, {"dwell_s", e.dwell_s}});
@@ -46,8 +51,10 @@ std::string envelope_line(const nlohmann::json& env) {
     return std::string(buf);
   };
   char head[128];
-  std::snprintf(head, sizeof head, "envelope, %d ball%s, %s: ", env.at("balls").get<int>(),
-                env.at("balls").get<int>() > 1 ? "s" : "", env.at("contact").get<std::string>().c_str());
+  std::snprintf(head, sizeof head,
+                "envelope, %d ball%s of %.0f mm, %s, gripper %s: ", env.at("balls").get<int>(),
+                env.at("balls").get<int>() > 1 ? "s" : "", 2e3 * env.at("ball_radius_m").get<double>(),
+                env.at("contact").get<std::string>().c_str(), env.at("gripper").get<std::string>().c_str());
   const bool here = env.at("height_feasible").get<bool>();
   char tail[96];
   std::snprintf(tail, sizeof tail, "; this run: %s profile, %.2f m %s",

@@ -203,7 +203,8 @@ int main(int argc, char** argv) {
     j["memory"] = juggler::run::memory_json(scen, outcome, kMemoryPeriodS, &memory_ok);
     // after the run, so that a real-time run shares its cores with nothing
     try {
-      j["envelope"] = juggler::run::envelope_json(scen.robot, scen.balls, scen.height_m, scen.profile);
+      j["envelope"] = juggler::run::envelope_json(scen.robot, scen.balls, scen.height_m, scen.profile,
+                                                  scen.gripper, scen.ball_radius_m);
     } catch (const std::exception& e) {
       j["envelope"] = {{"error", e.what()}};
     }
@@ -213,6 +214,8 @@ int main(int argc, char** argv) {
     j["scenario"] = scen.name;
     j["robot"] = scen.robot;
     j["profile"] = scen.profile;
+    j["gripper"] = scen.gripper;
+    j["ball_radius_m"] = scen.ball_radius_m;
     j["balls"] = scen.balls;
     j["mode"] = scen.mode;
     j["ball_source"] = scen.ball_source;
