@@ -51,6 +51,9 @@ configurations:
     seed:
       throw_deg: [0, 90, 0, -20, 0, -90, 0]
       catch_deg: [12, 90, 0, -20, 0, -90, 0]
+    datasheet:
+      throw_deg: [0, 90, 0, -20, 0, -90, 0]
+      catch_deg: [3, 90, 0, -20, 0, -90, 0]
   windows:
     throw_deg: [0, 80, 0, -30, 0, -90, 0]
     catch_deg: [3, 80, 0, -30, 0, -90, 0]

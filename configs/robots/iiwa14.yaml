@@ -34,5 +34,13 @@ profiles:
     velocity_rad_s: [10, 10, 10, 10, 10, 10, 10]
     torque_nm: [300, 300, 300, 300, 300, 300, 300]
     acceleration_rad_s2: [50, 50, 50, 50, 50, 50, 50]
+  # `datasheet`: KUKA's speed and torque limits and nothing else. KUKA publishes no acceleration limit, so each
+  # joint's is only what its torque can give it on its own inertia in any configuration (max_q tau_max / M_ii,
+  # `juggler-feasibility --robot iiwa14 --acceleration-bound`): never the binding limit; the planner's torque
+  # check along every plan is.
+  datasheet:
+    velocity_deg_s: [85, 85, 100, 75, 130, 135, 135]
+    torque_nm: [320, 320, 176, 176, 110, 40, 40]
+    acceleration_rad_s2: [4340, 225, 5204, 212, 8304, 795, 11102]
 
 gripper: {include: wsg50.yaml}

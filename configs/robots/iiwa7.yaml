@@ -47,5 +47,13 @@ profiles:
     velocity_rad_s: [10, 10, 10, 10, 10, 10, 10]
     torque_nm: [300, 300, 300, 300, 300, 300, 300]
     acceleration_rad_s2: [50, 50, 50, 50, 50, 50, 50]
+  # `datasheet`: KUKA's speed and torque limits and nothing else. KUKA publishes no acceleration limit, so each
+  # joint's is only what its torque can give it on its own inertia in any configuration (max_q tau_max / M_ii,
+  # `juggler-feasibility --robot iiwa7 --acceleration-bound`): never the binding limit; the planner's torque
+  # check along every plan is.
+  datasheet:
+    velocity_deg_s: [98, 98, 100, 130, 140, 180, 180]
+    torque_nm: [176, 176, 110, 110, 110, 40, 40]
+    acceleration_rad_s2: [3417, 178, 3441, 177, 8836, 949, 11102]
 
 gripper: {include: wsg50.yaml}

@@ -20,7 +20,8 @@ struct Arrival {
   double rate_mm_s = 0;
 };
 
-// The servo on a free finger pair (each finger `mass`), integrated at 10 us until the opening reaches `to_mm`.
+// The servo on a free finger pair (each finger `mass`), integrated at 10 us until the opening reaches
+// `to_mm`.
 Arrival integrate(const FingerMotion& m, double from_mm, double to_mm, double target_mm, double force_n,
                   double mass) {
   constexpr double kDt = 1e-5, kHorizon = 2.0, kReachMm = 0.5;

@@ -39,9 +39,9 @@ struct FingerMotion {
 
 //! The reference a finger servo follows, per finger (half the opening), stepped at the physics' rate.
 struct FingerPath {
-  double half_m = 0;     //!< [m] reference half opening
-  double vel_mps = 0;    //!< [m/s] its rate
-  bool moving = false;   //!< false once the reference has reached its target
+  double half_m = 0;    //!< [m] reference half opening
+  double vel_mps = 0;   //!< [m/s] its rate
+  bool moving = false;  //!< false once the reference has reached its target
   //! One step of dt toward target_half_m (already within the stroke), with the move's speed limit
   //! speed_mm_s (trapezoid only; at most the profile's).
   void step(const FingerMotion& m, double target_half_m, double speed_mm_s, double dt_s);

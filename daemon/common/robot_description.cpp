@@ -22,7 +22,8 @@ Eigen::Matrix3d inertia_from(const ConfigNode& n) {
 }
 
 // Bounds on any profile's limits: the seed profile's 10 rad/s, 300 Nm, 50 rad/s^2 fit well inside.
-constexpr double kMostVelocityRadS = 20, kMostTorqueNm = 1000, kMostAccelerationRadS2 = 1000;
+constexpr double kMostVelocityRadS = 20, kMostTorqueNm = 1000,
+                 kMostAccelerationRadS2 = 20000;  // datasheet: torque-only bounds on the wrist
 
 //! Seven positive limits, each at most `most` (after `scale`): a limit beyond what any arm of the kind can do
 //! is a typo or a loosened limit, and fails at start.

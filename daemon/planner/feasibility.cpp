@@ -5,6 +5,8 @@
 #include <random>
 #include <set>
 
+#include "daemon/common/robot_kdl.hpp"
+
 namespace juggler::planner {
 
 std::string limit_label(LimitKind k, int joint) {
@@ -151,6 +153,22 @@ std::vector<PostureResult> scan_postures(const RobotDescription& robot, PlannerC
 double empty_phase_accel_mps2(int balls, double T, double D) {
   const double E = (T + D) / balls - D;
   return E > 0 ? kGravity * T / E : INFINITY;
+}
+
+JointVector torque_acceleration_bound(const RobotDescription& robot, int samples, unsigned seed) {
+  RobotKinematics kin(robot);
+  std::mt19937 rng(seed);
+  JointVector best = JointVector::Zero();
+  const JointVector lo = robot.lower(), hi = robot.upper();
+  for (int k = 0; k <= samples; ++k) {
+    // first the arm stretched straight up (q = 0), where every link lies nearest the axes of the joints below
+    JointVector q = JointVector::Zero();
+    if (k > 0)
+      for (int i = 0; i < kNumJoints; ++i) q(i) = std::uniform_real_distribution<double>(lo(i), hi(i))(rng);
+    const auto m = kin.mass_matrix(q);
+    for (int i = 0; i < kNumJoints; ++i) best(i) = std::max(best(i), robot.profile.torque_nm(i) / m(i, i));
+  }
+  return best;
 }
 
 }  // namespace juggler::planner

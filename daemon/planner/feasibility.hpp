@@ -48,6 +48,13 @@ struct AccelCapacity {
 AccelCapacity vertical_accel_capacity(Arm& arm, const JointLimits& limits, double max_tilt_rad, int samples,
                                       unsigned seed = 1);
 
+//! [rad/s^2] per joint, the most its own torque limit can accelerate it on its own inertia, gravity-free, in
+//! the stretched-out configuration (q = 0) and `samples` sampled ones within the ranges (seeded):
+//! max_q tau_max,i / M_ii(q). An upper
+//! bound that no torque-feasible motion exceeds, for a profile whose accelerations only its torques limit
+//! (`datasheet`); the planner's torque check along every plan does the real limiting.
+JointVector torque_acceleration_bound(const RobotDescription& robot, int samples, unsigned seed = 1);
+
 //! [m/s^2] least peak vertical hand acceleration of an N-ball one-hand pattern's empty phase (throw and catch
 //! at one height, flight T, dwell D): the hand turns the throw speed v = g T / 2 into -v within the empty
 //! time (T + D) / N - D, so a >= 2 v / that = g T N / (T - (N - 1) D) >= N g.

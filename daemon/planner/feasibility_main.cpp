@@ -40,6 +40,10 @@ int main(int argc, char** argv) {
       "--scan-postures", scan,
       "scan throw/catch postures (joint 2 30..90 deg, joint 4 -100..0, gripper tilt -20..20) for one ball, "
       "with the configured floor clearance margin, and print the best");
+  bool accel_bound = false;
+  app.add_flag("--acceleration-bound", accel_bound,
+               "print, per joint, the most the profile's torque can accelerate it on its own inertia in any "
+               "sampled configuration (max_q tau_max / M_ii; the datasheet profile's acceleration limits)");
   app.add_flag("--json", json, "one JSON object on stdout");
   CLI11_PARSE(app, argc, argv);
   try {
@@ -50,6 +54,16 @@ int main(int argc, char** argv) {
     if (ball_radius > 0) set_ball_radius(&cfg, ball_radius);
     cfg.traj.nlopt_max_time_s = 0.5;  // offline: limited by evaluations, not by the real-time budget
     const auto desc = load_robot(robot, profile, gripper);
+    if (accel_bound) {
+      const JointVector a = torque_acceleration_bound(desc, 200000);
+      std::printf(
+          "%s, profile %s: max_q tau_max,i / M_ii(q) in q = 0 and 200000 sampled configurations [rad/s^2]:\n "
+          " [",
+          desc.name.c_str(), profile.c_str());
+      for (int i = 0; i < kNumJoints; ++i) std::printf("%s%.0f", i ? ", " : "", a(i));
+      std::printf("]\n");
+      return 0;
+    }
     if (search) {
       Arm arm(desc, cfg.ik);
       const Eigen::Vector3d up(0, 0, 1);

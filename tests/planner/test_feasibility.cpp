@@ -2,6 +2,7 @@
 // 0.2, 0.75 and 2 m are feasible.
 #include <gtest/gtest.h>
 
+#include "daemon/common/robot_kdl.hpp"
 #include "daemon/planner/feasibility.hpp"
 #include "daemon/planner/planner_config.hpp"
 
@@ -72,4 +73,30 @@ TEST(Feasibility, ManufacturerAccelerationsCannotTurnTwoBallsAround) {
       EXPECT_GT(cap.gripper_up_mps2, 4 * kGravity) << profile;
     }
   }
+}
+
+// The datasheet profile's accelerations are what its torques give each joint on its own inertia (the robot
+// files carry the figures juggler-feasibility --acceleration-bound prints); under it the joints' speeds, not
+// their accelerations, bound the one-ball pattern of the configured posture.
+TEST(Feasibility, TheDatasheetProfileIsBoundByTorqueAndSpeedAlone) {
+  for (const char* robot : {"iiwa7", "iiwa14"}) {
+    SCOPED_TRACE(robot);
+    const RobotDescription ds = load_robot(robot, "datasheet"), mf = load_robot(robot, "manufacturer");
+    EXPECT_EQ(ds.profile.torque_nm, mf.profile.torque_nm);
+    EXPECT_EQ(ds.profile.velocity_rad_s, mf.profile.velocity_rad_s);
+    const JointVector bound = torque_acceleration_bound(ds, 200000);
+    for (int i = 0; i < kNumJoints; ++i) {
+      EXPECT_NEAR(ds.profile.acceleration_rad_s2(i), bound(i), 0.01 * bound(i)) << "joint " << i + 1;
+      // never below what the torque alone gives in the stretched-out posture (q = 0)
+      RobotKinematics kin(ds);
+      EXPECT_GE(bound(i), ds.profile.torque_nm(i) / kin.mass_matrix(JointVector::Zero())(i, i));
+    }
+  }
+  PlannerConfig cfg;
+  load_planner_config(default_planner_config(), &cfg, nullptr, "datasheet");
+  cfg.traj.nlopt_max_time_s = 1.0;
+  Planner pl(load_robot("iiwa7", "datasheet"), cfg);
+  const EnvelopeEntry e = search_pattern(pl, 1);
+  ASSERT_TRUE(e.exists) << e.blocked_by;
+  EXPECT_NE(e.blocked_by.find("velocity limit"), std::string::npos) << e.blocked_by;
 }

@@ -207,9 +207,14 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
   // and balls, and what the planner plans with.
   s.gripper = root.get("gripper", s.gripper);
   try {
+    (void)load_robot(s.robot, s.profile);
+  } catch (const ConfigError& e) {
+    root[root.has("profile") ? "profile" : "robot"].fail(e.what());
+  }
+  try {
     (void)load_robot(s.robot, s.profile, s.gripper);
   } catch (const ConfigError& e) {
-    root[root.has("gripper") ? "gripper" : "robot"].fail(e.what());
+    root["gripper"].fail(e.what());
   }
   if (s.cell != "sim" && s.gripper != "wsg50")
     root["gripper"].fail("the driver cells drive a WSG 50 through its driver: only the wsg50 profile");
