@@ -131,6 +131,37 @@ TEST(Scenario, TheDriverCellsRunTheWsgDriverAtTheirLoopAndTheSimCellTheIdealWsg)
   }
 }
 
+TEST(Scenario, GripperBallSizeAndContactReachTheProcessesAndBadOnesAreNamed) {
+  const std::string f = "/tmp/juggler_gripper_scenario.yaml";
+  auto argv = [&](const std::string& keys) {
+    std::ofstream(f) << "name: g\n"
+                     << keys
+                     << "processes:\n  - {name: planner, cmd: [juggler-planner, --gripper, '${gripper}', "
+                        "--ball-radius, '${ball_radius_m}', --contact, '${contact}']}\n";
+    const auto s = load_scenario(f);
+    const auto& a = s.processes.at(0).argv;
+    return a[2] + " " + a[4] + " " + a[6];
+  };
+  EXPECT_EQ(argv(""), "wsg50 0.02 windows");  // the data sheet's gripper, squash balls
+  EXPECT_EQ(argv("profile: seed\ngripper: ideal\nball_radius_m: 0.015\ncontact: instant\n"),
+            "ideal 0.015 instant");
+  struct Bad {
+    const char* keys;
+    const char* named;
+  };
+  for (const Bad& b : {Bad{"gripper: fastest\n", "unknown gripper profile 'fastest'"},
+                       Bad{"cell: torque_only\ngripper: seed\n", "gripper"},
+                       Bad{"ball_radius_m: 0.2\n", "ball_radius_m"}, Bad{"contact: sticky\n", "contact"},
+                       Bad{"profile: fastest\n", "profile"}}) {
+    try {
+      argv(b.keys);
+      ADD_FAILURE() << b.keys;
+    } catch (const juggler::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(b.named), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Supervisor, KillWithoutRestartStaysDownAndTheRunGoesOn) {
   FaultSpec f;
   f.kind = "kill";

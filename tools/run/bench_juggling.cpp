@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   const std::vector<Row> rows = {{"one_ball_0p2", 500, 460},
                                  {"one_ball_0p5", 500},
                                  {"one_ball_max", 500, 460},
+                                 {"datasheet_one_ball", 500, 460},
                                  {"seed_one_ball_0p75", 100},
                                  {"seed_one_ball_2m", 100},
                                  {"two_balls", 300, 180},

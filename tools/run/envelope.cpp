@@ -1,6 +1,7 @@
 #include "tools/run/envelope.hpp"
 
 #include <cstdio>
+#include <vector>
 
 #include "daemon/planner/feasibility.hpp"
 #include "daemon/planner/planner_config.hpp"
@@ -8,24 +9,27 @@
 namespace juggler::run {
 
 nlohmann::json envelope_json(const std::string& robot, int balls, double height_m, const std::string& profile,
-                             const std::string& gripper, double ball_radius_m) {
+                             const std::string& gripper, double ball_radius_m, const std::string& contact) {
   using namespace juggler::planner;
   nlohmann::json out{{"balls", balls},
                      {"height_m", height_m},
                      {"runs_under", profile},
                      {"gripper", gripper},
                      {"ball_radius_m", ball_radius_m}};
-  for (const std::string p : {"manufacturer", "seed"}) {
+  std::vector<std::string> profiles{"manufacturer", "seed"};
+  if (profile != "manufacturer" && profile != "seed") profiles.push_back(profile);  // e.g. datasheet
+  for (const std::string& p : profiles) {
     PlannerConfig cfg;
     load_planner_config(default_planner_config(), &cfg, nullptr, p);
     cfg.traj.nlopt_max_time_s = 0.5;  // offline, as juggler-feasibility
     set_ball_radius(&cfg, ball_radius_m);
+    apply_contact_flag(&cfg, contact);
     Planner planner(load_robot(robot, p, gripper), cfg);
     const EnvelopeEntry e = search_pattern(planner, balls);
     nlohmann::json j{{"exists", e.exists}, {"binding", e.binding}, {"blocked_by", e.blocked_by}};
     if (e.exists) j.update({{"apex_max_m", e.apex_m}, {"beat_s", e.beat_s}, {"dwell_s", e.dwell_s}});
     out[p] = j;
-    if (p == "manufacturer")  // the same configuration file, so the same contact model, for both profiles
+    if (p == "manufacturer")  // the same contact model for both profiles
       out["contact"] = cfg.contact == ContactModel::Windows ? "windows (finite finger speed)" : "instant";
     if (p == profile) {
       double dwell_s = 0;

@@ -13,7 +13,8 @@ namespace juggler::run {
 //! binding, blocked_by}, seed: {...}, height_feasible, why}. A few seconds of computation; throws on a bad
 //! robot name or configuration.
 nlohmann::json envelope_json(const std::string& robot, int balls, double height_m, const std::string& profile,
-                             const std::string& gripper = "wsg50", double ball_radius_m = 0.02);
+                             const std::string& gripper = "wsg50", double ball_radius_m = 0.02,
+                             const std::string& contact = "");
 
 //! One line for the human summary, from envelope_json's object.
 std::string envelope_line(const nlohmann::json& envelope);

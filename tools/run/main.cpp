@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
     // after the run, so that a real-time run shares its cores with nothing
     try {
       j["envelope"] = juggler::run::envelope_json(scen.robot, scen.balls, scen.height_m, scen.profile,
-                                                  scen.gripper, scen.ball_radius_m);
+                                                  scen.gripper, scen.ball_radius_m, scen.contact);
     } catch (const std::exception& e) {
       j["envelope"] = {{"error", e.what()}};
     }
