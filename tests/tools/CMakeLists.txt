@@ -83,3 +83,8 @@ if(TARGET juggler-render)
   add_test(NAME tools.render COMMAND test_tools_render)
   set_tests_properties(tools.render PROPERTIES LABELS integration TIMEOUT 180)
 endif()
+
+add_executable(test_feasibility_map test_feasibility_map.cpp)
+target_link_libraries(test_feasibility_map PRIVATE juggler_feasibility_map GTest::gtest_main)
+add_test(NAME tools.feasibility_map COMMAND test_feasibility_map)
+set_tests_properties(tools.feasibility_map PROPERTIES TIMEOUT 300)

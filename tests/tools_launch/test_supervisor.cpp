@@ -149,10 +149,10 @@ TEST(Scenario, GripperBallSizeAndContactReachTheProcessesAndBadOnesAreNamed) {
     const char* keys;
     const char* named;
   };
-  for (const Bad& b : {Bad{"gripper: fastest\n", "unknown gripper profile 'fastest'"},
-                       Bad{"cell: torque_only\ngripper: seed\n", "gripper"},
-                       Bad{"ball_radius_m: 0.2\n", "ball_radius_m"}, Bad{"contact: sticky\n", "contact"},
-                       Bad{"profile: fastest\n", "profile"}}) {
+  for (const Bad& b :
+       {Bad{"gripper: fastest\n", "unknown gripper profile 'fastest'"},
+        Bad{"cell: torque_only\ngripper: seed\n", "gripper"}, Bad{"ball_radius_m: 0.2\n", "ball_radius_m"},
+        Bad{"contact: sticky\n", "contact"}, Bad{"profile: fastest\n", "profile"}}) {
     try {
       argv(b.keys);
       ADD_FAILURE() << b.keys;
