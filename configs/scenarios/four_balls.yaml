@@ -2,7 +2,7 @@
 # manufacturer: the flights pass 14 mm apart (< 50 mm) / joint 2 speed; seed: joint 2 position range
 # (the beat left for one hand at 4 balls needs a wider throw-catch swing than joint 2's range allows).
 # Kept under the seed profile to show the planner's refusal (PLANNER_STATUS "pattern infeasible").
-# Measured (13:4x, build-juggling, `juggler-run four_balls --seconds N`): not run (infeasible).
+# The planner refuses it and says why in PLANNER_STATUS ("pattern infeasible"); bench juggling reports the envelope.
 include: base.yaml
 name: four_balls
 robot: iiwa7

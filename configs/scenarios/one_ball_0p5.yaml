@@ -3,7 +3,7 @@
 # --contact instant` gives one ball up to 0.25 m (beat 0.88 s, dwell 0.43 s; binding joint 2 acceleration),
 # above that the catch velocity exceeds joint 2's 98 deg/s (1.71 rad/s). The planner says so on
 # PLANNER_STATUS ("pattern infeasible") and holds the arm; the run is kept to show it (no catches expected).
-# Measured (13:4x, build-juggling, `juggler-run one_ball_0p5 --seconds N`): 15 s: planner reports the pattern infeasible (catch velocity joint 2) and holds; 0 catches.
+# The planner refuses it (catch: joint 2 speed) and holds; bench juggling reports the envelope.
 include: base.yaml
 name: one_ball_0p5
 robot: iiwa7

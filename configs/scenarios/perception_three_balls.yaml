@@ -1,6 +1,6 @@
 # Three balls with perception in the loop, iiwa 7, SEED profile (no three-ball pattern exists under the
 # manufacturer profile: see three_balls.yaml), default depth noise.
-# Measured (13:4x, build-juggling, `juggler-run perception_three_balls --seconds N`): not run (perception one ball does not catch yet).
+# No three-ball pattern exists with finite finger speed (docs/planner.md "Three balls"): the planner refuses it.
 include: base.yaml
 name: perception_three_balls
 robot: iiwa7

@@ -1,7 +1,7 @@
 # One ball at 2 m under the seed profile, iiwa 7, ground truth (the seed's highest throw).
 # Feasible there (feasibility, instant contact: up to 2.35 m, beat 2.58 s, dwell 1.20 s, binding joint 2
 # torque); INFEASIBLE under the manufacturer profile (0.25 m at most).
-# Measured (13:4x, build-juggling, `juggler-run seed_one_ball_2m --seconds N`): 15 s: 0 catches (the first, slow catch of the launched ball misses; not yet diagnosed).
+# With the windows model it is above the envelope and the planner refuses it (README "The seed's claims").
 include: base.yaml
 name: seed_one_ball_2m
 robot: iiwa7

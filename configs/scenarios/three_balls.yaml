@@ -1,7 +1,8 @@
 # Three squash-size (40 mm) balls, iiwa 7, SEED profile, ground truth.
 # The manufacturer profile has none (feasibility: the flights pass 22 mm apart with its 3 deg offset; speed
 # joint 2 with 12 deg). Seed profile: up to 2.30 m, beat 0.56 s, dwell 0.30 s, binding joint 2 torque.
-# Measured (13:4x, build-juggling, `juggler-run three_balls --seconds N`): not run: like two_balls, only one ball is launched (no multi-ball start yet).
+# No three-ball pattern exists with finite finger speed under any profile of the map (docs/planner.md):
+# the planner refuses it.
 include: base.yaml
 name: three_balls
 robot: iiwa7

@@ -38,7 +38,7 @@ TEST(FeasibilityMap, TheRowsCloseTheCatchInTheirTimeAndTheLastIsTheWsg50) {
 TEST(FeasibilityMap, ACellIsTheEnvelopeOfItsRobot) {
   const auto cfg = config();
   Grid g = default_grid(load_robot("iiwa7"), cfg);
-  g.arms.resize(1);  // manufacturer
+  g.arms.resize(1);                                            // manufacturer
   g.grippers.erase(g.grippers.begin(), g.grippers.end() - 1);  // the WSG 50
   g.max_balls = 1;
   planner::EnvelopeOptions eo;

@@ -58,7 +58,8 @@ std::vector<Cell> compute_map(const std::string& robot, const Grid& grid, const 
     for (int g = 0; g < static_cast<int>(grid.grippers.size()); ++g) {
       planner::Planner pl(cell_robot(robot, grid.arms[a], grid.grippers[g], cfg), cfg);
       Cell cell{a, g, {}};
-      for (int b = 1; b <= grid.max_balls; ++b) cell.patterns.push_back(planner::search_pattern(pl, b, options));
+      for (int b = 1; b <= grid.max_balls; ++b)
+        cell.patterns.push_back(planner::search_pattern(pl, b, options));
       cells.push_back(std::move(cell));
     }
   return cells;
@@ -66,9 +67,9 @@ std::vector<Cell> compute_map(const std::string& robot, const Grid& grid, const 
 
 std::string short_limit(const std::string& why) {
   static const std::pair<const char*, const char*> kinds[] = {
-      {"acceleration", "accel"}, {"velocity", "speed"}, {"speed", "speed"},    {"torque", "torque"},
-      {"position", "range"},     {"apart", "spacing"},  {"ball catch", "box"}, {"ball release", "box"},
-      {"floor", "floor"}};
+      {"acceleration", "accel"}, {"velocity", "speed"},   {"speed", "speed"},
+      {"torque", "torque"},      {"position", "range"},   {"apart", "spacing"},
+      {"ball catch", "box"},     {"ball release", "box"}, {"floor", "floor"}};
   std::string kind;
   std::size_t at = std::string::npos;
   for (const auto& [k, s] : kinds) {
@@ -114,7 +115,8 @@ cv::Mat draw_map(const std::string& title, const Grid& grid, const std::vector<C
         colour = cv::Scalar(120 + 110 * f, 230 - 150 * f, 250 - 210 * f);
       }
       cv::rectangle(img, r, colour, cv::FILLED);
-      const cv::Scalar ink = e.exists && e.apex_m > 0.6 * top_apex ? cv::Scalar(255, 255, 255) : cv::Scalar(0, 0, 0);
+      const cv::Scalar ink =
+          e.exists && e.apex_m > 0.6 * top_apex ? cv::Scalar(255, 255, 255) : cv::Scalar(0, 0, 0);
       char line[32];
       std::snprintf(line, sizeof line, e.exists ? "%.2f m" : "none", e.apex_m);
       cv::putText(img, line, {r.x + 6, r.y + 22}, font, 0.55, ink, 1, cv::LINE_AA);

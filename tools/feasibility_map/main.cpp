@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
                                      ", windows contact, one-hand patterns (juggler-feasibility-map)",
                                  grid, cells);
     if (!cv::imwrite(out, img)) throw std::runtime_error("cannot write " + out);
-    nlohmann::json j{{"robot", robot}, {"png", out}, {"search_s", took_s}, {"cells", nlohmann::json::array()}};
+    nlohmann::json j{
+        {"robot", robot}, {"png", out}, {"search_s", took_s}, {"cells", nlohmann::json::array()}};
     for (const auto& c : cells)
       for (const auto& e : c.patterns)
         j["cells"].push_back({{"arm", grid.arms[c.arm].label},
