@@ -64,8 +64,8 @@ TEST(FeasibilityMap, TheHeatMapColoursWhatExistsAndGreysWhatDoesNot) {
   none.blocked_by = "catch: acceleration limit of joint 6";
   const cv::Mat img = draw_map("t", g, {{0, 0, {none}}, {1, 0, {some}}});
   // the cells' top-left corners (the layout's constants): grey, then the deepest colour (the map's highest)
-  const cv::Vec3b grey = img.at<cv::Vec3b>(60 + 70 + 3, 10 + 130 + 3);
-  const cv::Vec3b deep = img.at<cv::Vec3b>(60 + 70 + 3, 10 + 130 + 150 + 3);
+  const cv::Vec3b& grey = img.at<cv::Vec3b>(60 + 70 + 3, 10 + 130 + 3);
+  const cv::Vec3b& deep = img.at<cv::Vec3b>(60 + 70 + 3, 10 + 130 + 150 + 3);
   EXPECT_EQ(grey, cv::Vec3b(200, 200, 200));
   EXPECT_EQ(deep, cv::Vec3b(230, 80, 40));
   EXPECT_EQ(short_limit("catch: acceleration limit of joint 6"), "accel j6");
