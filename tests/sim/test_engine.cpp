@@ -265,7 +265,9 @@ TEST(Wsg, EachGripperProfileClosesOnABallAsThePlannerAssumes) {
     EXPECT_LT((e.balls()[0].pos - e.grasp_point()).norm(), 0.01);
     // squeezed at the commanded force, or (the seed's PD, whose force is its gain times the distance to the
     // target) below it
-    if (g.motion.reference == FingerReference::kTrapezoid) EXPECT_NEAR(e.wsg_status().force_n, 10.0, 1.0);
+    if (g.motion.reference == FingerReference::kTrapezoid) {
+      EXPECT_NEAR(e.wsg_status().force_n, 10.0, 1.0);
+    }
     EXPECT_GT(e.wsg_status().force_n, 0.5);
     EXPECT_LE(e.wsg_status().force_n, 10.0 + 1e-9);
   }

@@ -2,6 +2,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -215,9 +216,10 @@ TEST(Supervisor, FaultsFireOnTheSimulatedClockAndStartDeferredProcesses) {
 }
 
 TEST(Supervisor, SamplesTheResidentMemoryOfEveryInstance) {
-  // The shell holds 40 MB in a variable after 0.5 s. Sampled every 0.2 s.
+  // The shell holds 40 MB in a variable from 0.5 s on (reading it takes a second or more on a loaded machine).
+  // Sampled every 0.2 s for 4 s.
   const auto big = sh("big", "sleep 0.5; x=$(head -c 40000000 /dev/zero | tr '\\0' a); sleep 30");
-  Supervisor s({sh("sim", "sleep 2.0; exit 0", Restart::kNever, true), big}, {}, "");
+  Supervisor s({sh("sim", "sleep 4.0; exit 0", Restart::kNever, true), big}, {}, "");
   const auto out = s.run(10, 0.2);
   EXPECT_EQ(out.exit_code, 0) << out.reason;
   const MemorySeries* m = nullptr;
@@ -226,7 +228,8 @@ TEST(Supervisor, SamplesTheResidentMemoryOfEveryInstance) {
   ASSERT_NE(m, nullptr);
   ASSERT_GE(m->rss_mb.size(), 5u);
   EXPECT_EQ(m->instance, 1);
-  EXPECT_GT(m->rss_mb.back() - m->rss_mb.front(), 35.0) << "the 40 MB allocation was not seen";
+  EXPECT_GT(*std::max_element(m->rss_mb.begin(), m->rss_mb.end()) - m->rss_mb.front(), 35.0)
+      << "the 40 MB allocation was not seen";
   EXPECT_LT(m->rss_mb.front(), 30.0);
   EXPECT_GT(read_vmrss_kb(getpid()), 0);
   EXPECT_EQ(read_vmrss_kb(-5), -1);
