@@ -216,8 +216,8 @@ TEST(Supervisor, FaultsFireOnTheSimulatedClockAndStartDeferredProcesses) {
 }
 
 TEST(Supervisor, SamplesTheResidentMemoryOfEveryInstance) {
-  // The shell holds 40 MB in a variable from 0.5 s on (reading it takes a second or more on a loaded machine).
-  // Sampled every 0.2 s for 4 s.
+  // The shell holds 40 MB in a variable from 0.5 s on (reading it takes a second or more on a loaded
+  // machine). Sampled every 0.2 s for 4 s.
   const auto big = sh("big", "sleep 0.5; x=$(head -c 40000000 /dev/zero | tr '\\0' a); sleep 30");
   Supervisor s({sh("sim", "sleep 4.0; exit 0", Restart::kNever, true), big}, {}, "");
   const auto out = s.run(10, 0.2);
