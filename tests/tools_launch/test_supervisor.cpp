@@ -105,17 +105,24 @@ TEST(Scenario, SubstitutesVariablesAndIncludes) {
   EXPECT_TRUE(s.processes[0].ends_run);
 }
 
+namespace {
+// A one-process scenario with `keys`, its command `cmd` (a YAML list); the process's argument values (every
+// second word after the program, the options' values) joined by spaces.
+std::string scenario_values(const std::string& file, const std::string& keys, const std::string& cmd) {
+  std::ofstream(file) << "name: s\n" << keys << "processes:\n  - {name: p, cmd: " << cmd << "}\n";
+  const auto a = load_scenario(file).processes.at(0).argv;
+  std::string out;
+  for (std::size_t i = 2; i < a.size(); i += 2) out += (out.empty() ? "" : " ") + a[i];
+  return out;
+}
+}  // namespace
+
 TEST(Scenario, TheDriverCellsRunTheWsgDriverAtTheirLoopAndTheSimCellTheIdealWsg) {
   // the controller is told the same loop (it sends gripper commands half of it early), 0 for the ideal WSG
-  const std::string f = "/tmp/juggler_wsg_scenario.yaml";
-  auto argv = [&](const std::string& keys) {
-    std::ofstream(f) << "name: w\n"
-                     << keys
-                     << "processes:\n  - {name: sim, cmd: [juggler-sim, --wsg-driver, "
-                        "'${wsg_driver}', --wsg-loop-ms, '${wsg_loop_ms}', "
-                        "--gripper-loop-ms, '${gripper_loop_ms}']}\n";
-    const auto s = load_scenario(f);
-    return s.processes.at(0).argv[2] + " " + s.processes.at(0).argv[4] + " " + s.processes.at(0).argv[6];
+  auto argv = [](const std::string& keys) {
+    return scenario_values("/tmp/juggler_wsg_scenario.yaml", keys,
+                           "[juggler-sim, --wsg-driver, '${wsg_driver}', --wsg-loop-ms, '${wsg_loop_ms}', "
+                           "--gripper-loop-ms, '${gripper_loop_ms}']");
   };
   EXPECT_EQ(argv("cell: torque_only\n"), "drake_schunk_driver 50 50");  // the stock loop
   EXPECT_EQ(argv("cell: torque\nwsg_loop_ms: 5\n"), "drake_schunk_driver 5 5");
@@ -133,15 +140,10 @@ TEST(Scenario, TheDriverCellsRunTheWsgDriverAtTheirLoopAndTheSimCellTheIdealWsg)
 }
 
 TEST(Scenario, GripperBallSizeAndContactReachTheProcessesAndBadOnesAreNamed) {
-  const std::string f = "/tmp/juggler_gripper_scenario.yaml";
-  auto argv = [&](const std::string& keys) {
-    std::ofstream(f) << "name: g\n"
-                     << keys
-                     << "processes:\n  - {name: planner, cmd: [juggler-planner, --gripper, '${gripper}', "
-                        "--ball-radius, '${ball_radius_m}', --contact, '${contact}']}\n";
-    const auto s = load_scenario(f);
-    const auto& a = s.processes.at(0).argv;
-    return a[2] + " " + a[4] + " " + a[6];
+  auto argv = [](const std::string& keys) {
+    return scenario_values("/tmp/juggler_gripper_scenario.yaml", keys,
+                           "[juggler-planner, --gripper, '${gripper}', --ball-radius, '${ball_radius_m}', "
+                           "--contact, '${contact}']");
   };
   EXPECT_EQ(argv(""), "wsg50 0.02 windows");  // the data sheet's gripper, squash balls
   EXPECT_EQ(argv("profile: seed\ngripper: ideal\nball_radius_m: 0.015\ncontact: instant\n"),
