@@ -1,8 +1,13 @@
 // Pieces of the log tools without processes: plot ticks and drawing, interval statistics, constant names,
 // the derivative used for desired velocity, and the metadata helpers.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
+#include <juggler/sim_event_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+#include <sstream>
 
 #include "msgs/lcm_schema.hpp"
 #include "tools/logtools/figure.hpp"
@@ -66,6 +71,61 @@ TEST(LogSummary, IntervalStatsAndConstantNames) {
   EXPECT_EQ(tools::constant_name(reg, "juggler.sim_event_t", "TYPE_", 3), "DROP");
   EXPECT_EQ(tools::constant_name(reg, "juggler.sim_event_t", "TYPE_", 99), "99");
   EXPECT_EQ(tools::constant_name(reg, "juggler.nope_t", "TYPE_", 1), "1");
+}
+
+TEST(LogDump, WritesTheChosenChannelsDecodedInTheirTimeRangeAndNamesWhatDoesNotDecode) {
+  const auto path =
+      (std::filesystem::temp_directory_path() / ("juggler_test_dump_" + std::to_string(getpid()) + ".lcmlog"))
+          .string();
+  {
+    lcm::LogFile log(path, "w");
+    auto write = [&](int64_t t_us, const std::string& channel, std::vector<uint8_t> bytes) {
+      lcm::LogEvent ev;
+      ev.timestamp = t_us;
+      ev.channel = channel;
+      ev.datalen = static_cast<int32_t>(bytes.size());
+      ev.data = bytes.data();
+      log.writeEvent(&ev);
+    };
+    for (int i = 0; i < 5; ++i) {
+      juggler::sim_event_t m{};
+      m.utime = 1000 * i;
+      m.type = juggler::sim_event_t::TYPE_CATCH;
+      m.ball_id = i;
+      m.detail = "caught";
+      std::vector<uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+      m.encode(b.data(), 0, static_cast<int>(b.size()));
+      write(5000000 + 100000 * i, "SIM_EVENT", b);
+      write(5000000 + 100000 * i + 1, "OTHER", b);
+      if (i == 2) write(5000000 + 250000, "SIM_EVENT", {1, 2, 3, 4, 5, 6, 7, 8, 9});  // no known fingerprint
+    }
+  }
+  const auto reg = lcmtypes::load_project_types();
+  tools::DumpFilter f;
+  f.channels = {"SIM_EVENT"};
+  f.from_s = 0.1;
+  f.to_s = 0.3;
+  std::ostringstream out;
+  const auto n = tools::dump_log(path, reg, f, out);
+  EXPECT_EQ(n.written, 4);  // the events at 0.1, 0.2 and 0.3 s (both ends included) and the garbage at 0.25 s
+  EXPECT_EQ(n.undecodable, 1);
+  std::istringstream lines(out.str());
+  std::vector<nlohmann::json> got;
+  for (std::string line; std::getline(lines, line);) got.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(got.size(), 4u);
+  EXPECT_NEAR(got[0]["t_s"].get<double>(), 0.1, 1e-9);
+  EXPECT_EQ(got[0]["channel"], "SIM_EVENT");
+  EXPECT_EQ(got[0]["bus"], "robot");
+  EXPECT_EQ(got[0]["type"], "juggler.sim_event_t");
+  EXPECT_EQ(got[0]["msg"]["ball_id"], 1);
+  EXPECT_EQ(got[0]["msg"]["detail"], "caught");
+  EXPECT_TRUE(got[2].contains("error")) << got[2].dump();
+  EXPECT_EQ(got[1]["msg"]["ball_id"], 2);
+  EXPECT_EQ(got[3]["msg"]["ball_id"], 3);
+  tools::DumpFilter all;  // every channel, the whole log
+  std::ostringstream out_all;
+  EXPECT_EQ(tools::dump_log(path, reg, all, out_all).written, 11);
+  std::filesystem::remove(path);
 }
 
 TEST(RunData, DerivativeOfALine) {

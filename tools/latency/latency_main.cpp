@@ -73,23 +73,29 @@ nlohmann::json to_json(const Pct& p) {
 
 // --- part 1: controller against the simulator --------------------------------------------------------
 struct Observer {
-  std::map<std::int64_t, std::int64_t> status_at, command_at;  // utime -> receipt [us, monotonic]
+  // utime -> the packet's arrival at this observer's socket [us, CLOCK_REALTIME]: LCM's recv_utime, the
+  // kernel's receive timestamp (SO_TIMESTAMP), so that the observer's own wake-up is not in what it measures
+  std::map<std::int64_t, std::int64_t> status_at, command_at;
+  std::vector<double> dispatch_delay_us;  // arrival to this observer's handler: its own wake-up
   juggler::controller_status_t last{};
   std::int64_t missed_max = 0;
   double ctrl_period_p99_max = 0, ctrl_compute_p99_max = 0;
   bool measuring = false;
-  void on_status(const lcm::ReceiveBuffer* rb, const std::string&) {
-    if (!measuring || rb->data_size < 16) return;
+  static std::int64_t utime_of(const lcm::ReceiveBuffer* rb) {
     std::int64_t u = 0;
     for (int b = 0; b < 8; ++b) u = (u << 8) | static_cast<const std::uint8_t*>(rb->data)[8 + b];
-    status_at[u] = monotonic_us();
+    return u;
   }
-  void on_command(const lcm::ReceiveBuffer* rb, const std::string&) {
+  void stamp(const lcm::ReceiveBuffer* rb, std::map<std::int64_t, std::int64_t>& at) {
     if (!measuring || rb->data_size < 16) return;
-    std::int64_t u = 0;
-    for (int b = 0; b < 8; ++b) u = (u << 8) | static_cast<const std::uint8_t*>(rb->data)[8 + b];
-    command_at[u] = monotonic_us();
+    at[utime_of(rb)] = rb->recv_utime;
+    timespec now{};
+    clock_gettime(CLOCK_REALTIME, &now);
+    dispatch_delay_us.push_back(
+        static_cast<double>(now.tv_sec * 1000000LL + now.tv_nsec / 1000 - rb->recv_utime));
   }
+  void on_status(const lcm::ReceiveBuffer* rb, const std::string&) { stamp(rb, status_at); }
+  void on_command(const lcm::ReceiveBuffer* rb, const std::string&) { stamp(rb, command_at); }
   void on_ctrl(const lcm::ReceiveBuffer*, const std::string&, const juggler::controller_status_t* m) {
     last = *m;
     if (!measuring) return;
@@ -333,6 +339,7 @@ int main(int argc, char** argv) {
   }
   const Pct per = percentiles(period), jit = percentiles(jitter), lat = percentiles(latency);
   const Pct sjit = percentiles(status_jitter), ajit = percentiles(added_jitter);
+  const Pct dispatch = percentiles(obs.dispatch_delay_us);
   std::map<long, long> hist;  // 50 us bins of the period
   for (double p : period) ++hist[static_cast<long>(p / 50) * 50];
 
@@ -393,6 +400,7 @@ int main(int argc, char** argv) {
           {"period_histogram_50us_bins", h},
           {"status_to_command", to_json(lat)},
           {"self_reported_compute_p99_us_max", obs.ctrl_compute_p99_max},
+          {"observer_dispatch_delay", to_json(dispatch)},
           {"lifecycle", ctrl_status.lifecycle}}},
         {"bus_ping_pong_rtt", to_json(pp)},
         {"bus_ping_pong_lost", lost},
@@ -408,10 +416,12 @@ int main(int argc, char** argv) {
           {"simulator_status_jitter_ratio_max", 1.5},
           {"added_jitter_ratio_max", 0.5}}},
         {"definitions",
-         "status_to_command: this observer's receipt of IIWA_STATUS to its receipt of the IIWA_COMMAND with "
-         "the same "
-         "utime (the controller's turnaround plus about one bus hop); ping-pong: round trip through a second "
-         "process; "
+         "times are each packet's arrival at the observer's socket (the kernel's receive timestamp, as LCM "
+         "reports it), not the observer's wake-up (observer_dispatch_delay); status_to_command: the arrival "
+         "of "
+         "IIWA_STATUS to the arrival of the IIWA_COMMAND with the same utime (the controller's wake-up, "
+         "compute "
+         "and one bus hop); ping-pong: round trip through a second process (sent to handled); "
          "period jitter: |command-to-command interval - period|; added jitter: |command interval - the "
          "interval of "
          "the two statuses it answers| (what the controller adds to the simulator's pacing)"}};
@@ -431,6 +441,7 @@ int main(int argc, char** argv) {
     row("(simulator's status period jitter)", sjit);
     row("jitter the controller adds", ajit);
     row("status-to-command", lat);
+    row("(observer: arrival to its handler)", dispatch);
     std::printf("  %-34s %9s %9.1f   (the controller's own CONTROLLER_STATUS, worst report)\n",
                 "controller compute (receipt->sent)", "", obs.ctrl_compute_p99_max);
     row("bus ping-pong round trip", pp);

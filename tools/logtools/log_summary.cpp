@@ -346,4 +346,42 @@ std::string to_text(const LogSummary& s) {
   return o.str();
 }
 
+DumpCounts dump_log(const std::string& path, const lcmtypes::TypeRegistry& reg, const DumpFilter& filter,
+                    std::ostream& out) {
+  DumpCounts n;
+  lcmtypes::LogReader reader(path);
+  lcmtypes::DecodeOptions opt;
+  opt.max_array = filter.max_array;
+  int64_t first_ts = -1;
+  // compared in whole microseconds, as the log stamps them (0.1 s is 100000 us, not 0.0999...)
+  const double from_us = std::round(filter.from_s * 1e6), to_us = std::round(filter.to_s * 1e6);
+  while (const lcm::LogEvent* ev = reader.next()) {
+    if (first_ts < 0) first_ts = ev->timestamp;
+    const auto since_us = static_cast<double>(ev->timestamp - first_ts);
+    if (since_us > to_us) break;  // the stream is in time order
+    if (since_us < from_us) continue;
+    const double t_s = 1e-6 * since_us;
+    if (!filter.channels.empty() &&
+        std::find(filter.channels.begin(), filter.channels.end(), ev->channel) == filter.channels.end())
+      continue;
+    Json line;
+    line["t_s"] = t_s;
+    line["bus"] = reader.bus() == lcmtypes::Bus::kLab ? "lab" : "robot";
+    line["channel"] = ev->channel;
+    try {
+      const auto m = lcmtypes::decode_message(reg, ev->data, static_cast<size_t>(ev->datalen), opt);
+      if (!m.type)
+        throw lcmtypes::DecodeError("unknown type (fingerprint " + std::to_string(m.fingerprint) + ")");
+      line["type"] = m.type->full_name();
+      line["msg"] = m.value;
+    } catch (const lcmtypes::DecodeError& e) {
+      line["error"] = e.what();
+      ++n.undecodable;
+    }
+    out << line.dump() << '\n';
+    ++n.written;
+  }
+  return n;
+}
+
 }  // namespace juggler::tools

@@ -2,9 +2,11 @@
 // errors reported on the bus, and where a damaged log breaks. Types are found by fingerprint.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -58,6 +60,26 @@ LogSummary summarize_log(const std::string& path, const lcmtypes::TypeRegistry& 
 
 //! The summary as one JSON object.
 nlohmann::json to_json(const LogSummary& s);
+
+//! Which messages dump_log writes.
+struct DumpFilter {
+  std::vector<std::string> channels;  //!< exact channel names; empty: every channel
+  double from_s = 0;                  //!< [s] after the log's first event
+  double to_s = INFINITY;             //!< [s] after the log's first event
+  size_t max_array = 64;              //!< elements kept per array level (images are large)
+};
+
+//! Counts of a dump.
+struct DumpCounts {
+  int64_t written = 0;      //!< lines written
+  int64_t undecodable = 0;  //!< selected messages of an unknown type or that failed to decode (a line each)
+};
+
+//! Writes the selected messages as JSON lines, in log order: {"t_s": seconds after the first event, "bus":
+//! "robot"|"lab", "channel", "type", "msg": the decoded fields} ("error" instead of "msg" when a message does
+//! not decode). Throws lcmtypes::LogError when the log is missing or unreadable.
+DumpCounts dump_log(const std::string& path, const lcmtypes::TypeRegistry& reg, const DumpFilter& filter,
+                    std::ostream& out);
 
 //! The summary as human-readable text.
 std::string to_text(const LogSummary& s);
