@@ -91,8 +91,8 @@ struct Observer {
     at[utime_of(rb)] = rb->recv_utime;
     timespec now{};
     clock_gettime(CLOCK_REALTIME, &now);
-    dispatch_delay_us.push_back(
-        static_cast<double>(now.tv_sec * 1000000LL + now.tv_nsec / 1000 - rb->recv_utime));
+    const std::int64_t now_us = now.tv_sec * 1000000LL + now.tv_nsec / 1000;  // whole microseconds
+    dispatch_delay_us.push_back(static_cast<double>(now_us - rb->recv_utime));
   }
   void on_status(const lcm::ReceiveBuffer* rb, const std::string&) { stamp(rb, status_at); }
   void on_command(const lcm::ReceiveBuffer* rb, const std::string&) { stamp(rb, command_at); }
