@@ -102,9 +102,15 @@ void ControllerNode::start_intake() {
   intake_ = std::thread([this] {
     // Below the loop but above ordinary work when permitted: the intake socket also sees every status and
     // command on the bus, and a starved reader would lose a PLAN to a full receive buffer.
+    // (created by the loop's thread after its real-time set-up: its CPU pinning is not the intake's)
     sched_param sp{};
     sp.sched_priority = std::max(1, config_.rt_priority - 20);
     pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    cpu_set_t any;
+    CPU_ZERO(&any);
+    for (int c = 0; c < CPU_SETSIZE && c < static_cast<int>(sysconf(_SC_NPROCESSORS_CONF)); ++c)
+      CPU_SET(c, &any);
+    pthread_setaffinity_np(pthread_self(), sizeof any, &any);
     intake_loop();
   });
 }

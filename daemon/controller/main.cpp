@@ -45,15 +45,18 @@ int main(int argc, char** argv) {
     config.lockstep = lockstep;
     config.lockstep_lcm_url = lockstep_url;
     const auto description = juggler::load_robot(config.robot, config.profile);
-    juggler::controller::ControllerNode node(config, description);
-    node.start_intake();  // before the loop thread's set-up: the intake runs SCHED_FIFO priority - 20 if
-                          // permitted
+    // The loop's real-time set-up comes before the node opens LCM: LCM's udpm provider reads the socket on a
+    // thread of its own, created with the node's subscriptions, which inherits this thread's policy,
+    // priority and CPU. Set up afterwards, that thread stayed SCHED_OTHER: every status waited for the
+    // ordinary scheduler before the loop saw it.
     juggler::RealtimeRequest req;
     req.priority = config.rt_priority;
     req.cpu = config.rt_cpu;
     req.lock_memory = config.rt_lock_memory;
     req.enforce = rt == "enforce";
     const auto got = juggler::apply_realtime(req);
+    juggler::controller::ControllerNode node(config, description);
+    node.start_intake();  // SCHED_FIFO priority - 20 if permitted, on any CPU
     std::cout << "juggler-controller: " << got.line << std::endl;
     std::cout << "juggler-controller: " << description.model << ", profile " << description.profile.name
               << ", gravity "

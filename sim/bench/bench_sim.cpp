@@ -24,7 +24,7 @@ namespace {
 struct Result {
   double sim_s = 0, wall_s = 0, rtf = 0, us_per_period = 0;
   int64_t timeouts = 0;
-  double wait_s = 0, physics_s = 0, publish_s = 0;
+  double wait_s = 0, physics_s = 0, publish_s = 0, join_wait_s = 0;
   int64_t periods = 0;
   double rtt_median_us = 0, rtt_p99_us = 0, rtt_max_us = 0, rtt_mean_us = 0;
 };
@@ -58,9 +58,11 @@ Result finish(const js::Runner& r) {
   Result out;
   const auto& s = r.stats();
   out.sim_s = s.sim_s;
-  out.wall_s = s.wall_s;
-  out.rtf = s.wall_s > 0 ? s.sim_s / s.wall_s : 0;
-  out.us_per_period = s.periods > 0 ? 1e6 * s.wall_s / s.periods : 0;
+  // the pace once the answering process is up: its start (the join wait) is not the simulation's cost
+  out.wall_s = s.wall_s - s.join_wait_s;
+  out.join_wait_s = s.join_wait_s;
+  out.rtf = s.steady_realtime_factor();
+  out.us_per_period = s.periods > 0 ? 1e6 * out.wall_s / s.periods : 0;
   out.timeouts = s.lockstep_timeouts;
   out.wait_s = s.wait_s;
   out.physics_s = s.physics_s;
@@ -193,8 +195,10 @@ int main(int argc, char** argv) {
       j["engine_only"] = {{"realtime_factor", e.rtf}, {"us_per_period", e.us_per_period}};
       j["inprocess"] = {
           {"realtime_factor", a.rtf}, {"us_per_period", a.us_per_period}, {"target_realtime_factor", 20}};
-      j["two_process"] = {
-          {"realtime_factor", b.rtf}, {"us_per_period", b.us_per_period}, {"lockstep_timeouts", b.timeouts}};
+      j["two_process"] = {{"realtime_factor", b.rtf},
+                          {"us_per_period", b.us_per_period},
+                          {"lockstep_timeouts", b.timeouts},
+                          {"join_wait_s", b.join_wait_s}};
       const auto per = [](const Result& r, double x) { return r.periods > 0 ? 1e6 * x / r.periods : 0.0; };
       const auto breakdown = [&per](const Result& r) {
         return nlohmann::json{{"physics", per(r, r.physics_s)},
@@ -214,8 +218,9 @@ int main(int argc, char** argv) {
       std::printf("%-44s %11.1fx %14.1f\n", "(-) engine only, no LCM (reference)", e.rtf, e.us_per_period);
       std::printf("%-44s %11.1fx %14.1f   (target >= 20x)\n", "(a) in-process zero-overlay responder", a.rtf,
                   a.us_per_period);
-      std::printf("%-44s %11.1fx %14.1f   (%lld timeouts)\n", "(b) second process answering over LCM", b.rtf,
-                  b.us_per_period, static_cast<long long>(b.timeouts));
+      std::printf("%-44s %11.1fx %14.1f   (%lld timeouts; after its %.2f s start)\n",
+                  "(b) second process answering over LCM", b.rtf, b.us_per_period,
+                  static_cast<long long>(b.timeouts), b.join_wait_s);
       const auto row = [](const char* name, const Result& r) {
         const double n = r.periods > 0 ? static_cast<double>(r.periods) : 1.0;
         std::printf("%-44s physics %.1f, publish %.1f, wait for answers %.1f, other %.1f us / period\n", name,

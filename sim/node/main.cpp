@@ -174,10 +174,22 @@ int main(int argc, char** argv) {
           "juggler-sim: faults: %lld statuses dropped, %lld commands dropped, %lld releases perturbed\n",
           static_cast<long long>(s.statuses_dropped), static_cast<long long>(s.commands_dropped),
           static_cast<long long>(engine.releases_perturbed()));
+    char steady[96] = "";
+    if (s.join_wait_s > 0)
+      std::snprintf(steady, sizeof steady, "; x%.2f after the %.2f s the participants took to join",
+                    s.steady_realtime_factor(), s.join_wait_s);
     std::fprintf(stderr,
-                 "juggler-sim: %.3f s simulated in %.3f s (x%.2f), %lld overruns, %lld lockstep timeouts\n",
-                 s.sim_s, s.wall_s, s.wall_s > 0 ? s.sim_s / s.wall_s : 0.0,
+                 "juggler-sim: %.3f s simulated in %.3f s (x%.2f%s), %lld overruns, %lld lockstep timeouts\n",
+                 s.sim_s, s.wall_s, s.wall_s > 0 ? s.sim_s / s.wall_s : 0.0, steady,
                  static_cast<long long>(s.overruns), static_cast<long long>(s.lockstep_timeouts));
+    if (s.periods > 0) {
+      const double n = 1e-6 * static_cast<double>(s.periods);
+      std::fprintf(
+          stderr,
+          "juggler-sim: per period: physics %.1f, publishing %.1f, waiting for answers %.1f, cameras "
+          "%.1f us\n",
+          s.physics_s / n, s.publish_s / n, s.wait_s / n, s.cameras_s / n);
+    }
     g_runner = nullptr;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "juggler-sim: %s\n", e.what());

@@ -401,9 +401,11 @@ int Runner::run() {
     stats_.publish_s += seconds(Clock::now() - p0);
     if (end_utime >= 0 && engine_.utime() >= end_utime) break;
     if (clock_.lockstep) {
+      bool joining = false;
+      for (const auto& p : participants_) joining |= !p.joined && !p.absent;
       const auto w0 = Clock::now();
       wait_for_answers();
-      stats_.wait_s += seconds(Clock::now() - w0);
+      (joining ? stats_.join_wait_s : stats_.wait_s) += seconds(Clock::now() - w0);
     } else if (!serve_until(pacer_->deadline_ahead(0) - margin, &answered_now_)) {
       break;  // real time: the period's physics starts once the controller has answered, or at the margin
     }

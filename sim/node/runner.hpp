@@ -32,8 +32,16 @@ struct RunStats {
   std::map<std::string, int64_t> rejected;  //!< per channel
   std::string last_rejection;
   std::vector<float> answer_us;  //!< lockstep: wall time from status publish to the controller's answer
-  double wait_s = 0;             //!< [s] wall time spent waiting for lockstep answers
-  double physics_s = 0;          //!< [s] wall time in the engine's periods (physics and the emulated drivers)
+  double wait_s = 0;             //!< [s] wall time spent waiting for lockstep answers, once all had joined
+  //! [s] lockstep: wall time waiting for the participants' first answers (their processes starting); not in
+  //! wait_s
+  double join_wait_s = 0;
+  //! Simulated seconds per wall second once every participant had joined (the pace of the run itself).
+  double steady_realtime_factor() const {
+    const double w = wall_s - join_wait_s;
+    return w > 0 ? sim_s / w : 0;
+  }
+  double physics_s = 0;  //!< [s] wall time in the engine's periods (physics and the emulated drivers)
   double publish_s = 0;  //!< [s] wall time encoding and publishing (or handing over) each period's outputs
   double cameras_s = 0;  //!< [s] wall time in the camera hook (rendering, in lockstep)
 };
