@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 
 #include "tools/launch/bus_guard.hpp"
 #include "tools/launch/scenario.hpp"
@@ -42,9 +43,12 @@ int main(int argc, char** argv) {
     std::printf("launch: robot bus %s (tools/juggler spy --lcm-url '%s'), lab bus %s\n", lcm_url.c_str(),
                 lcm_url.c_str(), lab_url.c_str());
     std::fflush(stdout);
-    juggler::launch::SimClock clock(s.lcm_url);  // IIWA_STATUS, for faults scheduled in simulated time
+    // IIWA_STATUS, for faults scheduled in simulated time: only when there are faults (its socket is woken by
+    // every message on the robot bus)
+    std::optional<juggler::launch::SimClock> sim_clock;
+    if (!s.faults.empty()) sim_clock.emplace(s.lcm_url);
     juggler::launch::Supervisor sup(s.processes, s.faults, juggler::launch::self_dir(),
-                                    [&clock] { return clock.seconds(); });
+                                    [&sim_clock] { return sim_clock ? sim_clock->seconds() : -1.0; });
     const auto out = sup.run(max_wall_s);
     for (const auto& f : out.faults) std::printf("launch: fault: %s\n", f.text.c_str());
     if (out.exit_code == 1)

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <system_error>
 
 #include "daemon/common/cli_checks.hpp"
@@ -185,9 +186,12 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     juggler::launch::Outcome outcome;
     {
-      juggler::launch::SimClock sim_clock(scen.lcm_url);  // IIWA_STATUS
+      // the simulated clock (IIWA_STATUS) only for a scenario that schedules faults: a socket on the robot
+      // bus is woken by every message on it (a sixth of a lockstep run's CPU went to this one)
+      std::optional<juggler::launch::SimClock> sim_clock;
+      if (!scen.faults.empty()) sim_clock.emplace(scen.lcm_url);
       juggler::launch::Supervisor sup(procs, scen.faults, juggler::launch::self_dir(),
-                                      [&sim_clock] { return sim_clock.seconds(); });
+                                      [&sim_clock] { return sim_clock ? sim_clock->seconds() : -1.0; });
       outcome = sup.run(max_wall_s, kMemoryPeriodS);
     }
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
