@@ -71,7 +71,7 @@ add_subdirectory(tests)
 # cmake --install: the processes and tools in PREFIX/bin and the configurations in PREFIX/share/juggler/configs,
 # where an installed binary looks for them (daemon/common/config.cpp); the message schema is built into each binary.
 foreach(exe juggler-sim juggler-controller juggler-planner juggler-perception juggler-run juggler-launch
-            juggler-spy juggler-record juggler-replay juggler-replay-check juggler-replay-planner juggler-report
+            juggler-spy juggler-record juggler-logger juggler-replay juggler-replay-check juggler-replay-planner juggler-report
             juggler-plot juggler-render juggler-view juggler-inject juggler-latency juggler-feasibility juggler-feasibility-map juggler-demo
             juggler-bench-controller juggler-bench-juggling juggler-bench-perception juggler-bench-planner
             juggler-bench-sim)

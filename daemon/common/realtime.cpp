@@ -4,6 +4,7 @@
 #include <sched.h>
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -42,6 +43,22 @@ RealtimeResult apply_realtime(const RealtimeRequest& r) {
   const bool ok = out.fifo && (out.locked || !r.lock_memory) && (out.pinned || r.cpu < 0);
   if (r.enforce && !ok) throw std::runtime_error(line + ": not all real-time settings obtained");
   return out;
+}
+
+ThreadPriorityBelow::ThreadPriorityBelow(int by) {
+  sched_param sp{};
+  if (pthread_getschedparam(pthread_self(), &policy_, &sp) != 0 || policy_ != SCHED_FIFO) return;
+  priority_ = sp.sched_priority;
+  sched_param lower{};
+  lower.sched_priority = std::max(1, priority_ - by);
+  pthread_setschedparam(pthread_self(), SCHED_FIFO, &lower);
+}
+
+ThreadPriorityBelow::~ThreadPriorityBelow() {
+  if (policy_ != SCHED_FIFO) return;
+  sched_param sp{};
+  sp.sched_priority = priority_;
+  pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
 }
 
 }  // namespace juggler

@@ -22,4 +22,18 @@ struct RealtimeResult {
 //! Applies the request to the calling thread (and mlockall to the process); never silent about failures.
 RealtimeResult apply_realtime(const RealtimeRequest& r);
 
+//! While it lives, a SCHED_FIFO calling thread runs `by` priority levels lower (at least 1), so that the
+//! threads it starts meanwhile (they inherit its policy) run below it; restored when it goes. Nothing for
+//! a thread that is not SCHED_FIFO.
+class ThreadPriorityBelow {
+ public:
+  explicit ThreadPriorityBelow(int by);
+  ~ThreadPriorityBelow();
+  ThreadPriorityBelow(const ThreadPriorityBelow&) = delete;
+  ThreadPriorityBelow& operator=(const ThreadPriorityBelow&) = delete;
+
+ private:
+  int policy_ = 0, priority_ = 0;
+};
+
 }  // namespace juggler

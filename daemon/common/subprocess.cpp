@@ -16,6 +16,14 @@ extern char** environ;
 
 namespace juggler::proc {
 
+std::string self_dir() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  const std::string p(buf, static_cast<std::size_t>(n));
+  return p.substr(0, p.find_last_of('/'));
+}
+
 std::vector<char*> c_argv(const std::vector<std::string>& argv) {
   std::vector<char*> a;
   a.reserve(argv.size() + 1);

@@ -16,6 +16,9 @@ struct Redirect {
 //! `argv` as execv() and execvp() take it: pointers to its strings (valid while they are), then a nullptr.
 std::vector<char*> c_argv(const std::vector<std::string>& argv);
 
+//! The folder of the running executable (where the other juggler binaries are); "." if unknown.
+std::string self_dir();
+
 //! Runs `argv` (argv[0] looked up on PATH when it has no '/') and waits for it. Returns its exit status, 128
 //! + the signal that killed it, or 127 when it could not be started. `err_to_out` sends stderr where stdout
 //! goes.

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <csignal>
 #include <iostream>
+#include <memory>
 
 #include "daemon/common/realtime.hpp"
 #include "daemon/controller/controller_node.hpp"
@@ -48,14 +49,20 @@ int main(int argc, char** argv) {
     // The loop's real-time set-up comes before the node opens LCM: LCM's udpm provider reads the socket on a
     // thread of its own, created with the node's subscriptions, which inherits this thread's policy,
     // priority and CPU. Set up afterwards, that thread stayed SCHED_OTHER: every status waited for the
-    // ordinary scheduler before the loop saw it.
+    // ordinary scheduler before the loop saw it. It gets one priority below the loop, so that the loop,
+    // woken for each message, runs before that thread reads the next (after a stall it would otherwise read
+    // the whole backlog first, past the end of LCM's queue, and the loop could not tell backlog from live).
     juggler::RealtimeRequest req;
     req.priority = config.rt_priority;
     req.cpu = config.rt_cpu;
     req.lock_memory = config.rt_lock_memory;
     req.enforce = rt == "enforce";
     const auto got = juggler::apply_realtime(req);
-    juggler::controller::ControllerNode node(config, description);
+    const auto node_ptr = [&] {
+      const juggler::ThreadPriorityBelow below(1);  // for the threads the node starts (LCM's)
+      return std::make_unique<juggler::controller::ControllerNode>(config, description);
+    }();
+    auto& node = *node_ptr;
     node.start_intake();  // SCHED_FIFO priority - 20 if permitted, on any CPU
     std::cout << "juggler-controller: " << got.line << std::endl;
     std::cout << "juggler-controller: " << description.model << ", profile " << description.profile.name

@@ -32,12 +32,7 @@ namespace {
 
 using juggler::controller::monotonic_us;
 
-std::string self_dir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  std::string p(buf, n > 0 ? n : 0);
-  return p.substr(0, p.rfind('/'));
-}
+using juggler::proc::self_dir;
 
 // Starts a process (SCHED_FIFO `priority` when > 0 and permitted), output to `log`.
 int spawn(const std::vector<std::string>& args, const std::string& log, int priority = 0) {

@@ -43,13 +43,7 @@ std::string describe_status(int status) {
 
 }  // namespace
 
-std::string self_dir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return ".";
-  std::string p(buf, n);
-  return p.substr(0, p.find_last_of('/'));
-}
+std::string self_dir() { return proc::self_dir(); }
 
 Restart parse_restart(const std::string& s) {
   if (s == "never") return Restart::kNever;

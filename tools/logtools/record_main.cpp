@@ -1,5 +1,5 @@
-// juggler-record: records the bus with Debian's lcm-logger and writes LOG.json beside the log (scenario,
-// configs, git revision, start/end time, what was recorded). The log stays a plain lcm-logger file; a lab
+// juggler-record: records the bus with juggler-logger and writes LOG.json beside the log (scenario,
+// configs, git revision, start/end time, what was recorded). The log is a plain lcm-logger file; a lab
 // bus, when given, goes into a second one beside it (LOG.lab.lcmlog), which every log tool reads with it.
 #include <sys/wait.h>
 #include <unistd.h>
@@ -56,7 +56,7 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"juggler-record: record the LCM bus with lcm-logger; writes LOG and LOG.json (metadata)"};
+  CLI::App app{"juggler-record: record the LCM bus with juggler-logger; writes LOG and LOG.json (metadata)"};
   std::string out = default_log_name(), url, lab_url, scenario, channels = ".*";
   std::vector<std::string> configs;
   double seconds = 0;
@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario, "scenario file to store in the metadata")->check(CLI::ExistingFile);
   app.add_option("--config", configs, "config files to store (default: every configs/**/*.yaml)")
       ->check(CLI::ExistingFile);
-  app.add_option("--channels", channels, "channel regex passed to lcm-logger -c");
+  app.add_option("--channels", channels, "channels to record (an LCM regex)");
   app.add_option("--lcm-url", url, "LCM URL of the robot bus (default: $LCM_DEFAULT_URL or LCM's default)");
   app.add_option("--lab-lcm-url", lab_url,
                  "also record this lab bus, into LOG's lab log (LOG.lab.lcmlog for LOG.lcmlog; default: "
@@ -92,16 +92,17 @@ int main(int argc, char** argv) {
     std::cerr << "juggler-record: " << e.what() << "\n";
     return 1;
   }
-  // One lcm-logger a bus: the robot bus into LOG, the lab bus (when it has a URL of its own) beside it.
+  // One juggler-logger a bus: the robot bus into LOG, the lab bus (when it has a URL of its own) beside it.
+  const std::string logger = juggler::proc::self_dir() + "/juggler-logger";
   std::vector<std::vector<std::string>> loggers;
-  loggers.push_back({"lcm-logger", "-f", "-q", "-c", channels});
+  loggers.push_back({logger, "-q", "-c", channels});
   if (!url.empty()) loggers.back().push_back("--lcm-url=" + url);
   loggers.back().push_back(out);
   const char* robot_env = std::getenv("LCM_DEFAULT_URL");
   const std::string robot_url = !url.empty() ? url : robot_env ? robot_env : "";
   if (!lab_url.empty() && lab_url != robot_url)
-    loggers.push_back({"lcm-logger", "-f", "-q", "-c", channels, "--lcm-url=" + lab_url,
-                       juggler::lcmtypes::lab_log_path(out)});
+    loggers.push_back(
+        {logger, "-q", "-c", channels, "--lcm-url=" + lab_url, juggler::lcmtypes::lab_log_path(out)});
   std::string cmdline;
   for (const auto& args : loggers) {
     if (!cmdline.empty()) cmdline += " & ";
@@ -125,8 +126,8 @@ int main(int argc, char** argv) {
       std::signal(SIGINT, SIG_DFL);
       std::signal(SIGTERM, SIG_DFL);
       std::vector<char*> cargs = juggler::proc::c_argv(args);
-      execvp("lcm-logger", cargs.data());
-      std::perror("juggler-record: cannot run lcm-logger (is liblcm-bin installed?)");
+      execv(cargs[0], cargs.data());
+      std::perror(("juggler-record: cannot run " + logger).c_str());
       _exit(127);
     }
     pids.push_back(pid);
@@ -154,7 +155,7 @@ int main(int argc, char** argv) {
       kill(pid, SIGINT);
       waitpid(pid, nullptr, 0);
     }
-    std::cerr << "\njuggler-record: lcm-logger exited early (status "
+    std::cerr << "\njuggler-record: juggler-logger exited early (status "
               << (WIFEXITED(status) ? WEXITSTATUS(status) : -1)
               << "); no LCM (multicast route?) or bad arguments\n";
     return 1;

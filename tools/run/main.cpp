@@ -164,11 +164,11 @@ int main(int argc, char** argv) {
     auto procs = scen.processes;
     juggler::launch::ProcessSpec rec;
     rec.name = "record";
-    rec.argv = {"lcm-logger", "-q", "-f", "--lcm-url=" + scen.lcm_url, log};
+    rec.argv = {juggler::launch::self_dir() + "/juggler-logger", "-q", "--lcm-url", scen.lcm_url, log};
     procs.insert(procs.begin(), rec);
     if (scen.lab_url != scen.lcm_url) {  // the lab bus in a log of its own beside it; the log tools read both
       rec.name = "record-lab";
-      rec.argv = {"lcm-logger", "-q", "-f", "--lcm-url=" + scen.lab_url,
+      rec.argv = {juggler::launch::self_dir() + "/juggler-logger", "-q", "--lcm-url", scen.lab_url,
                   juggler::lcmtypes::lab_log_path(log)};
       procs.insert(procs.begin() + 1, rec);
     }
