@@ -11,6 +11,8 @@
 
 #include "msgs/lcm_schema.hpp"
 #include "tools/logtools/figure.hpp"
+#include "tools/lcmtypes/log_reader.hpp"
+#include "tools/logtools/bus_recorder.hpp"
 #include "tools/logtools/log_summary.hpp"
 #include "tools/logtools/metadata.hpp"
 #include "tools/logtools/run_data.hpp"
@@ -125,6 +127,45 @@ TEST(LogDump, WritesTheChosenChannelsDecodedInTheirTimeRangeAndNamesWhatDoesNotD
   tools::DumpFilter all;  // every channel, the whole log
   std::ostringstream out_all;
   EXPECT_EQ(tools::dump_log(path, reg, all, out_all).written, 11);
+  std::filesystem::remove(path);
+}
+
+TEST(BusRecorder, WritesWhatTheBusCarriesAsAnLcmLogTheReadersRead) {
+  const auto path = (std::filesystem::temp_directory_path() /
+                     ("juggler_test_recorder_" + std::to_string(getpid()) + ".lcmlog"))
+                        .string();
+  const std::string url = "udpm://239.255.76.67:" + std::to_string(29000 + getpid() % 1000) + "?ttl=0";
+  {
+    tools::BusRecorder rec(url, "SIM_.*", path);
+    lcm::LCM pub(url);
+    ASSERT_TRUE(pub.good());
+    juggler::sim_event_t m{};
+    m.detail = "x";
+    for (int i = 0; i < 20; ++i) {
+      m.utime = i;
+      pub.publish(i % 2 ? "SIM_EVENT" : "OTHER", &m);  // OTHER is not recorded
+    }
+    for (int k = 0; k < 50 && rec.events() < 10; ++k) rec.handle(20);
+    rec.flush();
+    EXPECT_EQ(rec.events(), 10);
+    EXPECT_EQ(rec.counts().size(), 1u);
+    EXPECT_EQ(rec.counts().at("SIM_EVENT"), 10);
+  }
+  lcmtypes::LogReader reader(path);
+  int n = 0;
+  int64_t last_ts = 0;
+  while (const auto* ev = reader.next()) {
+    EXPECT_EQ(ev->channel, "SIM_EVENT");
+    EXPECT_GE(ev->timestamp, last_ts);  // arrival times, in order
+    last_ts = ev->timestamp;
+    juggler::sim_event_t back{};
+    ASSERT_EQ(back.decode(ev->data, 0, ev->datalen), ev->datalen);
+    EXPECT_EQ(back.utime, 2 * n + 1);
+    ++n;
+  }
+  EXPECT_EQ(n, 10);
+  EXPECT_FALSE(reader.damaged());
+  EXPECT_THROW(tools::BusRecorder(url, ".*", "/nonexistent/dir/x.lcmlog"), std::runtime_error);
   std::filesystem::remove(path);
 }
 
