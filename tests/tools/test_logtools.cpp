@@ -10,9 +10,9 @@
 #include <sstream>
 
 #include "msgs/lcm_schema.hpp"
-#include "tools/logtools/figure.hpp"
 #include "tools/lcmtypes/log_reader.hpp"
 #include "tools/logtools/bus_recorder.hpp"
+#include "tools/logtools/figure.hpp"
 #include "tools/logtools/log_summary.hpp"
 #include "tools/logtools/metadata.hpp"
 #include "tools/logtools/run_data.hpp"

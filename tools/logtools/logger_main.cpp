@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
     rec.flush();
     if (!quiet)
       std::fprintf(stderr, "juggler-logger: %lld events (%.2f MB) on %zu channels into %s\n",
-                   static_cast<long long>(rec.events()), rec.bytes() / 1e6, rec.counts().size(), path.c_str());
+                   static_cast<long long>(rec.events()), rec.bytes() / 1e6, rec.counts().size(),
+                   path.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "juggler-logger: %s\n", e.what());
     return 1;
