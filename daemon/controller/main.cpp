@@ -48,8 +48,8 @@ int main(int argc, char** argv) {
     const auto description = juggler::load_robot(config.robot, config.profile);
     // The loop's real-time set-up comes before the node opens LCM: LCM's udpm provider reads the socket on a
     // thread of its own, created with the node's subscriptions, which inherits this thread's policy,
-    // priority and CPU. Set up afterwards, that thread stayed SCHED_OTHER: every status waited for the
-    // ordinary scheduler before the loop saw it. It gets one priority below the loop, so that the loop,
+    // priority and CPU. Set up afterwards, that thread would stay SCHED_OTHER: every status would wait for
+    // the ordinary scheduler before the loop saw it. It gets one priority below the loop, so that the loop,
     // woken for each message, runs before that thread reads the next (after a stall it would otherwise read
     // the whole backlog first, past the end of LCM's queue, and the loop could not tell backlog from live).
     juggler::RealtimeRequest req;
