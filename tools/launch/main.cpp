@@ -4,7 +4,6 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
-#include <optional>
 
 #include "tools/launch/bus_guard.hpp"
 #include "tools/launch/scenario.hpp"
@@ -43,12 +42,9 @@ int main(int argc, char** argv) {
     std::printf("launch: robot bus %s (tools/juggler spy --lcm-url '%s'), lab bus %s\n", lcm_url.c_str(),
                 lcm_url.c_str(), lab_url.c_str());
     std::fflush(stdout);
-    // IIWA_STATUS, for faults scheduled in simulated time: only when there are faults (its socket is woken by
-    // every message on the robot bus)
-    std::optional<juggler::launch::SimClock> sim_clock;
-    if (!s.faults.empty()) sim_clock.emplace(s.lcm_url);
+    const juggler::launch::FaultClock clock(s.lcm_url, !s.faults.empty());
     juggler::launch::Supervisor sup(s.processes, s.faults, juggler::launch::self_dir(),
-                                    [&sim_clock] { return sim_clock ? sim_clock->seconds() : -1.0; });
+                                    [&clock] { return clock.seconds(); });
     const auto out = sup.run(max_wall_s);
     for (const auto& f : out.faults) std::printf("launch: fault: %s\n", f.text.c_str());
     if (out.exit_code == 1)

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <juggler/iiwa_status_t.hpp>
 #include <lcm/lcm-cpp.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -59,6 +60,20 @@ class SimClock {
   std::atomic<int64_t> utime_{-1};
   std::atomic<bool> stop_{false};
   std::thread thread_;
+};
+
+//! The simulated clock a supervisor's faults are timed by: a SimClock on `url` only when `needed` (the
+//! scenario schedules faults); its socket on the robot bus would be woken by every message for nothing
+//! else (a sixth of a lockstep run's CPU). seconds() is -1 without one.
+class FaultClock {
+ public:
+  FaultClock(const std::string& url, bool needed) {
+    if (needed) clock_.emplace(url);
+  }
+  double seconds() const { return clock_ ? clock_->seconds() : -1.0; }
+
+ private:
+  std::optional<SimClock> clock_;
 };
 
 }  // namespace juggler::launch

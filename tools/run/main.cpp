@@ -10,7 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <system_error>
 
 #include "daemon/common/cli_checks.hpp"
@@ -186,12 +185,9 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     juggler::launch::Outcome outcome;
     {
-      // the simulated clock (IIWA_STATUS) only for a scenario that schedules faults: a socket on the robot
-      // bus is woken by every message on it (a sixth of a lockstep run's CPU went to this one)
-      std::optional<juggler::launch::SimClock> sim_clock;
-      if (!scen.faults.empty()) sim_clock.emplace(scen.lcm_url);
+      const juggler::launch::FaultClock clock(scen.lcm_url, !scen.faults.empty());
       juggler::launch::Supervisor sup(procs, scen.faults, juggler::launch::self_dir(),
-                                      [&sim_clock] { return sim_clock ? sim_clock->seconds() : -1.0; });
+                                      [&clock] { return clock.seconds(); });
       outcome = sup.run(max_wall_s, kMemoryPeriodS);
     }
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
