@@ -1,7 +1,6 @@
 // Faults as real processes over udpm LCM (a private port per test): juggler-sim --lockstep with dropped
 // packets, juggler-inject at 2 kHz on every channel, and juggler-replay-check on an lcm-logger recording.
 #include <gtest/gtest.h>
-#include <spawn.h>
 
 #include <cmath>
 #include <cstdio>
@@ -22,8 +21,6 @@
 #include "daemon/controller/translate.hpp"
 #include "tests/controller/helpers.hpp"  // tests/controller: plans
 #include "tests/controller/process.hpp"  // tests/controller: child processes
-
-extern char** environ;
 
 using namespace juggler;
 using namespace juggler::controller;
@@ -265,10 +262,14 @@ TEST(Faults, ReplayCheckPassesOnARecordedRunAndFailsOnACorruptedCommand) {
   pid_t logger = -1;
   {
     // a 2 MB receive buffer: with the default (~200 kB, 0.17 s of this bus) a logger starved for a moment
-    // can lose the one PLAN of the run
+    // can lose the one PLAN of the run; and real time (FIFO 70, below the controller's loop and its LCM
+    // thread) when permitted: at the ordinary policy, behind the controller's two real-time threads, it still
+    // lost it in 1 of 6 runs (its own LCM queue overflows, not the socket)
     const std::string url_arg = "--lcm-url=" + url + "&recv_buf_size=2097152";
-    const char* argv[] = {"lcm-logger", "-f", url_arg.c_str(), log.c_str(), nullptr};
-    ASSERT_EQ(posix_spawnp(&logger, "lcm-logger", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+    juggler::proc::StartOptions o;
+    o.fifo_priority = 70;
+    logger = juggler::proc::start({"/usr/bin/lcm-logger", "-f", url_arg, log}, o);
+    ASSERT_GT(logger, 0);
   }
   std::this_thread::sleep_for(500ms);  // subscribed before the controller's first command
   int64_t end = 0;
