@@ -6,9 +6,12 @@
 # (every process gets it explicitly; `run` and
 # `launch` give each run a private UDP port of its own unless --lcm-url or $LCM_DEFAULT_URL names one; isolation
 # is by port, since udpm binds the port: two multicast groups on the same port hear each other) ${lab_url} (the lab
-# bus: the next port unless --lab-lcm-url or $JUGGLER_LAB_LCM_URL names one; docs/tools.md "Two buses").
-# Two buses: the robot bus carries what a real cell has (the drivers' channels, the cameras, the robot side's own
-# channels); the lab bus what exists only because the world is simulated (SIM_*, BALL_TRUTH, IIWA_FRI_STATE and the
+# bus: the next port unless --lab-lcm-url or $JUGGLER_LAB_LCM_URL names one; docs/tools.md "Two buses")
+# ${camera_url} (the robot bus's camera port: two ports up unless --camera-lcm-url or $JUGGLER_CAMERA_LCM_URL
+# names one; udpm hands every datagram of a port to every socket on it, so the images ride a port that only
+# perception and the recorder listen to).
+# Two buses: the robot bus carries what a real cell has (the drivers' channels, the cameras on their own port,
+# the robot side's own channels); the lab bus what exists only because the world is simulated (SIM_*, BALL_TRUTH, IIWA_FRI_STATE and the
 # lockstep handshakes, LOCKSTEP_ACK). The robot side subscribes on the robot bus only; it publishes LOCKSTEP_ACK to
 # the lab bus (--lockstep-lcm-url) only when started for lockstep.
 # The simulator is the lab: besides the robot's drivers and cameras, it relays the true balls as BALL_STATE (source
@@ -43,7 +46,8 @@ processes:
     cmd: [juggler-sim, --robot, "${robot}", --profile, "${profile}", --gripper, "${gripper}",
           --ball-radius, "${ball_radius_m}", "--${mode}", --seed, "${seed}",
           --balls, "${balls}", --duration, "${duration_s}", --participants, "controller,planner,perception",
-          --cameras, --camera-noise, "${noise}", --feeder, --driver, "${driver}", --app, "${app}",
+          --cameras, --camera-noise, "${noise}",
+          --camera-lcm-url, "${camera_url}", --feeder, --driver, "${driver}", --app, "${app}",
           --wsg-driver, "${wsg_driver}", --wsg-loop-ms, "${wsg_loop_ms}", --lcm-url, "${lcm_url}",
           --lab-lcm-url, "${lab_url}"]
     ends_run: true
@@ -61,5 +65,6 @@ processes:
   - name: perception
     when: {ball_source: perception}
     cmd: [juggler-perception, --noise, "${noise}", --ball-radius, "${ball_radius_m}", --lockstep-participant, perception,
-          --cell-config, "${controller_config}", --lcm-url, "${lcm_url}", --lockstep-lcm-url, "${lab_url}"]
+          --cell-config, "${controller_config}",
+          --lcm-url, "${lcm_url}", --camera-lcm-url, "${camera_url}", --lockstep-lcm-url, "${lab_url}"]
     restart: on-failure

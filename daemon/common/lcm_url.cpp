@@ -30,18 +30,23 @@ int udpm_port(const std::string& url) {
   return std::stoi(digits);
 }
 
-std::string lab_beside(const std::string& robot_url) {
-  std::string u = robot_url.empty() ? default_url() : robot_url;
+std::string port_beside(const std::string& url, int offset) {
+  std::string u = url.empty() ? default_url() : url;
   const int port = udpm_port(u);
-  if (port < 0 || port >= 65535) return u;
+  if (port < 0 || port + offset > 65535 || port + offset < 1) return u;
   const auto colon = u.find(':', 7);
   if (colon == std::string::npos) {
     const auto q = u.find('?');
     const std::string group = u.substr(0, q);
-    return group + ":" + std::to_string(port + 1) + (q == std::string::npos ? "" : u.substr(q));
+    return group + ":" + std::to_string(port + offset) + (q == std::string::npos ? "" : u.substr(q));
   }
   const auto end = u.find_first_not_of("0123456789", colon + 1);
-  return u.substr(0, colon + 1) + std::to_string(port + 1) + (end == std::string::npos ? "" : u.substr(end));
+  return u.substr(0, colon + 1) + std::to_string(port + offset) +
+         (end == std::string::npos ? "" : u.substr(end));
 }
+
+std::string lab_beside(const std::string& robot_url) { return port_beside(robot_url, 1); }
+
+std::string cameras_beside(const std::string& robot_url) { return port_beside(robot_url, 2); }
 
 }  // namespace juggler::lcm_url

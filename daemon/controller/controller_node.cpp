@@ -215,9 +215,17 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
   last_status_wall_us_ = t0;
   if (!controller_.update(state_, command_)) return;
   last_status_utime_ = state_.utime;
-  to_lcm(command_, command_msg_);
-  const int n = command_msg_.encode(buf_.data(), 0, static_cast<int>(buf_.size()));
-  if (n > 0) lcm_publish(lcm_.getUnderlyingLCM(), "IIWA_COMMAND", buf_.data(), static_cast<unsigned>(n));
+  // Lockstep: CONTROLLER_STATUS on the robot's clock, and before the command that lets time move on, so that
+  // the planner reads it at the same instant in every run (on the wall clock it would land anywhere).
+  if (config_.lockstep &&
+      (last_report_utime_ < 0 ||
+       state_.utime - last_report_utime_ >= static_cast<std::int64_t>(1e6 / config_.status_rate_hz))) {
+    last_report_utime_ = state_.utime;
+    last_report_wall_us_ = t0;
+    publish_status();
+  }
+  // A gripper command due at this instant goes out before the arm's: the arm's command is the answer that
+  // lets a lockstep simulation step on, and the gripper's must be in by then (rare: a few a second).
   const int ng = controller_.take_gripper_commands(grip_.data(), static_cast<int>(grip_.size()));
   for (int i = 0; i < ng; ++i) {
     schunk_wsg_command_t g{};
@@ -226,6 +234,9 @@ void ControllerNode::handle_status(const lcm_recv_buf_t* rbuf) {
     if (m > 0)
       lcm_publish(lcm_.getUnderlyingLCM(), "SCHUNK_WSG_COMMAND", buf_.data(), static_cast<unsigned>(m));
   }
+  to_lcm(command_, command_msg_);
+  const int n = command_msg_.encode(buf_.data(), 0, static_cast<int>(buf_.size()));
+  if (n > 0) lcm_publish(lcm_.getUnderlyingLCM(), "IIWA_COMMAND", buf_.data(), static_cast<unsigned>(n));
   stats_.add_compute(static_cast<double>(monotonic_us() - t0));
   // Plans handed over by the intake thread are spliced after the command went out (they take effect from
   // the next status on), so a splice never delays a command.
@@ -257,7 +268,11 @@ void ControllerNode::on_timer(std::int64_t now_us) {
         "IIWA_STATUS: stale (no status for longer than timeouts.status_ms); stopped commanding");
   PreparedPlan* p = nullptr;
   while (controller_.take_retired(p)) from_loop_.push(p);
-  if (now_us - last_report_wall_us_ >= static_cast<std::int64_t>(1e6 / config_.status_rate_hz)) {
+  // (lockstep: from the statuses while they come, here only after a second without one)
+  const std::int64_t every = config_.lockstep && last_report_utime_ >= 0
+                                 ? 1000000
+                                 : static_cast<std::int64_t>(1e6 / config_.status_rate_hz);
+  if (now_us - last_report_wall_us_ >= every) {
     last_report_wall_us_ = now_us;
     publish_status();
   }

@@ -87,6 +87,7 @@ class ControllerNode {
   std::int64_t last_status_wall_us_ = 0;
   std::int64_t last_status_utime_ = -1;  // [us] robot clock of the newest status answered
   std::int64_t last_report_wall_us_ = 0;
+  std::int64_t last_report_utime_ = -1;  // lockstep: the robot time of the last CONTROLLER_STATUS
   SpscQueue<PreparedPlan*, 16> to_loop_;
   SpscQueue<PreparedPlan*, 64> from_loop_;
   std::atomic<bool> intake_stop_{false};

@@ -1,6 +1,7 @@
 #include "daemon/perception/frame_set.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace juggler::perception {
 
@@ -73,6 +74,16 @@ std::optional<FrameSet> FrameSetAssembler::add(DecodedFrame f) {
     has_pending_ = false;
   }
   return out;
+}
+
+bool frame_set_due(std::int64_t previous_utime, std::int64_t utime, double rate_hz) {
+  if (previous_utime < 0 || utime <= previous_utime || rate_hz <= 0) return false;
+  if (previous_utime == 0) return true;  // slot 0, rendered after the first period
+  const double slot_us = 1e6 / rate_hz;
+  // the first slot after previous_utime
+  auto k = static_cast<std::int64_t>(std::floor(static_cast<double>(previous_utime) / slot_us));
+  while (std::llround(static_cast<double>(k) * slot_us) <= previous_utime) ++k;
+  return std::llround(static_cast<double>(k) * slot_us) <= utime;
 }
 
 }  // namespace juggler::perception

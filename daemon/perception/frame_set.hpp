@@ -25,6 +25,12 @@ struct FrameSet {
   std::vector<DecodedFrame> frames;
 };
 
+//! Lockstep: the simulator renders a rig at `rate_hz` after each physics period whose end has reached the
+//! next slot round(k * 1e6 / rate_hz) us, slot 0 after the first period (sim/cameras). True when the status
+//! at `utime`, the one before it at `previous_utime`, follows a new set: a slot in (previous_utime, utime],
+//! or the first period's end. False when there is no previous status (-1).
+bool frame_set_due(std::int64_t previous_utime, std::int64_t utime, double rate_hz);
+
 //! Health of one camera.
 struct CameraHealth {
   std::int64_t last_utime = -1;  //!< [us] newest frame, -1: none yet

@@ -1,6 +1,7 @@
 // juggler-perception: CAMERA_<name> image arrays in, BALL_STATE (per frame set) and PERCEPTION_STATUS (10 Hz)
 // out. Uses IIWA_STATUS and SCHUNK_WSG_STATUS, when present, to remove the gripper's points and to know a
 // held ball. Bad input is counted and reported on the status; the process carries on with the cameras it has.
+#include <poll.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -71,7 +72,7 @@ class Node {
       }
       newest_utime_ = std::max(newest_utime_, f.utime);
       last_frame_wall_ = std::chrono::steady_clock::now();
-      if (auto set = frames_.add(std::move(f))) process(*set);
+      if (auto set = frames_.add(std::move(f))) take(std::move(*set));
     } catch (const std::exception& e) {
       note(channel + ": error: " + e.what());
     }
@@ -79,28 +80,35 @@ class Node {
 
   //! Lockstep on a lab bus of its own: LOCKSTEP_ACK goes there.
   void set_ack_bus(lcm::LCM* bus) { ack_bus_ = bus; }
+  //! The cameras' own LCM instance when they are not on the robot bus (lockstep waits on it for a due set).
+  void set_camera_bus(lcm::LCM* bus) { camera_bus_ = bus; }
 
   void on_iiwa(const lcm::ReceiveBuffer*, const std::string&, const juggler::iiwa_status_t* s) {
     newest_utime_ = std::max(newest_utime_, s->utime);
+    const std::int64_t previous_utime = status_utime_;
+    status_utime_ = s->utime;
+    if (kin_ && s->num_joints == kNumJoints) {
+      JointVector q, qd;
+      for (int i = 0; i < kNumJoints; ++i) {
+        q[i] = s->joint_position_measured[i];
+        qd[i] = s->joint_velocity_estimated[i];
+      }
+      if (q.allFinite() && qd.allFinite()) {
+        grasp_pose_ = kin_->grasp_pose(q);
+        grasp_twist_ = kin_->jacobian(q) * qd;
+        have_arm_ = true;
+      }
+    }
     if (!participant_.empty()) {
-      // Lockstep: the frames of time t precede the status of t, so everything up to t is in; process the
-      // pending set now (deterministically) and tell the simulator it may step on.
-      if (auto set = frames_.flush()) process(*set);
+      // Lockstep: the set of this instant, if one is due, is processed with the arm's state of this instant
+      // (and the gripper's as of the status before), before the simulator may step on.
+      if (camera_bus_) wait_for_due_set(previous_utime, s->utime);
+      if (held_ && held_->utime <= status_utime_) process_held();
       juggler::lockstep_ack_t ack;
       ack.utime = s->utime;
       ack.participant = participant_;
       (ack_bus_ ? *ack_bus_ : lcm_).publish("LOCKSTEP_ACK", &ack);
     }
-    if (!kin_ || s->num_joints != kNumJoints) return;
-    JointVector q, qd;
-    for (int i = 0; i < kNumJoints; ++i) {
-      q[i] = s->joint_position_measured[i];
-      qd[i] = s->joint_velocity_estimated[i];
-    }
-    if (!q.allFinite() || !qd.allFinite()) return;
-    grasp_pose_ = kin_->grasp_pose(q);
-    grasp_twist_ = kin_->jacobian(q) * qd;
-    have_arm_ = true;
   }
 
   void on_wsg(const lcm::ReceiveBuffer*, const std::string&, const juggler::schunk_wsg_status_t* s) {
@@ -110,10 +118,13 @@ class Node {
     have_wsg_ = true;
   }
 
-  //! A set still incomplete `wait` after its last frame is processed with what it has (lost datagrams).
+  //! A set still incomplete `wait` after its last frame is processed with what it has (lost datagrams); so is
+  //! a set held that long for its status (lockstep).
   void flush_stale(std::chrono::milliseconds wait) {
-    if (std::chrono::steady_clock::now() - last_frame_wall_ < wait) return;
-    if (auto set = frames_.flush()) process(*set);
+    const auto now = std::chrono::steady_clock::now();
+    if (held_ && now - held_since_ >= wait) process_held();
+    if (now - last_frame_wall_ < wait) return;
+    if (auto set = frames_.flush()) take(std::move(*set));
   }
 
   void publish_status() {
@@ -134,6 +145,46 @@ class Node {
   }
 
  private:
+  // A set to process. Lockstep: the images of instant t leave the simulator before the status of t; a set
+  // waits for the status of its instant and is processed in its handler, with the state every run has then.
+  void take(FrameSet set) {
+    last_set_utime_ = std::max(last_set_utime_, set.utime);
+    if (!participant_.empty() && set.utime > status_utime_) {
+      if (held_) process_held();  // (a newer set before the status of the held one: statuses lost)
+      held_ = std::move(set);
+      held_since_ = std::chrono::steady_clock::now();
+      return;
+    }
+    process(set);
+  }
+
+  // Lockstep with the cameras on a port of their own: their images of instant t and the status of t arrive on
+  // two sockets in either order. When a set is due by this status (the rig's rate and the simulator's
+  // schedule, frame_set_due), handle the camera port until it is in, at most kDueWait of wall time (then what
+  // is there is used, and counted).
+  void wait_for_due_set(std::int64_t previous_utime, std::int64_t utime) {
+    if (!frame_set_due(previous_utime, utime, pipe_.config().frame_rate_hz)) return;
+    const auto until = std::chrono::steady_clock::now() + kDueWait;
+    while (last_set_utime_ <= previous_utime) {
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
+      if (left.count() <= 0) {
+        ++due_sets_missed_;
+        note("lockstep: the frame set due by " + std::to_string(utime) + " us was not complete after " +
+             std::to_string(kDueWait.count()) + " ms (" + std::to_string(due_sets_missed_) + " so far)");
+        if (auto set = frames_.flush()) take(std::move(*set));
+        return;
+      }
+      camera_bus_->handleTimeout(static_cast<int>(left.count()));
+    }
+  }
+
+  void process_held() {
+    FrameSet set = std::move(*held_);
+    held_.reset();
+    process(set);
+  }
+
   void process(const FrameSet& set) {
     std::vector<ExclusionBox> boxes;
     GripperState grip;
@@ -157,7 +208,9 @@ class Node {
   }
 
   lcm::LCM& lcm_;
+  static constexpr std::chrono::milliseconds kDueWait{100};
   lcm::LCM* ack_bus_ = nullptr;
+  lcm::LCM* camera_bus_ = nullptr;
   std::string participant_;
   GripperDriverConfig wsg_;
   Pipeline pipe_;
@@ -169,6 +222,11 @@ class Node {
   double opening_mm_ = 110, force_n_ = 0;
   bool have_arm_ = false, have_wsg_ = false;
   std::int64_t newest_utime_ = 0;
+  std::int64_t status_utime_ = -1;    // the newest IIWA_STATUS's utime
+  std::int64_t last_set_utime_ = -1;  // the newest set's utime, taken or held
+  std::int64_t due_sets_missed_ = 0;  // lockstep: sets waited for in vain
+  std::optional<FrameSet> held_;      // lockstep: a complete set waiting for the status of its instant
+  std::chrono::steady_clock::time_point held_since_;
   std::deque<double> latency_;
   std::chrono::steady_clock::time_point last_frame_wall_;
   std::string last_message_ = "ok";
@@ -202,7 +260,11 @@ int main(int argc, char** argv) {
   app.add_option(
       "--lockstep-participant", participant,
       "answer each IIWA_STATUS with LOCKSTEP_ACK under this name (juggler-sim --participants NAME)");
-  std::string lockstep_url;
+  std::string lockstep_url, camera_url;
+  app.add_option(
+      "--camera-lcm-url", camera_url,
+      "LCM URL of the cameras' images (CAMERA_<name>; default: --lcm-url); udpm gets a 4 MB receive "
+      "buffer");
   app.add_option(
       "--lockstep-lcm-url", lockstep_url,
       "the lab bus for LOCKSTEP_ACK, joined only with --lockstep-participant (default: --lcm-url)");
@@ -252,9 +314,23 @@ int main(int argc, char** argv) {
       return 3;
     }
   }
+  // The cameras' port, when it is not the robot bus: subscribed before the robot bus, so that once perception
+  // answers a status it hears every frame after it.
+  std::unique_ptr<lcm::LCM> camera_bus;
+  if (!camera_url.empty()) {
+    camera_url = juggler::lcm_url::with_receive_buffer(camera_url, 4 << 20);
+    if (camera_url != url) {
+      camera_bus = std::make_unique<lcm::LCM>(camera_url);
+      if (!camera_bus->good()) {
+        spdlog::error("juggler-perception: LCM is not good on the camera port '{}'", camera_url);
+        return 3;
+      }
+    }
+  }
   Node node(lcm, cfg, desc, participant, wsg);
   node.set_ack_bus(ack_bus.get());
-  lcm.subscribe("CAMERA_.*", &Node::on_camera, &node);
+  node.set_camera_bus(camera_bus.get());
+  (camera_bus ? *camera_bus : lcm).subscribe("CAMERA_.*", &Node::on_camera, &node);
   // Malformed robot status is counted and dropped, never decoded into the pipeline (daemon/bus).
   juggler::bus::CheckedSubscriptions subs(lcm);
   subs.add<juggler::iiwa_status_t>(
@@ -270,7 +346,15 @@ int main(int argc, char** argv) {
   const auto period = std::chrono::duration<double>(1.0 / status_hz);
   auto next_status = std::chrono::steady_clock::now();
   while (!g_stop) {
-    lcm.handleTimeout(10);
+    if (camera_bus) {  // both buses: handle whichever has a message, waiting up to 10 ms
+      pollfd fds[2] = {{lcm.getFileno(), POLLIN, 0}, {camera_bus->getFileno(), POLLIN, 0}};
+      if (poll(fds, 2, 10) > 0) {
+        if (fds[1].revents & POLLIN) camera_bus->handle();
+        if (fds[0].revents & POLLIN) lcm.handle();
+      }
+    } else {
+      lcm.handleTimeout(10);
+    }
     node.flush_stale(std::chrono::milliseconds(30));
     const auto now = std::chrono::steady_clock::now();
     if (now >= next_status) {  // status pacing only: no robot decision reads the wall clock

@@ -7,6 +7,9 @@ namespace juggler::perception {
 PerceptionConfig load_perception_config(const ConfigNode& root) {
   PerceptionConfig c;
   c.cameras = load_camera_models(root["cameras"]);
+  c.frame_rate_hz = root["cameras"].get("rate_hz", 0.0);
+  if (!(c.frame_rate_hz >= 0 && c.frame_rate_hz <= 1000))
+    root["cameras"]["rate_hz"].fail("expected 0..1000 Hz");
   // The cameras' depth noise spec (the section the simulator renders with): sigma = coeff * z^2 per pixel.
   if (root["cameras"].has("noise")) {
     const ConfigNode n = root["cameras"]["noise"];

@@ -20,6 +20,7 @@ enum class Segmentation { kLabel, kColor };
 //! Everything perception is configured with (configs/perception.yaml).
 struct PerceptionConfig {
   std::vector<CameraModel> cameras;  //!< from `cameras.list`
+  double frame_rate_hz = 0;          //!< `cameras.rate_hz`: the rig's frame rate (0: not given)
   Segmentation segmentation = Segmentation::kLabel;
   int ball_label = 2;                      //!< label image value of balls (the simulator's kLabelBall)
   HsvThresholds hsv;                       //!< colour segmentation

@@ -22,6 +22,9 @@ namespace juggler::planner {
 
 namespace {
 
+constexpr int64_t kFeedNoticeUs =
+    5000;  // [us] a ball asked for leaves the feeder this long after the request
+
 ControllerReport from_lcm(const controller_status_t& m) {
   ControllerReport r;
   r.active = m.lifecycle == controller_status_t::LIFECYCLE_ACTIVE;
@@ -87,7 +90,9 @@ struct NodeOnBus::Impl {
   void step(const SupervisorInput& in) {
     const auto out = supervisor.step(in);
     for (const auto& f : out.feeds) {
-      auto m = to_lcm(f, ++feed_id, utime);
+      // The feeder is given notice: the time named is ahead of the request, so the request is there before
+      // it (in lockstep the launch then falls on the same instant every run).
+      auto m = to_lcm(f, ++feed_id, utime + kFeedNoticeUs);
       lcm.publish("BALL_FEED_REQUEST", &m);
     }
     for (const auto& p : out.plans) {

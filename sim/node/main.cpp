@@ -28,7 +28,7 @@ std::vector<std::string> split(const std::string& s) {
 
 int main(int argc, char** argv) {
   CLI::App app{"juggler-sim: MuJoCo iiwa + WSG 50 + balls behind an FRI-like LCM interface (docs/sim.md)"};
-  std::string config, robot, profile, gripper, lcm_url, lab_url, participants;
+  std::string config, robot, profile, gripper, lcm_url, lab_url, camera_url, participants;
   bool lockstep = false, realtime = false;
   int64_t seed = -1, period_us = 0;
   int balls = -1;
@@ -53,7 +53,9 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "sim seconds to run (0 = forever)")
       ->check(juggler::cli::non_negative_finite());
   app.add_option("--lcm-url", lcm_url,
-                 "LCM provider URL of the robot bus (the drivers' channels, cameras, ball states)");
+                 "LCM provider URL of the robot bus (the drivers' channels, ball states)");
+  app.add_option("--camera-lcm-url", camera_url,
+                 "LCM provider URL for the cameras' images (CAMERA_<name>; default: the robot bus)");
   app.add_option("--lab-lcm-url", lab_url,
                  "LCM provider URL of the lab bus (SIM_*, BALL_TRUTH, IIWA_FRI_STATE, LOCKSTEP_ACK; default: "
                  "the robot bus)");
@@ -144,9 +146,14 @@ int main(int argc, char** argv) {
     if (feeder) runner.enable_feeder();
     g_runner = &runner;
     std::unique_ptr<juggler::sim::CameraPublisher> cameras;
+    std::unique_ptr<lcm::LCM> camera_bus;  // publish only: the images' own port, when they have one
     if (rig.enabled) {  // CAMERA HOOK: synchronous in lockstep, on a render thread in real time
-      cameras = std::make_unique<juggler::sim::CameraPublisher>(engine.model(), rig, runner.publisher(),
-                                                                !cfg.clock.lockstep);
+      if (!camera_url.empty() && camera_url != cfg.lcm_url) {
+        camera_bus = std::make_unique<lcm::LCM>(camera_url);
+        if (!camera_bus->good()) throw std::runtime_error("LCM is not available at '" + camera_url + "'");
+      }
+      cameras = std::make_unique<juggler::sim::CameraPublisher>(
+          engine.model(), rig, camera_bus ? *camera_bus : runner.publisher(), !cfg.clock.lockstep);
       runner.set_camera_hook([&](int64_t utime) { cameras->step(engine.data(), utime); });
       std::fprintf(stderr, "juggler-sim: %zu cameras at %.0f Hz (%s)\n", rig.cameras.size(), rig.rate_hz,
                    camera_config.c_str());

@@ -30,6 +30,16 @@ TEST(LcmUrl, TheLabBusIsTheNextPortOnTheSameGroupWithTheSameOptions) {
   EXPECT_EQ(lcm_url::lab_beside("udpm://239.255.76.67"), "udpm://239.255.76.67:7668") << "LCM's default port";
   EXPECT_EQ(lcm_url::lab_beside("memq://"), "memq://") << "one bus for both";
   EXPECT_EQ(lcm_url::udpm_port("udpm://239.255.76.67:24000?ttl=0"), 24000);
+  EXPECT_EQ(lcm_url::port_beside("udpm://239.255.76.67:65535", 1), "udpm://239.255.76.67:65535")
+      << "no port 65536";
   EXPECT_EQ(lcm_url::udpm_port("memq://"), -1);
   EXPECT_EQ(lcm_url::udpm_port("udpm://g:x"), -1);
+}
+
+TEST(LcmUrl, TheCameraPortIsTwoUpOnTheSameGroupWithTheSameOptions) {
+  EXPECT_EQ(lcm_url::cameras_beside("udpm://239.255.76.67:24000?ttl=0&recv_buf_size=9"),
+            "udpm://239.255.76.67:24002?ttl=0&recv_buf_size=9");
+  EXPECT_EQ(lcm_url::cameras_beside("udpm://239.255.76.67"), "udpm://239.255.76.67:7669")
+      << "LCM's default port";
+  EXPECT_EQ(lcm_url::cameras_beside("memq://"), "memq://") << "one bus for all";
 }

@@ -25,5 +25,8 @@ if(TARGET juggler-run AND TARGET juggler-sim AND TARGET juggler-controller AND T
              COMMAND test_juggling --gtest_filter=Juggling.PerceptionTwoBallsLockstepTwentyCatchesInARow)
     set_tests_properties(juggling_perception_two_balls PROPERTIES LABELS integration TIMEOUT 400
                          RESOURCE_LOCK juggling_lockstep)
+    # two runs of the same scenario, ground truth and perception: the same messages, byte for byte
+    add_test(NAME juggling_reproducible COMMAND test_juggling --gtest_filter=Juggling.LockstepRunsRepeatMessageForMessage)
+    set_tests_properties(juggling_reproducible PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK juggling_lockstep)
   endif()
 endif()

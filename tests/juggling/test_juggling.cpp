@@ -204,3 +204,60 @@ TEST(Juggling, TorqueOnlyCellCatchesInARowAndTheRobotSideHearsNoLabChannel) {
     }
   }
 }
+
+// Lockstep is reproducible: the same scenario run twice gives the same messages, byte for byte, on every
+// channel a decision rides on (the simulator's statuses and truth, the planner's plans and ball feeds,
+// perception's ball states, the controller's commands). Channels on the wall clock (CONTROLLER_STATUS's
+// timing figures, PLANNER_STATUS, PERCEPTION_STATUS, SIM_STATUS) are left out, and so is a message sent again
+// unchanged. Ground truth with two balls,
+// and perception in the loop (its images on a port of their own: they and the statuses arrive in either
+// order).
+namespace {
+std::map<std::string, std::vector<std::vector<uint8_t>>> decisions(const std::string& out) {
+  std::map<std::string, std::vector<std::vector<uint8_t>>> by_channel;
+  juggler::lcmtypes::LogReader log(out + "/run.lcmlog");
+  while (const auto* e = log.next())
+    for (const char* ch : {"IIWA_STATUS", "IIWA_COMMAND", "SCHUNK_WSG_STATUS", "SCHUNK_WSG_COMMAND", "PLAN",
+                           "BALL_STATE", "BALL_FEED_REQUEST", "BALL_TRUTH", "SIM_EVENT"})
+      if (e->channel == ch) {
+        const auto* d = static_cast<const uint8_t*>(e->data);
+        auto& msgs = by_channel[ch];
+        std::vector<uint8_t> m(d, d + e->datalen);
+        // (while a participant is joining, the simulator sends the first instant's messages again)
+        if (msgs.empty() || msgs.back() != m) msgs.push_back(std::move(m));
+      }
+  return by_channel;
+}
+
+void expect_same_twice(const std::string& scenario, double seconds, const std::vector<const char*>& must) {
+  std::map<std::string, std::vector<std::vector<uint8_t>>> first;
+  for (int k = 0; k < 2; ++k) {
+    int rc = 0;
+    std::string out;
+    const auto j = run_scenario(scenario, seconds, 0, {}, &rc, &out);
+    ASSERT_FALSE(j.is_null()) << "no summary.json; see " << out << ".log";
+    expect_clean_run(j, rc, out);
+    const auto now = decisions(out);
+    for (const char* ch : must) EXPECT_GT(now.count(ch) ? now.at(ch).size() : 0u, 0u) << ch << " in " << out;
+    if (k == 0) {
+      first = now;
+      continue;
+    }
+    for (const auto& [ch, msgs] : first) {
+      const auto& again = now.count(ch) ? now.at(ch) : std::vector<std::vector<uint8_t>>{};
+      EXPECT_EQ(again.size(), msgs.size()) << ch;
+      for (std::size_t i = 0; i < std::min(msgs.size(), again.size()); ++i)
+        if (msgs[i] != again[i]) {
+          ADD_FAILURE() << ch << ": message " << i << " of " << msgs.size() << " differs between the runs";
+          break;
+        }
+    }
+  }
+}
+}  // namespace
+
+TEST(Juggling, LockstepRunsRepeatMessageForMessage) {
+  expect_same_twice("two_balls", 12,
+                    {"IIWA_STATUS", "PLAN", "SCHUNK_WSG_COMMAND", "BALL_STATE", "BALL_TRUTH"});
+  expect_same_twice("perception_one_ball", 7, {"IIWA_STATUS", "PLAN", "BALL_STATE", "BALL_FEED_REQUEST"});
+}

@@ -241,3 +241,33 @@ TEST(FrameSet, CompletesWithAllCamerasAndCarriesOnWhenOneStops) {
   EXPECT_FALSE(a.add(frame(2, 216667)).has_value());
   EXPECT_EQ(a.health()[2].late, late_before + 1);
 }
+
+// The simulator's schedule (sim/cameras/camera_publisher.cpp): after each period a frame goes out when the
+// period's end has reached the next slot round(k * 1e6 / rate). Perception must find a set due at exactly
+// the statuses that follow one, at every FRI period and a few camera rates, and at none without a status
+// before it.
+TEST(FrameSet, ASetIsDueAtExactlyTheStatusesThatFollowOne) {
+  for (const double rate : {60.0, 30.0, 90.0, 25.0})
+    for (const std::int64_t period : {1000, 2000, 5000}) {
+      const double slot_us = 1e6 / rate;
+      std::int64_t next_slot = 0, count = 0;
+      int frames = 0, due = 0;
+      for (std::int64_t t = period; t <= 3000000; t += period) {
+        bool rendered = false;
+        if (t >= next_slot) {
+          while (next_slot <= t) next_slot = std::llround(static_cast<double>(++count) * slot_us);
+          rendered = true;
+          ++frames;
+        }
+        const bool d = frame_set_due(t - period, t, rate);
+        EXPECT_EQ(d, rendered) << rate << " Hz, " << period << " us, status at " << t;
+        due += d;
+      }
+      EXPECT_EQ(due, frames);
+      EXPECT_NEAR(frames, 3 * rate, 1) << rate << " Hz, " << period << " us";
+      EXPECT_FALSE(frame_set_due(-1, period, rate)) << "no status before: nothing known to wait for";
+    }
+  // A lost status in between: the set rendered at it is still due at the next.
+  EXPECT_TRUE(frame_set_due(16000, 18000, 60.0));  // slot 16667, rendered at 17000
+  EXPECT_FALSE(frame_set_due(17000, 18000, 60.0));
+}

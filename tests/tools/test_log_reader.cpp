@@ -144,3 +144,23 @@ TEST(LogReader, TheLabLogBesideARunsLogIsReadWithItInTimeOrder) {
   EXPECT_EQ(count(alone), 20);
   fs::remove(path);
 }
+
+TEST(LogReader, TheCameraLogIsReadWithTheRobotLogEvenWithoutALabLog) {
+  const auto path = temp_log("cameras");
+  const auto cams = camera_log_path(path);
+  EXPECT_EQ(cams.substr(cams.size() - 15), ".cameras.lcmlog");
+  write_log(path, 5);                      // robot bus: 1.000 s ... 1.004 s
+  write_log(cams, 3, 1000250, "CAMERA_");  // the camera port: 1.00025 s, 1.00125 s, 1.00225 s
+  LogReader r(path);
+  EXPECT_FALSE(r.has_lab_log());
+  EXPECT_TRUE(r.has_camera_log());
+  int from_cameras = 0;
+  while (const auto* e = r.next()) {
+    EXPECT_EQ(e->channel.rfind("CAMERA_", 0) == 0, r.bus() == Bus::kCameras) << e->channel;
+    from_cameras += r.bus() == Bus::kCameras;
+  }
+  EXPECT_EQ(from_cameras, 3);
+  EXPECT_EQ(r.events_read(), 8);
+  fs::remove(cams);
+  fs::remove(path);
+}

@@ -31,11 +31,11 @@ std::string private_lcm_url(unsigned salt) {
   const unsigned start = (salt * 2654435761u) % kCount;
   for (int i = 0; i < kCount; ++i) {
     const int port = kFirst + static_cast<int>((start + 7919u * static_cast<unsigned>(i)) % kCount);
-    if (udp_port_free(port) && udp_port_free(port + 1))
-      return lcm_url::on_port(port);  // the lab bus: port + 1
+    if (udp_port_free(port) && udp_port_free(port + 1) && udp_port_free(port + 2))
+      return lcm_url::on_port(port);  // the lab bus: port + 1, the cameras: port + 2
   }
   throw std::runtime_error(
-      "no two free UDP ports side by side in 20000-32000 for a private robot and lab bus");
+      "no three free UDP ports side by side in 20000-32001 for a private robot bus, lab bus and camera port");
 }
 
 std::string choose_lcm_url(const std::string& explicit_url) {
@@ -52,20 +52,41 @@ std::string choose_lcm_url(const std::string& explicit_url) {
   return url;
 }
 
-std::string choose_lab_url(const std::string& explicit_url, const std::string& robot_url) {
+namespace {
+
+// `explicit_url`, else $variable, else `beside`; the variable is set to the choice for the children.
+std::string choose_url(const std::string& explicit_url, const char* variable, const std::string& beside) {
   std::string url = explicit_url;
   if (url.empty()) {
-    const char* env = std::getenv(kLabUrlVariable);
+    const char* env = std::getenv(variable);
     if (env && *env) url = env;
   }
-  if (url.empty()) url = lcm_url::lab_beside(robot_url);
-  setenv(kLabUrlVariable, url.c_str(), 1);
+  if (url.empty()) url = beside;
+  setenv(variable, url.c_str(), 1);
   return url;
 }
 
+std::string from_environment(const char* variable, const std::string& beside) {
+  const char* env = std::getenv(variable);
+  return env && *env ? std::string(env) : beside;
+}
+
+}  // namespace
+
+std::string choose_lab_url(const std::string& explicit_url, const std::string& robot_url) {
+  return choose_url(explicit_url, kLabUrlVariable, lcm_url::lab_beside(robot_url));
+}
+
 std::string lab_url_from_environment(const std::string& robot_url) {
-  const char* env = std::getenv(kLabUrlVariable);
-  return env && *env ? std::string(env) : lcm_url::lab_beside(robot_url);
+  return from_environment(kLabUrlVariable, lcm_url::lab_beside(robot_url));
+}
+
+std::string choose_camera_url(const std::string& explicit_url, const std::string& robot_url) {
+  return choose_url(explicit_url, kCameraUrlVariable, lcm_url::cameras_beside(robot_url));
+}
+
+std::string camera_url_from_environment(const std::string& robot_url) {
+  return from_environment(kCameraUrlVariable, lcm_url::cameras_beside(robot_url));
 }
 
 bool is_lab_channel(const std::string& channel) {

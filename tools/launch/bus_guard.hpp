@@ -11,9 +11,9 @@ namespace juggler::launch {
 //! SO_REUSEADDR fails while any LCM process listens on it).
 bool udp_port_free(int port);
 
-//! `udpm://239.255.76.67:PORT?ttl=0` with PORT and PORT + 1 (the lab bus) free, PORT in [20000, 32000),
-//! chosen from `salt` (the pid, say) and checked with udp_port_free(). Throws std::runtime_error when none of
-//! the range is free.
+//! `udpm://239.255.76.67:PORT?ttl=0` with PORT, PORT + 1 (the lab bus) and PORT + 2 (the cameras) free, PORT
+//! in [20000, 32000), chosen from `salt` (the pid, say) and checked with udp_port_free(). Throws
+//! std::runtime_error when none of the range is free.
 std::string private_lcm_url(unsigned salt);
 
 //! The URL a run or launch uses: `explicit_url` when given, else $LCM_DEFAULT_URL when set, else a private
@@ -29,6 +29,16 @@ constexpr const char* kLabUrlVariable = "JUGGLER_LAB_LCM_URL";
 std::string choose_lab_url(const std::string& explicit_url, const std::string& robot_url);
 //! $JUGGLER_LAB_LCM_URL when set, else the port beside `robot_url`.
 std::string lab_url_from_environment(const std::string& robot_url);
+
+//! The environment variable that hands the camera port's URL down.
+constexpr const char* kCameraUrlVariable = "JUGGLER_CAMERA_LCM_URL";
+
+//! The robot bus's camera port of a run or launch (docs/tools.md "Two buses"): `explicit_url` when given,
+//! else $JUGGLER_CAMERA_LCM_URL when set, else two ports above `robot_url` (lcm_url::cameras_beside). Sets
+//! the variable to it.
+std::string choose_camera_url(const std::string& explicit_url, const std::string& robot_url);
+//! $JUGGLER_CAMERA_LCM_URL when set, else two ports above `robot_url`.
+std::string camera_url_from_environment(const std::string& robot_url);
 
 //! The channels that exist only because the world is simulated (SIM_STATUS, SIM_EVENT, SIM_CONTROL,
 //! BALL_TRUTH, IIWA_FRI_STATE, LOCKSTEP_ACK): they ride on the lab bus, never the robot bus. The lab's

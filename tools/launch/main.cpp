@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Start the simulator, controller, planner and perception of a scenario as supervised processes.\n"
       "Output lines are prefixed with the process name; Ctrl-C stops them all."};
-  std::string scenario, lcm_url, lab_url;
+  std::string scenario, lcm_url, lab_url, camera_url;
   double max_wall_s = 0;
   bool dry_run = false;
   app.add_option("scenario", scenario, "scenario name (configs/scenarios/NAME.yaml) or path")->required();
@@ -24,10 +24,14 @@ int main(int argc, char** argv) {
                  "LCM URL of the robot bus (default: $LCM_DEFAULT_URL, else a private port of its own)");
   app.add_option("--lab-lcm-url", lab_url,
                  "LCM URL of the lab bus (default: $JUGGLER_LAB_LCM_URL, else the robot bus's port + 1)");
+  app.add_option(
+      "--camera-lcm-url", camera_url,
+      "LCM URL of the cameras' images (default: $JUGGLER_CAMERA_LCM_URL, else the robot bus's port + 2)");
   CLI11_PARSE(app, argc, argv);
   try {
     lcm_url = juggler::launch::choose_lcm_url(lcm_url);
     lab_url = juggler::launch::choose_lab_url(lab_url, lcm_url);
+    camera_url = juggler::launch::choose_camera_url(camera_url, lcm_url);
     auto s = juggler::launch::load_scenario(scenario);
     if (dry_run) {
       for (const auto& p : s.processes) {
@@ -39,8 +43,9 @@ int main(int argc, char** argv) {
     }
     juggler::launch::require_quiet_bus(lcm_url);
     if (lab_url != lcm_url) juggler::launch::require_quiet_bus(lab_url);
-    std::printf("launch: robot bus %s (tools/juggler spy --lcm-url '%s'), lab bus %s\n", lcm_url.c_str(),
-                lcm_url.c_str(), lab_url.c_str());
+    if (camera_url != lcm_url && camera_url != lab_url) juggler::launch::require_quiet_bus(camera_url);
+    std::printf("launch: robot bus %s (tools/juggler spy --lcm-url '%s'), lab bus %s, cameras %s\n",
+                lcm_url.c_str(), lcm_url.c_str(), lab_url.c_str(), camera_url.c_str());
     std::fflush(stdout);
     const juggler::launch::FaultClock clock(s.lcm_url, !s.faults.empty());
     juggler::launch::Supervisor sup(s.processes, s.faults, juggler::launch::self_dir(),

@@ -168,6 +168,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
   s.file = scenario_file(name_or_path);
   s.lcm_url = default_lcm_url();
   s.lab_url = lab_url_from_environment(s.lcm_url);
+  s.camera_url = camera_url_from_environment(s.lcm_url);
   ConfigNode root(load_with_includes(s.file, 0), s.file, "");
   root.check_keys({"name",      "description", "robot",       "profile", "mode",          "ball_source",
                    "balls",     "height_m",    "duration_s",  "seed",    "noise",         "processes",
@@ -261,6 +262,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& out_d
         {"${config_dir}", config_dir()},
         {"${lcm_url}", s.lcm_url},
         {"${lab_url}", s.lab_url},
+        {"${camera_url}", s.camera_url},
         {"${bin_dir}", self_dir()},
         {"${driver}", s.cell == "sim" ? "ideal" : "drake_iiwa_driver"},
         {"${app}", s.cell == "sim" ? "torque_only" : s.cell},

@@ -34,6 +34,7 @@ struct Scenario {
   std::vector<FaultSpec> faults;     //!< in the order of the scenario's `faults:` list
   std::string lcm_url;               //!< ${lcm_url}: $LCM_DEFAULT_URL, else LCM's default group
   std::string lab_url;               //!< ${lab_url}: $JUGGLER_LAB_LCM_URL, else the port beside lcm_url
+  std::string camera_url;            //!< ${camera_url}: $JUGGLER_CAMERA_LCM_URL, else two ports above lcm_url
   double memory_max_growth_mb = -1;  //!< memory.max_growth_mb: RSS growth allowed after warm-up (< 0: none)
   double memory_warmup_s = 30;       //!< memory.warmup_s: [s] wall time before the growth baseline
   int max_drops = -1;                //!< ok needs at most this many drops (< 0: any), e.g. 0 for the soak
@@ -43,10 +44,10 @@ struct Scenario {
 //! Loads a scenario; `include: other.yaml` merges a base file (the scenario's keys win).
 //! Process arguments may use ${robot} ${profile} ${gripper} ${ball_radius_m} ${contact} ${mode} ${balls}
 //! ${height_m} ${duration_s} ${seed}
-//! ${ball_source} ${noise} ${out} ${config_dir} ${lcm_url} ${lab_url} ${driver} ${app} ${controller_config}.
-//! Faults (docs/tools.md "Faults"): kill, restart (signals on a wall or simulated-time schedule), malformed
-//! (a deferred juggler-inject process), release_perturbed / packet_drops (juggler-sim arguments), ball_noise
-//! (the depth noise scale, perception in the loop). Throws ConfigError naming the key.
+//! ${ball_source} ${noise} ${out} ${config_dir} ${lcm_url} ${lab_url} ${camera_url} ${driver} ${app}
+//! ${controller_config}. Faults (docs/tools.md "Faults"): kill, restart (signals on a wall or simulated-time
+//! schedule), malformed (a deferred juggler-inject process), release_perturbed / packet_drops (juggler-sim
+//! arguments), ball_noise (the depth noise scale, perception in the loop). Throws ConfigError naming the key.
 Scenario load_scenario(const std::string& path, const std::string& out_dir = "");
 
 //! $LCM_DEFAULT_URL when set, else LCM's default udpm group.

@@ -115,19 +115,33 @@ std::string LogFileReader::damage_description() const {
   return out;
 }
 
-std::string lab_log_path(const std::string& robot_log) {
+namespace {
+
+// "<stem>.<what>.lcmlog" for "<stem>.lcmlog", else "<path>.<what>"
+std::string beside_log(const std::string& robot_log, const std::string& what) {
   const std::string ext = ".lcmlog";
   if (robot_log.size() > ext.size() && robot_log.compare(robot_log.size() - ext.size(), ext.size(), ext) == 0)
-    return robot_log.substr(0, robot_log.size() - ext.size()) + ".lab" + ext;
-  return robot_log + ".lab";
+    return robot_log.substr(0, robot_log.size() - ext.size()) + "." + what + ext;
+  return robot_log + "." + what;
 }
+
+}  // namespace
+
+std::string lab_log_path(const std::string& robot_log) { return beside_log(robot_log, "lab"); }
+
+std::string camera_log_path(const std::string& robot_log) { return beside_log(robot_log, "cameras"); }
 
 LogReader::LogReader(const std::string& path) {
   files_.emplace_back(path);
-  struct stat st {};
-  const std::string lab = lab_log_path(path);
-  if (stat(lab.c_str(), &st) == 0 && st.st_size > 0)
-    files_.emplace_back(lab);  // a quiet lab bus logs nothing
+  buses_.push_back(Bus::kRobot);
+  for (const auto& [beside, bus] :
+       {std::pair{lab_log_path(path), Bus::kLab}, std::pair{camera_log_path(path), Bus::kCameras}}) {
+    struct stat st {};
+    if (stat(beside.c_str(), &st) == 0 && st.st_size > 0) {  // a quiet bus logs nothing
+      files_.emplace_back(beside);
+      buses_.push_back(bus);
+    }
+  }
 }
 
 void LogReader::rewind() {

@@ -2,6 +2,7 @@
 // keeps track of where a damaged log breaks. liblcm's own reader trusts the length fields; this one does not.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <lcm/lcm-cpp.hpp>
@@ -77,11 +78,15 @@ class LogFileReader {
 //! The lab bus's log of a run, recorded beside the robot bus's: "<stem>.lab.lcmlog" for "<stem>.lcmlog".
 std::string lab_log_path(const std::string& robot_log);
 
-//! Which bus an event was recorded on.
-enum class Bus { kRobot, kLab };
+//! The camera port's log of a run, recorded beside the robot bus's: "<stem>.cameras.lcmlog".
+std::string camera_log_path(const std::string& robot_log);
 
-//! A run's log: the robot bus's log and, when it exists beside it (lab_log_path), the lab bus's, read as one
-//! stream in receive-time order. Everything a LogFileReader reports is summed over both.
+//! Which bus an event was recorded on.
+enum class Bus { kRobot, kLab, kCameras };
+
+//! A run's log: the robot bus's log and, when they exist beside it (lab_log_path, camera_log_path), the lab
+//! bus's and the camera port's, read as one stream in receive-time order. Everything a LogFileReader reports
+//! is summed over them.
 class LogReader {
  public:
   //! Opens the log (and its lab log if present); throws LogError as LogFileReader does.
@@ -91,11 +96,15 @@ class LogReader {
   //! call.
   const lcm::LogEvent* next();
   //! The bus of the event next() returned last.
-  Bus bus() const { return last_ == 1 ? Bus::kLab : Bus::kRobot; }
+  Bus bus() const { return last_ < 0 ? Bus::kRobot : buses_[static_cast<std::size_t>(last_)]; }
   //! Starts again from the first event (for --loop).
   void rewind();
   //! Whether a lab log was found beside the robot log.
-  bool has_lab_log() const { return files_.size() > 1; }
+  bool has_lab_log() const { return std::find(buses_.begin(), buses_.end(), Bus::kLab) != buses_.end(); }
+  //! Whether a camera log was found beside the robot log.
+  bool has_camera_log() const {
+    return std::find(buses_.begin(), buses_.end(), Bus::kCameras) != buses_.end();
+  }
 
   const std::string& path() const { return files_.front().path(); }
   int64_t file_size() const;    //!< [bytes] both logs
@@ -108,6 +117,7 @@ class LogReader {
 
  private:
   std::vector<LogFileReader> files_;
+  std::vector<Bus> buses_;                   //!< the bus of each of files_
   std::vector<const lcm::LogEvent*> heads_;  //!< each log's next event, nullptr at its end
   int last_ = -1;  //!< the log whose head was returned last (advanced on the next call)
   bool started_ = false;

@@ -366,7 +366,9 @@ DumpCounts dump_log(const std::string& path, const lcmtypes::TypeRegistry& reg, 
       continue;
     Json line;
     line["t_s"] = t_s;
-    line["bus"] = reader.bus() == lcmtypes::Bus::kLab ? "lab" : "robot";
+    line["bus"] = reader.bus() == lcmtypes::Bus::kLab       ? "lab"
+                  : reader.bus() == lcmtypes::Bus::kCameras ? "cameras"
+                                                            : "robot";
     line["channel"] = ev->channel;
     try {
       const auto m = lcmtypes::decode_message(reg, ev->data, static_cast<size_t>(ev->datalen), opt);

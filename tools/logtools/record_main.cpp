@@ -1,6 +1,7 @@
 // juggler-record: records the bus with juggler-logger and writes LOG.json beside the log (scenario,
 // configs, git revision, start/end time, what was recorded). The log is a plain lcm-logger file; a lab
-// bus, when given, goes into a second one beside it (LOG.lab.lcmlog), which every log tool reads with it.
+// bus and a camera port, when given, go into logs beside it (LOG.lab.lcmlog, LOG.cameras.lcmlog), which
+// every log tool reads with it.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -57,7 +58,7 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 
 int main(int argc, char** argv) {
   CLI::App app{"juggler-record: record the LCM bus with juggler-logger; writes LOG and LOG.json (metadata)"};
-  std::string out = default_log_name(), url, lab_url, scenario, channels = ".*";
+  std::string out = default_log_name(), url, lab_url, camera_url, scenario, channels = ".*";
   std::vector<std::string> configs;
   double seconds = 0;
   bool quiet = false;
@@ -72,14 +73,19 @@ int main(int argc, char** argv) {
   app.add_option("--lab-lcm-url", lab_url,
                  "also record this lab bus, into LOG's lab log (LOG.lab.lcmlog for LOG.lcmlog; default: "
                  "$JUGGLER_LAB_LCM_URL, else none)");
+  app.add_option("--camera-lcm-url", camera_url,
+                 "also record the cameras' port, into LOG's camera log (LOG.cameras.lcmlog; default: "
+                 "$JUGGLER_CAMERA_LCM_URL, else none)");
   app.add_flag("--quiet,-q", quiet, "no progress line");
   CLI11_PARSE(app, argc, argv);
 
   if (configs.empty()) configs = source_configs();
-  if (lab_url.empty()) {
-    const char* env = std::getenv("JUGGLER_LAB_LCM_URL");
-    if (env && *env) lab_url = env;
-  }
+  for (auto [u, var] :
+       {std::pair{&lab_url, "JUGGLER_LAB_LCM_URL"}, std::pair{&camera_url, "JUGGLER_CAMERA_LCM_URL"}})
+    if (u->empty()) {
+      const char* env = std::getenv(var);
+      if (env && *env) *u = env;
+    }
   const fs::path out_path(out);
   if (out_path.has_parent_path() && !fs::is_directory(out_path.parent_path())) {
     std::cerr << "juggler-record: directory " << out_path.parent_path() << " does not exist\n";
@@ -92,7 +98,8 @@ int main(int argc, char** argv) {
     std::cerr << "juggler-record: " << e.what() << "\n";
     return 1;
   }
-  // One juggler-logger a bus: the robot bus into LOG, the lab bus (when it has a URL of its own) beside it.
+  // One juggler-logger a bus: the robot bus into LOG, the lab bus and the cameras (each when it has a URL of
+  // its own) beside it.
   const std::string logger = juggler::proc::self_dir() + "/juggler-logger";
   std::vector<std::vector<std::string>> loggers;
   loggers.push_back({logger, "-q", "-c", channels});
@@ -103,13 +110,18 @@ int main(int argc, char** argv) {
   if (!lab_url.empty() && lab_url != robot_url)
     loggers.push_back(
         {logger, "-q", "-c", channels, "--lcm-url=" + lab_url, juggler::lcmtypes::lab_log_path(out)});
+  const bool own_cameras = !camera_url.empty() && camera_url != robot_url && camera_url != lab_url;
+  if (own_cameras)
+    loggers.push_back(
+        {logger, "-q", "-c", channels, "--lcm-url=" + camera_url, juggler::lcmtypes::camera_log_path(out)});
   std::string cmdline;
   for (const auto& args : loggers) {
     if (!cmdline.empty()) cmdline += " & ";
     for (std::size_t i = 0; i < args.size(); ++i) cmdline += (i ? " " : "") + args[i];
   }
   meta["command"] = cmdline;
-  if (loggers.size() > 1) meta["lab_lcm_url"] = lab_url;
+  if (!lab_url.empty() && lab_url != robot_url) meta["lab_lcm_url"] = lab_url;
+  if (own_cameras) meta["camera_lcm_url"] = camera_url;
   write_json(juggler::tools::metadata_path(out), meta);
 
   std::signal(SIGINT, on_signal);

@@ -1,6 +1,6 @@
-// juggler-replay: republishes an LCM log (read with LogReader, with its lab log if there is one: its events
-// go to --lab-lcm-url) at a speed factor, with a channel filter and looping. A damaged log is replayed up to
-// where it breaks, and the break is reported.
+// juggler-replay: republishes an LCM log (read with LogReader, with its lab and camera logs if there are any:
+// their events go to --lab-lcm-url and --camera-lcm-url) at a speed factor, with a channel filter and
+// looping. A damaged log is replayed up to where it breaks, and the break is reported.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "juggler-replay: republish an LCM log at a speed factor.\n"
       "Exit status: 0 complete, 3 the log is damaged (replayed up to the break), 1 error."};
-  std::string log_path, url, lab_url, channels = ".*";
+  std::string log_path, url, lab_url, camera_url, channels = ".*";
   double speed = 1.0;
   bool loop = false, quiet = false;
   app.add_option("LOG", log_path, "lcm-logger file")->required();
@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
   app.add_option("--lcm-url", url, "LCM URL of the robot bus (default: $LCM_DEFAULT_URL or LCM's default)");
   app.add_option("--lab-lcm-url", lab_url,
                  "LCM URL for what was recorded on the lab bus (LOG's lab log; default: the robot bus)");
+  app.add_option(
+      "--camera-lcm-url", camera_url,
+      "LCM URL for what was recorded on the camera port (LOG's camera log; default: the robot bus)");
   app.add_flag("--quiet,-q", quiet, "no progress line");
   CLI11_PARSE(app, argc, argv);
 
@@ -45,7 +48,8 @@ int main(int argc, char** argv) {
   }
   lcm::LCM lcm(url);
   lcm::LCM lab(lab_url.empty() ? url : lab_url);
-  if (!lcm.good() || !lab.good()) {
+  lcm::LCM cameras(camera_url.empty() ? url : camera_url);
+  if (!lcm.good() || !lab.good() || !cameras.good()) {
     std::cerr << "juggler-replay: cannot open LCM (no multicast route? ip route add 224.0.0.0/4 dev lo)\n";
     return 1;
   }
@@ -70,7 +74,9 @@ int main(int argc, char** argv) {
                                             static_cast<double>(ev->timestamp - first_ts) / speed));
           std::this_thread::sleep_until(due);
         }
-        (reader.bus() == juggler::lcmtypes::Bus::kLab ? lab : lcm)
+        (reader.bus() == juggler::lcmtypes::Bus::kLab       ? lab
+         : reader.bus() == juggler::lcmtypes::Bus::kCameras ? cameras
+                                                            : lcm)
             .publish(ev->channel, ev->data, static_cast<unsigned>(ev->datalen));
         ++published;
         const auto now = std::chrono::steady_clock::now();

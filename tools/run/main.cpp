@@ -26,6 +26,10 @@
 namespace {
 
 constexpr double kMemoryPeriodS = 1.0;  // [s] wall time between RSS samples of the children
+// The recorders' SCHED_FIFO priority when permitted: below the controller's threads (80, 79, its plan intake
+// 60), above the ordinary work they would otherwise wait behind on 2 cores (then LCM's queue overflows and a
+// log misses messages: 5 BALL_TRUTH in a row in one of two 12 s runs of two_balls).
+constexpr const char* kRecorderPriority = "50";
 
 std::string timestamp() {
   char buf[32];
@@ -87,7 +91,7 @@ int score_recorded_run(const std::string& dir) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Run a juggling scenario: launch the processes, record the bus, print and write a summary."};
-  std::string scenario_name, out_dir, lcm_url, lab_url;
+  std::string scenario_name, out_dir, lcm_url, lab_url, camera_url;
   bool lockstep = false, realtime = false, plot = true;
   double seconds = 0, max_wall_s = 0;
   int min_catches = -1;
@@ -116,6 +120,9 @@ int main(int argc, char** argv) {
       "--lab-lcm-url", lab_url,
       "LCM URL of the lab bus, the simulation's own channels (default: $JUGGLER_LAB_LCM_URL, else the "
       "robot bus's port + 1)");
+  app.add_option(
+      "--camera-lcm-url", camera_url,
+      "LCM URL of the cameras' images (default: $JUGGLER_CAMERA_LCM_URL, else the robot bus's port + 2)");
   CLI11_PARSE(app, argc, argv);
   if (!score_dir.empty()) return score_recorded_run(score_dir);
   if (scenario_name.empty()) {
@@ -130,6 +137,7 @@ int main(int argc, char** argv) {
     // ${lcm_url}, and what the children inherit
     lcm_url = juggler::launch::choose_lcm_url(lcm_url);
     lab_url = juggler::launch::choose_lab_url(lab_url, lcm_url);
+    camera_url = juggler::launch::choose_camera_url(camera_url, lcm_url);
     auto scen0 = juggler::launch::load_scenario(scenario_name);
     if (out_dir.empty()) out_dir = "runs/" + scen0.name + "-" + timestamp();
     std::error_code ec;
@@ -139,9 +147,11 @@ int main(int argc, char** argv) {
                                (ec ? ": " + ec.message() : ""));
     juggler::launch::require_quiet_bus(lcm_url);
     if (lab_url != lcm_url) juggler::launch::require_quiet_bus(lab_url);
+    if (camera_url != lcm_url && camera_url != lab_url) juggler::launch::require_quiet_bus(camera_url);
     write_atomically(out_dir + "/lcm_url",
                      lcm_url + "\n");  // what spy, lcm-spy and record read from the folder
     write_atomically(out_dir + "/lab_lcm_url", lab_url + "\n");
+    write_atomically(out_dir + "/camera_lcm_url", camera_url + "\n");
     auto scen = juggler::launch::load_scenario(scenario_name, out_dir);
     // Overrides: rebuild the scenario's variables through a small override file.
     if (lockstep || realtime || seconds > 0) {
@@ -161,16 +171,29 @@ int main(int argc, char** argv) {
     std::ofstream(out_dir + "/scenario_merged.yaml") << scen.text;
     const std::string log = out_dir + "/run.lcmlog";
     auto procs = scen.processes;
-    juggler::launch::ProcessSpec rec;
-    rec.name = "record";
-    rec.argv = {juggler::launch::self_dir() + "/juggler-logger", "-q", "--lcm-url", scen.lcm_url, log};
-    procs.insert(procs.begin(), rec);
-    if (scen.lab_url != scen.lcm_url) {  // the lab bus in a log of its own beside it; the log tools read both
-      rec.name = "record-lab";
-      rec.argv = {juggler::launch::self_dir() + "/juggler-logger", "-q", "--lcm-url", scen.lab_url,
-                  juggler::lcmtypes::lab_log_path(log)};
-      procs.insert(procs.begin() + 1, rec);
-    }
+    // One recorder a bus, first in the list: the robot bus into the log, the lab bus and (perception in the
+    // loop) the camera port each into a log beside it, when they have URLs of their own; the log tools read
+    // them together.
+    auto recorder = [](const char* name, const std::string& url, const std::string& path) {
+      juggler::launch::ProcessSpec rec;
+      rec.name = name;
+      rec.argv = {juggler::launch::self_dir() + "/juggler-logger",
+                  "-q",
+                  "--rt-priority",
+                  kRecorderPriority,
+                  "--lcm-url",
+                  url,
+                  path};
+      return rec;
+    };
+    std::vector<juggler::launch::ProcessSpec> recorders = {recorder("record", scen.lcm_url, log)};
+    if (scen.lab_url != scen.lcm_url)
+      recorders.push_back(recorder("record-lab", scen.lab_url, juggler::lcmtypes::lab_log_path(log)));
+    if (scen.ball_source == "perception" && scen.camera_url != scen.lcm_url &&
+        scen.camera_url != scen.lab_url)
+      recorders.push_back(
+          recorder("record-cameras", scen.camera_url, juggler::lcmtypes::camera_log_path(log)));
+    procs.insert(procs.begin(), recorders.begin(), recorders.end());
     {  // each process's command line as run: what a replay of one process reads (juggler-replay-planner
        // --run)
       nlohmann::json cmds = nlohmann::json::object();
@@ -181,7 +204,8 @@ int main(int argc, char** argv) {
     std::printf("run: %s (%s, %s profile, %d ball%s, %s, %.1f s simulated) -> %s\n", scen.name.c_str(),
                 scen.robot.c_str(), scen.profile.c_str(), scen.balls, scen.balls > 1 ? "s" : "",
                 scen.mode.c_str(), scen.duration_s, out_dir.c_str());
-    std::printf("run: LCM robot bus %s, lab bus %s\n", scen.lcm_url.c_str(), scen.lab_url.c_str());
+    std::printf("run: LCM robot bus %s, lab bus %s, cameras %s\n", scen.lcm_url.c_str(), scen.lab_url.c_str(),
+                scen.camera_url.c_str());
     const auto t0 = std::chrono::steady_clock::now();
     juggler::launch::Outcome outcome;
     {
@@ -223,6 +247,7 @@ int main(int argc, char** argv) {
     j["wall_s"] = wall_s;
     j["lcm_url"] = scen.lcm_url;
     j["lab_lcm_url"] = scen.lab_url;
+    j["camera_lcm_url"] = scen.camera_url;
     j["min_catches"] = min_catches;
     j["max_drops"] = scen.max_drops >= 0 ? nlohmann::json(scen.max_drops) : nlohmann::json(nullptr);
     j["ok"] = ok;
