@@ -4,7 +4,7 @@ target_compile_options(juggler_logtools PRIVATE -Wno-maybe-uninitialized)  # lcm
 target_link_libraries(juggler_logtools PUBLIC juggler_lcmtypes juggler_msgs juggler_subprocess juggler_common)
 
 add_executable(juggler-logger logger_main.cpp)
-target_link_libraries(juggler-logger PRIVATE juggler_logtools juggler_realtime)
+target_link_libraries(juggler-logger PRIVATE juggler_logtools)
 add_executable(juggler-record record_main.cpp)
 target_link_libraries(juggler-record PRIVATE juggler_logtools)
 add_executable(juggler-replay replay_main.cpp)

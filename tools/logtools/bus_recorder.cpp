@@ -11,7 +11,10 @@ BusRecorder::BusRecorder(const std::string& url, const std::string& channels, co
     : lcm_(url), log_(path, "w") {
   if (!lcm_.good()) throw std::runtime_error("LCM is not available at '" + url + "' (multicast route?)");
   if (!log_.good()) throw std::runtime_error("cannot write " + path);
-  lcm_.subscribe(channels, &BusRecorder::on_message, this);
+  // LCM queues 30 messages a subscription by default and drops the rest: a recorder descheduled for 6 ms on a
+  // lockstep lab bus (5000 messages a second) lost 5 BALL_TRUTH in a row. The queue is then bounded by LCM's
+  // own receive buffers and the socket's.
+  lcm_.subscribe(channels, &BusRecorder::on_message, this)->setQueueCapacity(kQueueCapacity);
 }
 
 int BusRecorder::handle(int timeout_ms) {

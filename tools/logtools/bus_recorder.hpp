@@ -30,6 +30,7 @@ class BusRecorder {
   const std::map<std::string, int64_t>& counts() const { return counts_; }
 
  private:
+  static constexpr int kQueueCapacity = 100000;  //!< messages LCM may queue for the recorder
   void on_message(const lcm::ReceiveBuffer* rb, const std::string& channel);
 
   lcm::LCM lcm_;

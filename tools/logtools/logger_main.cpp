@@ -7,7 +7,6 @@
 #include <cstdio>
 
 #include "daemon/common/lcm_url.hpp"
-#include "daemon/common/realtime.hpp"
 #include "tools/logtools/bus_recorder.hpp"
 
 namespace {
@@ -20,28 +19,15 @@ int main(int argc, char** argv) {
   std::string url, channels = ".*", path;
   int flush_ms = 100;
   bool quiet = false;
-  int rt_priority = 0;
   app.add_option("LOG", path, "log file to write (replaced)")->required();
   app.add_option("--lcm-url,-l", url, "LCM URL (default: $LCM_DEFAULT_URL or LCM's default)");
   app.add_option("--channel,-c", channels, "channels to record (an LCM regex)");
   app.add_option("--flush-interval", flush_ms, "[ms] write the buffered events to the file this often")
       ->check(CLI::Range(1, 60000));
   app.add_flag("--quiet,-q", quiet, "no closing line");
-  app.add_option("--rt-priority", rt_priority,
-                 "SCHED_FIFO at this priority when permitted (0: the default policy): a recorder that falls "
-                 "behind loses what overflows LCM's queue")
-      ->check(CLI::Range(0, 99));
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  if (rt_priority > 0) {
-    // before LCM starts its receive thread (at the first subscription), which inherits the policy
-    juggler::RealtimeRequest r;
-    r.priority = rt_priority;
-    r.lock_memory = false;
-    const auto got = juggler::apply_realtime(r);
-    if (!quiet || !got.fifo) std::fprintf(stderr, "juggler-logger: %s\n", got.line.c_str());
-  }
   try {
     // A big kernel receive buffer (udpm), as perception's: a burst of images must not overflow it.
     juggler::tools::BusRecorder rec(juggler::lcm_url::with_receive_buffer(url, 4 << 20), channels, path);

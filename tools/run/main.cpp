@@ -26,10 +26,6 @@
 namespace {
 
 constexpr double kMemoryPeriodS = 1.0;  // [s] wall time between RSS samples of the children
-// The recorders' SCHED_FIFO priority when permitted: below the controller's threads (80, 79, its plan intake
-// 60), above the ordinary work they would otherwise wait behind on 2 cores (then LCM's queue overflows and a
-// log misses messages: 5 BALL_TRUTH in a row in one of two 12 s runs of two_balls).
-constexpr const char* kRecorderPriority = "50";
 
 std::string timestamp() {
   char buf[32];
@@ -177,13 +173,7 @@ int main(int argc, char** argv) {
     auto recorder = [](const char* name, const std::string& url, const std::string& path) {
       juggler::launch::ProcessSpec rec;
       rec.name = name;
-      rec.argv = {juggler::launch::self_dir() + "/juggler-logger",
-                  "-q",
-                  "--rt-priority",
-                  kRecorderPriority,
-                  "--lcm-url",
-                  url,
-                  path};
+      rec.argv = {juggler::launch::self_dir() + "/juggler-logger", "-q", "--lcm-url", url, path};
       return rec;
     };
     std::vector<juggler::launch::ProcessSpec> recorders = {recorder("record", scen.lcm_url, log)};

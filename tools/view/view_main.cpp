@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
       "Keys: space pause, right arrow step, up/down speed, backspace start over (a log), C cameras, P F M E "
       "L "
       "H overlays, Q quit. Mouse: left orbit, right pan, middle or wheel zoom (shift: horizontal)."};
-  std::string source, url, lab_url, robot = "iiwa7", cell_config, screenshot, perception_config;
+  std::string source, url, lab_url, camera_url, robot = "iiwa7", cell_config, screenshot, perception_config;
   int max_balls = 6, width = 1280, height = 800;
   double at_s = 0, speed = 1;
   bool cameras = false;
@@ -141,6 +141,9 @@ int main(int argc, char** argv) {
   app.add_option(
       "--lab-lcm-url", lab_url,
       "lab bus, for BALL_TRUTH and SIM_EVENT (default: $JUGGLER_LAB_LCM_URL; none: the robot bus)");
+  app.add_option(
+      "--camera-lcm-url", camera_url,
+      "the cameras' port, for --cameras live (default: $JUGGLER_CAMERA_LCM_URL; none: the robot bus)");
   app.add_option("--robot", robot, "robot description (iiwa7, iiwa14 or a YAML path)");
   app.add_option(
       "--cell-config", cell_config,
@@ -170,6 +173,7 @@ int main(int argc, char** argv) {
       run_dir = source;
       if (url.empty()) url = url_in(run_dir, "lcm_url");
       if (lab_url.empty()) lab_url = url_in(run_dir, "lab_lcm_url");
+      if (camera_url.empty()) camera_url = url_in(run_dir, "camera_lcm_url");
       if (url.empty())
         throw std::runtime_error(source + " is a folder but holds no lcm_url (not a run folder?)");
     } else if (!source.empty()) {
@@ -178,6 +182,8 @@ int main(int argc, char** argv) {
     }
     if (lab_url.empty())
       if (const char* e = std::getenv("JUGGLER_LAB_LCM_URL")) lab_url = e;
+    if (camera_url.empty())
+      if (const char* e = std::getenv("JUGGLER_CAMERA_LCM_URL")) camera_url = e;
     GripperDriverConfig wsg;
     if (!cell_config.empty())
       wsg = load_gripper_driver_config(ConfigNode::load_file(cell_config)["gripper"]);
@@ -196,7 +202,7 @@ int main(int argc, char** argv) {
     StateFeed feed(wsg, cams);
 
     std::unique_ptr<LogPlayer> player;
-    std::unique_ptr<lcm::LCM> bus, lab;
+    std::unique_ptr<lcm::LCM> bus, lab, cams_bus;
     BusListener listener{&feed};
     if (!log_path.empty()) {
       player = std::make_unique<LogPlayer>(log_path, feed);
@@ -213,8 +219,14 @@ int main(int argc, char** argv) {
         if (!lab->good()) throw std::runtime_error("LCM is not good on the lab bus '" + lab_url + "'");
         lab->subscribe(".*", &BusListener::on_message, &listener);
       }
+      if (cameras && !camera_url.empty() && camera_url != url && camera_url != lab_url) {
+        const std::string u = lcm_url::with_receive_buffer(camera_url, 8 << 20);
+        cams_bus = std::make_unique<lcm::LCM>(u);
+        if (!cams_bus->good()) throw std::runtime_error("LCM is not good on the camera port '" + u + "'");
+        cams_bus->subscribe("CAMERA_.*", &BusListener::on_message, &listener);
+      }
       std::cerr << "juggler-view: listening on " << robot_url << (lab ? " and " + lab_url : std::string())
-                << "\n";
+                << (cams_bus ? " and " + camera_url : std::string()) << "\n";
     }
 
     if (!glfwInit()) throw std::runtime_error("GLFW: cannot initialise (no display? try xvfb-run -a)");
@@ -266,6 +278,9 @@ int main(int argc, char** argv) {
         }
         if (lab)
           while (lab->handleTimeout(0) > 0) {
+          }
+        if (cams_bus)
+          while (cams_bus->handleTimeout(0) > 0) {
           }
       }
       const ViewState& s = feed.state();
