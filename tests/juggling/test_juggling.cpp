@@ -110,8 +110,26 @@ void expect_perception_run(const std::string& scenario, double seconds, int targ
   EXPECT_GE(p.at("ball_states_per_s").get<double>(), 55.0) << p.dump(2);
   EXPECT_GT(p.at("flight").at("matched").get<int>(), 0) << p.dump(2);
   expect_clean_run(j, rc, out);
-  // the recorded bus is 2 GB (camera frames): kept only when the test fails
-  if (!::testing::Test::HasFailure()) std::remove((out + "/run.lcmlog").c_str());
+  // The images rode the robot bus's camera port, and nothing else did: its log holds CAMERA_* alone (all
+  // three cameras, 60 frames a simulated second), the robot bus's log none.
+  std::map<std::string, long> robot_bus, camera_port;
+  for (auto [path, seen] :
+       {std::pair{out + "/run.lcmlog", &robot_bus},
+        std::pair{juggler::lcmtypes::camera_log_path(out + "/run.lcmlog"), &camera_port}}) {
+    juggler::lcmtypes::LogFileReader log(path);
+    while (const auto* e = log.next())
+      if (e->channel != "LCM_SELF_TEST") ++(*seen)[e->channel];
+  }
+  for (const auto& [channel, n] : robot_bus)
+    EXPECT_NE(channel.rfind("CAMERA_", 0), 0u) << channel << " x" << n << " on the robot bus's own port";
+  EXPECT_EQ(camera_port.size(), 3u);
+  for (const auto& [channel, n] : camera_port) {
+    EXPECT_EQ(channel.rfind("CAMERA_", 0), 0u) << channel << " x" << n << " on the camera port";
+    EXPECT_GE(n, static_cast<long>(59 * seconds)) << channel;
+  }
+  // the camera log is 2 GB: kept only when the test fails
+  if (!::testing::Test::HasFailure())
+    std::remove(juggler::lcmtypes::camera_log_path(out + "/run.lcmlog").c_str());
 }
 }  // namespace
 
@@ -238,6 +256,7 @@ void expect_same_twice(const std::string& scenario, double seconds, const std::v
     ASSERT_FALSE(j.is_null()) << "no summary.json; see " << out << ".log";
     expect_clean_run(j, rc, out);
     const auto now = decisions(out);
+    std::remove(juggler::lcmtypes::camera_log_path(out + "/run.lcmlog").c_str());  // images: not compared
     for (const char* ch : must) EXPECT_GT(now.count(ch) ? now.at(ch).size() : 0u, 0u) << ch << " in " << out;
     if (k == 0) {
       first = now;
