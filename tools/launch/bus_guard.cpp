@@ -5,6 +5,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <lcm/lcm-cpp.hpp>
@@ -130,6 +131,13 @@ void require_quiet_bus(const std::string& url, double listen_s) {
       std::to_string(listen_s).substr(0, 4) + " s: " + list +
       "): another run, or the processes of one, is on it. Stop it, or leave --lcm-url out "
       "so that this run takes a private port");
+}
+
+void require_quiet_buses(const std::vector<std::string>& urls, double listen_s) {
+  for (std::size_t i = 0; i < urls.size(); ++i)
+    if (std::find(urls.begin(), urls.begin() + static_cast<std::ptrdiff_t>(i), urls[i]) ==
+        urls.begin() + static_cast<std::ptrdiff_t>(i))
+      require_quiet_bus(urls[i], listen_s);
 }
 
 }  // namespace juggler::launch

@@ -4,6 +4,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 namespace juggler::launch {
 
@@ -50,5 +51,8 @@ std::map<std::string, long> bus_traffic(const std::string& url, double listen_s)
 
 //! Throws std::runtime_error naming the channels when `url` already carries traffic.
 void require_quiet_bus(const std::string& url, double listen_s = 0.5);
+//! require_quiet_bus() on each distinct URL of `urls` (a run's robot bus, lab bus and camera port, which may
+//! coincide).
+void require_quiet_buses(const std::vector<std::string>& urls, double listen_s = 0.5);
 
 }  // namespace juggler::launch

@@ -41,9 +41,7 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
-    juggler::launch::require_quiet_bus(lcm_url);
-    if (lab_url != lcm_url) juggler::launch::require_quiet_bus(lab_url);
-    if (camera_url != lcm_url && camera_url != lab_url) juggler::launch::require_quiet_bus(camera_url);
+    juggler::launch::require_quiet_buses({lcm_url, lab_url, camera_url});
     std::printf("launch: robot bus %s (tools/juggler spy --lcm-url '%s'), lab bus %s, cameras %s\n",
                 lcm_url.c_str(), lcm_url.c_str(), lab_url.c_str(), camera_url.c_str());
     std::fflush(stdout);

@@ -141,9 +141,7 @@ int main(int argc, char** argv) {
     if (ec || !std::filesystem::is_directory(out_dir))
       throw std::runtime_error("cannot create the output folder " + out_dir +
                                (ec ? ": " + ec.message() : ""));
-    juggler::launch::require_quiet_bus(lcm_url);
-    if (lab_url != lcm_url) juggler::launch::require_quiet_bus(lab_url);
-    if (camera_url != lcm_url && camera_url != lab_url) juggler::launch::require_quiet_bus(camera_url);
+    juggler::launch::require_quiet_buses({lcm_url, lab_url, camera_url});
     write_atomically(out_dir + "/lcm_url",
                      lcm_url + "\n");  // what spy, lcm-spy and record read from the folder
     write_atomically(out_dir + "/lab_lcm_url", lab_url + "\n");
