@@ -1,15 +1,38 @@
 #include "daemon/common/realtime.hpp"
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 
 namespace juggler {
+namespace {
+
+// The process's CPU latency QoS request: 0 on success, else the errno. The kernel keeps the request while
+// the file stays open and drops it when the process ends, however it ends.
+int hold_cpu_latency_zero() {
+  static const int error = [] {
+    const int fd = open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+    if (fd < 0) return errno;
+    const int32_t zero = 0;
+    if (write(fd, &zero, sizeof zero) != static_cast<ssize_t>(sizeof zero)) {
+      const int e = errno;
+      close(fd);
+      return e;
+    }
+    return 0;  // fd stays open for the process's lifetime
+  }();
+  return error;
+}
+
+}  // namespace
 
 RealtimeResult apply_realtime(const RealtimeRequest& r) {
   RealtimeResult out;
@@ -37,6 +60,12 @@ RealtimeResult apply_realtime(const RealtimeRequest& r) {
             (out.pinned ? " yes" : std::string(" NO (") + std::strerror(e3) + ")");
   } else {
     line += ", CPU affinity not requested";
+  }
+  if (r.cpu_latency_zero) {
+    const int e4 = hold_cpu_latency_zero();
+    out.cpu_latency_zero = e4 == 0;
+    line += std::string(", CPU latency 0 us ") +
+            (out.cpu_latency_zero ? "yes" : std::string("NO (") + std::strerror(e4) + ")");
   }
   line += r.enforce ? " [--rt enforce]" : " [--rt ignore]";
   out.line = line;

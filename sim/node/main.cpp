@@ -189,6 +189,13 @@ int main(int argc, char** argv) {
                  "juggler-sim: %.3f s simulated in %.3f s (x%.2f%s), %lld overruns, %lld lockstep timeouts\n",
                  s.sim_s, s.wall_s, s.wall_s > 0 ? s.sim_s / s.wall_s : 0.0, steady,
                  static_cast<long long>(s.overruns), static_cast<long long>(s.lockstep_timeouts));
+    if (const auto& c = s.status_clock; c.frames > 0)
+      std::fprintf(
+          stderr,
+          "juggler-sim: status clock over its last %lld frames on time: wake-up p50 %.1f, p99 %.1f, max "
+          "%.1f us; send p50 %.1f, p99 %.1f, max %.1f us\n",
+          static_cast<long long>(c.frames), c.wake_p50, c.wake_p99, c.wake_max, c.send_p50, c.send_p99,
+          c.send_max);
     if (s.periods > 0) {
       const double n = 1e-6 * static_cast<double>(s.periods);
       std::fprintf(

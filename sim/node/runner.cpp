@@ -202,7 +202,7 @@ void Runner::send_robot(const char* channel, const Msg& msg) {
   frame_.push_back(std::move(m));
 }
 
-void Runner::start_status_clock(Clock::time_point first) {
+void Runner::start_status_clock() {
   status_lcm_ = std::make_unique<lcm::LCM>(lcm_url_);
   if (!status_lcm_->good()) throw std::runtime_error("LCM is not available at '" + lcm_url_ + "'");
   RealtimeRequest rt;
@@ -213,7 +213,10 @@ void Runner::start_status_clock(Clock::time_point first) {
         status_lcm_->publish(m.channel, m.bytes.data(), static_cast<unsigned int>(m.bytes.size()));
       },
       std::chrono::microseconds(engine_.period_us()), rt);
-  std::fprintf(stderr, "juggler-sim: status clock %s\n", pacer_->start(first).c_str());
+  const auto period = std::chrono::microseconds(engine_.period_us());
+  std::fprintf(stderr, "juggler-sim: status clock %s\n", pacer_->start(Clock::now() + period).c_str());
+  // The schedule starts once the thread is up: its set-up (locking the process's memory) takes tens of ms.
+  pacer_->rebase(Clock::now() + period);
 }
 
 void Runner::publish_outputs() {
@@ -387,7 +390,7 @@ int Runner::run() {
       clock_.duration_s > 0 ? start_utime + static_cast<int64_t>(clock_.duration_s * 1e6) : -1;
   const auto margin = std::chrono::microseconds(clock_.realtime_step_margin_us);
   const auto period = std::chrono::microseconds(engine_.period_us());
-  if (!clock_.lockstep) start_status_clock(start + period);
+  if (!clock_.lockstep) start_status_clock();
   while (!stop_) {
     if (paused_) {
       publish_sim_status(false);
@@ -427,6 +430,7 @@ int Runner::run() {
   if (pacer_) {
     pacer_->stop(!stop_);  // at the end of the run's duration the last statuses still leave
     stats_.overruns = pacer_->late();
+    stats_.status_clock = pacer_->timing();
   }
   publish_fri_state(true);
   publish_sim_status(true);

@@ -19,11 +19,12 @@ namespace juggler::sim {
 
 //! Counters of one run.
 struct RunStats {
-  int64_t periods = 0;            //!< FRI periods stepped
-  double wall_s = 0;              //!< [s] wall time of run()
-  double sim_s = 0;               //!< [s] sim time advanced
-  int64_t overruns = 0;           //!< real time: statuses ready only after their deadline (sent late)
-  int64_t lockstep_timeouts = 0;  //!< lockstep: answers that did not come within the wait timeout
+  int64_t periods = 0;               //!< FRI periods stepped
+  double wall_s = 0;                 //!< [s] wall time of run()
+  double sim_s = 0;                  //!< [s] sim time advanced
+  int64_t overruns = 0;              //!< real time: statuses ready only after their deadline (sent late)
+  StatusPacer::Timing status_clock;  //!< real time: how the status clock kept its deadlines
+  int64_t lockstep_timeouts = 0;     //!< lockstep: answers that did not come within the wait timeout
   int64_t commands_accepted = 0;
   int64_t commands_guarded = 0;  //!< ignored by the start command guard
   int64_t commands_late = 0;     //!< ignored: they answer a status older than fri.command_max_age_ms
@@ -106,7 +107,7 @@ class Runner {
   //! lockstep.
   template <class Msg>
   void send_robot(const char* channel, const Msg& msg);
-  void start_status_clock(Clock::time_point first);
+  void start_status_clock();
   void publish_events();
   void publish_fri_state(bool force);
   void publish_sim_status(bool force);

@@ -2,9 +2,12 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <future>
 #include <stdexcept>
+
+#include "daemon/common/stats.hpp"
 
 namespace juggler::sim {
 namespace {
@@ -91,6 +94,21 @@ void StatusPacer::stop(bool send_pending) {
   if (thread_.joinable()) thread_.join();
 }
 
+StatusPacer::Timing StatusPacer::timing() const {
+  Timing t;
+  t.frames = std::min<int64_t>(timed_, static_cast<int64_t>(kTimingFrames));
+  if (t.frames == 0) return t;
+  auto figures = [&](std::vector<float> v, double& p50, double& p99, double& max) {
+    v.resize(static_cast<std::size_t>(t.frames));
+    p50 = stats::percentile(v, 0.5);
+    p99 = stats::percentile(v, 0.99);
+    max = *std::max_element(v.begin(), v.end());
+  };
+  figures(wake_us_, t.wake_p50, t.wake_p99, t.wake_max);
+  figures(send_us_, t.send_p50, t.send_p99, t.send_max);
+  return t;
+}
+
 void StatusPacer::loop() {
   std::unique_lock<std::mutex> lk(mu_);
   for (;;) {
@@ -98,10 +116,12 @@ void StatusPacer::loop() {
     // Sleep to the next deadline first: the frame is normally handed over before it, so the physics thread's
     // hand-over wakes nobody; only a frame not there at its deadline is waited for.
     const Clock::time_point due = queue_.empty() ? due_of(sent_index_) : queue_.front().due;
+    bool on_time = false;  // woken at the deadline with the frame there: a wake-up to time
     if (Clock::now() < due) {
       lk.unlock();
       sleep_until(due);
       lk.lock();
+      on_time = !queue_.empty() && queue_.front().due == due;
     }
     cv_.wait(lk, [this] { return stopping_ || !queue_.empty(); });
     if (queue_.empty()) continue;  // stopping
@@ -111,9 +131,15 @@ void StatusPacer::loop() {
     queue_.pop_front();
     ++sent_index_;
     lk.unlock();
-    last_sent_ns_.store(Clock::now().time_since_epoch().count());
+    const Clock::time_point t0 = Clock::now();
+    last_sent_ns_.store(t0.time_since_epoch().count());
     for (const auto& m : p.frame) sink_(m);
     sent_.fetch_add(1);
+    if (on_time) {
+      const auto i = static_cast<std::size_t>(timed_++ % static_cast<int64_t>(kTimingFrames));
+      wake_us_[i] = std::chrono::duration<float, std::micro>(t0 - due).count();
+      send_us_[i] = std::chrono::duration<float, std::micro>(Clock::now() - t0).count();
+    }
     lk.lock();
   }
 }

@@ -60,6 +60,16 @@ class StatusPacer {
   //! When the last frame left (just before its first message was sent).
   Clock::time_point last_sent_at() const { return Clock::time_point(Clock::duration(last_sent_ns_.load())); }
 
+  //! How the thread kept its deadlines over the last kTimingFrames frames sent on time [us]: wake-up (the
+  //! deadline to the thread running again) and send (the frame's messages handed to the socket).
+  struct Timing {
+    double wake_p50 = 0, wake_p99 = 0, wake_max = 0, send_p50 = 0, send_p99 = 0, send_max = 0;
+    int64_t frames = 0;
+  };
+  static constexpr std::size_t kTimingFrames = 1 << 16;
+  //! Valid once stopped.
+  Timing timing() const;
+
  private:
   struct Pending {
     Frame frame;
@@ -82,6 +92,10 @@ class StatusPacer {
   std::thread thread_;
   std::atomic<int64_t> sent_{0}, late_{0};
   std::atomic<Clock::rep> last_sent_ns_{0};
+  // the pacer's thread only, read after it is joined; preallocated (nothing allocates on the thread)
+  std::vector<float> wake_us_ = std::vector<float>(kTimingFrames),
+                     send_us_ = std::vector<float>(kTimingFrames);
+  int64_t timed_ = 0;
 };
 
 }  // namespace juggler::sim

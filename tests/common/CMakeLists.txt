@@ -1,5 +1,6 @@
-add_executable(test_common test_bspline.cpp test_finger_motion.cpp test_robot_description.cpp test_stats.cpp test_lcm_url.cpp)
-target_link_libraries(test_common PRIVATE juggler_common GTest::gtest_main)
+add_executable(test_common test_bspline.cpp test_finger_motion.cpp test_robot_description.cpp test_stats.cpp test_lcm_url.cpp
+                           test_realtime.cpp)
+target_link_libraries(test_common PRIVATE juggler_common juggler_realtime GTest::gtest_main)
 add_test(NAME common COMMAND test_common)
 
 # KDL against MuJoCo, both generated from the robot description.

@@ -30,7 +30,9 @@ endif()
 add_test(NAME controller_bench_smoke COMMAND juggler-bench-controller --ticks 2000 --json)
 if(TARGET juggler-sim)
   add_test(NAME controller_latency_smoke COMMAND juggler-latency --seconds 1 --json)
-  set_tests_properties(controller_latency_smoke PROPERTIES LABELS integration TIMEOUT 60)
+  # both cyclictest runs (beside the controller, and alone) gave samples
+  set_tests_properties(controller_latency_smoke PROPERTIES LABELS integration TIMEOUT 60 PASS_REGULAR_EXPRESSION
+    "\"cyclictest_alone_latency\":{[^}]*\"samples\":[1-9][0-9]*},\"cyclictest_latency\":{[^}]*\"samples\":[1-9]")
 endif()
 
 # The control law against MuJoCo's inverse dynamics of the simulator's model (needs sim/model).

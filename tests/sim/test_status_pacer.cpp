@@ -29,6 +29,7 @@ RealtimeRequest no_realtime() {
   RealtimeRequest r;
   r.priority = 1;
   r.lock_memory = false;  // a unit test does not lock the test runner's memory
+  r.cpu_latency_zero = false;
   return r;
 }
 
@@ -49,6 +50,13 @@ TEST(StatusPacer, FramesLeaveInOrderAndNeverBeforeTheirDeadline) {
     EXPECT_EQ(rec.sent[k].first, "F" + std::to_string(k));
     EXPECT_GE(rec.sent[k].second, first + period * k) << "frame " << k << " left before its deadline";
   }
+  // every frame was there at its deadline: each wake-up timed, none before its deadline
+  const StatusPacer::Timing t = pacer.timing();
+  EXPECT_EQ(t.frames, 10);
+  EXPECT_GE(t.wake_p50, 0.0);
+  EXPECT_LE(t.wake_p50, t.wake_p99);
+  EXPECT_LE(t.wake_p99, t.wake_max);
+  EXPECT_LE(t.send_p50, t.send_max);
 }
 
 TEST(StatusPacer, AFrameHandedOverAfterItsDeadlineLeavesAtOnceAndIsCountedLate) {
@@ -63,6 +71,7 @@ TEST(StatusPacer, AFrameHandedOverAfterItsDeadlineLeavesAtOnceAndIsCountedLate) 
   ASSERT_EQ(rec.sent.size(), 1u);
   EXPECT_GE(rec.sent[0].second, handed);
   EXPECT_GE(pacer.last_sent_at(), handed);
+  EXPECT_EQ(pacer.timing().frames, 0) << "a late frame's send is not a wake-up to time";
 }
 
 TEST(StatusPacer, AStallLongerThanTheResyncLimitStartsTheScheduleAgainFromNow) {

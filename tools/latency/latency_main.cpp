@@ -1,6 +1,7 @@
 // juggler-latency: over real udpm LCM against juggler-sim (real time) at the FRI period, the controller's
-// loop period histogram, status-to-command latency and missed cycles; then, in the same run and at the same
-// period and priority, the bus's own two-process ping-pong and cyclictest; and the ratios.
+// loop period histogram, status-to-command latency and missed cycles, with cyclictest beside them; then, in
+// the same run and at the same period and priority, the bus's own two-process ping-pong and cyclictest
+// alone; and the ratios.
 #include <poll.h>
 #include <sched.h>
 #include <signal.h>
@@ -19,6 +20,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "daemon/common/lcm_url.hpp"
@@ -169,7 +171,8 @@ Pct ping_pong(const std::string& url, double seconds, int period_us, int priorit
   return percentiles(p.rtt);
 }
 
-// --- part 3: cyclictest ----------------------------------------------------------------------------------
+// --- cyclictest: beside the controller and the simulator, and alone -------------------------------------
+// One cyclictest run (a single thread, unpinned, memory locked; it holds a 0 us CPU latency request itself).
 Pct cyclictest(double seconds, int period_us, int priority, std::string* note) {
   const long loops = static_cast<long>(seconds * 1e6 / period_us);
   int rc = 0;
@@ -284,9 +287,15 @@ int main(int argc, char** argv) {
                  rt.line.c_str(), seconds);
   pump(lcm, 1.5);
   const auto missed0 = obs.last.missed_cycles;
+  // cyclictest in the same seconds as the measurement: the same machine, load and host noise as the clock
+  // and the controller it is compared with (it starts in a few ms and ends as many after).
+  std::string ct_note;
+  Pct ct;
+  std::thread beside([&] { ct = cyclictest(seconds, period_us, priority, &ct_note); });
   obs.measuring = true;
   pump(lcm, seconds);
   obs.measuring = false;
+  beside.join();
   pump(lcm, 0.1);
   const auto ctrl_status = obs.last;
   juggler::proc::stop(ctrl);
@@ -342,14 +351,17 @@ int main(int argc, char** argv) {
   long lost = 0;
   const Pct pp = ping_pong(url, seconds, period_us, priority, &lost);
   if (!json)
-    std::fprintf(stderr, "juggler-latency: cyclictest, %.1f s at %d us, priority %d\n", seconds, period_us,
-                 priority);
-  std::string ct_note;
-  const Pct ct = cyclictest(seconds, period_us, priority, &ct_note);
+    std::fprintf(stderr, "juggler-latency: cyclictest alone, %.1f s at %d us, priority %d\n", seconds,
+                 period_us, priority);
+  std::string alone_note;
+  const Pct ct_alone = cyclictest(seconds, period_us, priority, &alone_note);
+  if (ct_note.empty() && !alone_note.empty()) ct_note = "alone: " + alone_note;
 
   const double jitter_ratio = ct.p99 > 0 ? jit.p99 / ct.p99 : 0;
   const double status_jitter_ratio = ct.p99 > 0 ? sjit.p99 / ct.p99 : 0;
   const double added_jitter_ratio = ct.p99 > 0 ? ajit.p99 / ct.p99 : 0;
+  const double status_jitter_ratio_alone = ct_alone.p99 > 0 ? sjit.p99 / ct_alone.p99 : 0;
+  const double added_jitter_ratio_alone = ct_alone.p99 > 0 ? ajit.p99 / ct_alone.p99 : 0;
   const double latency_ratio = pp.p99 > 0 ? lat.p99 / pp.p99 : 0;
   const long statuses = static_cast<long>(obs.status_at.size());
   const long missed = static_cast<long>(ctrl_status.missed_cycles - missed0);
@@ -363,7 +375,8 @@ int main(int argc, char** argv) {
     f.title = title;
     f.clock = {{"simulator's status period jitter", sjit.sorted, color::kOrange},
                {"jitter the controller adds", ajit.sorted, color::kBlue},
-               {"cyclictest latency", ct.sorted, color::kBlack}};
+               {"cyclictest latency beside them", ct.sorted, color::kBlack},
+               {"cyclictest latency alone", ct_alone.sorted, color::kGray}};
     f.turnaround = {{"status-to-command", lat.sorted, color::kBlue},
                     {"bus ping-pong round trip", pp.sorted, color::kBlack}};
     f.period_us = per.sorted;
@@ -400,10 +413,13 @@ int main(int argc, char** argv) {
         {"bus_ping_pong_rtt", to_json(pp)},
         {"bus_ping_pong_lost", lost},
         {"cyclictest_latency", to_json(ct)},
+        {"cyclictest_alone_latency", to_json(ct_alone)},
         {"cyclictest_note", ct_note},
         {"ratio_period_jitter_p99_to_cyclictest_p99", jitter_ratio},
         {"ratio_simulator_status_jitter_p99_to_cyclictest_p99", status_jitter_ratio},
         {"ratio_added_jitter_p99_to_cyclictest_p99", added_jitter_ratio},
+        {"ratio_simulator_status_jitter_p99_to_cyclictest_alone_p99", status_jitter_ratio_alone},
+        {"ratio_added_jitter_p99_to_cyclictest_alone_p99", added_jitter_ratio_alone},
         {"ratio_status_to_command_p99_to_ping_pong_p99", latency_ratio},
         {"targets",
          {{"jitter_ratio_max", 1.5},
@@ -419,7 +435,10 @@ int main(int argc, char** argv) {
          "and one bus hop); ping-pong: round trip through a second process (sent to handled); "
          "period jitter: |command-to-command interval - period|; added jitter: |command interval - the "
          "interval of "
-         "the two statuses it answers| (what the controller adds to the simulator's pacing)"}};
+         "the two statuses it answers| (what the controller adds to the simulator's pacing); "
+         "cyclictest_latency: cyclictest at the controller's priority in the same seconds as the measurement "
+         "(the ratios' reference: the same machine, load and host noise); cyclictest_alone_latency: after "
+         "the rest, with nothing else running"}};
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("\njuggler-latency: %.1f s at %d us, priority %d (%s)\n", seconds, period_us, priority,
@@ -440,7 +459,8 @@ int main(int argc, char** argv) {
     std::printf("  %-34s %9s %9.1f   (the controller's own CONTROLLER_STATUS, worst report)\n",
                 "controller compute (receipt->sent)", "", obs.ctrl_compute_p99_max);
     row("bus ping-pong round trip", pp);
-    row("cyclictest latency", ct);
+    row("cyclictest latency beside them", ct);
+    row("cyclictest latency alone", ct_alone);
     std::printf("  period histogram (50 us bins):");
     for (const auto& [b, n] : hist) std::printf(" %ld:%ld", b, n);
     std::printf(
