@@ -1,9 +1,8 @@
 // Real-time set-up: the CPU latency request is held for the process and said in the line, whether or not it
 // was granted; it is not asked for when not requested.
 #include <fcntl.h>
-#include <unistd.h>
-
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <string>

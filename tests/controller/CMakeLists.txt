@@ -30,9 +30,9 @@ endif()
 add_test(NAME controller_bench_smoke COMMAND juggler-bench-controller --ticks 2000 --json)
 if(TARGET juggler-sim)
   add_test(NAME controller_latency_smoke COMMAND juggler-latency --seconds 1 --json)
-  # both cyclictest runs (beside the controller, and alone) gave samples
+  # both cyclictest runs (beside the controller, and alone) gave samples, and the interval jitter of the one beside
   set_tests_properties(controller_latency_smoke PROPERTIES LABELS integration TIMEOUT 60 PASS_REGULAR_EXPRESSION
-    "\"cyclictest_alone_latency\":{[^}]*\"samples\":[1-9][0-9]*},\"cyclictest_latency\":{[^}]*\"samples\":[1-9]")
+    "\"cyclictest_alone_latency\":{[^}]*\"samples\":[1-9][0-9]*},\"cyclictest_interval_jitter\":{[^}]*\"samples\":[1-9][0-9]*},\"cyclictest_latency\":{[^}]*\"samples\":[1-9]")
 endif()
 
 # The control law against MuJoCo's inverse dynamics of the simulator's model (needs sim/model).

@@ -172,51 +172,40 @@ Pct ping_pong(const std::string& url, double seconds, int period_us, int priorit
 }
 
 // --- cyclictest: beside the controller and the simulator, and alone -------------------------------------
-// One cyclictest run (a single thread, unpinned, memory locked; it holds a 0 us CPU latency request itself).
-Pct cyclictest(double seconds, int period_us, int priority, std::string* note) {
+//! One cyclictest run: its wake-up latencies, and the interval jitter they make (|latency k - latency k-1|:
+//! what a thread woken by a timer adds to its own period, the floor of what any woken loop adds).
+struct Cyclictest {
+  Pct latency, interval_jitter;
+};
+
+// A single thread, unpinned, memory locked, every sample printed (-v); it holds a 0 us CPU latency request.
+Cyclictest cyclictest(double seconds, int period_us, int priority, std::string* note) {
   const long loops = static_cast<long>(seconds * 1e6 / period_us);
   int rc = 0;
   const std::string text =
       juggler::proc::capture({"cyclictest", "-m", "-p", std::to_string(priority), "-i",
-                              std::to_string(period_us), "-l", std::to_string(loops), "-q", "-h", "20000"},
-                             &rc, true);
-  Pct p;
+                              std::to_string(period_us), "-l", std::to_string(loops), "-v"},
+                             &rc, false);
+  Cyclictest c;
   if (rc == 127 && text.empty()) {
     *note = "cyclictest could not start";
-    return p;
+    return c;
   }
-  std::vector<std::pair<long, long>> hist;
-  long overflows = 0, maxlat = 0;
+  std::vector<double> latency, interval_jitter;
   std::istringstream lines(text);
   for (std::string line; std::getline(lines, line);) {
-    long a, b;
-    if (line[0] != '#' && std::sscanf(line.c_str(), "%ld %ld", &a, &b) == 2) hist.emplace_back(a, b);
-    if (std::sscanf(line.c_str(), "# Histogram Overflows: %ld", &a) == 1) overflows = a;
-    if (std::sscanf(line.c_str(), "# Max Latencies: %ld", &a) == 1) maxlat = a;
+    long thread = 0, cycle = 0, us = 0;  // "thread: cycle: latency [us]"
+    if (std::sscanf(line.c_str(), " %ld: %ld: %ld", &thread, &cycle, &us) != 3) continue;
+    if (!latency.empty()) interval_jitter.push_back(std::abs(static_cast<double>(us) - latency.back()));
+    latency.push_back(static_cast<double>(us));
   }
-  if (hist.empty()) {
-    *note = "cyclictest gave no histogram (exit " + std::to_string(rc) + ")";
-    return p;
+  if (latency.empty()) {
+    *note = "cyclictest gave no samples (exit " + std::to_string(rc) + ")";
+    return c;
   }
-  long total = overflows;
-  for (const auto& h : hist) total += h.second;
-  auto at = [&](double q) {
-    const long want = static_cast<long>(std::ceil(q * total));
-    long acc = 0;
-    for (const auto& h : hist) {
-      acc += h.second;
-      if (acc >= want) return static_cast<double>(h.first);
-    }
-    return static_cast<double>(maxlat);
-  };
-  p.n = total;
-  for (const auto& h : hist) p.sorted.insert(p.sorted.end(), static_cast<std::size_t>(h.second), h.first);
-  p.sorted.insert(p.sorted.end(), static_cast<std::size_t>(overflows), static_cast<double>(maxlat));
-  p.p50 = at(0.5);
-  p.p99 = at(0.99);
-  p.p999 = at(0.999);
-  p.max = static_cast<double>(maxlat);
-  return p;
+  c.latency = percentiles(std::move(latency));
+  c.interval_jitter = percentiles(std::move(interval_jitter));
+  return c;
 }
 
 }  // namespace
@@ -290,12 +279,13 @@ int main(int argc, char** argv) {
   // cyclictest in the same seconds as the measurement: the same machine, load and host noise as the clock
   // and the controller it is compared with (it starts in a few ms and ends as many after).
   std::string ct_note;
-  Pct ct;
-  std::thread beside([&] { ct = cyclictest(seconds, period_us, priority, &ct_note); });
+  Cyclictest beside_run;
+  std::thread beside([&] { beside_run = cyclictest(seconds, period_us, priority, &ct_note); });
   obs.measuring = true;
   pump(lcm, seconds);
   obs.measuring = false;
   beside.join();
+  const Pct& ct = beside_run.latency;
   pump(lcm, 0.1);
   const auto ctrl_status = obs.last;
   juggler::proc::stop(ctrl);
@@ -354,12 +344,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "juggler-latency: cyclictest alone, %.1f s at %d us, priority %d\n", seconds,
                  period_us, priority);
   std::string alone_note;
-  const Pct ct_alone = cyclictest(seconds, period_us, priority, &alone_note);
+  const Pct ct_alone = cyclictest(seconds, period_us, priority, &alone_note).latency;
   if (ct_note.empty() && !alone_note.empty()) ct_note = "alone: " + alone_note;
 
   const double jitter_ratio = ct.p99 > 0 ? jit.p99 / ct.p99 : 0;
   const double status_jitter_ratio = ct.p99 > 0 ? sjit.p99 / ct.p99 : 0;
   const double added_jitter_ratio = ct.p99 > 0 ? ajit.p99 / ct.p99 : 0;
+  const Pct& ct_jit = beside_run.interval_jitter;
+  const double floor_ratio = ct.p99 > 0 ? ct_jit.p99 / ct.p99 : 0;
   const double status_jitter_ratio_alone = ct_alone.p99 > 0 ? sjit.p99 / ct_alone.p99 : 0;
   const double added_jitter_ratio_alone = ct_alone.p99 > 0 ? ajit.p99 / ct_alone.p99 : 0;
   const double latency_ratio = pp.p99 > 0 ? lat.p99 / pp.p99 : 0;
@@ -376,7 +368,7 @@ int main(int argc, char** argv) {
     f.clock = {{"simulator's status period jitter", sjit.sorted, color::kOrange},
                {"jitter the controller adds", ajit.sorted, color::kBlue},
                {"cyclictest latency beside them", ct.sorted, color::kBlack},
-               {"cyclictest latency alone", ct_alone.sorted, color::kGray}};
+               {"cyclictest latency alone", ct_alone.sorted, color::kPurple}};
     f.turnaround = {{"status-to-command", lat.sorted, color::kBlue},
                     {"bus ping-pong round trip", pp.sorted, color::kBlack}};
     f.period_us = per.sorted;
@@ -414,6 +406,8 @@ int main(int argc, char** argv) {
         {"bus_ping_pong_lost", lost},
         {"cyclictest_latency", to_json(ct)},
         {"cyclictest_alone_latency", to_json(ct_alone)},
+        {"cyclictest_interval_jitter", to_json(ct_jit)},
+        {"ratio_cyclictest_interval_jitter_p99_to_cyclictest_p99", floor_ratio},
         {"cyclictest_note", ct_note},
         {"ratio_period_jitter_p99_to_cyclictest_p99", jitter_ratio},
         {"ratio_simulator_status_jitter_p99_to_cyclictest_p99", status_jitter_ratio},
@@ -438,7 +432,9 @@ int main(int argc, char** argv) {
          "the two statuses it answers| (what the controller adds to the simulator's pacing); "
          "cyclictest_latency: cyclictest at the controller's priority in the same seconds as the measurement "
          "(the ratios' reference: the same machine, load and host noise); cyclictest_alone_latency: after "
-         "the rest, with nothing else running"}};
+         "the rest, with nothing else running; cyclictest_interval_jitter: |latency k - latency k-1| of the "
+         "run beside, what a thread woken by a timer adds to its own period (the floor of added jitter for a "
+         "loop that sleeps)"}};
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("\njuggler-latency: %.1f s at %d us, priority %d (%s)\n", seconds, period_us, priority,
@@ -461,6 +457,7 @@ int main(int argc, char** argv) {
     row("bus ping-pong round trip", pp);
     row("cyclictest latency beside them", ct);
     row("cyclictest latency alone", ct_alone);
+    row("(cyclictest's own interval jitter)", ct_jit);
     std::printf("  period histogram (50 us bins):");
     for (const auto& [b, n] : hist) std::printf(" %ld:%ld", b, n);
     std::printf(
@@ -472,6 +469,10 @@ int main(int argc, char** argv) {
         "cyclictest "
         "p99 = %.2f (target <= 0.5)\n",
         status_jitter_ratio, added_jitter_ratio);
+    std::printf(
+        "  cyclictest's own interval jitter p99 / its latency p99 = %.2f (what a thread woken by a timer "
+        "adds)\n",
+        floor_ratio);
     if (!ct_note.empty()) std::printf("  note: %s\n", ct_note.c_str());
     std::printf("  ping-pong lost: %ld\n", lost);
   }
