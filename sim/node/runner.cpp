@@ -208,12 +208,12 @@ void Runner::start_status_clock() {
   RealtimeRequest rt;
   rt.priority = clock_.realtime_priority;
   rt.enforce = clock_.realtime_enforce;
+  const auto period = std::chrono::microseconds(engine_.period_us());
   pacer_ = std::make_unique<StatusPacer>(
       [this](const StatusPacer::Message& m) {
         status_lcm_->publish(m.channel, m.bytes.data(), static_cast<unsigned int>(m.bytes.size()));
       },
-      std::chrono::microseconds(engine_.period_us()), rt);
-  const auto period = std::chrono::microseconds(engine_.period_us());
+      period, rt);
   std::fprintf(stderr, "juggler-sim: status clock %s\n", pacer_->start(Clock::now() + period).c_str());
   // The schedule starts once the thread is up: its set-up (locking the process's memory) takes tens of ms.
   pacer_->rebase(Clock::now() + period);
