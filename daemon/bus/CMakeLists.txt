@@ -1,3 +1,3 @@
-# The LCM edge shared by the robot-side processes: checked (never crashing) subscriptions.
-add_library(juggler_bus INTERFACE)
-target_link_libraries(juggler_bus INTERFACE juggler_msgs juggler_msgs_schema)  # the schema length check
+# The LCM edge shared by the processes: checked (never crashing) subscriptions, kernel channel filters.
+add_library(juggler_bus STATIC receive_filter.cpp)
+target_link_libraries(juggler_bus PUBLIC juggler_msgs juggler_msgs_schema juggler_common)  # the schema length check

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/bus/receive_filter.hpp"
 #include "msgs/lcm_check.hpp"  // the schema built in
 
 namespace juggler::bus {
@@ -48,7 +49,9 @@ std::string decode_checked(const lcm::ReceiveBuffer* rbuf, Msg& out) {
 //! Owns checked subscriptions on one LCM instance and counts what they rejected.
 class CheckedSubscriptions {
  public:
-  explicit CheckedSubscriptions(lcm::LCM& lcm) : lcm_(lcm) {}
+  //! With `filter` (on `lcm`'s receive socket), each channel added is let through by the kernel too.
+  explicit CheckedSubscriptions(lcm::LCM& lcm, ReceiveFilter* filter = nullptr)
+      : lcm_(lcm), filter_(filter) {}
   CheckedSubscriptions(const CheckedSubscriptions&) = delete;
   CheckedSubscriptions& operator=(const CheckedSubscriptions&) = delete;
 
@@ -68,6 +71,7 @@ class CheckedSubscriptions {
       handler(msg, ch);
     }});
     channels_.push_back(channel);
+    if (filter_) filter_->allow(channel);
     auto* sub = lcm_.subscribe(channel, &Entry::handle, &entries_.back());
     if (sub && queue_capacity > 0) sub->setQueueCapacity(queue_capacity);
     return sub;
@@ -83,6 +87,7 @@ class CheckedSubscriptions {
     void handle(const lcm::ReceiveBuffer* rbuf, const std::string& channel) { f(rbuf, channel); }
   };
   lcm::LCM& lcm_;
+  ReceiveFilter* filter_;
   std::list<Entry> entries_;  // stable addresses for LCM's handler pointers
   std::vector<std::string> channels_;
   long rejected_ = 0;

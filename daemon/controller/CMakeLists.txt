@@ -7,7 +7,7 @@ target_link_libraries(juggler_controller_core PUBLIC juggler_common)
 
 # The process: LCM edges (translate.*), the loop (controller_node.*), real-time set-up.
 add_library(juggler_controller_node STATIC translate.cpp controller_node.cpp)
-target_link_libraries(juggler_controller_node PUBLIC juggler_controller_core juggler_msgs juggler_realtime spdlog::spdlog Threads::Threads)
+target_link_libraries(juggler_controller_node PUBLIC juggler_controller_core juggler_msgs juggler_bus juggler_realtime spdlog::spdlog Threads::Threads)
 
 add_executable(juggler-controller main.cpp)
 target_link_libraries(juggler-controller PRIVATE juggler_controller_node)

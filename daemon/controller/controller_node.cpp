@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "daemon/common/lcm_url.hpp"
+#include "daemon/common/realtime.hpp"
 #include "daemon/common/stats.hpp"
 
 namespace juggler::controller {
@@ -84,6 +85,16 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const RobotDescri
   ack.participant = "controller";
   ack_bytes_.resize(static_cast<std::size_t>(ack.getEncodedSize()));
   ack.encode(ack_bytes_.data(), 0, static_cast<int>(ack_bytes_.size()));
+  // Each receive socket hears only its own channels: the bus's other messages (ball states, commands, the
+  // controller's own status) wake no thread here.
+  filter_ = std::make_unique<bus::ReceiveFilter>(lcm_, with_receive_buffer(config.lcm_url));
+  {
+    const ThreadPriorityBelow below(19);  // the intake's LCM thread at the intake's priority
+    intake_filter_ = std::make_unique<bus::ReceiveFilter>(intake_lcm_, with_receive_buffer(config.lcm_url));
+  }
+  filter_->allow("IIWA_STATUS");
+  filter_->allow("SCHUNK_WSG_STATUS");
+  intake_filter_->allow(kPlanChannel);
   lcm_subscribe(lcm_.getUnderlyingLCM(), "IIWA_STATUS", &ControllerNode::on_status, this);
   lcm_subscribe(lcm_.getUnderlyingLCM(), "SCHUNK_WSG_STATUS", &ControllerNode::on_wsg, this);
   channels_ = {"IIWA_STATUS", "SCHUNK_WSG_STATUS", kPlanChannel};
@@ -100,8 +111,8 @@ ControllerNode::~ControllerNode() {
 
 void ControllerNode::start_intake() {
   intake_ = std::thread([this] {
-    // Below the loop but above ordinary work when permitted: the intake socket also sees every status and
-    // command on the bus, and a starved reader would lose a PLAN to a full receive buffer.
+    // Below the loop but above ordinary work when permitted: a starved reader would lose a PLAN to a full
+    // receive buffer (without its kernel filter the intake socket also gets every status and command).
     // (created by the loop's thread after its real-time set-up: its CPU pinning is not the intake's)
     sched_param sp{};
     sp.sched_priority = std::max(1, config_.rt_priority - 20);

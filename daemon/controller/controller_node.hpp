@@ -1,7 +1,8 @@
 // The juggler-controller process loop: one thread poll()s the LCM file descriptor and a timerfd (the
 // watchdog at the fixed rate); each IIWA_STATUS is answered with one IIWA_COMMAND of the same utime.
-// PLAN messages are decoded and prepared by a second, non-real-time intake thread (its own LCM instance)
-// and handed over through lock-free SPSC queues; that thread also frees retired plans and writes fault dumps.
+// PLAN messages are decoded and prepared by a second, non-real-time intake thread (its own LCM instance,
+// whose kernel filter passes PLAN alone) and handed over through lock-free SPSC queues; that thread also
+// frees retired plans and writes fault dumps.
 #pragma once
 
 #include <array>
@@ -13,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/bus/receive_filter.hpp"
 #include "daemon/controller/command_gate.hpp"
 #include "daemon/controller/controller.hpp"
 #include "daemon/controller/spsc_queue.hpp"
@@ -46,6 +48,10 @@ class ControllerNode {
   Controller& controller() { return controller_; }
   //! The channels this process subscribes to (a robot-side process hears only what a real cell carries).
   const std::vector<std::string>& channels() const { return channels_; }
+  //! What its two receive sockets let through in the kernel (daemon/bus/receive_filter.hpp).
+  std::vector<std::string> receive_filters() const {
+    return {filter_->describe(), intake_filter_->describe()};
+  }
 
  private:
   static void on_status(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
@@ -66,6 +72,7 @@ class ControllerNode {
   Controller controller_;
   lcm::LCM lcm_;
   lcm::LCM intake_lcm_;
+  std::unique_ptr<bus::ReceiveFilter> filter_, intake_filter_;  // only their channels wake them
   iiwa_status_t status_msg_;
   iiwa_command_t command_msg_;
   schunk_wsg_status_t wsg_msg_{};

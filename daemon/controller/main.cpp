@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
     std::cout << "juggler-controller: subscribes";
     for (const auto& c : node.channels()) std::cout << ' ' << c;
     std::cout << std::endl;
+    for (const auto& f : node.receive_filters()) std::cout << "juggler-controller: " << f << std::endl;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     return node.run(g_stop);

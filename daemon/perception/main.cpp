@@ -327,12 +327,17 @@ int main(int argc, char** argv) {
       }
     }
   }
+  // Only the channels subscribed wake perception's receive threads (not the commands, plans, ball states).
+  juggler::bus::ReceiveFilter filter(lcm, url);
+  std::unique_ptr<juggler::bus::ReceiveFilter> camera_filter;
+  if (camera_bus) camera_filter = std::make_unique<juggler::bus::ReceiveFilter>(*camera_bus, camera_url);
   Node node(lcm, cfg, desc, participant, wsg);
   node.set_ack_bus(ack_bus.get());
   node.set_camera_bus(camera_bus.get());
+  (camera_filter ? *camera_filter : filter).allow("CAMERA_.*");
   (camera_bus ? *camera_bus : lcm).subscribe("CAMERA_.*", &Node::on_camera, &node);
   // Malformed robot status is counted and dropped, never decoded into the pipeline (daemon/bus).
-  juggler::bus::CheckedSubscriptions subs(lcm);
+  juggler::bus::CheckedSubscriptions subs(lcm, &filter);
   subs.add<juggler::iiwa_status_t>(
       "IIWA_STATUS",
       [&](const juggler::iiwa_status_t& m, const std::string& ch) { node.on_iiwa(nullptr, ch, &m); }, 1);
@@ -341,6 +346,8 @@ int main(int argc, char** argv) {
       [&](const juggler::schunk_wsg_status_t& m, const std::string& ch) { node.on_wsg(nullptr, ch, &m); }, 1);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  spdlog::info("juggler-perception: {}", filter.describe());
+  if (camera_filter) spdlog::info("juggler-perception: {}", camera_filter->describe());
   spdlog::info("juggler-perception: {} cameras, segmentation {}, config {}", cfg.cameras.size(),
                cfg.segmentation == Segmentation::kLabel ? "label" : "color", config);
   const auto period = std::chrono::duration<double>(1.0 / status_hz);

@@ -78,7 +78,8 @@ struct NodeOnBus::Impl {
         ball_mass_kg(cfg.ball_mass_kg),
         ack(opt.lockstep_ack),
         source(pc.ball_source),
-        subs(bus) {
+        filter(bus, pc.lcm_url),
+        subs(bus, &filter) {
     if (ack && !opt.lockstep_lcm_url.empty() && opt.lockstep_lcm_url != pc.lcm_url) {
       ack_own = std::make_unique<lcm::LCM>(opt.lockstep_lcm_url);
       if (!ack_own->good())
@@ -138,6 +139,7 @@ struct NodeOnBus::Impl {
   bool ack;
   std::string source;
   int64_t utime = 0, segment_id = 1, feed_id = 0;
+  juggler::bus::ReceiveFilter filter;  // only the channels subscribed wake the planner
   juggler::bus::CheckedSubscriptions subs;
 };
 
@@ -161,6 +163,8 @@ void NodeOnBus::publish_status() { impl_->publish_status(); }
 
 const std::vector<std::string>& NodeOnBus::channels() const { return impl_->subs.channels(); }
 
+std::string NodeOnBus::receive_filter() const { return impl_->filter.describe(); }
+
 void run_node(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc,
               const NodeOptions& opt) {
   NodeOnBus node(lcm, robot, cfg, pc, opt);
@@ -168,6 +172,7 @@ void run_node(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig&
   for (const auto& c : node.channels()) chs += " " + c;
   spdlog::info("juggler-planner: {} {} profile, balls from {}; subscribes{}", robot.model, pc.profile,
                pc.ball_source, chs);
+  spdlog::info("juggler-planner: {}", node.receive_filter());
   const auto t0 = std::chrono::steady_clock::now();
   auto last_status = t0;
   while (true) {

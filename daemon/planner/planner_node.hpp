@@ -32,6 +32,8 @@ class NodeOnBus {
   void publish_status();
   //! The channels it subscribes: what a real cell's bus carries, no simulator channel.
   const std::vector<std::string>& channels() const;
+  //! What its receive socket lets through in the kernel (daemon/bus/receive_filter.hpp).
+  std::string receive_filter() const;
 
  private:
   struct Impl;

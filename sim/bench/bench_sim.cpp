@@ -146,6 +146,8 @@ int responder_main(const std::string& url) {
   r.cmd.num_joints = 7;
   r.cmd.num_torques = 7;
   r.cmd.joint_torque.assign(7, 0.0);
+  juggler::bus::ReceiveFilter filter(lcm, url);  // as the controller's: only statuses wake it
+  filter.allow("IIWA_STATUS");
   lcm.subscribe("IIWA_STATUS", &Responder::on_status, &r);
   signal(SIGTERM, [](int) { _exit(0); });
   while (lcm.handle() == 0) {

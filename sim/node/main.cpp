@@ -165,6 +165,7 @@ int main(int argc, char** argv) {
         cfg.robot.model.c_str(), cfg.profile.c_str(), cfg.robot.gripper.motion.name.c_str(),
         cfg.clock.lockstep ? "lockstep" : "realtime", static_cast<long long>(cfg.clock.period_us),
         cfg.model.balls.count, 2e3 * cfg.model.balls.radius_m, static_cast<unsigned long long>(cfg.seed));
+    for (const auto& f : runner.receive_filters()) std::fprintf(stderr, "juggler-sim: %s\n", f.c_str());
     if (cfg.faults.drop_status_fraction > 0 || cfg.faults.drop_command_fraction > 0 ||
         cfg.faults.release_velocity_sigma > 0)
       std::fprintf(

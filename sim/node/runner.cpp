@@ -41,6 +41,10 @@ Runner::Runner(Engine& engine, const std::string& lcm_url, const std::string& la
     lab_in_ = lab_own_in_.get();
     lab_out_ = lab_own_out_.get();
   }
+  robot_filter_ = std::make_unique<bus::ReceiveFilter>(lcm_, lcm_url);
+  if (lab_own_in_) lab_filter_ = std::make_unique<bus::ReceiveFilter>(*lab_own_in_, lab_url);
+  for (const char* ch : {kArmCommand, kWsgCommand}) robot_filter_->allow(ch);
+  for (const char* ch : {kControl, kAck}) lab_filter().allow(ch);
   lcm_.subscribe(kArmCommand, &Runner::on_arm_command, this);
   lcm_.subscribe(kWsgCommand, &Runner::on_wsg_command, this);
   lab_in_->subscribe(kControl, &Runner::on_control, this);
@@ -125,7 +129,14 @@ void Runner::on_wsg_command(const lcm::ReceiveBuffer* rbuf, const std::string& c
   if (!why.empty()) reject(channel, why);
 }
 
+std::vector<std::string> Runner::receive_filters() const {
+  std::vector<std::string> out{robot_filter_->describe()};
+  if (lab_filter_) out.push_back(lab_filter_->describe());
+  return out;
+}
+
 void Runner::enable_feeder() {
+  robot_filter_->allow(kFeed);
   lcm_.subscribe(kFeed, &Runner::on_feed_request, this);
   stats_.rejected[kFeed] = 0;
 }

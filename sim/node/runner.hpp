@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/bus/receive_filter.hpp"
 #include "sim/engine/engine.hpp"
 #include "sim/node/status_pacer.hpp"
 #include "sim/node/translate.hpp"
@@ -77,6 +78,8 @@ class Runner {
   //! Async-signal-safe stop request.
   void request_stop() { stop_ = true; }
   const RunStats& stats() const { return stats_; }
+  //! What its receive sockets let through in the kernel (daemon/bus/receive_filter.hpp).
+  std::vector<std::string> receive_filters() const;
   //! The robot bus's publish-only LCM instance (thread-safe publishing; cameras publish through it).
   lcm::LCM& publisher() { return out_; }
 
@@ -128,6 +131,9 @@ class Runner {
   std::unique_ptr<lcm::LCM> lab_own_in_, lab_own_out_;  // the lab bus when it has a URL of its own
   lcm::LCM* lab_in_;   // lab bus: subscriptions (lcm_ when both buses are one)
   lcm::LCM* lab_out_;  // lab bus: publishing only (out_ when both buses are one)
+  // Only the channels the simulator reads wake its receive threads (its own statuses and ball streams not).
+  std::unique_ptr<bus::ReceiveFilter> robot_filter_, lab_filter_;
+  bus::ReceiveFilter& lab_filter() { return lab_filter_ ? *lab_filter_ : *robot_filter_; }
   ClockConfig clock_;
   std::function<ArmCommand(const ArmStatus&)> responder_;
   std::function<void(int64_t)> camera_hook_;

@@ -26,6 +26,8 @@ bool decode_status_checked(const void* data, uint32_t size, juggler::iiwa_status
 
 SimClock::SimClock(const std::string& url) : lcm_(url) {
   if (!lcm_.good()) return;
+  filter_ = std::make_unique<bus::ReceiveFilter>(lcm_, url);  // only statuses wake it
+  filter_->allow("IIWA_STATUS");
   lcm_.subscribe("IIWA_STATUS", &SimClock::on_status, this);
   thread_ = std::thread([this] {
     while (!stop_) lcm_.handleTimeout(50);

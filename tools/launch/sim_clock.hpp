@@ -6,9 +6,12 @@
 #include <cstdint>
 #include <juggler/iiwa_status_t.hpp>
 #include <lcm/lcm-cpp.hpp>
+#include <memory>
 #include <optional>
 #include <string>
 #include <thread>
+
+#include "daemon/bus/receive_filter.hpp"
 
 namespace juggler::launch {
 
@@ -56,6 +59,7 @@ class SimClock {
  private:
   void on_status(const lcm::ReceiveBuffer* rb, const std::string&);
   lcm::LCM lcm_;
+  std::unique_ptr<bus::ReceiveFilter> filter_;
   StatusClock clock_;  // the LCM thread's
   std::atomic<int64_t> utime_{-1};
   std::atomic<bool> stop_{false};
