@@ -6,11 +6,11 @@
 #include <sys/socket.h>
 
 #include <algorithm>
-#include <iterator>
 #include <cerrno>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <stdexcept>
 
 #include "daemon/common/lcm_url.hpp"
@@ -80,7 +80,8 @@ std::vector<int> sockets_on_port(int port) {
     socklen_t tlen = sizeof(type);
     if (getsockname(static_cast<int>(fd), reinterpret_cast<sockaddr*>(&addr), &len) != 0) continue;
     if (addr.sin_family != AF_INET || ntohs(addr.sin_port) != port) continue;
-    if (getsockopt(static_cast<int>(fd), SOL_SOCKET, SO_TYPE, &type, &tlen) != 0 || type != SOCK_DGRAM) continue;
+    if (getsockopt(static_cast<int>(fd), SOL_SOCKET, SO_TYPE, &type, &tlen) != 0 || type != SOCK_DGRAM)
+      continue;
     fds.push_back(static_cast<int>(fd));
   }
   closedir(dir);
@@ -93,14 +94,14 @@ void ignore(const lcm_recv_buf_t*, const char*, void*) {}
 }  // namespace
 
 bool kernel_matchable(const std::string& channel) {
-  return channel.size() <= kMaxChannel && !match_bytes(channel).empty();
+  return channel == kEveryChannel || (channel.size() <= kMaxChannel && !match_bytes(channel).empty());
 }
 
-std::vector<sock_filter> lcm_channel_program(const std::vector<std::string>& channels) {
+std::vector<sock_filter> lcm_channel_program(const std::vector<std::string>& channels, bool fragments) {
   std::vector<sock_filter> prog;
   prog.push_back(stmt(BPF_LD | BPF_W | BPF_ABS, kUdpPayloadOffset));  // too short to hold a magic: dropped
   prog.push_back(jump(BPF_JMP | BPF_JEQ | BPF_K, kFragmentMagic, 0, 1));
-  prog.push_back(stmt(BPF_RET | BPF_K, kPass));
+  prog.push_back(stmt(BPF_RET | BPF_K, fragments ? kPass : 0));
   prog.push_back(jump(BPF_JMP | BPF_JEQ | BPF_K, kShortMagic, 1, 0));
   prog.push_back(stmt(BPF_RET | BPF_K, 0));
   for (const auto& c : channels) {
@@ -108,6 +109,10 @@ std::vector<sock_filter> lcm_channel_program(const std::vector<std::string>& cha
       throw std::invalid_argument("channel '" + c +
                                   "' cannot be matched in the kernel (a name of at most 63 letters, digits, "
                                   "'_', '-', '/', or such a prefix and \".*\")");
+    if (c == kEveryChannel) {
+      prog.push_back(stmt(BPF_RET | BPF_K, kPass));  // every short message: what follows is never reached
+      return prog;
+    }
     append_block(prog, match_bytes(c));
   }
   prog.push_back(stmt(BPF_RET | BPF_K, 0));

@@ -15,15 +15,18 @@
 
 namespace juggler::bus {
 
+//! Every channel (as an LCM subscription).
+constexpr const char* kEveryChannel = ".*";
+
 //! Whether `channel` can be matched in the kernel: a literal name (LCM's subscriptions are regexes: letters,
-//! digits, '_', '-', '/' and '.' not before '*'), or such a prefix followed by ".*".
+//! digits, '_', '-', '/' and '.' not before '*'), such a prefix followed by ".*", or ".*" itself.
 bool kernel_matchable(const std::string& channel);
 
 //! The classic BPF program for a UDP socket that passes LCM short messages (magic "LC02") whose channel is
 //! one of `channels` (see kernel_matchable), every fragment of a large message ("LC03": only the first one
-//! names its channel), and drops everything else. Throws std::invalid_argument naming a channel that is not
-//! kernel-matchable or longer than LCM's 63 bytes.
-std::vector<sock_filter> lcm_channel_program(const std::vector<std::string>& channels);
+//! names its channel) when `fragments`, and drops everything else. Throws std::invalid_argument naming a
+//! channel that is not kernel-matchable or longer than LCM's 63 bytes.
+std::vector<sock_filter> lcm_channel_program(const std::vector<std::string>& channels, bool fragments = true);
 
 //! The filter of one LCM instance's receive socket.
 class ReceiveFilter {

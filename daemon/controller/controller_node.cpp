@@ -87,17 +87,24 @@ ControllerNode::ControllerNode(const ControllerConfig& config, const RobotDescri
   ack.encode(ack_bytes_.data(), 0, static_cast<int>(ack_bytes_.size()));
   // Each receive socket hears only its own channels: the bus's other messages (ball states, commands, the
   // controller's own status) wake no thread here.
-  filter_ = std::make_unique<bus::ReceiveFilter>(lcm_, with_receive_buffer(config.lcm_url));
   {
     const ThreadPriorityBelow below(19);  // the intake's LCM thread at the intake's priority
     intake_filter_ = std::make_unique<bus::ReceiveFilter>(intake_lcm_, with_receive_buffer(config.lcm_url));
   }
-  filter_->allow("IIWA_STATUS");
-  filter_->allow("SCHUNK_WSG_STATUS");
   intake_filter_->allow(kPlanChannel);
-  lcm_subscribe(lcm_.getUnderlyingLCM(), "IIWA_STATUS", &ControllerNode::on_status, this);
-  lcm_subscribe(lcm_.getUnderlyingLCM(), "SCHUNK_WSG_STATUS", &ControllerNode::on_wsg, this);
-  channels_ = {"IIWA_STATUS", "SCHUNK_WSG_STATUS", kPlanChannel};
+  // On udpm the loop reads its statuses from a socket of its own: one wake-up a status, no LCM thread
+  // between the socket and the loop (lcm_ then only publishes). Elsewhere (memq) through LCM.
+  if (bus::DatagramReceiver::supports(config.lcm_url)) {
+    direct_ = std::make_unique<bus::DatagramReceiver>(with_receive_buffer(config.lcm_url),
+                                                      std::vector<std::string>{kStatusChannel, kWsgChannel});
+  } else {
+    filter_ = std::make_unique<bus::ReceiveFilter>(lcm_, with_receive_buffer(config.lcm_url));
+    filter_->allow(kStatusChannel);
+    filter_->allow(kWsgChannel);
+    lcm_subscribe(lcm_.getUnderlyingLCM(), kStatusChannel, &ControllerNode::on_status, this);
+    lcm_subscribe(lcm_.getUnderlyingLCM(), kWsgChannel, &ControllerNode::on_wsg, this);
+  }
+  channels_ = {kStatusChannel, kWsgChannel, kPlanChannel};
 }
 
 ControllerNode::~ControllerNode() {
@@ -298,7 +305,7 @@ int ControllerNode::run(const std::atomic<bool>& stop) {
   its.it_interval.tv_nsec = period_ns % 1000000000;
   its.it_value = its.it_interval;
   timerfd_settime(tfd, 0, &its, nullptr);
-  pollfd fds[2] = {{lcm_.getFileno(), POLLIN, 0}, {tfd, POLLIN, 0}};
+  pollfd fds[2] = {{direct_ ? direct_->fd() : lcm_.getFileno(), POLLIN, 0}, {tfd, POLLIN, 0}};
   while (!stop.load(std::memory_order_relaxed)) {
     const int r = poll(fds, 2, 100);
     if (r < 0) continue;  // EINTR (signals)
@@ -308,10 +315,10 @@ int ControllerNode::run(const std::atomic<bool>& stop) {
       // has moved on, and answering each in turn left the commands ~0.4 s behind the robot (a move then drove
       // joint 2 into a speed fault). The skipped ones show as the robot clock's gap (missed cycles, a
       // re-latch past the status timeout).
-      lcm_handle(lcm_.getUnderlyingLCM());
+      take_message();
       pollfd more{fds[0].fd, POLLIN, 0};
       for (int k = 0; k < 100000 && poll(&more, 1, 0) > 0 && (more.revents & POLLIN); ++k)
-        lcm_handle(lcm_.getUnderlyingLCM());
+        if (!take_message()) break;
       if (catching_up_) catch_up(fds[0].fd);
       if (status_in_size_ >= 0) {
         lcm_recv_buf_t rb{};
@@ -332,8 +339,9 @@ int ControllerNode::run(const std::atomic<bool>& stop) {
 }
 
 void ControllerNode::catch_up(int fd) {
-  // Back from a stall, the statuses that queued up reach this thread as fast as LCM's receive thread reads
-  // them from the socket, so an empty socket for a moment is no sign of the live stream. A real driver
+  // Back from a stall, the statuses that queued up reach this thread as fast as it reads them (through LCM:
+  // as fast as LCM's receive thread reads them from the socket), so an empty socket for a moment is no sign
+  // of the live stream. A real driver
   // applies any command that comes, however old the status it answers (drake-iiwa-driver has no expiry), so
   // none may go out for the backlog: keep only the newest until no status has come for half a period (the
   // live stream comes one a period; in lockstep the simulator waits for this answer), for at most
@@ -345,8 +353,20 @@ void ControllerNode::catch_up(int fd) {
   while (monotonic_us() < end) {
     const timespec ts{quiet_ns / 1000000000, quiet_ns % 1000000000};
     if (ppoll(&more, 1, &ts, nullptr) <= 0 || !(more.revents & POLLIN)) break;
-    lcm_handle(lcm_.getUnderlyingLCM());
+    take_message();
   }
+}
+
+bool ControllerNode::take_message() {
+  if (!direct_) return lcm_handle(lcm_.getUnderlyingLCM()) == 0;
+  lcm_recv_buf_t rb{};
+  const char* channel = nullptr;
+  if (!direct_->read(rb, channel)) return false;
+  if (std::strcmp(channel, kStatusChannel) == 0)
+    on_status(&rb, channel, this);
+  else
+    on_wsg(&rb, channel, this);
+  return true;
 }
 
 void ControllerNode::intake_loop() {

@@ -1,4 +1,5 @@
-// The juggler-controller process loop: one thread poll()s the LCM file descriptor and a timerfd (the
+// The juggler-controller process loop: one thread poll()s its status socket (on udpm read by the loop
+// itself, daemon/bus/datagram_receiver.hpp; else LCM's file descriptor) and a timerfd (the
 // watchdog at the fixed rate); each IIWA_STATUS is answered with one IIWA_COMMAND of the same utime.
 // PLAN messages are decoded and prepared by a second, non-real-time intake thread (its own LCM instance,
 // whose kernel filter passes PLAN alone) and handed over through lock-free SPSC queues; that thread also
@@ -14,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/bus/datagram_receiver.hpp"
 #include "daemon/bus/receive_filter.hpp"
 #include "daemon/controller/command_gate.hpp"
 #include "daemon/controller/controller.hpp"
@@ -50,7 +52,7 @@ class ControllerNode {
   const std::vector<std::string>& channels() const { return channels_; }
   //! What its two receive sockets let through in the kernel (daemon/bus/receive_filter.hpp).
   std::vector<std::string> receive_filters() const {
-    return {filter_->describe(), intake_filter_->describe()};
+    return {direct_ ? direct_->describe() : filter_->describe(), intake_filter_->describe()};
   }
 
  private:
@@ -64,14 +66,19 @@ class ControllerNode {
   //! Lockstep: answers a status it does not command on (the gate is closed) with LOCKSTEP_ACK.
   void ack_lockstep(std::int64_t utime);
   void intake_loop();
+  //! Handles one status or gripper status if one is queued (through LCM: waits for one); false if none.
+  bool take_message();
 
   static constexpr const char* kPlanChannel = "PLAN";
+  static constexpr const char* kStatusChannel = "IIWA_STATUS";
+  static constexpr const char* kWsgChannel = "SCHUNK_WSG_STATUS";
   std::vector<std::string> channels_;
   ControllerConfig config_;
   RobotDescription robot_;
   Controller controller_;
   lcm::LCM lcm_;
   lcm::LCM intake_lcm_;
+  std::unique_ptr<bus::DatagramReceiver> direct_;               // udpm: the loop reads its statuses itself
   std::unique_ptr<bus::ReceiveFilter> filter_, intake_filter_;  // only their channels wake them
   iiwa_status_t status_msg_;
   iiwa_command_t command_msg_;

@@ -1,11 +1,10 @@
 // The kernel channel filter: its program run by the real kernel on a UDP socket, and on real LCM udpm
 // instances (two in one process on one port, as the controller has).
 #include <arpa/inet.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstring>
@@ -87,7 +86,7 @@ TEST(ReceiveFilter, ProgramPassesOnlyItsChannelsAndEveryFragment) {
       short_packet("CAMERA", "_0"),
       short_packet("AC", ""),
       short_packet("", "A"),
-      std::string("LC0"),                           // shorter than a magic
+      std::string("LC0"),                                                 // shorter than a magic
       std::string("XXXX") + std::string(4, '\0') + "IIWA_STATUS" + '\0',  // not LCM
   };
   for (std::size_t i = 0; i < std::max(pass.size(), drop.size()); ++i) {
@@ -109,11 +108,20 @@ TEST(ReceiveFilter, AProgramOfNoChannelPassesOnlyFragments) {
   EXPECT_EQ(got[0].substr(0, 4), "LC03");
 }
 
+TEST(ReceiveFilter, EveryChannelPassesEveryShortMessageAndNoFragmentIfAsked) {
+  UdpPair pair({".*"});
+  pair.send(short_packet("ANY", "x"));
+  pair.send("XXXX1234ANY");  // not LCM
+  pair.send(short_packet("END", ""));
+  EXPECT_EQ(pair.received(), (std::vector<std::string>{short_packet("ANY", "x"), short_packet("END", "")}));
+}
+
 TEST(ReceiveFilter, ChannelsTheKernelCannotMatchAreNamed) {
   EXPECT_TRUE(kernel_matchable("IIWA_STATUS"));
   EXPECT_TRUE(kernel_matchable("CAMERA_.*"));
   EXPECT_TRUE(kernel_matchable("robot/arm-1"));
-  EXPECT_FALSE(kernel_matchable(".*"));
+  EXPECT_TRUE(kernel_matchable(".*"));  // every channel
+  EXPECT_FALSE(kernel_matchable("*"));
   EXPECT_FALSE(kernel_matchable("A|B"));
   EXPECT_FALSE(kernel_matchable("CAMERA_[0-2]"));
   EXPECT_FALSE(kernel_matchable(std::string(64, 'A')));

@@ -1,7 +1,7 @@
 # Log tools: record (lcm-logger + metadata), replay, report, plot. Thin mains over juggler_logtools.
 add_library(juggler_logtools STATIC metadata.cpp log_summary.cpp run_data.cpp bus_recorder.cpp)
 target_compile_options(juggler_logtools PRIVATE -Wno-maybe-uninitialized)  # lcm-gen decode() inlined
-target_link_libraries(juggler_logtools PUBLIC juggler_lcmtypes juggler_msgs juggler_subprocess juggler_common)
+target_link_libraries(juggler_logtools PUBLIC juggler_lcmtypes juggler_msgs juggler_bus juggler_subprocess juggler_common)
 
 add_executable(juggler-logger logger_main.cpp)
 target_link_libraries(juggler-logger PRIVATE juggler_logtools)

@@ -17,13 +17,17 @@ void on_signal(int) { g_stop = 1; }
 int main(int argc, char** argv) {
   CLI::App app{"juggler-logger: record an LCM bus into LOG (lcm-logger's format) until SIGINT / SIGTERM"};
   std::string url, channels = ".*", path;
-  int flush_ms = 100;
+  int flush_ms = 100, batch_us = 1000;
   bool quiet = false;
   app.add_option("LOG", path, "log file to write (replaced)")->required();
   app.add_option("--lcm-url,-l", url, "LCM URL (default: $LCM_DEFAULT_URL or LCM's default)");
   app.add_option("--channel,-c", channels, "channels to record (an LCM regex)");
   app.add_option("--flush-interval", flush_ms, "[ms] write the buffered events to the file this often")
       ->check(CLI::Range(1, 60000));
+  app.add_option("--batch-us", batch_us,
+                 "[us] recording a whole udpm bus: after a message arrives, let more gather this long before "
+                 "writing them (0: at once)")
+      ->check(CLI::Range(0, 100000));
   app.add_flag("--quiet,-q", quiet, "no closing line");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
@@ -31,6 +35,8 @@ int main(int argc, char** argv) {
   try {
     // A big kernel receive buffer (udpm), as perception's: a burst of images must not overflow it.
     juggler::tools::BusRecorder rec(juggler::lcm_url::with_receive_buffer(url, 4 << 20), channels, path);
+    rec.set_batch_us(batch_us);
+    if (!quiet) std::fprintf(stderr, "juggler-logger: %s\n", rec.describe().c_str());
     auto flushed = std::chrono::steady_clock::now();
     const auto interval = std::chrono::milliseconds(flush_ms);
     while (!g_stop) {
