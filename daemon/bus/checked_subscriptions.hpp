@@ -60,21 +60,46 @@ class CheckedSubscriptions {
   lcm::Subscription* add(const std::string& channel,
                          std::function<void(const Msg&, const std::string&)> handler,
                          int queue_capacity = 0) {
-    entries_.push_back(Entry{[this, handler](const lcm::ReceiveBuffer* rbuf, const std::string& ch) {
-      Msg msg;
-      const std::string why = decode_checked(rbuf, msg);
-      if (!why.empty()) {
-        ++rejected_;
-        last_rejection_ = ch + ": " + why;
-        return;
-      }
-      handler(msg, ch);
-    }});
+    entries_.push_back(Entry{channel, queue_capacity, 0,
+                             [this, handler](const lcm::ReceiveBuffer* rbuf, const std::string& ch) {
+                               Msg msg;
+                               const std::string why = decode_checked(rbuf, msg);
+                               if (!why.empty()) {
+                                 ++rejected_;
+                                 last_rejection_ = ch + ": " + why;
+                                 return;
+                               }
+                               handler(msg, ch);
+                             }});
     channels_.push_back(channel);
+    if (dispatch_only_) return nullptr;
     if (filter_) filter_->allow(channel);
     auto* sub = lcm_.subscribe(channel, &Entry::handle, &entries_.back());
     if (sub && queue_capacity > 0) sub->setQueueCapacity(queue_capacity);
     return sub;
+  }
+
+  //! From now on add() subscribes nothing through LCM: the messages are read elsewhere (a DatagramReceiver on
+  //! the channels()) and handed over by dispatch().
+  void set_dispatch_only() { dispatch_only_ = true; }
+  //! Starts a burst: what was read at one wake-up.
+  void begin_burst() {
+    for (auto& e : entries_) e.in_burst = 0;
+  }
+  //! Hands a message read elsewhere to the handler of its channel (an exact name), checked as through LCM.
+  //! `bounded`: as LCM's queue would while its handler is busy, a channel added with a queue capacity takes
+  //! that many of a burst and drops the rest (not in lockstep: there nothing queues up, and what a handler
+  //! sends can bring the next message into the same burst). False when dropped or no handler has that
+  //! channel.
+  bool dispatch(const std::string& channel, const lcm::ReceiveBuffer* rbuf, bool bounded) {
+    for (auto& e : entries_) {
+      if (e.channel != channel) continue;
+      if (bounded && e.capacity > 0 && e.in_burst >= e.capacity) return false;
+      ++e.in_burst;
+      e.f(rbuf, channel);
+      return true;
+    }
+    return false;
   }
 
   long rejected() const { return rejected_; }                             //!< malformed messages dropped
@@ -83,11 +108,14 @@ class CheckedSubscriptions {
 
  private:
   struct Entry {
+    std::string channel;
+    int capacity, in_burst;
     std::function<void(const lcm::ReceiveBuffer*, const std::string&)> f;
     void handle(const lcm::ReceiveBuffer* rbuf, const std::string& channel) { f(rbuf, channel); }
   };
   lcm::LCM& lcm_;
   ReceiveFilter* filter_;
+  bool dispatch_only_ = false;
   std::list<Entry> entries_;  // stable addresses for LCM's handler pointers
   std::vector<std::string> channels_;
   long rejected_ = 0;

@@ -16,7 +16,7 @@
 namespace juggler::bus {
 namespace {
 
-constexpr std::size_t kShortHeader = 8;     // "LC02", sequence number
+constexpr std::size_t kShortHeader = 8;      // "LC02", sequence number
 constexpr std::size_t kMaxDatagram = 65536;  // one UDP datagram at most
 constexpr std::size_t kMaxChannel = 63;      // LCM_MAX_CHANNEL_NAME_LENGTH
 
@@ -62,7 +62,8 @@ DatagramReceiver::DatagramReceiver(const std::string& url, std::vector<std::stri
   const int one = 1;
   if (setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0) fail("SO_REUSEADDR", u);
   setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMP, &one, sizeof one);  // the arrival stamp, as LCM's recv_utime
-  if (const int bytes = receive_buffer_of(u); bytes > 0) setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes);
+  if (const int bytes = receive_buffer_of(u); bytes > 0)
+    setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes);
   // The filter before the bind: nothing else reaches the queue, not even for a moment.
   auto prog = lcm_channel_program(channels_, false);
   sock_fprog fprog{static_cast<unsigned short>(prog.size()), prog.data()};
@@ -123,7 +124,8 @@ bool DatagramReceiver::read(lcm_recv_buf_t& rbuf, const char*& channel) {
 std::string DatagramReceiver::describe() const {
   std::string s = "reads";
   for (std::size_t i = 0; i < channels_.size(); ++i) s += (i ? ", " : " ") + channels_[i];
-  return s + " itself on port " + std::to_string(port_) + (filtered_ ? " (kernel filter)" : " (no kernel filter)");
+  return s + " itself on port " + std::to_string(port_) +
+         (filtered_ ? " (kernel filter)" : " (no kernel filter)");
 }
 
 }  // namespace juggler::bus

@@ -6,6 +6,7 @@
 // LOCKSTEP_ACK.
 #include "daemon/planner/planner_node.hpp"
 
+#include <poll.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -14,6 +15,7 @@
 #include <juggler/lockstep_ack_t.hpp>
 
 #include "daemon/bus/checked_subscriptions.hpp"
+#include "daemon/bus/datagram_receiver.hpp"
 #include "daemon/common/stats.hpp"
 #include "daemon/planner/juggle_supervisor.hpp"
 #include "daemon/planner/translate.hpp"
@@ -78,8 +80,10 @@ struct NodeOnBus::Impl {
         ball_mass_kg(cfg.ball_mass_kg),
         ack(opt.lockstep_ack),
         source(pc.ball_source),
-        filter(bus, pc.lcm_url),
-        subs(bus, &filter) {
+        own_socket(opt.own_socket && bus::DatagramReceiver::supports(pc.lcm_url)),
+        filter(own_socket ? nullptr : std::make_unique<bus::ReceiveFilter>(bus, pc.lcm_url)),
+        subs(bus, filter.get()) {
+    if (own_socket) subs.set_dispatch_only();
     if (ack && !opt.lockstep_lcm_url.empty() && opt.lockstep_lcm_url != pc.lcm_url) {
       ack_own = std::make_unique<lcm::LCM>(opt.lockstep_lcm_url);
       if (!ack_own->good())
@@ -139,8 +143,10 @@ struct NodeOnBus::Impl {
   bool ack;
   std::string source;
   int64_t utime = 0, segment_id = 1, feed_id = 0;
-  juggler::bus::ReceiveFilter filter;  // only the channels subscribed wake the planner
+  bool own_socket;
+  std::unique_ptr<bus::ReceiveFilter> filter;  // through LCM: only the channels subscribed wake the planner
   juggler::bus::CheckedSubscriptions subs;
+  std::unique_ptr<bus::DatagramReceiver> direct;  // its own socket: the channels read by the planner's thread
 };
 
 NodeOnBus::NodeOnBus(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig& cfg,
@@ -155,6 +161,24 @@ NodeOnBus::NodeOnBus(lcm::LCM& lcm, const RobotDescription& robot, const Planner
       "CONTROLLER_STATUS", [n](const controller_status_t& m, const std::string&) { n->step(from_lcm(m)); });
   subs.add<ball_state_t>(
       "BALL_STATE", [n](const ball_state_t& m, const std::string&) { n->on_balls(m); }, 2);
+  if (n->own_socket) n->direct = std::make_unique<bus::DatagramReceiver>(pc.lcm_url, subs.channels());
+}
+
+void NodeOnBus::handle(int timeout_ms) {
+  Impl& n = *impl_;
+  if (!n.direct) {
+    n.lcm.handleTimeout(timeout_ms);
+    return;
+  }
+  pollfd p{n.direct->fd(), POLLIN, 0};
+  if (poll(&p, 1, timeout_ms) <= 0) return;
+  n.subs.begin_burst();
+  lcm_recv_buf_t rb{};
+  const char* channel = nullptr;
+  while (n.direct->read(rb, channel)) {
+    lcm::ReceiveBuffer b{rb.data, rb.data_size, rb.recv_utime};
+    n.subs.dispatch(channel, &b, !n.ack);  // lockstep: every message, in order
+  }
 }
 
 NodeOnBus::~NodeOnBus() = default;
@@ -163,11 +187,15 @@ void NodeOnBus::publish_status() { impl_->publish_status(); }
 
 const std::vector<std::string>& NodeOnBus::channels() const { return impl_->subs.channels(); }
 
-std::string NodeOnBus::receive_filter() const { return impl_->filter.describe(); }
+std::string NodeOnBus::receive_filter() const {
+  return impl_->direct ? impl_->direct->describe() : impl_->filter->describe();
+}
 
 void run_node(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig& cfg, const ProcessConfig& pc,
               const NodeOptions& opt) {
-  NodeOnBus node(lcm, robot, cfg, pc, opt);
+  NodeOptions own = opt;
+  own.own_socket = true;  // the process's bus: read by this thread itself where it is udpm
+  NodeOnBus node(lcm, robot, cfg, pc, own);
   std::string chs;
   for (const auto& c : node.channels()) chs += " " + c;
   spdlog::info("juggler-planner: {} {} profile, balls from {}; subscribes{}", robot.model, pc.profile,
@@ -176,7 +204,7 @@ void run_node(lcm::LCM& lcm, const RobotDescription& robot, const PlannerConfig&
   const auto t0 = std::chrono::steady_clock::now();
   auto last_status = t0;
   while (true) {
-    lcm.handleTimeout(10);
+    node.handle(10);
     const auto t = std::chrono::steady_clock::now();
     if (std::chrono::duration<double>(t - last_status).count() >= pc.status_period_s) {
       node.publish_status();

@@ -17,6 +17,7 @@ struct NodeOptions {
   bool lockstep_ack = false;     //!< answer every IIWA_STATUS with LOCKSTEP_ACK (participant "planner")
   double duration_s = 0;         //!< [s] wall time to run (0: until killed)
   std::string lockstep_lcm_url;  //!< the lab bus for LOCKSTEP_ACK (empty: the planner's bus)
+  bool own_socket = false;  //!< on udpm, read the channels from a socket of its own (one wake-up a message)
 };
 
 //! The planner attached to `lcm`: its checked subscriptions and its state. Handling `lcm` drives it (PLAN,
@@ -32,8 +33,10 @@ class NodeOnBus {
   void publish_status();
   //! The channels it subscribes: what a real cell's bus carries, no simulator channel.
   const std::vector<std::string>& channels() const;
-  //! What its receive socket lets through in the kernel (daemon/bus/receive_filter.hpp).
+  //! How it reads the bus: its own socket, or LCM's and what that lets through in the kernel.
   std::string receive_filter() const;
+  //! Handles what has come, waiting at most `timeout_ms` for the first message.
+  void handle(int timeout_ms);
 
  private:
   struct Impl;

@@ -112,6 +112,13 @@ void Runner::on_arm_command(const lcm::ReceiveBuffer* rbuf, const std::string& c
     return;
   }
   count_arm_command(engine_.submit_arm_command(cmd));
+  if (!answers_now) {
+    // A controller no longer waited for is back with its first command, whatever status it answers: running
+    // on without it, the simulator is ahead of any answer it can give (it would never match the status now
+    // out), so from the next status on it is waited for again. (utime -1: nothing answered yet.)
+    for (auto& p : participants_)
+      if (p.name == "controller" && p.absent) answered(p, -1);
+  }
   if (answers_now) {
     answered_now_ = true;
     const Clock::time_point sent_at = pacer_ ? pacer_->last_sent_at() : published_at_;
@@ -345,6 +352,22 @@ bool Runner::serve_until(Clock::time_point deadline, const bool* done) {
   }
 }
 
+bool Runner::pace_while_absent(Clock::duration period) {
+  bool absent = false;
+  for (const auto& p : participants_) absent |= p.absent;
+  if (!absent) {
+    absent_pace_ = {};
+    return true;
+  }
+  // No longer waited for, a participant is back when it answers again; it lives on the wall clock (a
+  // controller catching up after a stall waits for a quiet moment in the stream), and a simulation racing
+  // ahead at the machine's speed would leave it behind for seconds of simulated time. So until it is back
+  // time runs as on the robot: one period a period.
+  if (absent_pace_ == Clock::time_point{}) absent_pace_ = Clock::now();
+  absent_pace_ += period;
+  return serve_until(absent_pace_);
+}
+
 bool Runner::all_answered() const {
   for (const auto& p : participants_)
     if (!p.absent && p.answered_utime < engine_.utime()) return false;
@@ -420,6 +443,7 @@ int Runner::run() {
       const auto w0 = Clock::now();
       wait_for_answers();
       (joining ? stats_.join_wait_s : stats_.wait_s) += seconds(Clock::now() - w0);
+      if (!pace_while_absent(period)) break;
     } else if (!serve_until(pacer_->deadline_ahead(0) - margin, &answered_now_)) {
       break;  // real time: the period's physics starts once the controller has answered, or at the margin
     }

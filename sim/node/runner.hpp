@@ -120,6 +120,9 @@ class Runner {
   //! per bus; returns how many it handled.
   int handle_ready(const timespec* timeout);
   bool all_answered() const;
+  //! Lockstep: while a participant is not waited for, waits out the period on the wall clock (1x); false on
+  //! a stop request.
+  bool pace_while_absent(Clock::duration period);
   bool status_dropped_now() const { return dropped_utime_ == engine_.utime(); }
   bool status_out_ = false;  // the IIWA_STATUS of this period went out (not dropped, the driver runs)
   void wait_for_answers();
@@ -148,6 +151,7 @@ class Runner {
   std::unique_ptr<StatusPacer> pacer_;    // real time: sends the statuses at their deadlines
   StatusPacer::Frame frame_;              // real time: this period's robot-bus statuses, being built
   bool answered_now_ = false;             // the controller has answered the status now out
+  Clock::time_point absent_pace_{};       // lockstep with a participant absent: the next period's wall time
   Clock::time_point last_sim_status_;
   int64_t last_sim_status_utime_ = 0;
   Clock::time_point last_sim_status_wall_;

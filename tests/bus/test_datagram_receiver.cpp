@@ -1,9 +1,8 @@
 // Messages read straight from a udpm port: what LCM publishes arrives byte for byte with its arrival stamp,
 // other channels and messages of several datagrams do not.
+#include <gtest/gtest.h>
 #include <poll.h>
 #include <sys/time.h>
-
-#include <gtest/gtest.h>
 
 #include <lcm/lcm-cpp.hpp>
 #include <string>
@@ -50,9 +49,9 @@ TEST(DatagramReceiver, ReadsItsChannelsAsLcmPublishesThem) {
   const int64_t t0 = wall_us();
   const std::string status(412, 's'), big(70000, 'x');
   pub.publish("IIWA_STATUS", status.data(), static_cast<unsigned>(status.size()));
-  pub.publish("IIWA_STATUS_X", "no", 2);                                  // another channel
-  pub.publish("B", big.data(), static_cast<unsigned>(big.size()));        // two datagrams: not here
-  pub.publish("B", "", 0);                                                 // an empty payload
+  pub.publish("IIWA_STATUS_X", "no", 2);                            // another channel
+  pub.publish("B", big.data(), static_cast<unsigned>(big.size()));  // two datagrams: not here
+  pub.publish("B", "", 0);                                          // an empty payload
   pub.publish("IIWA_STATUS", "second", 6);
   const auto got = drain(rx, 200);
   ASSERT_EQ(got.size(), 3u);
