@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "daemon/common/lcm_url.hpp"
+#include "daemon/common/realtime.hpp"
 #include "daemon/common/stats.hpp"
 #include "daemon/common/subprocess.hpp"
 #include "sim/node/runner.hpp"
@@ -140,6 +141,10 @@ struct Responder {
 };
 
 int responder_main(const std::string& url) {
+  // Set up as the controller sets itself up, in lockstep too: SCHED_FIFO, memory locked, and the 0 us CPU
+  // latency request, without which every wake-up here waits for a halted vCPU (round trip 130 us, not 50).
+  const auto rt = juggler::apply_realtime(juggler::RealtimeRequest{});
+  std::fprintf(stderr, "juggler-bench-sim: responder %s\n", rt.line.c_str());
   lcm::LCM lcm(url);
   if (!lcm.good()) return 3;
   Responder r{&lcm, {}, {}};
